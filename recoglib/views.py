@@ -34,6 +34,19 @@ for, the depth image. The file name is a hash of everything that changes the ren
 * the **pose**: the viewpoint, the target point and the arm-acceptance tolerances;
 * the **seed**.
 
+**Per view** (keyword arguments of :meth:`ViewSource.view`, in the key only when given, so the
+keys of the plain call do not change): ``xy``, where this object stands instead of
+:attr:`ViewSource.xy`, and ``lighting``, a :class:`~recoglib.sim.camera.Lighting` replacing the
+camera's for this view. With ``with_truth`` the file also keeps the camera pose and the
+simulator's segmentation (the object's body id per pixel), so that a chapter can segment the view
+with its own pipeline (:meth:`View.camera_image`) and score it against the truth (:attr:`View.truth`).
+
+**The arm's joint solution** is kept per requested camera pose and seed for the life of the
+:class:`ViewSource`: every view starts from the rest posture, so the inverse kinematics of one
+requested pose always gives the same joints, and a turntable series (one camera pose, the object
+turned) solves it once. The kept solution is used again only if the robot then keeps
+``collision_margin`` clear of the object as it now stands; otherwise the arm is asked afresh.
+
 Not in the key: the object's name (two objects of the same name but different shapes get
 different views), and the source text of the simulator (editing a docstring does not re-render
 every chapter's views; a change to rendering itself should bump :data:`CACHE_VERSION`). A
@@ -103,7 +116,11 @@ class Viewpoint:
 class View:
     """One rendered left image: of which object (``name``), from where (``viewpoint``, its
     ``distance`` resolved), how (``source``: ``"arm"`` or ``"free camera"``), the RGB image
-    (H, W, 3) uint8 and, if asked for, the depth image (m, NaN where nothing was hit)."""
+    (H, W, 3) uint8 and, if asked for, the depth image (m, NaN where nothing was hit).
+
+    With ``with_truth``: ``T_world_cam`` (the left camera's pose), ``segmentation`` (the
+    simulator's body id per pixel, -1 on the background), ``object_id`` (the object's body id)
+    and ``camera`` (the :class:`~recoglib.sim.camera.StereoCamera` that took it)."""
 
     name: str
     viewpoint: Viewpoint
@@ -111,6 +128,36 @@ class View:
     source: str
     rgb: np.ndarray
     depth: np.ndarray | None = None
+    T_world_cam: np.ndarray | None = None
+    segmentation: np.ndarray | None = None
+    object_id: int | None = None
+    camera: Any = None
+
+    @property
+    def truth(self) -> np.ndarray:
+        """The object's pixels by the simulator (H x W bool), for scoring a segmentation only."""
+        if self.segmentation is None:
+            raise ValueError("this view was rendered without with_truth: it holds no ground-truth segmentation")
+        return self.segmentation == self.object_id
+
+    def camera_image(self):
+        """The view as a :class:`~recoglib.sim.camera.CameraImage` (colour, depth, truth segmentation,
+        pose, intrinsics), what the table-top pipeline takes; the link index is unknown (-1)."""
+        from recoglib.sim.camera import CameraImage
+
+        if self.depth is None or self.segmentation is None or self.T_world_cam is None:
+            raise ValueError("camera_image needs a view rendered with with_depth and with_truth")
+        cam = self.camera
+        return CameraImage(
+            self.rgb,
+            self.depth,
+            self.segmentation,
+            np.full(self.segmentation.shape, -1, np.int64),
+            cam.intrinsics,
+            self.T_world_cam,
+            cam.near,
+            cam.far,
+        )
 
 
 def framing_distance(spec, half_angle_deg: float = 11.0, limits: tuple[float, float] = (0.30, 0.60)) -> float:
@@ -208,6 +255,12 @@ class ViewSource:
         Also keep the depth image of every view.
     max_position_error, max_angle_error_deg
         Largest camera pose error (m, deg) accepted from the arm; beyond it the free camera is used.
+    with_truth
+        Also keep every view's camera pose and the simulator's segmentation (module docstring).
+    collision_margin
+        Clearance (m) the robot must keep from the object for a kept joint solution to be used again.
+    compress
+        Store the cached views compressed (False: faster to write, larger on disk).
     """
 
     def __init__(
@@ -223,6 +276,9 @@ class ViewSource:
         with_depth: bool = False,
         max_position_error: float = 0.003,
         max_angle_error_deg: float = 0.5,
+        with_truth: bool = False,
+        collision_margin: float = 0.005,
+        compress: bool = True,
     ):
         from recoglib.sim.camera import SensorNoise, StereoCamera
 
@@ -241,6 +297,10 @@ class ViewSource:
         self.with_depth = bool(with_depth)
         self.max_position_error = float(max_position_error)
         self.max_angle_error_deg = float(max_angle_error_deg)
+        self.with_truth = bool(with_truth)
+        self.collision_margin = float(collision_margin)
+        self.compress = bool(compress)
+        self._arm_solutions: dict[str, np.ndarray] = {}
         self._rig = None
         self._digests: dict[Any, str] = {}
         self.rendered = 0
@@ -267,11 +327,13 @@ class ViewSource:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def target(self, spec) -> np.ndarray:
-        """The point the camera looks at: the centre of the object's bounding box as it stands."""
+    def target(self, spec, xy=None) -> np.ndarray:
+        """The point the camera looks at: the centre of the object's bounding box as it stands
+        (at ``xy``, default :attr:`xy`)."""
         from recoglib.sim.scene import TABLE
 
-        return np.array([self.xy[0], self.xy[1], TABLE.top_z + 0.5 * float(spec.extents[2])])
+        x, y = self.xy if xy is None else (float(xy[0]), float(xy[1]))
+        return np.array([x, y, TABLE.top_z + 0.5 * float(spec.extents[2])])
 
     # -------------------------------------------------------------- cache key
     def _object_digest(self, spec) -> str:
@@ -279,23 +341,31 @@ class ViewSource:
             self._digests[spec] = object_digest(spec, self.seed)
         return self._digests[spec]
 
-    def key(self, spec, vp: Viewpoint, yaw_deg: float = 0.0) -> str:
-        """The cache key of a view: a hash of scene, object content, camera, renderer, pose and seed."""
+    def key(self, spec, vp: Viewpoint, yaw_deg: float = 0.0, *, xy=None, lighting=None) -> str:
+        """The cache key of a view: a hash of scene, object content, camera, renderer, pose and seed
+        (``xy`` and ``lighting`` as in :meth:`view`)."""
         import pybullet
 
         from recoglib.sim.scene import TABLE
 
         distance = vp.distance if vp.distance is not None else framing_distance(spec)
+        extra = {}
+        if lighting is not None:
+            extra["lighting"] = lighting
+        if self.with_truth:
+            extra["truth"] = True
+        place = self.xy if xy is None else (float(xy[0]), float(xy[1]))
         return content_digest(
             {
+                **extra,
                 "version": CACHE_VERSION,
-                "scene": {"table": TABLE, "background": self.background, "xy": self.xy, "yaw_deg": float(yaw_deg)},
+                "scene": {"table": TABLE, "background": self.background, "xy": place, "yaw_deg": float(yaw_deg)},
                 "object": self._object_digest(spec),
                 "camera": self.camera,
                 "renderer": {"pybullet": pybullet.getAPIVersion(), "engine": "tiny_renderer"},
                 "pose": {
                     "viewpoint": vp.with_distance(distance),
-                    "target": self.target(spec),
+                    "target": self.target(spec, xy),
                     "max_position_error": self.max_position_error,
                     "max_angle_error_deg": self.max_angle_error_deg,
                 },
@@ -306,58 +376,120 @@ class ViewSource:
         )
 
     # -------------------------------------------------------------- views
-    def view(self, spec, vp: Viewpoint, yaw_deg: float = 0.0) -> View:
-        """The left image of ``spec`` from ``vp``: from the cache, or rendered (arm first, else free camera)."""
+    def view(self, spec, vp: Viewpoint, yaw_deg: float = 0.0, *, xy=None, lighting=None) -> View:
+        """The left image of ``spec`` from ``vp``: from the cache, or rendered (arm first, else free camera).
+
+        ``xy`` (m, world) places this object elsewhere than :attr:`xy`; ``lighting`` (a
+        :class:`~recoglib.sim.camera.Lighting`) lights this view instead of the camera's light."""
+        from recoglib.sim.camera import Lighting
         from recoglib.sim.objects import ObjectSpec
 
         if not isinstance(vp, Viewpoint):
             raise ValueError(f"vp must be a Viewpoint, got {vp!r}")
         if not isinstance(spec, ObjectSpec):
             raise ValueError(f"spec must be an ObjectSpec, got {type(spec).__name__}")
+        if lighting is not None and not isinstance(lighting, Lighting):
+            raise ValueError(f"lighting must be a Lighting or None, got {type(lighting).__name__}")
         distance = vp.distance if vp.distance is not None else framing_distance(spec)
-        key = self.key(spec, vp, yaw_deg)
+        key = self.key(spec, vp, yaw_deg, xy=xy, lighting=lighting)
         path = cache_dir(self.cache_name) / f"{key}.npz"
         if path.is_file():
             with np.load(path) as data:
                 rgb = _uncrop(data["crop"], data["origin"], data["shape"])
                 source = str(data["source"])
-                depth = data["depth"] if "depth" in data.files else None
+                stored = {k: data[k] for k in ("depth", "T_world_cam", "segmentation") if k in data.files}
+                object_id = int(data["object_id"]) if "object_id" in data.files else None
             self.from_cache += 1
-            return View(spec.name, vp, distance, source, rgb, depth)
-        rgb, depth, source = self._render(spec, vp, distance, yaw_deg, zlib.crc32(key.encode()))
+            return self._view(spec, vp, distance, source, rgb, stored, object_id)
+        rgb, image, object_id, source = self._render(
+            spec, vp, distance, yaw_deg, zlib.crc32(key.encode()), xy, lighting
+        )
         crop, origin = _crop(rgb, self.crop_level)
-        extra = {} if depth is None else {"depth": depth.astype(np.float32)}
+        stored = {"T_world_cam": np.asarray(image.T_world_cam, float)}
+        if self.with_depth:
+            stored["depth"] = np.asarray(image.depth, np.float32)
+        if self.with_truth:
+            stored["segmentation"] = np.asarray(image.segmentation, np.int16)
+            stored["object_id"] = np.array(object_id)
         tmp = path.with_name(path.stem + ".tmp.npz")
-        np.savez_compressed(tmp, crop=crop, origin=origin, shape=np.array(rgb.shape), source=np.array(source), **extra)
+        (np.savez_compressed if self.compress else np.savez)(
+            tmp, crop=crop, origin=origin, shape=np.array(rgb.shape), source=np.array(source), **stored
+        )
         tmp.replace(path)
         self.rendered += 1
-        depth = None if depth is None else extra["depth"]
-        return View(spec.name, vp, distance, source, _uncrop(crop, origin, rgb.shape), depth)
+        stored.pop("object_id", None)
+        return self._view(spec, vp, distance, source, _uncrop(crop, origin, rgb.shape), stored, object_id)
 
-    def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, capture_seed: int):
+    def _view(self, spec, vp, distance, source, rgb, stored: dict, object_id) -> View:
+        truth = self.with_truth and "segmentation" in stored
+        return View(
+            spec.name,
+            vp,
+            distance,
+            source,
+            rgb,
+            stored.get("depth") if self.with_depth else None,
+            stored.get("T_world_cam"),
+            stored["segmentation"].astype(np.int64) if truth else None,
+            object_id if truth else None,
+            self.camera if truth else None,
+        )
+
+    def _arm_view(self, rig, body: int, target, vp: Viewpoint, distance: float) -> bool:
+        """Put the camera at ``vp`` with the arm (kept joint solution or inverse kinematics);
+        False when the arm cannot reach it within the tolerances."""
+        import pybullet
+
+        from recoglib.sim.rig import viewpoint_pose
+
+        T_req = viewpoint_pose(target, vp.azimuth_deg, vp.elevation_deg, distance, vp.roll_deg)
+        memo = content_digest(np.round(T_req, 9), self.seed)
+        q = self._arm_solutions.get(memo)
+        if q is not None:
+            rig.set_arm(q)
+            rig.step(24)  # as look_at settles
+            near = pybullet.getClosestPoints(rig.robot, body, self.collision_margin, physicsClientId=rig.client)
+            if not near:
+                return True
+            rig.set_arm(rig.home)
+        try:
+            pose = rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, distance, roll_deg=vp.roll_deg, seed=self.seed)
+        except ValueError:
+            return False
+        if pose.position_error > self.max_position_error or pose.angle_error_deg > self.max_angle_error_deg:
+            return False
+        self._arm_solutions[memo] = pose.q
+        return True
+
+    def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, capture_seed: int, xy, lighting):
         """Place ``spec`` alone, at rest posture; render from the arm, or from a free camera."""
         rig = self.rig
         rig.reset()
-        rig.add_object(spec, self.xy, yaw=np.radians(yaw_deg), seed=self.seed)
-        target = self.target(spec)
+        place = self.xy if xy is None else (float(xy[0]), float(xy[1]))
+        body = rig.add_object(spec, place, yaw=np.radians(yaw_deg), seed=self.seed).body
+        target = self.target(spec, xy)
+        if lighting is not None:
+            rig.camera = dataclasses.replace(self.camera, lighting=lighting)
         try:
-            pose = rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, distance, roll_deg=vp.roll_deg, seed=self.seed)
-            if pose.position_error > self.max_position_error or pose.angle_error_deg > self.max_angle_error_deg:
-                raise ValueError(
-                    f"the arm settled {pose.position_error * 1000:.1f} mm / {pose.angle_error_deg:.2f} deg "
-                    "away from the requested camera pose"
-                )
-            image = rig.capture(seed=capture_seed, right=False).left
-            source = "arm"
-        except ValueError:
-            image = rig.free_camera_capture(
-                target, vp.azimuth_deg, vp.elevation_deg, distance, seed=capture_seed, right=False, roll_deg=vp.roll_deg
-            ).left
-            source = "free camera"
+            if self._arm_view(rig, body, target, vp, distance):
+                image = rig.capture(seed=capture_seed, right=False).left
+                source = "arm"
+            else:
+                image = rig.free_camera_capture(
+                    target,
+                    vp.azimuth_deg,
+                    vp.elevation_deg,
+                    distance,
+                    seed=capture_seed,
+                    right=False,
+                    roll_deg=vp.roll_deg,
+                ).left
+                source = "free camera"
+        finally:
+            rig.camera = self.camera
         rgb = np.ascontiguousarray(image.rgb, dtype=np.uint8)
-        depth = np.asarray(image.depth, dtype=float) if self.with_depth else None
-        return rgb, depth, source
+        return rgb, image, body, source
 
-    def views(self, spec, viewpoints: Iterable[Viewpoint], yaw_deg: float = 0.0) -> list[View]:
-        """:meth:`view` for each viewpoint."""
-        return [self.view(spec, vp, yaw_deg) for vp in viewpoints]
+    def views(self, spec, viewpoints: Iterable[Viewpoint], yaw_deg: float = 0.0, **kwargs) -> list[View]:
+        """:meth:`view` for each viewpoint (keyword arguments as in :meth:`view`)."""
+        return [self.view(spec, vp, yaw_deg, **kwargs) for vp in viewpoints]

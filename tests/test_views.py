@@ -48,3 +48,41 @@ def test_view_is_cached_and_same_name_objects_do_not_share_views(tmp_path, monke
     assert a.depth is not None and np.nanmin(a.depth) > 0.2
     with pytest.raises(ValueError, match="Viewpoint"):
         ViewSource().view(BOX, (0.0, 40.0))
+
+
+def test_place_light_and_truth_enter_the_key_only_when_asked_for():
+    from recoglib.sim.camera import Lighting
+
+    vp = Viewpoint(0.0, 40.0)
+    with ViewSource() as src:
+        plain = src.key(BOX, vp)
+        assert src.key(BOX, vp, xy=src.xy) == plain  # the default place spelt out is the same view
+        assert src.key(BOX, vp, xy=(0.7, 0.1)) != plain
+        assert src.key(BOX, vp, lighting=Lighting(direction=(0.0, 1.0, 1.0))) != plain
+    assert ViewSource(with_truth=True).key(BOX, vp) != plain
+    with pytest.raises(ValueError, match="Lighting"):
+        ViewSource().view(BOX, vp, lighting="bright")
+
+
+def test_truth_views_and_the_kept_arm_solution(tmp_path, monkeypatch):
+    monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
+    vp = Viewpoint(0.0, 35.0, distance=0.4)
+    with ViewSource(with_depth=True, with_truth=True, compress=False) as src:
+        a = src.view(BOX, vp, 0.0, xy=(0.7, 0.1))
+        b = src.view(BOX, vp, 30.0, xy=(0.7, 0.1))  # same camera pose: the kept joint solution
+        assert len(src._arm_solutions) == 1 and (src.rendered, src.from_cache) == (2, 0)
+        again = src.view(BOX, vp, 30.0, xy=(0.7, 0.1))
+    with ViewSource(with_depth=True, with_truth=True, compress=False) as fresh:
+        monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path / "fresh"))
+        b_fresh = fresh.view(BOX, vp, 30.0, xy=(0.7, 0.1))  # solved afresh by inverse kinematics
+    # the kept solution settles where inverse kinematics would put the camera, to within a micrometre
+    assert a.source == b.source == b_fresh.source == "arm"
+    assert np.allclose(a.T_world_cam, b.T_world_cam, atol=1e-6)
+    assert np.allclose(b.T_world_cam, b_fresh.T_world_cam, atol=1e-6)
+    assert np.abs(b.rgb.astype(int) - b_fresh.rgb).mean() < 0.05 and np.array_equal(b.truth, b_fresh.truth)
+    assert np.array_equal(again.truth, b.truth) and np.array_equal(again.depth, b.depth, equal_nan=True)
+    img = b.camera_image()
+    assert img.shape == b.truth.shape and b.truth.any() and not a.truth.all()
+    assert 0.3 < float(np.nanmedian(img.depth[b.truth])) < 0.5
+    with pytest.raises(ValueError, match="with_truth"):
+        _ = ViewSource().view(BOX, Viewpoint(0.0, 40.0)).truth

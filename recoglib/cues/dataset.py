@@ -3,32 +3,40 @@ of each object from 16 views 22.5 deg apart, the object segmented by the shared 
 pipeline (:mod:`recoglib.cues.segmentation` on :func:`recoglib.tabletop.segment_tabletop`), and
 the four descriptors of every view, cached on disk.
 
-**Views.** The object stands on the rig's table at :data:`ViewParams.object_xy` and turns by
-``22.5 k`` deg about its vertical axis (view ``k = 0..15``, a turntable), while the camera -- the
-rig's stereo head with its left image and depth, at ``image_width x image_height`` pixels --
-looks at a fixation point near the object's centre (off by a seeded gaze error) from in front of
-the robot, ``elevation_deg`` above the table, from a distance that makes the object span about
-the same share of the image. The views are rendered from the free camera at that viewpoint (no
-arm motion: the arm would only add time). Depth carries the noise of a stereo matcher
-(``disparity_std_px``), colour Gaussian pixel noise; both are drawn from a seed made of the
-object and the view.
+**Views through the arm.** Every object stands at its own place on the rig's table, drawn once
+per object (seeded by its name) anywhere in the region ``region_x x region_y`` -- so some stand
+near the table's edges -- and turns by ``22.5 k`` deg about its vertical axis for view
+``k = 0..15`` (a turntable, as the paper's objects were turned in front of the head). The PA10
+puts its eye-in-hand camera (the rig's stereo head, left image and depth, ``image_width x
+image_height`` pixels) on the robot's side of the object, ``elevation_deg`` above the table, at a
+distance that makes the object span about the same share of the image, and looks at the object's
+centre (:meth:`recoglib.sim.Rig.look_at` through :class:`recoglib.views.ViewSource`). **Rule for a
+view the arm cannot reach** (out of reach, hand on the table, or the arm settling more than 3 mm /
+0.5 deg off): :class:`~recoglib.views.ViewSource`'s own rule -- the same viewpoint from a free
+camera, recorded per view (``quality["arm"]`` is False); with the default region every view is
+reached.
 
-**Cache.** One compressed ``.npz`` per object under ``cache_dir("cues_views")``, named by a hash
-of the object's spec, the view, segmentation and descriptor parameters, a version of the
-rendering set-up, and the source of the table-top pipeline and of this package's segmentation
-and descriptor code; it holds every view's local descriptors (SIFT and opponentSIFT as uint8,
-HoG and FPFH as float16), the segmentation's quality against the simulator's mask (for
-reporting), and a failure code per view and descriptor. A missing file is rebuilt identically.
+**Sensing.** Depth carries the noise of a stereo matcher (``disparity_std_px``; the depth error
+grows with the square of the distance), colour a Gaussian pixel noise; each view is lit by its
+own light (:func:`random_lighting`: direction, tint and strength drawn from the object and the
+view), the same kind of light as the natural scenes'.
+
+**Cache.** The rendered views (colour, depth, camera pose, the simulator's segmentation) are kept
+by :class:`~recoglib.views.ViewSource` under ``cache_dir("cues_rgbd")``, keyed by their content
+(object spec, mesh and texture hashes, camera, light, place, pose, seed). The descriptors of an
+object are kept in one compressed ``.npz`` under ``cache_dir("cues_views")`` whose name hashes
+the 16 views' content keys, the segmentation and descriptor parameters and
+:data:`DESCRIPTOR_VERSION` (bumped when the segmentation or descriptor algorithms change); it
+holds every view's local descriptors (SIFT and opponentSIFT as uint8, HoG and FPFH as float16),
+the segmentation's quality against the simulator's mask (for reporting), and a failure code per
+view and descriptor. A missing file is rebuilt identically.
 """
 
 from __future__ import annotations
 
-import functools
-import hashlib
 import itertools
-import json
 import zlib
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -52,8 +60,14 @@ __all__ = [
     "FAILURE_REASONS",
     "ObjectViews",
     "ViewParams",
+    "DESCRIPTOR_VERSION",
+    "descriptor_key",
+    "object_place",
     "object_views",
+    "random_lighting",
     "render_views",
+    "view_keys",
+    "view_segmentation",
     "view_yaw_deg",
 ]
 
@@ -72,7 +86,9 @@ _DTYPES = {
     "HoG": np.float16,
     "FPFH": np.float16,
 }
-_VERSION = "cues-views-1"
+#: Version of the segmentation and descriptor algorithms, part of the descriptor cache's key:
+#: bumped when their code changes what they compute (their parameters are keyed by value).
+DESCRIPTOR_VERSION = "cues-descriptors-2"
 
 
 @dataclass(frozen=True)
@@ -84,11 +100,11 @@ class ViewParams:
     - ``elevation_deg``: camera elevation over the table (deg).
     - ``fill``: share of the image's half height the object's bounding sphere spans (sets the distance).
     - ``min_distance``, ``max_distance``: camera distance limits (m).
-    - ``object_xy``: where the object stands on the table (m, world).
-    - ``gaze_std``: standard deviation (m, per axis) of the fixation point around the object's centre;
-      the camera looks at the fixation point and the segmentation groups around it.
-    - ``disparity_std_px``: disparity noise of the depth (pixels).
+    - ``region_x``, ``region_y``: where on the table objects may stand (m, world; the table spans
+      x 0.35-1.05, y -0.45-0.45), one place per object (:func:`object_place`).
+    - ``disparity_std_px``: disparity noise of the depth (pixels; 0.5, a block-matching stereo head's).
     - ``pixel_std``: colour noise (grey levels).
+    - ``lighting``: light every view by its own :func:`random_lighting` (False: the camera's headlight).
     - ``segmentation``, ``descriptors``: parameters of the segmentation and of the descriptors.
     """
 
@@ -100,10 +116,11 @@ class ViewParams:
     fill: float = 0.75
     min_distance: float = 0.30
     max_distance: float = 0.80
-    object_xy: tuple[float, float] = (0.62, 0.0)
-    gaze_std: float = 0.02
-    disparity_std_px: float = 0.25
+    region_x: tuple[float, float] = (0.40, 1.02)
+    region_y: tuple[float, float] = (-0.42, 0.42)
+    disparity_std_px: float = 0.5
     pixel_std: float = 2.0
+    lighting: bool = True
     segmentation: SegmentationParams = field(default_factory=SegmentationParams)
     descriptors: DescriptorParams = field(default_factory=DescriptorParams)
 
@@ -113,93 +130,119 @@ def view_yaw_deg(k: int, params: ViewParams = ViewParams()) -> float:
     return 360.0 * k / params.n_views
 
 
-@functools.lru_cache(maxsize=1)
-def _source_digest() -> str:
-    """SHA-256 of the code that turns a rendered view into descriptors (the table-top pipeline and
-    this package's segmentation, descriptor and database modules). The rig's rendering is keyed
-    by its parameters (spec, camera, pose, noise seed) and :data:`_VERSION`, not by its source,
-    so refactoring the simulator does not throw the database away."""
-    h = hashlib.sha256()
-    root = Path(__file__).resolve().parents[1]
-    files = [root / "tabletop.py"] + [root / "cues" / n for n in ("descriptors.py", "segmentation.py", "dataset.py")]
-    for path in files:
-        h.update(path.name.encode())
-        h.update(path.read_bytes())
-    return h.hexdigest()
+def random_lighting(seed: int):
+    """A seeded light as in the paper's changing conditions: direction anywhere above the table,
+    a colour tint within about 8 % per channel, ambient 0.3-0.6, diffuse 0.35-0.6
+    (:class:`recoglib.sim.camera.Lighting`, without cast shadows: the table-top pipeline works on
+    depth, which a shadow does not change, and TinyRenderer's shadow pass would double the
+    rendering time). The database views and the natural scenes draw their lights from this one
+    distribution."""
+    from recoglib.sim.camera import Lighting
 
-
-def _key(obj: CueObject, params: ViewParams) -> str:
-    payload = {
-        "v": _VERSION,
-        "spec": obj.spec.to_dict(),
-        "name": obj.name,
-        "params": asdict(params),
-        "src": _source_digest(),
-    }
-    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()[:20]
-
-
-_RIG = {}
-
-
-def _rig(params: ViewParams):
-    """One rig per process and camera setting (the simulator is started once)."""
-    from recoglib.sim import CameraIntrinsics, Rig, SensorNoise, StereoCamera
-    from recoglib.sim.scene import SKY
-
-    key = (
-        params.image_width,
-        params.image_height,
-        params.hfov_deg,
-        params.disparity_std_px,
-        params.pixel_std,
+    g = rng(seed)
+    direction = (float(g.uniform(-1, 1)), float(g.uniform(-1, 1)), float(g.uniform(0.5, 1.5)))
+    tint = tuple(float(c) for c in np.clip(1.0 + g.normal(0, 0.08, 3), 0.8, 1.15))
+    return Lighting(
+        direction=direction,
+        colour=tint,
+        ambient=float(g.uniform(0.3, 0.6)),
+        diffuse=float(g.uniform(0.35, 0.6)),
     )
-    if key not in _RIG:
+
+
+_SOURCES: dict = {}
+
+
+def _view_source(params: ViewParams):
+    """One :class:`~recoglib.views.ViewSource` per process and camera setting (the rig starts once)."""
+    from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
+    from recoglib.sim.scene import SKY
+    from recoglib.views import ViewSource
+
+    key = (params.image_width, params.image_height, params.hfov_deg, params.disparity_std_px, params.pixel_std)
+    if key not in _SOURCES:
         intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
         noise = SensorNoise.from_disparity_std(params.disparity_std_px, intr, pixel_std=params.pixel_std)
         cam = StereoCamera(intrinsics=intr, noise=noise, background_rgb=SKY["lab"])
-        _RIG[key] = Rig(camera=cam, background="lab")
-    return _RIG[key]
+        _SOURCES[key] = ViewSource(
+            camera=cam,
+            background="lab",
+            cache_name="cues_rgbd",
+            crop_level=-1,
+            with_depth=True,
+            with_truth=True,
+            compress=False,
+        )
+    return _SOURCES[key]
 
 
 def _view_seed(name: str, k: int) -> int:
     return zlib.crc32(f"{name}/{k}".encode())
 
 
-def render_views(obj: CueObject, params: ViewParams = ViewParams(), views=None):
-    """Render views of ``obj``: a list of ``(CameraImage, fixation, body_id)`` per view index in ``views``."""
-    rig = _rig(params)
-    fov_half = np.arctan(0.5 * params.image_height / rig.camera.intrinsics.fy)
+def object_place(obj: CueObject, params: ViewParams = ViewParams()) -> tuple[float, float]:
+    """Where ``obj`` stands on the table (m, world): drawn once per object from its name, uniform
+    over ``region_x x region_y`` shrunk by the object's footprint radius plus 1 cm, so that it
+    stands wholly on the table."""
+    r = 0.5 * float(np.hypot(*obj.spec.extents[:2])) + 0.01
+    g = rng(zlib.crc32(f"place/{obj.name}".encode()))
+    (x0, x1), (y0, y1) = params.region_x, params.region_y
+    return (float(g.uniform(x0 + r, x1 - r)), float(g.uniform(y0 + r, y1 - r)))
+
+
+def _viewpoint(obj: CueObject, params: ViewParams):
+    from recoglib.views import Viewpoint
+
+    fov_half = np.arctan(0.5 * params.image_height / _view_source(params).camera.intrinsics.fy)
     radius = 0.5 * float(np.linalg.norm(obj.spec.extents))
-    distance = float(
-        np.clip(
-            radius / np.tan(params.fill * fov_half),
-            params.min_distance,
-            params.max_distance,
-        )
-    )
-    out = []
-    for k in range(params.n_views) if views is None else views:
-        body = rig.add_object(obj.spec, params.object_xy, yaw=float(np.radians(view_yaw_deg(k, params))))
-        centre = np.array(
-            [
-                params.object_xy[0],
-                params.object_xy[1],
-                rig.table_top_z + 0.5 * obj.spec.extents[2],
-            ]
-        )
-        centre = centre + rng(_view_seed(obj.name, k) + 1).normal(0.0, params.gaze_std, 3)
-        cap = rig.free_camera_capture(
-            centre,
-            0.0,
-            params.elevation_deg,
-            distance,
-            seed=_view_seed(obj.name, k),
-            right=False,
-        )
-        out.append((cap.left, centre, body.body))
-        rig.remove_object(body)
-    return out
+    distance = float(np.clip(radius / np.tan(params.fill * fov_half), params.min_distance, params.max_distance))
+    return Viewpoint(0.0, params.elevation_deg, distance)
+
+
+def _view_args(obj: CueObject, k: int, params: ViewParams) -> dict:
+    return {
+        "spec": obj.spec,
+        "vp": _viewpoint(obj, params),
+        "yaw_deg": view_yaw_deg(k, params),
+        "xy": object_place(obj, params),
+        "lighting": random_lighting(_view_seed(obj.name, k) + 1) if params.lighting else None,
+    }
+
+
+def view_keys(obj: CueObject, params: ViewParams = ViewParams()) -> list[str]:
+    """The content keys (:meth:`recoglib.views.ViewSource.key`) of the object's views; no rendering."""
+    src = _view_source(params)
+    return [src.key(**_view_args(obj, k, params)) for k in range(params.n_views)]
+
+
+def render_views(obj: CueObject, params: ViewParams = ViewParams(), views=None):
+    """The views of ``obj`` (:class:`recoglib.views.View`, with depth, camera pose and the
+    simulator's segmentation) for the view indices ``views`` (default: all), through the cache."""
+    src = _view_source(params)
+    return [src.view(**_view_args(obj, k, params)) for k in (range(params.n_views) if views is None else views)]
+
+
+def view_segmentation(obj: CueObject, k: int, params: ViewParams = ViewParams()):
+    """View ``k`` of ``obj`` (from the view cache) segmented exactly as the database segments it:
+    ``(view, segment, truth_mask, quality)``."""
+    view = render_views(obj, params, views=[k])[0]
+    seg = segment_view(view.camera_image(), params.segmentation, seed=_view_seed(obj.name, k))
+    return view, seg, view.truth, segmentation_quality(seg.mask, view.truth, params.segmentation)
+
+
+def descriptor_key(obj: CueObject, params: ViewParams = ViewParams()) -> str:
+    """The descriptor cache key of ``obj``: a hash of its views' content keys (:func:`view_keys`), the
+    segmentation and descriptor parameters and :data:`DESCRIPTOR_VERSION`; no rendering."""
+    from recoglib.views import content_digest
+
+    return content_digest(
+        {
+            "version": DESCRIPTOR_VERSION,
+            "views": view_keys(obj, params),
+            "segmentation": params.segmentation,
+            "descriptors": params.descriptors,
+        }
+    )[:20]
 
 
 @dataclass(frozen=True)
@@ -227,11 +270,18 @@ def _compute(obj: CueObject, params: ViewParams) -> dict:
         "n_points": [],
     }
     fns = {"SIFT": dense_sift, "opponentSIFT": opponent_sift, "HoG": hog}
-    for k, (img, _, body) in enumerate(render_views(obj, params)):
+    qual["arm"] = []
+    for k, view in enumerate(render_views(obj, params)):
+        img = view.camera_image()
         seg = segment_view(img, params.segmentation, seed=_view_seed(obj.name, k))
-        q = segmentation_quality(seg.mask, img.mask_of(body), params.segmentation)
+        q = segmentation_quality(seg.mask, view.truth, params.segmentation)
         for name, values in qual.items():
-            values.append(len(seg.points) if name == "n_points" else q[name])
+            if name == "n_points":
+                values.append(len(seg.points))
+            elif name == "arm":
+                values.append(view.source == "arm")
+            else:
+                values.append(q[name])
         for name in DESCRIPTORS:
             reason, desc = "", None
             try:
@@ -288,7 +338,7 @@ def _load(path: Path, obj: CueObject) -> ObjectViews:
 
 def object_views(obj: CueObject, params: ViewParams = ViewParams()) -> ObjectViews:
     """The database entry of ``obj``: from the cache, or rendered, segmented and described now."""
-    path = cache_dir("cues_views") / f"{obj.name}-{_key(obj, params)}.npz"
+    path = cache_dir("cues_views") / f"{obj.name}-{descriptor_key(obj, params)}.npz"
     if not path.exists():
         _save(path, _compute(obj, params))
     return _load(path, obj)

@@ -19,7 +19,6 @@ __all__ = [
     "plot_integration_methods",
     "plot_rate_vs_unknown",
     "summary",
-    "view_segmentation",
 ]
 
 
@@ -113,16 +112,3 @@ def mask_overlay(rgb: np.ndarray, mask: np.ndarray, truth: np.ndarray | None = N
         out[t & ~m] = 0.4 * out[t & ~m] + 0.6 * np.array([230, 30, 30])
         out[m & ~t] = 0.4 * out[m & ~t] + 0.6 * np.array([30, 60, 230])
     return out.astype(np.uint8)
-
-
-def view_segmentation(obj, k: int, params=None):
-    """Re-render view ``k`` of ``obj`` and segment it exactly as the database did:
-    ``(image, segment, truth_mask, quality)``."""
-    from .dataset import ViewParams, _view_seed, render_views
-    from .segmentation import segment_view, segmentation_quality
-
-    params = ViewParams() if params is None else params
-    img, _, body = render_views(obj, params, views=[k])[0]
-    s = segment_view(img, params.segmentation, seed=_view_seed(obj.name, k))
-    truth = img.mask_of(body)
-    return img, s, truth, segmentation_quality(s.mask, truth, params.segmentation)

@@ -7,7 +7,7 @@
    :func:`recoglib.results.run_parallel`, each worker reading the database from the cache.
 3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0.
 4. The *live subset* the chapter recomputes within its time budget: repetition 0 of the same
-   protocol on the four shape-confusable categories :data:`LIVE_CATEGORIES` (40 objects).
+   protocol on the two look-alike categories :data:`LIVE_CATEGORIES` (20 objects).
 
 Written to ``data/results/`` with manifests: ``cues_rates`` (rate of every method, setup and
 repetition), ``cues_predictions`` (Setup-50 test predictions, for confusion matrices),
@@ -27,71 +27,25 @@ import pandas as pd
 from recoglib.results import load_results, run_parallel, write_results
 
 from .catalogue import load_cue_catalogue
-from .dataset import DESCRIPTORS, ViewParams, object_views
+from .dataset import ViewParams
+from .experiments import (
+    LIVE_CATEGORIES,
+    N_SCENES,
+    REPETITIONS,
+    best_integration,
+    database,
+    live_subset,
+    segmentation_table,
+)
 from .protocol import ProtocolParams, run_repetition
 from .scenes import SceneParams, natural_scenes
 
-__all__ = [
-    "LIVE_CATEGORIES",
-    "N_SCENES",
-    "REPETITIONS",
-    "database",
-    "live_subset",
-    "main",
-    "scenes",
-    "segmentation_table",
-]
-
-#: Repetitions over random object choices (the paper: five).
-REPETITIONS = 5
-#: Natural scenes (the paper: ten).
-N_SCENES = 10
-#: Categories of the live subset: the chain of shape look-alikes ball/citrus/root vegetable/screwdriver.
-LIVE_CATEGORIES = ("ball", "citrus", "root_vegetable", "screwdriver")
-
-
-def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1) -> dict:
-    """``name -> ObjectViews`` of the catalogue's objects (of ``categories`` only, if given)."""
-    params = ViewParams() if params is None else params
-    objects = [o for o in load_cue_catalogue() if categories is None or o.category in categories]
-    views = run_parallel(_views, [(o, params) for o in objects], n_jobs=n_jobs, desc="views")
-    return {o.name: v for o, v in zip(objects, views)}
-
-
-def _views(task):
-    obj, params = task
-    return object_views(obj, params)
+__all__ = ["main", "scenes"]
 
 
 def _repetition(task):
     categories, repetition, params = task
     return run_repetition(database(categories), repetition, params, keep_models=repetition == 0)
-
-
-def live_subset(params: ProtocolParams | None = None) -> pd.DataFrame:
-    """Rates of repetition 0 on :data:`LIVE_CATEGORIES` (what the chapter recomputes live)."""
-    params = ProtocolParams() if params is None else params
-    rows, _ = run_repetition(database(LIVE_CATEGORIES), 0, params)
-    return pd.DataFrame(rows)
-
-
-def _best_integration(rows: pd.DataFrame):
-    """``(cues, rule)`` of the integration with the best mean Setup-50 rate."""
-    s50 = rows[(rows["setup"] == 4) & (rows["kind"] != "single")]
-    best = s50.groupby(["cues", "rule"])["rate"].mean().idxmax()
-    return tuple(best[0].split("+")), best[1]
-
-
-def segmentation_table(db: dict) -> pd.DataFrame:
-    """One row per object and view: segmentation quality and the descriptors' failure codes."""
-    rows = []
-    for name, v in db.items():
-        for k in range(len(v.quality["iou"])):
-            row = {"object": name, "category": v.obj.category, "view": k}
-            row.update({q: v.quality[q][k].item() for q in ("missing", "extra", "iou", "imperfect", "n_points")})
-            row.update({f"failure_{d}": v.failures[d][k] for d in DESCRIPTORS})
-            rows.append(row)
-    return pd.DataFrame(rows)
 
 
 def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None) -> pd.DataFrame:
@@ -101,7 +55,7 @@ def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None
     rows = load_results("cues_rates") if rows is None else rows
     if models is None:
         models = run_repetition(database(), 0, params, keep_models=True)[2]
-    best = _best_integration(rows)
+    best = best_integration(rows)
     out = pd.DataFrame(natural_scenes(models, load_cue_catalogue(), best, n_scenes=N_SCENES))
     write_results(
         "cues_scenes",

@@ -5,11 +5,16 @@ database experiments.
 A scene (:func:`scene_layout`) puts 10-15 test objects of a repetition (never a training object)
 upright on the table at random places and turns, at least ``gap`` apart at their footprints, so
 that they stand close and hide each other from the camera; :func:`render_scene` takes one
-640 x 480 view from in front and above with a light of random direction, colour tint and
-strength (:class:`recoglib.sim.camera.Lighting`); :func:`categorise_scene` segments it with
+640 x 480 view with the arm's eye-in-hand camera (:meth:`recoglib.sim.Rig.look_at`; the free
+camera at the same viewpoint if the arm cannot reach it), with the database's depth noise and a
+light drawn from the database's distribution (:func:`recoglib.cues.random_lighting`), so that
+training views and scenes share camera and light; :func:`categorise_scene` segments it with
 :func:`recoglib.tabletop.segment_tabletop`, describes every candidate with the four descriptors,
 and categorises it with the trained single cues and an integration. Each candidate is matched to
-the object whose pixels make most of it (the simulator's mask, used only to score).
+the object whose pixels make most of it (the simulator's mask, used only to score); its
+``purity`` is that object's share of the candidate's pixels (below 1 when the segmentation
+merged the object with a neighbour or with table) and its ``coverage`` the share of the object's
+visible pixels it holds (below 1 when the segmentation split it or lost part of it).
 """
 
 from __future__ import annotations
@@ -39,8 +44,8 @@ class SceneParams:
     - ``elevation_deg``, ``distance``: the camera's elevation (deg) over the table and distance (m) from the
       region's centre.
     - ``tabletop``: the table-top pipeline's parameters, its defaults: at the scene's distance the depth
-      noise is about 2 mm, and the pipeline's 12 mm lowest object height keeps the table out of the
-      objects (the database views, taken from closer, use 5 mm).
+      noise is about 4 mm, and the pipeline's 12 mm lowest object height keeps the table out of the
+      objects (the database views, taken from closer, use 8 mm).
     """
 
     n_objects: tuple[int, int] = (10, 15)
@@ -77,26 +82,26 @@ def scene_layout(objects: list[CueObject], seed: int, params: SceneParams = Scen
 def render_scene(layout, seed: int, params: SceneParams = SceneParams()):
     """Render the scene under a seeded light: ``(CameraImage, {body id: object})``."""
     from recoglib.sim import CameraIntrinsics, Rig, SensorNoise, StereoCamera
-    from recoglib.sim.camera import Lighting
     from recoglib.sim.scene import SKY
 
-    g = rng(seed)
-    direction = (float(g.uniform(-1, 1)), float(g.uniform(-1, 1)), float(g.uniform(0.5, 1.5)))
-    tint = tuple(float(c) for c in np.clip(1.0 + g.normal(0, 0.08, 3), 0.8, 1.15))
-    light = Lighting(
-        direction=direction, colour=tint, ambient=float(g.uniform(0.3, 0.6)), diffuse=float(g.uniform(0.35, 0.6))
-    )
+    from .dataset import ViewParams, random_lighting
+
+    views = ViewParams()
     intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
     cam = StereoCamera(
         intrinsics=intr,
-        noise=SensorNoise.from_disparity_std(0.25, intr, pixel_std=2.0),
-        lighting=light,
+        noise=SensorNoise.from_disparity_std(views.disparity_std_px, intr, pixel_std=views.pixel_std),
+        lighting=random_lighting(seed),
         background_rgb=SKY["lab"],
     )
     with Rig(camera=cam, background="lab") as rig:
         bodies = {rig.add_object(o.spec, xy, yaw=yaw).body: o for o, xy, yaw in layout}
         centre = (0.5 * sum(params.region_x), 0.5 * sum(params.region_y), rig.table_top_z)
-        cap = rig.free_camera_capture(centre, 0.0, params.elevation_deg, params.distance, seed=seed, right=False)
+        try:
+            rig.look_at(centre, 0.0, params.elevation_deg, params.distance, seed=seed)
+            cap = rig.capture(seed=seed, right=False)
+        except ValueError:  # out of reach: the same viewpoint from the free camera
+            cap = rig.free_camera_capture(centre, 0.0, params.elevation_deg, params.distance, seed=seed, right=False)
     return cap.left, bodies
 
 
@@ -148,6 +153,10 @@ def categorise_scene(
             "object": None if obj is None else obj.name,
             "category": None if obj is None else obj.category,
             "coverage": float(counts.max() / max(1, np.count_nonzero(image.segmentation == best))),
+            "purity": float(counts.max() / counts.sum()),
+            "objects_in_candidate": int(
+                sum(1 for i, c in zip(ids, counts) if int(i) in bodies and c >= 0.1 * counts.sum())
+            ),
             "predicted": str(model.predict(E)[0]),
             "n_points": int(cand.n_points),
         }

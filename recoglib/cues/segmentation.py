@@ -33,14 +33,15 @@ class SegmentationParams:
     """Parameters of :func:`segment_view`.
 
     tabletop : the table-top pipeline's parameters: its defaults (5 mm voxels, 20 mm and 200
-        RANSAC iterations, 15 mm cluster tolerance) except a 5 mm lowest object height (the
-        pipeline's 12 mm would hide a lying mobile phone, 8-20 mm thick, while this chapter's
-        depth noise is about 1 mm at the camera's distances).
+        RANSAC iterations, 15 mm cluster tolerance) except an 8 mm lowest object height. One
+        height serves every view, and no height serves all: the pipeline's 12 mm hides most of
+        a lying mobile phone (8-20 mm thick), while 5 mm lets the table's depth noise in on the
+        farther views (0.5 pixel of disparity noise is 2 mm of depth at 0.35 m, 5 mm at 0.55 m).
     imperfect_missing, imperfect_extra : a mask is *imperfect* when it misses more than this share
         of the object's true pixels, or more than this share of its pixels are not the object's.
     """
 
-    tabletop: TabletopParams = field(default_factory=lambda: TabletopParams(min_height=0.005))
+    tabletop: TabletopParams = field(default_factory=lambda: TabletopParams(min_height=0.008))
     imperfect_missing: float = 0.2
     imperfect_extra: float = 0.1
 

@@ -1,0 +1,71 @@
+"""The experiments of chapter 8 shared by the paper-scale run (:mod:`recoglib.cues.reproduce`)
+and the chapter (Madry et al. 2012, sections IV-B to IV-D): the database of every object's
+views, the live subset the chapter recomputes within its time budget, the segmentation table,
+and the choice of the best integration.
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from recoglib.results import run_parallel
+
+from .catalogue import load_cue_catalogue
+from .dataset import DESCRIPTORS, ViewParams, object_views
+from .protocol import ProtocolParams, run_repetition
+
+__all__ = [
+    "LIVE_CATEGORIES",
+    "N_SCENES",
+    "REPETITIONS",
+    "best_integration",
+    "database",
+    "live_subset",
+    "segmentation_table",
+]
+
+#: Repetitions over random object choices (the paper: five).
+REPETITIONS = 5
+#: Natural scenes (the paper: ten).
+N_SCENES = 10
+#: Categories of the live subset: the paper's hardest look-alike pair, ball and citrus (20 objects).
+LIVE_CATEGORIES = ("ball", "citrus")
+
+
+def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1) -> dict:
+    """``name -> ObjectViews`` of the catalogue's objects (of ``categories`` only, if given)."""
+    params = ViewParams() if params is None else params
+    objects = [o for o in load_cue_catalogue() if categories is None or o.category in categories]
+    views = run_parallel(_views, [(o, params) for o in objects], n_jobs=n_jobs, desc="views")
+    return {o.name: v for o, v in zip(objects, views)}
+
+
+def _views(task):
+    obj, params = task
+    return object_views(obj, params)
+
+
+def live_subset(params: ProtocolParams | None = None) -> pd.DataFrame:
+    """Rates of repetition 0 on :data:`LIVE_CATEGORIES` (what the chapter recomputes live)."""
+    params = ProtocolParams() if params is None else params
+    rows, _ = run_repetition(database(LIVE_CATEGORIES), 0, params)
+    return pd.DataFrame(rows)
+
+
+def best_integration(rows: pd.DataFrame):
+    """``(cues, rule)`` of the integration with the best mean Setup-50 rate."""
+    s50 = rows[(rows["setup"] == 4) & (rows["kind"] != "single")]
+    best = s50.groupby(["cues", "rule"])["rate"].mean().idxmax()
+    return tuple(best[0].split("+")), best[1]
+
+
+def segmentation_table(db: dict) -> pd.DataFrame:
+    """One row per object and view: segmentation quality and the descriptors' failure codes."""
+    rows = []
+    for name, v in db.items():
+        for k in range(len(v.quality["iou"])):
+            row = {"object": name, "category": v.obj.category, "view": k}
+            row.update({q: v.quality[q][k].item() for q in ("missing", "extra", "iou", "imperfect", "n_points", "arm")})
+            row.update({f"failure_{d}": v.failures[d][k] for d in DESCRIPTORS})
+            rows.append(row)
+    return pd.DataFrame(rows)

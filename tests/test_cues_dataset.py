@@ -1,0 +1,68 @@
+"""recoglib.cues.dataset and segmentation: views through the arm, content-keyed descriptor cache,
+and the table-top segmentation's failures on thin objects."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from recoglib.cues import (
+    DESCRIPTOR_VERSION,
+    DescriptorParams,
+    SegmentationParams,
+    ViewParams,
+    descriptor_key,
+    load_cue_catalogue,
+    object_place,
+    random_lighting,
+    segment_view,
+    segmentation_quality,
+    view_keys,
+)
+from recoglib.sim import ObjectSpec
+from recoglib.sim.scene import TABLE
+from recoglib.tabletop import TabletopParams
+from recoglib.views import Viewpoint, ViewSource
+
+OBJECTS = load_cue_catalogue()
+
+
+def test_descriptor_key_follows_views_and_parameters_not_code():
+    obj = OBJECTS[0]
+    p = ViewParams()
+    key = descriptor_key(obj, p)
+    assert key == descriptor_key(obj, ViewParams()) and DESCRIPTOR_VERSION in "cues-descriptors-2"
+    assert key != descriptor_key(obj, dataclasses.replace(p, descriptors=DescriptorParams(grid_step=8)))
+    seg = SegmentationParams(tabletop=TabletopParams(min_height=0.01))
+    assert key != descriptor_key(obj, dataclasses.replace(p, segmentation=seg))
+    assert key != descriptor_key(obj, dataclasses.replace(p, disparity_std_px=0.3))  # the views change
+    assert key != descriptor_key(OBJECTS[1], p)
+    keys = view_keys(obj, p)
+    assert len(keys) == 16 and len(set(keys)) == 16  # every view its own content
+    assert view_keys(obj, dataclasses.replace(p, lighting=False)) != keys
+
+
+def test_objects_stand_wholly_on_the_table_at_seeded_places():
+    places = np.array([object_place(o) for o in OBJECTS])
+    assert places.tolist() == [list(object_place(o)) for o in OBJECTS]
+    for o, xy in zip(OBJECTS, places):
+        assert TABLE.contains(xy, margin=0.5 * float(np.hypot(*o.spec.extents[:2])))
+    assert places[:, 0].max() - places[:, 0].min() > 0.35 and places[:, 1].max() - places[:, 1].min() > 0.5
+
+
+def test_random_lighting_is_seeded_and_lights_from_above():
+    a, b = random_lighting(3), random_lighting(3)
+    assert a == b and a != random_lighting(4) and a.direction[2] >= 0.5 and not a.shadow
+    assert all(0.8 <= c <= 1.15 for c in a.colour) and 0.3 <= a.ambient <= 0.6
+
+
+@pytest.mark.parametrize("thickness, lost", [(0.006, True), (0.06, False)])
+def test_the_lowest_object_height_cuts_thin_lying_objects(tmp_path, monkeypatch, thickness, lost):
+    monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
+    phone = ObjectSpec("slab", "box", (0.12, 0.06, thickness), color=(0.2, 0.3, 0.8))
+    with ViewSource(with_depth=True, with_truth=True, background="lab", crop_level=-1) as src:
+        view = src.view(phone, Viewpoint(0.0, 35.0, distance=0.35))
+    params = SegmentationParams()
+    assert params.tabletop.min_height == 0.008
+    q = segmentation_quality(segment_view(view.camera_image(), params).mask, view.truth, params)
+    assert q["imperfect"] == lost and (q["missing"] > 0.2) == lost
