@@ -13,8 +13,8 @@ distance that makes the object span about the same share of the image, and looks
 centre (:meth:`recoglib.sim.Rig.look_at` through :class:`recoglib.views.ViewSource`). **Rule for a
 view the arm cannot reach** (out of reach, hand on the table, or the arm settling more than 3 mm /
 0.5 deg off): :class:`~recoglib.views.ViewSource`'s own rule -- the same viewpoint from a free
-camera, recorded per view (``quality["arm"]`` is False); with the default region every view is
-reached.
+camera, recorded per view (``quality["arm"]`` is False). It happens to small objects standing
+near the robot, whose short camera distance would bring the wrist too close to the shoulder.
 
 **Sensing.** Depth carries the noise of a stereo matcher (``disparity_std_px``; the depth error
 grows with the square of the distance), colour a Gaussian pixel noise; each view is lit by its
