@@ -9,6 +9,7 @@ Modules: :mod:`~recoglib.cues.catalogue` (the 14 x 10 household objects),
 :mod:`~recoglib.cues.classifiers` (one-against-all chi-square SVMs with eq. 1, eq. 2 fusion,
 evidence SVMs), :mod:`~recoglib.cues.dataset` (the cached 16-view database),
 :mod:`~recoglib.cues.protocol` (the 4:1:1:4 protocol and Setup-N),
+:mod:`~recoglib.cues.categoriser` (the integrated categoriser as one estimator, with a reject option),
 :mod:`~recoglib.cues.reproduce` (the paper-scale run).
 """
 
@@ -22,6 +23,13 @@ from .catalogue import (
     CueObject,
     load_cue_catalogue,
     write_catalogue,
+)
+from .categoriser import (
+    CandidateCategory,
+    CategoriserParams,
+    CueCategoriser,
+    candidate_histograms,
+    fit_categoriser,
 )
 from .classifiers import (
     NONLINEAR_KERNELS,
@@ -77,6 +85,9 @@ from .segmentation import (
 __all__ = [
     "CATALOGUE_PATH",
     "CATEGORIES",
+    "CandidateCategory",
+    "CategoriserParams",
+    "CueCategoriser",
     "DESCRIPTORS",
     "FAILURE_REASONS",
     "INSTANCES",
@@ -96,11 +107,13 @@ __all__ = [
     "ViewParams",
     "Vocabulary",
     "bag_of_words",
+    "candidate_histograms",
     "chi_square_distance",
     "chi_square_kernel",
     "combinations",
     "confidence",
     "dense_sift",
+    "fit_categoriser",
     "fit_temperature",
     "fpfh",
     "histogram_intersection_kernel",

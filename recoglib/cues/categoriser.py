@@ -1,0 +1,469 @@
+"""The integrated 2D-3D categoriser as one estimator (chapter 8, Madry et al. 2012, sections III-C
+and III-D), with a reject option, for a segmented candidate of a scene (chapter 10).
+
+:class:`CueCategoriser` holds the whole system of chapter 8 for a chosen set of cues: per cue a
+:class:`~recoglib.cues.ChiSquareSVM` (one-against-all chi-square SVMs) whose evidences are the
+softmax of eq. 1's ``D_j(x) / tau``, and an :class:`~recoglib.cues.EvidenceFusion` that integrates
+the cues' evidences by eq. 2 (the chapter's best: the weighted product of opponentSIFT, HoG and
+FPFH). ``X`` holds, per sample, the cues' bags of words side by side, each block as long as its
+:class:`~recoglib.cues.Vocabulary` encodes.
+
+**Roles of the data.** As in the chapter's protocol, ``fit`` trains the single-cue SVMs on the
+``"train"`` rows, chooses each SVM's ``C`` and fits its temperature on the ``"val_single"`` rows,
+and searches the weights of eq. 2 on the ``"val_integration"`` rows (``role`` gives one per row;
+without it every row plays every role).
+
+**Reject option.** The integrated confidence of a sample is eq. 1's margin taken on the logarithms
+of the integrated supports ``S_j`` of eq. 2: ``C(x) = log S_{j*}(x) - max_{j != j*} log S_j(x)``
+(>= 0). For the product rule ``log S_j`` is, up to a constant, ``sum_i w_i D_ij(x) / tau_i``, so
+``C`` is eq. 1 on the weighted sum of the cues' calibrated ``D_j``; on the supports themselves the
+margin would saturate at 1 (product supports are nearly one-hot). A sample whose
+confidence is below ``threshold_`` is answered :data:`recoglib.evaluation.UNKNOWN`. With
+``threshold=None`` the threshold is chosen on the ``"val_integration"`` rows, which may include
+views of objects of categories never taught (label :data:`~recoglib.evaluation.UNKNOWN`, used for
+nothing else): the threshold that maximises the mean of the share of known views answered
+correctly and the share of unknown views rejected (ties: the lowest); without unknown rows it is 0
+(nothing is rejected).
+
+:func:`fit_categoriser` builds the system from the chapter's view database
+(:func:`recoglib.cues.object_views`): vocabularies on the training objects' views, bags of words
+of every view, and the fit above; the fitted categoriser is cached on disk under
+``cache_dir("capstone")``, keyed by a hash of the objects' specs, the parameters and the source of
+the code that makes it. :meth:`CueCategoriser.categorise` describes a segmented candidate (RGB
+image, mask, points) with the cues and categorises it.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import pickle
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from recoglib.evaluation import UNKNOWN, reject_label_for
+from recoglib.paths import cache_dir
+
+from .bow import Vocabulary
+from .catalogue import CueObject
+from .classifiers import RULES, ChiSquareSVM, EvidenceFusion, confidence, fit_temperature
+from .dataset import DESCRIPTORS, ObjectViews, ViewParams, object_views
+from .descriptors import DescriptorParams, dense_sift, fpfh, hog, opponent_sift
+
+__all__ = [
+    "CandidateCategory",
+    "CategoriserParams",
+    "CueCategoriser",
+    "candidate_histograms",
+    "fit_categoriser",
+]
+
+#: The roles a training row can play (``CueCategoriser.fit``'s ``role``).
+ROLES = ("train", "val_single", "val_integration")
+_FUNCS_2D = {"SIFT": dense_sift, "opponentSIFT": opponent_sift, "HoG": hog}
+
+
+@dataclass(frozen=True)
+class CandidateCategory:
+    """The categoriser's answer for one candidate.
+
+    - ``label``: the category, or :data:`~recoglib.evaluation.UNKNOWN` when the confidence is below the threshold.
+    - ``best``: the category of highest integrated support (whatever the confidence).
+    - ``confidence``: the integrated confidence (eq. 1's margin on the logarithms of eq. 2's supports), >= 0.
+    - ``support``: the integrated support of every taught category (sums to one).
+    - ``failed_cues``: the cues that could not be computed for the candidate (their histograms are zero).
+    """
+
+    label: str
+    best: str
+    confidence: float
+    support: dict[str, float]
+    failed_cues: tuple[str, ...] = ()
+
+    @property
+    def rejected(self) -> bool:
+        return self.label == UNKNOWN
+
+
+class CueCategoriser(ClassifierMixin, BaseEstimator):
+    """Integrated 2D-3D categoriser: single-cue chi-square SVMs (eq. 1's evidences) fused by eq. 2,
+    with a reject option (module docstring).
+
+    Parameters
+    ----------
+    cues : names of the cues whose histograms ``X`` holds side by side, in order.
+    vocabularies : ``None`` or one :class:`~recoglib.cues.Vocabulary` per cue; their lengths split
+        ``X`` into the cues' blocks and :meth:`categorise` encodes with them. ``None``: ``X``
+        splits into ``len(cues)`` blocks of equal length.
+    rule : eq. 2's function, ``"sum"``, ``"product"`` or ``"max"``.
+    C_grid : the SVMs' ``C`` tried on the single-cue validation rows (most right, then the smaller).
+    weight_step : grid step of eq. 2's weight search.
+    threshold : the reject threshold on the integrated confidence; ``None`` chooses it on the
+        integration validation rows.
+    descriptors : the descriptors' parameters :meth:`categorise` uses (those of the training views).
+    """
+
+    def __init__(
+        self,
+        cues=("opponentSIFT", "HoG", "FPFH"),
+        vocabularies=None,
+        rule: str = "product",
+        C_grid=(1.0, 10.0, 100.0),
+        weight_step: float = 0.1,
+        threshold: float | None = None,
+        descriptors: DescriptorParams | None = None,
+    ):
+        self.cues = cues
+        self.vocabularies = vocabularies
+        self.rule = rule
+        self.C_grid = C_grid
+        self.weight_step = weight_step
+        self.threshold = threshold
+        self.descriptors = descriptors
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.positive_only = True
+        return tags
+
+    # -- blocks of X ---------------------------------------------------------------------------
+    def _lengths(self, n_features: int) -> list[int]:
+        cues = tuple(self.cues)
+        if not cues:
+            raise ValueError("cues must name at least one cue, got none")
+        if self.vocabularies is not None:
+            if len(self.vocabularies) != len(cues):
+                raise ValueError(f"need one vocabulary per cue ({len(cues)}), got {len(self.vocabularies)}")
+            lengths = [int(v.length) for v in self.vocabularies]
+        else:
+            if n_features % len(cues):
+                raise ValueError(f"X's {n_features} columns do not split into {len(cues)} cues of equal length")
+            lengths = [n_features // len(cues)] * len(cues)
+        if sum(lengths) != n_features:
+            raise ValueError(f"X must have {sum(lengths)} columns (the cues' histograms), got {n_features}")
+        return lengths
+
+    def _blocks(self, X) -> list[np.ndarray]:
+        return [X[:, a:b] for a, b in self.block_bounds_]
+
+    # -- fit ------------------------------------------------------------------------------------
+    def fit(self, X, y, role=None):
+        """Fit on histograms ``X`` (n x sum of the cues' lengths) with categories ``y``; ``role``
+        (n,) names each row's role (:data:`ROLES`); rows labelled
+        :data:`~recoglib.evaluation.UNKNOWN` may only be ``"val_integration"`` rows."""
+        X, y = validate_data(self, X, y, dtype=float, ensure_min_samples=2)
+        check_classification_targets(y)
+        if X.min() < 0:
+            raise ValueError(
+                f"Negative values in data passed to CueCategoriser: it needs histograms (>= 0), "
+                f"got a minimum of {float(X.min())}"
+            )
+        if self.rule not in RULES:
+            raise ValueError(f"rule must be one of {RULES}, got {self.rule!r}")
+        if self.threshold is not None and not (np.isfinite(float(self.threshold)) and float(self.threshold) >= 0):
+            raise ValueError(
+                f"threshold must be a finite number >= 0 (a log-support margin), got {float(self.threshold)}"
+            )
+        n = len(X)
+        roles = np.full(n, "all", dtype=object) if role is None else np.asarray(role, dtype=object)
+        if roles.shape != (n,):
+            raise ValueError(f"role must name one role per row of X ({n}), got shape {roles.shape}")
+        bad = sorted(set(roles.tolist()) - set(ROLES) - ({"all"} if role is None else set()))
+        if bad:
+            raise ValueError(f"roles must be among {ROLES}, got {bad}")
+        unknown = np.array([str(v) == UNKNOWN for v in y])
+        if (unknown & (roles != "val_integration") & (roles != "all")).any() or (role is None and unknown.any()):
+            raise ValueError(f"{UNKNOWN!r} rows (categories never taught) can only be 'val_integration' rows")
+
+        def rows(name):
+            sel = ((roles == name) | (roles == "all")) & ~unknown
+            if not sel.any():
+                raise ValueError(f"no {name!r} rows of a taught category")
+            return sel
+
+        tr, v1, v2 = rows("train"), rows("val_single"), rows("val_integration")
+        self.classes_ = np.unique(y[tr])
+        if len(self.classes_) < 2:
+            raise ValueError(f"a classifier needs at least two classes in y, got 1 class: {self.classes_[0]!r}")
+        for name, sel in (("val_single", v1), ("val_integration", v2)):
+            extra = sorted(set(y[sel].tolist()) - set(self.classes_.tolist()))
+            if extra:
+                raise ValueError(f"{name} rows have categories with no training rows: {extra}")
+        lengths = self._lengths(X.shape[1])
+        edges = np.concatenate([[0], np.cumsum(lengths)])
+        self.block_bounds_ = [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
+        blocks = self._blocks(X)
+        self.classifiers_ = []
+        for B in blocks:
+            best = None
+            for C in self.C_grid:
+                clf = ChiSquareSVM(C=float(C), class_weight="balanced").fit(B[tr], y[tr])
+                acc = float(np.mean(clf.predict(B[v1]) == y[v1]))
+                if best is None or acc > best[0]:
+                    best = (acc, clf)
+            clf = best[1]
+            clf.set_params(temperature=fit_temperature(clf.D(B[v1]), np.searchsorted(clf.classes_, y[v1])))
+            self.classifiers_.append(clf)
+        E = self._evidences(blocks)
+        self.fusion_ = EvidenceFusion(n_cues=len(blocks), rule=self.rule, step=self.weight_step).fit(E[v2], y[v2])
+        if self.threshold is not None:
+            self.threshold_ = float(self.threshold)
+        else:
+            val = (roles == "val_integration") | (roles == "all")
+            self.threshold_ = self._choose_threshold(E[val], y[val], unknown[val])
+        return self
+
+    def _evidences(self, blocks) -> np.ndarray:
+        return np.hstack([clf.predict_proba(B) for clf, B in zip(self.classifiers_, blocks)])
+
+    def _log_supports(self, E) -> np.ndarray:
+        """Logarithms of eq. 2's supports, up to a per-sample constant (n x M); for the product rule
+        computed without the exponential, so that no support underflows to zero."""
+        M = len(self.classes_)
+        if self.rule == "product":
+            logE = np.log(np.maximum(E.reshape(len(E), -1, M), 1e-300))
+            return np.einsum("nlm,l->nm", logE, self.fusion_.weights_)
+        return np.log(np.maximum(self.fusion_.predict_proba(E), 1e-300))
+
+    def _choose_threshold(self, E, y, unknown) -> float:
+        if not unknown.any():
+            return 0.0
+        L = self._log_supports(E)
+        conf = confidence(L)
+        right = (self.classes_[L.argmax(1)] == y) & ~unknown
+        cands = np.unique(np.concatenate([[0.0], conf, conf + 1e-9]))
+        best = None
+        for t in cands:
+            accept = conf >= t
+            score = 0.5 * float(np.mean((right & accept)[~unknown])) + 0.5 * float(np.mean(~accept[unknown]))
+            if best is None or score > best[0] + 1e-12:
+                best = (score, float(t))
+        return best[1]
+
+    # -- predict ----------------------------------------------------------------------------------
+    def _check(self, X) -> np.ndarray:
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=float, reset=False)
+        if X.min(initial=0.0) < 0:
+            raise ValueError(
+                f"Negative values in data passed to CueCategoriser: it needs histograms (>= 0), "
+                f"got a minimum of {float(X.min())}"
+            )
+        return X
+
+    def cue_evidences(self, X) -> dict[str, np.ndarray]:
+        """Each cue's evidences (n x M over ``classes_``): eq. 1's ``softmax(D_j / tau)``."""
+        X = self._check(X)
+        return {c: clf.predict_proba(B) for c, clf, B in zip(self.cues, self.classifiers_, self._blocks(X))}
+
+    def predict_proba(self, X) -> np.ndarray:
+        """Eq. 2's integrated, normalised supports over ``classes_``."""
+        X = self._check(X)
+        return self.fusion_.predict_proba(self._evidences(self._blocks(X)))
+
+    def confidence(self, X) -> np.ndarray:
+        """The integrated confidence: eq. 1's margin on the logarithms of eq. 2's supports (>= 0)."""
+        X = self._check(X)
+        return confidence(self._log_supports(self._evidences(self._blocks(X))))
+
+    def predict(self, X) -> np.ndarray:
+        """The category of highest support, or the reject answer (:data:`~recoglib.evaluation.UNKNOWN`
+        for string categories) where the confidence is below ``threshold_``."""
+        S = self.predict_proba(X)
+        best = self.classes_[S.argmax(1)]
+        reject = self.confidence(X) < self.threshold_
+        if not reject.any():
+            return best
+        out = best.astype(object)
+        out[reject] = reject_label_for(self.classes_)
+        return out
+
+    # -- a segmented candidate -----------------------------------------------------------------
+    def histograms(self, rgb, mask, points, viewpoint=None) -> tuple[np.ndarray, tuple[str, ...]]:
+        """The candidate's row of ``X`` (1 x n_features) and the cues that could not be computed."""
+        check_is_fitted(self)
+        if self.vocabularies is None:
+            raise ValueError("categorise needs the vocabularies (fit_categoriser sets them)")
+        return candidate_histograms(rgb, mask, points, viewpoint, self.cues, self.vocabularies, self.descriptors)
+
+    def categorise(self, rgb, mask, points, viewpoint=None) -> CandidateCategory:
+        """Describe a segmented candidate -- RGB image (H x W x 3 uint8), its mask (H x W) and its
+        points (N x 3, world; ``viewpoint`` the camera centre) -- and categorise it."""
+        x, failed = self.histograms(rgb, mask, points, viewpoint)
+        S = self.predict_proba(x)[0]
+        c = float(self.confidence(x)[0])
+        best = str(self.classes_[int(np.argmax(S))])
+        return CandidateCategory(
+            label=best if c >= self.threshold_ else UNKNOWN,
+            best=best,
+            confidence=c,
+            support={str(k): float(v) for k, v in zip(self.classes_, S)},
+            failed_cues=failed,
+        )
+
+
+def candidate_histograms(
+    rgb, mask, points, viewpoint, cues, vocabularies, descriptors: DescriptorParams | None = None
+) -> tuple[np.ndarray, tuple[str, ...]]:
+    """The bags of words of one segmented candidate for ``cues`` (one ``Vocabulary`` each), side by
+    side (1 x total length), and the cues that could not be computed (no keypoint in the mask, too
+    few points for FPFH: their histograms are zero, as for a failed database view)."""
+    descriptors = DescriptorParams() if descriptors is None else descriptors
+    parts, failed = [], []
+    for cue, vocab in zip(cues, vocabularies):
+        if cue not in DESCRIPTORS:
+            raise ValueError(f"cue must be one of {DESCRIPTORS}, got {cue!r}")
+        try:
+            local = fpfh(points, viewpoint, descriptors) if cue == "FPFH" else _FUNCS_2D[cue](rgb, mask, descriptors)
+        except ValueError:
+            local = None
+        if local is None or len(local) == 0:
+            parts.append(np.zeros(vocab.length))
+            failed.append(cue)
+        else:
+            parts.append(vocab.encode(local))
+    return np.concatenate(parts)[None, :], tuple(failed)
+
+
+@dataclass(frozen=True)
+class CategoriserParams:
+    """How :func:`fit_categoriser` builds a :class:`CueCategoriser` from the view database.
+
+    - ``cues``: the cues integrated (the chapter's best: opponentSIFT, HoG, FPFH).
+    - ``rule``: eq. 2's rule (the chapter's best: ``"product"``).
+    - ``words``: vocabulary size per cue, as ``(cue, words)`` pairs (the chapter's sizes).
+    - ``pyramid_levels``: spatial-pyramid levels of the 2D cues (FPFH: a plain bag of words).
+    - ``vocabulary_sample``: descriptors sampled to fit a vocabulary.
+    - ``C_grid``: the SVMs' ``C`` tried on the single-cue validation views.
+    - ``weight_step``: grid step of eq. 2's weight search.
+    - ``threshold``: a fixed reject threshold, or ``None`` to choose it on the integration validation views.
+    - ``views``: how the database views are taken (8 views 45 deg apart per object).
+    - ``seed``: seed of the vocabularies' k-means.
+    """
+
+    cues: tuple[str, ...] = ("opponentSIFT", "HoG", "FPFH")
+    rule: str = "product"
+    words: tuple[tuple[str, int], ...] = (("SIFT", 100), ("opponentSIFT", 100), ("HoG", 60), ("FPFH", 50))
+    pyramid_levels: int = 2
+    vocabulary_sample: int = 20000
+    C_grid: tuple[float, ...] = (1.0, 10.0, 100.0)
+    weight_step: float = 0.1
+    threshold: float | None = None
+    views: ViewParams = field(default_factory=lambda: ViewParams(n_views=8))
+    seed: int = 0
+
+    def __post_init__(self):
+        unknown = sorted(set(self.cues) - set(DESCRIPTORS))
+        if not self.cues or unknown:
+            raise ValueError(f"cues must be a non-empty subset of {DESCRIPTORS}, got {self.cues!r}")
+        if self.rule not in RULES:
+            raise ValueError(f"rule must be one of {RULES}, got {self.rule!r}")
+        missing = sorted(set(self.cues) - {c for c, _ in self.words})
+        if missing:
+            raise ValueError(f"words must give a vocabulary size for every cue, missing {missing}")
+
+
+@functools.lru_cache(maxsize=1)
+def _source_digest() -> str:
+    """SHA-256 of the code a fitted categoriser depends on (the view database's, the bag of words',
+    the classifiers' and this module's)."""
+    h = hashlib.sha256()
+    root = Path(__file__).resolve().parents[1]
+    names = ("categoriser.py", "classifiers.py", "kernels.py", "bow.py", "descriptors.py", "dataset.py")
+    for path in [root / "tabletop.py"] + [root / "cues" / n for n in names]:
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _encode_views(views: ObjectViews, cue: str, vocab: Vocabulary) -> np.ndarray:
+    return np.array(
+        [
+            vocab.encode(d) if views.failures[cue][k] == "" and len(d) else np.zeros(vocab.length)
+            for k, d in enumerate(views.descriptors[cue])
+        ]
+    )
+
+
+def fit_categoriser(
+    train: list[CueObject],
+    val_single: list[CueObject],
+    val_integration: list[CueObject],
+    unknown: list[CueObject] = (),
+    params: CategoriserParams = CategoriserParams(),
+) -> CueCategoriser:
+    """A :class:`CueCategoriser` fitted on the view database of the objects given per role
+    (``unknown``: objects of categories never taught, with the integration validation views, to
+    choose the reject threshold). Every category of ``val_single`` and ``val_integration`` must have
+    training objects. Cached on disk (module docstring)."""
+    groups = {"train": list(train), "val_single": list(val_single), "val_integration": list(val_integration)}
+    for name, objs in groups.items():
+        if not objs:
+            raise ValueError(f"{name} needs at least one object, got none")
+    taught = {o.category for o in groups["train"]}
+    clash = sorted({o.name for o in unknown if o.category in taught})
+    if clash:
+        raise ValueError(f"unknown objects must be of categories never taught, got {clash}")
+    names = [o.name for objs in (*groups.values(), unknown) for o in objs]
+    if len(set(names)) != len(names):
+        raise ValueError("an object may play only one role (train, validation, unknown)")
+    payload = {
+        "objects": {r: [o.spec.to_dict() | {"name": o.name} for o in objs] for r, objs in groups.items()},
+        "unknown": [o.spec.to_dict() | {"name": o.name} for o in unknown],
+        "categories": [[o.name, o.category] for objs in (*groups.values(), unknown) for o in objs],
+        "params": asdict(params),
+        "src": _source_digest(),
+    }
+    key = hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()[:20]
+    path = cache_dir("capstone") / f"categoriser-{key}.pkl"
+    if path.exists():
+        with path.open("rb") as f:
+            return pickle.load(f)
+    model = _fit(groups, list(unknown), params)
+    tmp = path.with_suffix(".tmp")
+    with tmp.open("wb") as f:
+        pickle.dump(model, f)
+    tmp.replace(path)
+    return model
+
+
+def _fit(groups: dict, unknown: list, params: CategoriserParams) -> CueCategoriser:
+    db = {o.name: object_views(o, params.views) for objs in (*groups.values(), unknown) for o in objs}
+    words = dict(params.words)
+    vocabs = []
+    for i, cue in enumerate(params.cues):
+        descs = [
+            d for o in groups["train"] for d, f in zip(db[o.name].descriptors[cue], db[o.name].failures[cue]) if f == ""
+        ]
+        levels = 1 if cue == "FPFH" else params.pyramid_levels
+        vocabs.append(
+            Vocabulary.fit(
+                descs, words[cue], levels, params.vocabulary_sample, seed=np.random.SeedSequence([params.seed, i])
+            )
+        )
+    X, y, role = [], [], []
+    members = [(r, o) for r, objs in groups.items() for o in objs] + [("unknown", o) for o in unknown]
+    for r, o in members:
+        H = np.hstack([_encode_views(db[o.name], cue, v) for cue, v in zip(params.cues, vocabs)])
+        if r == "train":  # a view with a failed cue is left out of training
+            ok = np.all([np.array(db[o.name].failures[c]) == "" for c in params.cues], axis=0)
+            H = H[ok]
+        X.append(H)
+        y += [UNKNOWN if r == "unknown" else o.category] * len(H)
+        role += ["val_integration" if r == "unknown" else r] * len(H)
+    model = CueCategoriser(
+        cues=tuple(params.cues),
+        vocabularies=tuple(vocabs),
+        rule=params.rule,
+        C_grid=tuple(params.C_grid),
+        weight_step=params.weight_step,
+        threshold=params.threshold,
+        descriptors=params.views.descriptors,
+    )
+    return model.fit(np.vstack(X), np.array(y, dtype=object), role=np.array(role, dtype=object))
