@@ -86,4 +86,11 @@ sphinx:
     math_number_all: false
     html_show_sourcelink: true
     nb_merge_streams: true
+    # Widgets (recoglib.widgets) need a kernel: their cells are `remove-output` in the book, and
+    # the widget manager is never loaded from a CDN (myst-nb's default) -- the book needs no network.
+    nb_ipywidgets_js: {}
+    # A 3D figure (recoglib.plotting3d) is stored as plotly JSON, which a live JupyterLab draws,
+    # and as HTML without plotly.js, which the book shows with the plotly.min.js it serves.
+    nb_mime_priority_overrides:
+      - ["html", "text/html", 0]
     suppress_warnings: ["mystnb.unknown_mime_type"]

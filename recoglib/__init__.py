@@ -36,7 +36,8 @@ Shared parts every chapter uses:
 - :mod:`recoglib.results` -- ``run_parallel`` (joblib, Dask-ready), stored results for
   ``make reproduce`` and the stored-vs-live check;
 - :mod:`recoglib.plotting` -- the shared figure style, grouped bars, image grids;
-- :mod:`recoglib.plotting3d` -- interactive 3D point-cloud figures (plotly) for the book;
+- :mod:`recoglib.plotting3d` -- interactive 3D point-cloud figures (plotly) for the book and JupyterLab;
+- :mod:`recoglib.widgets` -- live explorers: a figure redrawn as the reader moves a slider;
 - :mod:`recoglib.progress` -- progress bars for long loops, silent under test;
 - :mod:`recoglib.paths` -- data and cache folders.
 """

@@ -1,19 +1,28 @@
 """Interactive 3D figures of point clouds for the book (plotly), beside its static figures.
 
 :func:`cloud_figure` draws named point clouds (a segmented scene's object candidates, a view
-with its keypoints, a grasp-likelihood map coloured by likelihood) as a plotly figure a reader
-can rotate and zoom; :func:`show_cloud_figure` shows it in a notebook as HTML that
+with its keypoints, a grasp-likelihood map coloured by likelihood, a box's triangulated
+corners) as a plotly figure a reader can rotate and zoom; :func:`show_cloud_figure` shows it as
+one notebook output with two forms of the same figure:
 
-* does not carry plotly.js: the built book serves ``plotly.min.js`` once, as a static file
-  (``book/_ext/recoglib_book.py`` copies it from the installed plotly package and loads it on
-  the pages that hold a figure), so the book needs no network and no kernel;
-* is the same text on every run: the figure's ``div`` id is a hash of the figure itself (plotly
-  picks a random one otherwise), so ``pytest --nbval`` can compare the stored output.
+* ``application/vnd.plotly.v1+json``, plotly's own figure JSON, which a live JupyterLab (or
+  Notebook 7, VS Code) draws with the plotly renderer that the plotly package installs, with no
+  plotly.js in the output;
+* ``text/html``, an HTML fragment without plotly.js, which the built book shows: it serves
+  ``plotly.min.js`` once, as a static file (``book/_ext/recoglib_book.py`` copies it from the
+  installed plotly package and loads it on the pages that hold a figure), so the book needs no
+  network and no kernel; ``_config.yml`` (``nb_mime_priority_overrides``) makes the book
+  prefer this form.
+
+Both are the same text on every run -- the figure's ``div`` id is a hash of the figure itself
+(plotly picks a random one otherwise), and the JSON has no random trace ids -- so
+``pytest --nbval`` compares the stored output.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 from collections.abc import Mapping
 
 import numpy as np
@@ -22,10 +31,21 @@ import plotly.graph_objects as go
 from recoglib import rng
 from recoglib.validation import integer, positive
 
-__all__ = ["PLOTLY_CONFIG", "cloud_figure", "figure_html", "show_cloud_figure"]
+__all__ = [
+    "PLOTLY_CONFIG",
+    "PLOTLY_MIME",
+    "CloudFigure",
+    "cloud_figure",
+    "figure_html",
+    "figure_json",
+    "show_cloud_figure",
+]
 
 #: Plotly's options for the figures in the book: no logo, no link to the plotly cloud.
 PLOTLY_CONFIG = {"displaylogo": False, "responsive": True}
+
+#: The MIME type of plotly's figure JSON, which JupyterLab's plotly renderer draws.
+PLOTLY_MIME = "application/vnd.plotly.v1+json"
 
 
 def _cloud(name: str, points) -> np.ndarray:
@@ -135,12 +155,49 @@ def figure_html(fig: go.Figure) -> str:
     return fig.to_html(full_html=False, include_plotlyjs=False, div_id=div_id, config=PLOTLY_CONFIG)
 
 
-def show_cloud_figure(fig: go.Figure):
-    """Show ``fig`` in a notebook as :func:`figure_html` (an ``IPython.display.HTML`` object).
+def figure_json(fig: go.Figure) -> dict:
+    """The figure as plotly's JSON (``data``, ``layout`` and :data:`PLOTLY_CONFIG` as ``config``).
 
-    plotly.js is not in the output: the built book loads it once, from its static files. In a
-    live notebook use ``fig.show()`` instead to get plotly's own renderer.
+    Arrays are encoded as plotly's typed arrays (base64), so the JSON is compact and the same
+    on every run.
     """
-    from IPython.display import HTML
+    return {**json.loads(fig.to_json()), "config": dict(PLOTLY_CONFIG)}
 
-    return HTML(figure_html(fig))
+
+class CloudFigure:
+    """A plotly figure shown in a notebook as plotly's JSON (live) and as HTML (the book).
+
+    ``_repr_mimebundle_`` gives ``application/vnd.plotly.v1+json`` (:func:`figure_json`),
+    ``text/html`` (:func:`figure_html`) and a one-line ``text/plain`` naming the figure and its
+    traces.
+
+    Attributes
+    ----------
+    figure
+        The plotly ``Figure``.
+    html
+        Its HTML fragment (:func:`figure_html`).
+    """
+
+    def __init__(self, figure: go.Figure):
+        if not isinstance(figure, go.Figure):
+            raise ValueError(f"CloudFigure needs a plotly Figure, got {type(figure).__name__}")
+        self.figure = figure
+        self.html = figure_html(figure)
+
+    def __repr__(self) -> str:
+        title = self.figure.layout.title.text or "untitled"
+        names = ", ".join(str(t.name) for t in self.figure.data)
+        return f"interactive 3D figure {title!r}: {len(self.figure.data)} clouds ({names})"
+
+    def _repr_mimebundle_(self, include=None, exclude=None) -> dict:
+        return {PLOTLY_MIME: figure_json(self.figure), "text/html": self.html, "text/plain": repr(self)}
+
+
+def show_cloud_figure(fig: go.Figure) -> CloudFigure:
+    """Show ``fig`` in a notebook: the cell's output is the :class:`CloudFigure` of ``fig``.
+
+    A live notebook draws it with plotly's renderer, the built book as :func:`figure_html`
+    with the ``plotly.min.js`` it serves; neither output carries plotly.js.
+    """
+    return CloudFigure(fig)

@@ -1,9 +1,11 @@
 """Tests of recoglib.plotting3d: the interactive point-cloud figures of the book."""
 
+import json
+
 import numpy as np
 import pytest
 
-from recoglib.plotting3d import cloud_figure, figure_html, show_cloud_figure
+from recoglib.plotting3d import PLOTLY_MIME, CloudFigure, cloud_figure, figure_html, figure_json, show_cloud_figure
 
 
 def _cloud(n, seed=0):
@@ -43,7 +45,7 @@ def test_html_has_a_stable_id_and_no_plotly_js():
     assert len(html) < 20_000 and "cdn.plot.ly" not in html
     other = figure_html(cloud_figure({"c": _cloud(50, 1)}))
     assert other.split('id="')[1][:20] != html.split('id="')[1][:20]
-    assert show_cloud_figure(fig).data == html
+    assert show_cloud_figure(fig).html == html
 
 
 @pytest.mark.parametrize(
@@ -64,3 +66,23 @@ def test_html_has_a_stable_id_and_no_plotly_js():
 def test_bad_input_is_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):
         cloud_figure(**kwargs)
+
+
+def test_notebook_output_has_plotly_json_for_jupyterlab_and_html_for_the_book():
+    fig = cloud_figure({"box": _cloud(40), "corners": _cloud(8, 2)}, title="stereo box")
+    bundle = show_cloud_figure(fig)._repr_mimebundle_()
+    assert set(bundle) == {PLOTLY_MIME, "text/html", "text/plain"}
+    assert bundle["text/html"] == figure_html(fig) and "plotly-graph-div" in bundle["text/html"]
+    assert bundle["text/plain"] == "interactive 3D figure 'stereo box': 2 clouds (box, corners)"
+    spec = bundle[PLOTLY_MIME]
+    assert [t["name"] for t in spec["data"]] == ["box", "corners"] and spec["config"]["displaylogo"] is False
+    assert spec["layout"]["scene"]["aspectmode"] == "data"
+    text = json.dumps(spec, sort_keys=True)
+    assert "uid" not in text and "plotly.min.js" not in text and "cdn.plot.ly" not in text
+    again = cloud_figure({"box": _cloud(40), "corners": _cloud(8, 2)}, title="stereo box")
+    assert figure_json(again) == spec  # the same figure gives the same JSON: nbval compares it
+
+
+def test_cloud_figure_needs_a_plotly_figure():
+    with pytest.raises(ValueError, match="needs a plotly Figure, got dict"):
+        CloudFigure({"data": []})
