@@ -11,8 +11,10 @@ evidence SVMs), :mod:`~recoglib.cues.dataset` (the cached 16-view database),
 :mod:`~recoglib.cues.protocol` (the 4:1:1:4 protocol and Setup-N),
 :mod:`~recoglib.cues.scenes` (the natural scenes), :mod:`~recoglib.cues.experiments` (the
 database, the live subset and the tables shared by the chapter and the paper-scale run),
-:mod:`~recoglib.cues.figures` (Table II and Figs. 8-10) and :mod:`~recoglib.cues.reproduce`
-(the paper-scale run, ``python -m recoglib.cues.reproduce``; not imported here).
+:mod:`~recoglib.cues.figures` (Table II and Figs. 8-10),
+:mod:`~recoglib.cues.categoriser` (the integrated categoriser as one estimator, with a reject option)
+and :mod:`~recoglib.cues.reproduce` (the paper-scale run, ``python -m recoglib.cues.reproduce``;
+not imported here).
 """
 
 from __future__ import annotations
@@ -25,6 +27,13 @@ from .catalogue import (
     CueObject,
     load_cue_catalogue,
     write_catalogue,
+)
+from .categoriser import (
+    CandidateCategory,
+    CategoriserParams,
+    CueCategoriser,
+    candidate_histograms,
+    fit_categoriser,
 )
 from .classifiers import (
     NONLINEAR_KERNELS,
@@ -104,24 +113,27 @@ from .segmentation import (
 __all__ = [
     "CATALOGUE_PATH",
     "CATEGORIES",
+    "CandidateCategory",
+    "CategoriserParams",
+    "CueCategoriser",
+    "DESCRIPTORS",
+    "FAILURE_REASONS",
+    "INSTANCES",
+    "NONLINEAR_KERNELS",
+    "RULES",
     "ChiSquareSVM",
     "CueObject",
-    "DESCRIPTORS",
     "DESCRIPTOR_VERSION",
     "DescriptorParams",
     "EvidenceFusion",
     "EvidenceSVM",
-    "FAILURE_REASONS",
-    "INSTANCES",
     "LIVE_CATEGORIES",
     "LocalDescriptors",
-    "NONLINEAR_KERNELS",
     "N_SCENES",
     "ObjectSegment",
     "ObjectViews",
     "ProtocolParams",
     "REPETITIONS",
-    "RULES",
     "SceneParams",
     "SegmentationParams",
     "Split",
@@ -130,6 +142,7 @@ __all__ = [
     "bag_of_words",
     "best_integration",
     "categorise_scene",
+    "candidate_histograms",
     "chi_square_distance",
     "chi_square_kernel",
     "combinations",
@@ -138,6 +151,7 @@ __all__ = [
     "database",
     "dense_sift",
     "descriptor_key",
+    "fit_categoriser",
     "fit_temperature",
     "fpfh",
     "histogram_intersection_kernel",
