@@ -50,13 +50,21 @@ def _repetition(task):
 
 def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None) -> pd.DataFrame:
     """The natural scenes with the best integration (by the stored rates if ``rows`` is None),
-    its models from repetition 0 (retrained if ``models`` is None); written as ``cues_scenes``."""
+    its models from repetition 0 (retrained if ``models`` is None), categorised from the overview
+    image and by fixating every candidate (column ``view``); written as ``cues_scenes``."""
     t = time.perf_counter()
     rows = load_results("cues_rates") if rows is None else rows
     if models is None:
         models = run_repetition(database(), 0, params, keep_models=True)[2]
     best = best_integration(rows)
-    out = pd.DataFrame(natural_scenes(models, load_cue_catalogue(), best, n_scenes=N_SCENES))
+    objects = load_cue_catalogue()
+    out = pd.concat(
+        [
+            pd.DataFrame(natural_scenes(models, objects, best, n_scenes=N_SCENES, fixate=fixate)).assign(view=view)
+            for view, fixate in (("overview", False), ("fixated", True))
+        ],
+        ignore_index=True,
+    )
     write_results(
         "cues_scenes",
         out,
