@@ -72,12 +72,12 @@ from .descriptors import (
     opponent_sift,
 )
 from .experiments import (
-    LIVE_CATEGORIES,
+    LIVE_OBJECTS,
     N_SCENES,
     REPETITIONS,
     best_integration,
     database,
-    live_subset,
+    live_segmentation,
     segmentation_table,
 )
 from .figures import (
@@ -127,7 +127,7 @@ __all__ = [
     "DescriptorParams",
     "EvidenceFusion",
     "EvidenceSVM",
-    "LIVE_CATEGORIES",
+    "LIVE_OBJECTS",
     "LocalDescriptors",
     "N_SCENES",
     "ObjectSegment",
@@ -157,7 +157,7 @@ __all__ = [
     "histogram_intersection_kernel",
     "hog",
     "hyperplane_norm",
-    "live_subset",
+    "live_segmentation",
     "load_cue_catalogue",
     "mask_overlay",
     "method_name",

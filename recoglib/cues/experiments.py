@@ -12,15 +12,14 @@ from recoglib.results import run_parallel
 
 from .catalogue import load_cue_catalogue
 from .dataset import DESCRIPTORS, ViewParams, object_views
-from .protocol import ProtocolParams, run_repetition
 
 __all__ = [
-    "LIVE_CATEGORIES",
+    "LIVE_OBJECTS",
     "N_SCENES",
     "REPETITIONS",
     "best_integration",
     "database",
-    "live_subset",
+    "live_segmentation",
     "segmentation_table",
 ]
 
@@ -28,14 +27,21 @@ __all__ = [
 REPETITIONS = 5
 #: Natural scenes (the paper: ten).
 N_SCENES = 10
-#: Categories of the live subset: the paper's hardest look-alike pair, ball and citrus (20 objects).
-LIVE_CATEGORIES = ("ball", "citrus")
+#: The live subset the chapter recomputes within its time budget: one object of each kind of
+#: segmentation outcome the chapter discusses -- a lying phone (part missing), a tall bottle
+#: (background included), a ball and a citrus fruit (the paper's hardest look-alike pair).
+LIVE_OBJECTS = ("mobile_00", "bottle_00", "ball_00", "citrus_00")
 
 
-def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1) -> dict:
-    """``name -> ObjectViews`` of the catalogue's objects (of ``categories`` only, if given)."""
+def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1, names=None) -> dict:
+    """``name -> ObjectViews`` of the catalogue's objects (of ``categories`` only, or of the objects
+    called ``names`` only, if given)."""
     params = ViewParams() if params is None else params
-    objects = [o for o in load_cue_catalogue() if categories is None or o.category in categories]
+    objects = [
+        o
+        for o in load_cue_catalogue()
+        if (categories is None or o.category in categories) and (names is None or o.name in names)
+    ]
     views = run_parallel(_views, [(o, params) for o in objects], n_jobs=n_jobs, desc="views")
     return {o.name: v for o, v in zip(objects, views)}
 
@@ -45,11 +51,10 @@ def _views(task):
     return object_views(obj, params)
 
 
-def live_subset(params: ProtocolParams | None = None) -> pd.DataFrame:
-    """Rates of repetition 0 on :data:`LIVE_CATEGORIES` (what the chapter recomputes live)."""
-    params = ProtocolParams() if params is None else params
-    rows, _ = run_repetition(database(LIVE_CATEGORIES), 0, params)
-    return pd.DataFrame(rows)
+def live_segmentation(params: ViewParams | None = None) -> pd.DataFrame:
+    """The segmentation table (:func:`segmentation_table`) of the :data:`LIVE_OBJECTS`, rendered,
+    segmented and described now if not cached (what the chapter recomputes live)."""
+    return segmentation_table(database(params=params, names=LIVE_OBJECTS))
 
 
 def best_integration(rows: pd.DataFrame):

@@ -6,14 +6,13 @@
 2. The five repetitions of the protocol (:func:`recoglib.cues.run_repetition`) through
    :func:`recoglib.results.run_parallel`, each worker reading the database from the cache.
 3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0.
-4. The *live subset* the chapter recomputes within its time budget: repetition 0 of the same
-   protocol on the two look-alike categories :data:`LIVE_CATEGORIES` (20 objects).
+The chapter recomputes the segmentation rows of :data:`recoglib.cues.LIVE_OBJECTS` live.
 
 Written to ``data/results/`` with manifests: ``cues_rates`` (rate of every method, setup and
 repetition), ``cues_predictions`` (Setup-50 test predictions, for confusion matrices),
 ``cues_segmentation`` (segmentation quality of every view against the simulator's masks),
 ``cues_scenes`` (every candidate of the ten natural scenes, categorised by the best integration
-trained in repetition 0) and ``cues_live_subset`` (the live subset's rates).
+trained in repetition 0).
 """
 
 from __future__ import annotations
@@ -29,12 +28,10 @@ from recoglib.results import load_results, run_parallel, write_results
 from .catalogue import load_cue_catalogue
 from .dataset import ViewParams
 from .experiments import (
-    LIVE_CATEGORIES,
     N_SCENES,
     REPETITIONS,
     best_integration,
     database,
-    live_subset,
     segmentation_table,
 )
 from .protocol import ProtocolParams, run_repetition
@@ -100,16 +97,7 @@ def main(argv=None) -> None:
     write_results("cues_rates", rows, asdict(params), seeds, elapsed)
     write_results("cues_predictions", preds, asdict(params), seeds, elapsed)
     scenes(params, rows, out[0][2])
-    t2 = time.perf_counter()
-    live = live_subset(params)
-    write_results(
-        "cues_live_subset",
-        live,
-        {**asdict(params), "categories": list(LIVE_CATEGORIES)},
-        {"protocol": params.seed, "repetitions": [0]},
-        time.perf_counter() - t2,
-    )
-    print(f"database {t_db:.0f} s, repetitions {elapsed:.0f} s, live subset {time.perf_counter() - t2:.0f} s")
+    print(f"database {t_db:.0f} s, repetitions {elapsed:.0f} s")
 
 
 if __name__ == "__main__":
