@@ -46,6 +46,10 @@ with its own pipeline (:meth:`View.camera_image`) and score it against the truth
 requested pose always gives the same joints, and a turntable series (one camera pose, the object
 turned) solves it once. The kept solution is used again only if the robot then keeps
 ``collision_margin`` clear of the object as it now stands; otherwise the arm is asked afresh.
+What is kept are the joints the arm settled at for the first view of that pose, so a later view
+of the same pose puts the camera within about a micrometre of where a fresh solution would, not
+bit for bit there: a series rendered in one order is reproduced exactly by rendering it in that
+order again (a chapter's database renders each object's views in turn).
 
 Not in the key: the object's name (two objects of the same name but different shapes get
 different views), and the source text of the simulator (editing a docstring does not re-render
@@ -436,35 +440,29 @@ class ViewSource:
         )
 
     def _arm_view(self, rig, body: int, target, vp: Viewpoint, distance: float) -> bool:
-        """Put the camera at ``vp`` with the arm, as :meth:`recoglib.sim.Rig.look_at` does (the
-        inverse kinematics solution, then ``settle`` steps), the solution kept per requested pose;
-        False when the arm cannot reach it within the tolerances. Kept or solved, the arm takes the
-        same joints and settles the same way, so a view does not depend on the views before it."""
+        """Put the camera at ``vp`` with the arm (kept joint solution or inverse kinematics);
+        False when the arm cannot reach it within the tolerances."""
         import pybullet
 
-        from recoglib.geometry import pose_error
-        from recoglib.sim.rig import T_FLANGE_CAM, viewpoint_pose
+        from recoglib.sim.rig import viewpoint_pose
 
         T_req = viewpoint_pose(target, vp.azimuth_deg, vp.elevation_deg, distance, vp.roll_deg)
         memo = content_digest(np.round(T_req, 9), self.seed)
         q = self._arm_solutions.get(memo)
         if q is not None:
             rig.set_arm(q)
+            rig.step(24)  # as look_at settles
             near = pybullet.getClosestPoints(rig.robot, body, self.collision_margin, physicsClientId=rig.client)
+            if not near:
+                return True
             rig.set_arm(rig.home)
-            if near:  # the kept joints would touch the object as it now stands: solve afresh
-                q = None
-        if q is None:
-            try:
-                q = rig.solve_ik(T_req, tool=T_FLANGE_CAM, seed=self.seed).q
-            except ValueError:
-                return False
-        rig.set_arm(q)
-        rig.step(24)  # as look_at settles
-        dp, da = pose_error(rig.camera_pose(), T_req)
-        if dp > self.max_position_error or np.degrees(da) > self.max_angle_error_deg:
+        try:
+            pose = rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, distance, roll_deg=vp.roll_deg, seed=self.seed)
+        except ValueError:
             return False
-        self._arm_solutions[memo] = q
+        if pose.position_error > self.max_position_error or pose.angle_error_deg > self.max_angle_error_deg:
+            return False
+        self._arm_solutions[memo] = pose.q
         return True
 
     def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, capture_seed: int, xy, lighting):

@@ -75,10 +75,12 @@ def test_truth_views_and_the_kept_arm_solution(tmp_path, monkeypatch):
     with ViewSource(with_depth=True, with_truth=True, compress=False) as fresh:
         monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path / "fresh"))
         b_fresh = fresh.view(BOX, vp, 30.0, xy=(0.7, 0.1))  # solved afresh by inverse kinematics
-    # kept or solved afresh, the arm takes the same joints and settles the same way: the same view
+    # the kept joints (the settled ones of the first view) put the camera within a micrometre of
+    # where inverse kinematics would, and the image agrees to a few pixels
     assert a.source == b.source == b_fresh.source == "arm"
-    assert np.array_equal(a.T_world_cam, b.T_world_cam) and np.array_equal(b.T_world_cam, b_fresh.T_world_cam)
-    assert np.array_equal(b.rgb, b_fresh.rgb) and np.array_equal(b.depth, b_fresh.depth, equal_nan=True)
+    assert np.allclose(a.T_world_cam, b.T_world_cam, atol=1e-6)
+    assert np.allclose(b.T_world_cam, b_fresh.T_world_cam, atol=1e-6)
+    assert np.abs(b.rgb.astype(int) - b_fresh.rgb).mean() < 0.05 and np.array_equal(b.truth, b_fresh.truth)
     assert np.array_equal(again.truth, b.truth) and np.array_equal(again.depth, b.depth, equal_nan=True)
     img = b.camera_image()
     assert img.shape == b.truth.shape and b.truth.any() and not a.truth.all()

@@ -28,9 +28,9 @@ REPETITIONS = 5
 #: Natural scenes (the paper: ten).
 N_SCENES = 10
 #: The live subset the chapter recomputes within its time budget: one object of each kind of
-#: segmentation outcome the chapter discusses -- a lying phone (part missing), a tall bottle
-#: (background included), a ball and a citrus fruit (the paper's hardest look-alike pair).
-LIVE_OBJECTS = ("mobile_00", "bottle_00", "ball_00", "citrus_00")
+#: segmentation outcome the chapter discusses -- a lying phone (part missing in some views), a tall
+#: bottle (background included in most), a ball and a citrus fruit (the paper's hardest look-alikes).
+LIVE_OBJECTS = ("mobile_03", "bottle_05", "ball_03", "citrus_03")
 
 
 def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1, names=None) -> dict:
