@@ -56,6 +56,7 @@ from .descriptors import (
 from .segmentation import SegmentationParams, segment_view, segmentation_quality
 
 __all__ = [
+    "database_views",
     "DESCRIPTORS",
     "FAILURE_REASONS",
     "ObjectViews",
@@ -215,17 +216,28 @@ def view_keys(obj: CueObject, params: ViewParams = ViewParams()) -> list[str]:
     return [src.key(**_view_args(obj, k, params)) for k in range(params.n_views)]
 
 
-def render_views(obj: CueObject, params: ViewParams = ViewParams(), views=None):
+def database_views(obj: CueObject, params: ViewParams = ViewParams(), views=None):
     """The views of ``obj`` (:class:`recoglib.views.View`, with depth, camera pose and the
     simulator's segmentation) for the view indices ``views`` (default: all), through the cache."""
     src = _view_source(params)
     return [src.view(**_view_args(obj, k, params)) for k in (range(params.n_views) if views is None else views)]
 
 
+def render_views(obj: CueObject, params: ViewParams = ViewParams(), views=None):
+    """The views of ``obj`` as ``(CameraImage, fixation point, object body id)`` per view index in
+    ``views`` (default: all): :func:`database_views` as the rig's camera images (the fixation
+    point is the object's centre, where the camera looks)."""
+    out = []
+    for view in database_views(obj, params, views):
+        centre = _view_source(params).target(obj.spec, object_place(obj, params))
+        out.append((view.camera_image(), centre, view.object_id))
+    return out
+
+
 def view_segmentation(obj: CueObject, k: int, params: ViewParams = ViewParams()):
     """View ``k`` of ``obj`` (from the view cache) segmented exactly as the database segments it:
     ``(view, segment, truth_mask, quality)``."""
-    view = render_views(obj, params, views=[k])[0]
+    view = database_views(obj, params, views=[k])[0]
     seg = segment_view(view.camera_image(), params.segmentation, seed=_view_seed(obj.name, k))
     return view, seg, view.truth, segmentation_quality(seg.mask, view.truth, params.segmentation)
 
@@ -271,7 +283,7 @@ def _compute(obj: CueObject, params: ViewParams) -> dict:
     }
     fns = {"SIFT": dense_sift, "opponentSIFT": opponent_sift, "HoG": hog}
     qual["arm"] = []
-    for k, view in enumerate(render_views(obj, params)):
+    for k, view in enumerate(database_views(obj, params)):
         img = view.camera_image()
         seg = segment_view(img, params.segmentation, seed=_view_seed(obj.name, k))
         q = segmentation_quality(seg.mask, view.truth, params.segmentation)
