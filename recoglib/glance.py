@@ -1,0 +1,527 @@
+"""The book's results at a glance: every number of the three sources the book rebuilds, beside ours.
+
+Each :class:`Comparison` names one number of a source -- its bibliography key, the table or
+figure, the quantity -- says how ours is computed, and gives the absolute tolerance within
+which the two count as agreeing, and the chapter that explains the difference. Both sides are
+computed when :func:`glance_table` runs, never typed in:
+
+- the paper's side from its transcribed tables (:mod:`recoglib.paper`, ``data/paper_tables``);
+- ours from the stored paper-scale results (``data/results``, read by name with
+  :func:`recoglib.results.load_results`, so a re-run of ``make reproduce`` moves the page)
+  and, where a chapter derives its table from stored samples, by that chapter's package
+  functions on them.
+
+A quantity that is a statement rather than a measure (Fig. 8.3: elongated objects are
+AOS-dominant) is a *claim*, worth 1 when it holds and 0 when it does not, with tolerance 0.
+
+>>> rows = {c.key: c for c in COMPARISONS}
+>>> rows["thesis_ch8 Table 8.2: C, SOS, AOS, n = 3"].tolerance
+10.0
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from recoglib import paper
+from recoglib.results import load_manifest, load_results
+
+__all__ = ["COMPARISONS", "Comparison", "Inputs", "NOT_COMPARED", "glance_table", "style_glance", "verdict"]
+
+GOOD = ("correct", "rescued")
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One row of the glance table.
+
+    Attributes
+    ----------
+    source
+        Bibliography key of the source (``thesis_ch8``, ``kasaei2015``, ``madry2012``).
+    item
+        The table or figure (or ``text``) of the source that holds the number.
+    quantity
+        What the number is, in words.
+    unit
+        Its unit (``%``, ``F1``, ``rank``, ``views``; ``claim`` for a statement, 1 = holds).
+    tolerance
+        Largest absolute difference, in ``unit``, at which ours counts as agreeing (0: equal).
+    chapter
+        The notebook (name without ``.ipynb``) that rebuilds the number and explains a difference.
+    how
+        How our number is computed.
+    paper
+        ``paper(inputs) -> float``: the source's number, from :mod:`recoglib.paper`.
+    ours
+        ``ours(inputs) -> float``: our number, from the stored results.
+    """
+
+    source: str
+    item: str
+    quantity: str
+    unit: str
+    tolerance: float
+    chapter: str
+    how: str
+    paper: Callable[[Inputs], float]
+    ours: Callable[[Inputs], float]
+
+    @property
+    def key(self) -> str:
+        """``"<source> <item>: <quantity>"``, unique over :data:`COMPARISONS`."""
+        return f"{self.source} {self.item}: {self.quantity}"
+
+
+class Inputs:
+    """The tables the comparisons read, each loaded (or derived) once, when first needed."""
+
+    @functools.cached_property
+    def v4_cells(self) -> pd.DataFrame:
+        """Our Table 8.1 (``v4_table_8_1``), the cells the thesis prints."""
+        t = load_results("v4_table_8_1")
+        return t[t["in_thesis_table"].astype(bool)]
+
+    @functools.cached_property
+    def thesis_cells(self) -> pd.DataFrame:
+        """The thesis's Table 8.1 with outcomes by the chapter's rules (``v4.thesis_outcomes``)."""
+        from recoglib.v4.experiment import thesis_outcomes
+
+        return thesis_outcomes(paper.table("thesis_table_8_1"))
+
+    @functools.cached_property
+    def cip(self) -> pd.DataFrame:
+        """SOS and AOS of the catalogue boxes (``dorsal_cip``)."""
+        return load_results("dorsal_cip")
+
+    @functools.cached_property
+    def loc_samples(self) -> pd.DataFrame:
+        """Chapter 5's samples with the camera error it fits to Table 8.2 (its cells 3 and 9)."""
+        from recoglib.loc.evaluation import camera_error_sweep
+        from recoglib.loc.samples import with_camera_error
+
+        samples = load_results("loc_samples")
+        thesis_c = paper.table("thesis_table_8_2").query("n == 3").set_index("feature_set")["C"]
+        target = {k: thesis_c[k] for k in ("SOS, AOS", "D1, D2, D3")}
+        sweep = camera_error_sweep(samples, scale_sigmas=(0.0, 0.08, 0.12), rel_sigmas=(0.02, 0.04, 0.06), target=target)
+        best = sweep.loc[sweep["distance"].idxmin()]
+        return with_camera_error(samples, seed=0, rel_sigma=float(best.rel_sigma), scale_sigma=float(best.scale_sigma))
+
+    @functools.cached_property
+    def table_8_2(self) -> pd.DataFrame:
+        from recoglib.loc.evaluation import table_8_2
+
+        return table_8_2(self.loc_samples).set_index(["feature_set", "n"])
+
+    @functools.cached_property
+    def table_8_3(self) -> pd.DataFrame:
+        from recoglib.loc.evaluation import table_8_3
+
+        return table_8_3(self.loc_samples).set_index("feature_set")
+
+    @functools.cached_property
+    def sweep(self) -> pd.DataFrame:
+        """Chapter 6's 96-run parameter sweep (``openended_sweep``)."""
+        return load_results("openended_sweep")
+
+    @functools.cached_property
+    def cues_setup50(self) -> pd.DataFrame:
+        """Chapter 8's rates at Setup-50 (``cues_rates``), mean over repetitions per method."""
+        from recoglib.cues.figures import summary
+
+        return summary(load_results("cues_rates"))
+
+    @functools.cached_property
+    def cues_scenes(self) -> pd.DataFrame:
+        """Chapter 8's natural scenes (``cues_scenes``): the candidates matched to an object."""
+        scenes = load_results("cues_scenes")
+        return scenes[scenes["object"].notna()]
+
+
+def _share(cells: pd.DataFrame, outcomes=GOOD) -> float:
+    return 100.0 * float(cells["outcome"].isin(outcomes).mean())
+
+
+def _paper_value(name: str, quantity: str) -> float:
+    return float(paper.table(name).set_index("quantity").loc[quantity, "value"])
+
+
+def _table_8_1_rows() -> list[Comparison]:
+    rows = []
+    for subset, label in (("train", "training objects 1-9"), ("test", "test objects 10-18")):
+        rows.append(
+            Comparison(
+                "thesis_ch8",
+                "Table 8.1",
+                f"views of the {label} answered right",
+                "%",
+                10.0,
+                "02_v4_shape",
+                "share of the cells scored correct or rescued (the 70 % and box/cylinder rules) "
+                "in v4_table_8_1; the thesis's cells scored by the same rules",
+                lambda i, s=subset: _share(i.thesis_cells[i.thesis_cells["set"] == s]),
+                lambda i, s=subset: _share(i.v4_cells[i.v4_cells["set"] == s]),
+            )
+        )
+    rows.append(
+        Comparison(
+            "thesis_ch8",
+            "Table 8.1",
+            "wrong answers over all 66 cells",
+            "%",
+            5.0,
+            "02_v4_shape",
+            "share of the cells scored wrong in v4_table_8_1",
+            lambda i: _share(i.thesis_cells, ("wrong",)),
+            lambda i: _share(i.v4_cells, ("wrong",)),
+        )
+    )
+    return rows
+
+
+def _cip_rows() -> list[Comparison]:
+    def dominant(i: Inputs, kind: str, aos: str, sos_wins: bool) -> float:
+        boxes = i.cip[i.cip["kind"] == kind]
+        return float(((boxes["SOS"] > boxes[aos]) == sos_wins).all())
+
+    return [
+        Comparison(
+            "thesis_ch8",
+            "Fig. 8.3",
+            "flat objects are SOS-dominant (eq. 8.1 above eq. 8.2)",
+            "claim",
+            0.0,
+            "03_dorsal_cip",
+            "every flat catalogue box of dorsal_cip has SOS above the corrected AOS",
+            lambda i: 1.0,
+            lambda i: dominant(i, "flat", "AOS", True),
+        ),
+        Comparison(
+            "thesis_ch8",
+            "Fig. 8.3",
+            "elongated objects are AOS-dominant, eq. 8.2 as printed",
+            "claim",
+            0.0,
+            "03_dorsal_cip",
+            "every elongated catalogue box of dorsal_cip has the printed AOS above SOS",
+            lambda i: 1.0,
+            lambda i: dominant(i, "elongated", "AOS_printed", False),
+        ),
+        Comparison(
+            "thesis_ch8",
+            "Fig. 8.3",
+            "elongated objects are AOS-dominant, eq. 8.2 corrected",
+            "claim",
+            0.0,
+            "03_dorsal_cip",
+            "every elongated catalogue box of dorsal_cip has the corrected AOS above SOS",
+            lambda i: 1.0,
+            lambda i: dominant(i, "elongated", "AOS", False),
+        ),
+    ]
+
+
+def _loc_rows() -> list[Comparison]:
+    rows = []
+    t82 = paper.table("thesis_table_8_2")
+    for fs, n in zip(t82["feature_set"], t82["n"]):
+        rows.append(
+            Comparison(
+                "thesis_ch8",
+                "Table 8.2",
+                f"C, {fs}, n = {n}",
+                "%",
+                10.0,
+                "05_loc",
+                "correct answers of the linear classifier (eq. 8.5) on loc_samples with chapter 5's fitted "
+                "camera error (recoglib.loc.evaluation.table_8_2)",
+                lambda i, fs=fs, n=n: float(t82.set_index(["feature_set", "n"]).loc[(fs, n), "C"]),
+                lambda i, fs=fs, n=int(n): float(i.table_8_2.loc[(fs, n), "C"]),
+            )
+        )
+    t83 = paper.table("thesis_table_8_3").set_index("feature_set")
+    for clf in ("MLS", "NM", "ND"):
+        for fs in t83.index:
+            rows.append(
+                Comparison(
+                    "thesis_ch8",
+                    "Table 8.3",
+                    f"{clf}, {fs}",
+                    "%",
+                    10.0,
+                    "05_loc",
+                    "correct answers of the classifier on loc_samples with chapter 5's fitted camera error "
+                    "(recoglib.loc.evaluation.table_8_3)",
+                    lambda i, clf=clf, fs=fs: float(t83.loc[fs, clf]),
+                    lambda i, clf=clf, fs=fs: float(i.table_8_3.loc[fs, clf]),
+                )
+            )
+    return rows
+
+
+def _openended_rows() -> list[Comparison]:
+    rows = []
+    t1 = paper.table("kasaei2015_table_1")
+    for par, value in zip(t1["parameter"], t1["value"]):
+        rows.append(
+            Comparison(
+                "kasaei2015",
+                "Table 1",
+                f"average F1 at {par} = {value:g}",
+                "F1",
+                0.1,
+                "06_open_ended",
+                f"mean F1 of the openended_sweep runs with {par} = {value:g}",
+                lambda i, par=par, value=value: float(
+                    t1[(t1["parameter"] == par) & np.isclose(t1["value"], value)]["average_f1"].iloc[0]
+                ),
+                lambda i, par=par, value=value: float(i.sweep[np.isclose(i.sweep[par], value)]["F1"].mean()),
+            )
+        )
+
+    def default_f1(i: Inputs) -> float:
+        text = paper.table("kasaei2015_text_results").set_index("quantity")["value"]
+        run = i.sweep
+        for par in ("VS", "IW", "SL", "CT"):
+            run = run[np.isclose(run[par], float(text[f"default_{par}"]))]
+        return float(run["F1"].iloc[0])
+
+    def known_views(i: Inputs) -> float:
+        counts = load_manifest("openended_sweep")["params"]["view_counts"]
+        return float(sum(v for k, v in counts.items() if k != "unknown"))
+
+    rows += [
+        Comparison(
+            "kasaei2015",
+            "text, section 6.1",
+            "F1 of the default configuration",
+            "F1",
+            0.1,
+            "06_open_ended",
+            "F1 of the openended_sweep run at the paper's default VS, IW, SL and CT",
+            lambda i: _paper_value("kasaei2015_text_results", "default_f1"),
+            default_f1,
+        ),
+        Comparison(
+            "kasaei2015",
+            "text, section 6.1",
+            "object views in the database",
+            "views",
+            15.0,
+            "06_open_ended",
+            "views of the ten categories in the openended_sweep manifest",
+            lambda i: _paper_value("kasaei2015_text_results", "dataset_object_views"),
+            known_views,
+        ),
+        Comparison(
+            "kasaei2015",
+            "text, section 6.1",
+            "unknown-object views in the database",
+            "views",
+            0.0,
+            "06_open_ended",
+            "unknown views in the openended_sweep manifest",
+            lambda i: _paper_value("kasaei2015_text_results", "dataset_unknown_views"),
+            lambda i: float(load_manifest("openended_sweep")["params"]["view_counts"]["unknown"]),
+        ),
+    ]
+    return rows
+
+
+def _cues_rows() -> list[Comparison]:
+    t2 = paper.table("madry2012_table_2").set_index("descriptor")
+    rows = [
+        Comparison(
+            "madry2012",
+            "Table II",
+            f"{d} rate, Setup-50",
+            "%",
+            10.0,
+            "08_cue_integration",
+            f"mean over the repetitions of the {d} rate at Setup-50 in cues_rates",
+            lambda i, d=d: float(t2.loc[d, "avg_categorization_rate"]),
+            lambda i, d=d: float(i.cues_setup50.loc[d, "rate"]),
+        )
+        for d in t2.index
+    ]
+    best = "sum: opponentSIFT+HoG+FPFH"
+    singles = list(t2.index)
+
+    def gain(i: Inputs) -> float:
+        return float(i.cues_setup50.loc[best, "rate"] - i.cues_setup50.loc[singles, "rate"].max())
+
+    rows += [
+        Comparison(
+            "madry2012",
+            "section IV-D",
+            "opponentSIFT + HoG + FPFH, sum rule, Setup-50",
+            "%",
+            10.0,
+            "08_cue_integration",
+            f"mean rate of {best!r} at Setup-50 in cues_rates",
+            lambda i: _paper_value("madry2012_headline", "best_integrated_rate"),
+            lambda i: float(i.cues_setup50.loc[best, "rate"]),
+        ),
+        Comparison(
+            "madry2012",
+            "section IV-D",
+            "gain of that combination over the best single cue",
+            "%",
+            5.0,
+            "08_cue_integration",
+            "its rate minus the best single-descriptor rate at Setup-50",
+            lambda i: _paper_value("madry2012_headline", "integration_gain_over_best_single"),
+            gain,
+        ),
+        Comparison(
+            "madry2012",
+            "section IV-D-2",
+            "categorisation rate in the natural scenes",
+            "%",
+            10.0,
+            "08_cue_integration",
+            "share of the scene candidates matched to an object whose predicted category is right (cues_scenes)",
+            lambda i: _paper_value("madry2012_headline", "natural_scene_rate"),
+            lambda i: 100.0 * float((i.cues_scenes["predicted"] == i.cues_scenes["category"]).mean()),
+        ),
+    ]
+    ranking = paper.table("madry2012_fig10_ranking")
+    fig_a = ranking[ranking["panel"] == "a"]
+    for item, rank in zip(fig_a["item"], fig_a["rank"]):
+
+        def ours_a(i: Inputs, item=item) -> float:
+            rates = i.cues_setup50.loc[[f"sum: {x}" for x in fig_a["item"]], "rate"]
+            return float(rates.rank(ascending=False).loc[f"sum: {item}"])
+
+        rows.append(
+            Comparison(
+                "madry2012",
+                "Fig. 10a",
+                f"rank of {item} among the four combinations",
+                "rank",
+                0.0,
+                "08_cue_integration",
+                "rank of its sum-rule rate at Setup-50 among the four combinations the text orders",
+                lambda i, rank=rank: float(rank),
+                ours_a,
+            )
+        )
+    fig_b = ranking[ranking["panel"] == "b"]
+    for item, rank in zip(fig_b["item"], fig_b["rank"]):
+
+        def ours_b(i: Inputs, rule=item.split()[0]) -> float:
+            linear = i.cues_setup50[i.cues_setup50["kind"] == "linear"]
+            return float(linear.groupby("rule")["rate"].mean().rank(ascending=False).loc[rule])
+
+        rows.append(
+            Comparison(
+                "madry2012",
+                "Fig. 10b",
+                f"rank of the {item} among the linear rules",
+                "rank",
+                0.0,
+                "08_cue_integration",
+                "rank of the rule's mean rate over the eleven cue combinations at Setup-50",
+                lambda i, rank=rank: float(rank),
+                ours_b,
+            )
+        )
+    return rows
+
+
+#: Every comparison of the glance page, in the book's chapter order.
+COMPARISONS: tuple[Comparison, ...] = (
+    *_table_8_1_rows(),
+    *_cip_rows(),
+    *_loc_rows(),
+    *_openended_rows(),
+    *_cues_rows(),
+)
+
+#: Tables and figures the book rebuilds that have no number to set beside the source's, with
+#: the reason and the chapter: (source, item, reason, chapter).
+NOT_COMPARED: tuple[tuple[str, str, str, str], ...] = (
+    ("thesis_ch8", "Fig. 8.4", "the source gives no accuracy for its stereo dimensions", "03_dorsal_cip"),
+    ("kasaei2015", "Table 2", "the category introduction orders are an input of the experiments", "07_simulated_teacher"),
+    ("kasaei2015", "Table 3", "computed live in its chapter, not stored in data/results", "07_simulated_teacher"),
+    ("madry2012", "Table I", "the network's variables and states are an input of the model", "09_task_grasping"),
+)
+
+
+def verdict(paper_value: float, ours_value: float, tolerance: float) -> str:
+    """``"agree"`` when ``|ours - paper| <= tolerance`` (with a 1e-9 margin for rounding), else ``"differ"``."""
+    if not (np.isfinite(paper_value) and np.isfinite(ours_value)):
+        raise ValueError(f"both numbers must be finite, got paper {float(paper_value)}, ours {float(ours_value)}")
+    if tolerance < 0:
+        raise ValueError(f"tolerance must be non-negative, got {float(tolerance)}")
+    return "agree" if abs(ours_value - paper_value) <= tolerance + 1e-9 else "differ"
+
+
+def glance_table(comparisons=COMPARISONS, inputs: Inputs | None = None) -> pd.DataFrame:
+    """Compute every comparison: one row each with ``source``, ``item``, ``quantity``, ``unit``,
+    ``paper``, ``ours``, ``difference`` (ours - paper), ``tolerance``, ``verdict``, ``how`` and
+    ``chapter``."""
+    inputs = inputs if inputs is not None else Inputs()
+    keys = [c.key for c in comparisons]
+    if len(set(keys)) != len(keys):
+        raise ValueError(f"comparisons repeat keys: {sorted({k for k in keys if keys.count(k) > 1})}")
+    rows = []
+    for c in comparisons:
+        p, o = float(c.paper(inputs)), float(c.ours(inputs))
+        rows.append(
+            {
+                "source": c.source,
+                "item": c.item,
+                "quantity": c.quantity,
+                "unit": c.unit,
+                "paper": p,
+                "ours": o,
+                "difference": o - p,
+                "tolerance": c.tolerance,
+                "verdict": verdict(p, o, c.tolerance),
+                "how": c.how,
+                "chapter": c.chapter,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _number(value: float, unit: str) -> str:
+    if unit == "claim":
+        return "yes" if value == 1.0 else "no"
+    if unit in ("rank", "views"):
+        return f"{value:.0f}"
+    return f"{value:.2f}" if unit == "F1" else f"{value:.1f}"
+
+
+def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
+    """The glance table for the page: numbers formatted per unit, the verdict coloured, the
+    chapter a link (``chapters``: notebook name -> its title on the page). Returns a pandas
+    ``Styler`` with a fixed id, so its HTML is the same on every run."""
+    shown = pd.DataFrame(
+        {
+            "source": table["source"],
+            "table / figure": table["item"],
+            "quantity": table["quantity"],
+            "paper": [_number(v, u) for v, u in zip(table["paper"], table["unit"])],
+            "ours": [_number(v, u) for v, u in zip(table["ours"], table["unit"])],
+            "within": [
+                "equal" if t == 0 else f"± {_number(t, u)} {u}".rstrip()
+                for t, u in zip(table["tolerance"], table["unit"])
+            ],
+            "verdict": table["verdict"],
+            "chapter": [f'<a href="{c}.html">{chapters[c]}</a>' for c in table["chapter"]],
+        }
+    )
+    colours = {"agree": "background-color: #d9f2d9", "differ": "background-color: #f8d7d3"}
+    return (
+        shown.style.set_uuid("glance")
+        .hide(axis="index")
+        .map(lambda v: colours.get(v, ""), subset=["verdict"])
+        .set_properties(subset=["paper", "ours"], **{"text-align": "right"})
+    )

@@ -1,0 +1,100 @@
+"""Chapter 2's stored results: ``python -m recoglib.v4.reproduce`` (also run by ``make reproduce``).
+
+Rebuilds the thesis's Table 8.1 (section 8.5.2) with the curvedness classifier of eqs. 8.3-8.4
+under every reading of "slant" the chapter tests (:data:`recoglib.v4.SLANT_READINGS`) and with
+and without the deviation floor, and writes
+
+- ``data/results/v4_table_8_1.csv``: the table of the chapter's protocol (slant as the camera
+  elevation, exact side and top views; deviation floor 0.05), one row per object and slant;
+- ``data/results/v4_slant_readings.csv``: the same cells for each ``reading`` and ``floor``
+  (``"floor 0.05"`` or ``"no floor"``), 8 tables in all;
+
+each with its manifest (:func:`recoglib.results.write_results`). The eight tables are
+independent tasks of :func:`recoglib.results.run_parallel`, each with its own cached
+:class:`~recoglib.v4.views.ViewSource`. Rendering is deterministic (no seed is involved: the
+views are noise-free renders cached by content), and chapter 2 rebuilds both tables live and
+asserts that they equal the stored rows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from recoglib.results import run_parallel, write_results
+from recoglib.v4.catalogue import load_v4_catalogue
+from recoglib.v4.classifier import CurvednessClassifier
+from recoglib.v4.experiment import measure_views, rebuild_table_8_1
+from recoglib.v4.protocol import SLANT_READINGS, measure_reading
+from recoglib.v4.views import ViewSource
+
+__all__ = ["FLOORS", "READINGS_NAME", "STORED_COLUMNS", "TABLE_NAME", "main", "reading_table", "stored_cells"]
+
+TABLE_NAME = "v4_table_8_1"
+READINGS_NAME = "v4_slant_readings"
+
+#: Deviation floors of the stored tables: name -> ``sigma_floor`` of :class:`CurvednessClassifier`
+#: (the chapter's 0.05, and "no floor", where only a zero deviation is replaced by 1e-9).
+FLOORS = {"floor 0.05": 0.05, "no floor": 1e-9}
+
+#: The columns of :func:`~recoglib.v4.experiment.rebuild_table_8_1` that are stored.
+STORED_COLUMNS = [
+    "object",
+    "label",
+    "set",
+    "shape",
+    "in_thesis_table",
+    "slant_deg",
+    "B",
+    "C",
+    "S",
+    "answer",
+    "outcome",
+    "curvedness",
+]
+
+
+def stored_cells(table: pd.DataFrame) -> pd.DataFrame:
+    """The stored columns of a rebuilt Table 8.1 (:data:`STORED_COLUMNS`), in the stored order."""
+    return table[STORED_COLUMNS].sort_values(["object", "slant_deg"], kind="stable").reset_index(drop=True)
+
+
+def reading_table(task: tuple[str, str]) -> pd.DataFrame:
+    """Table 8.1 for ``(reading name, floor name)``: fit on the training views, score that reading's views."""
+    reading, floor = task
+    objects = load_v4_catalogue()
+    source = ViewSource()
+    try:
+        train, _ = measure_views(source, objects, "train")
+        clf = CurvednessClassifier(sigma_floor=FLOORS[floor]).fit(train["curvedness"], train["shape_class"])
+        views = measure_reading(source, objects, SLANT_READINGS[reading])
+        table = stored_cells(rebuild_table_8_1(views, clf))
+    finally:
+        source.close()
+    return table.assign(reading=reading, floor=floor)[["reading", "floor", *STORED_COLUMNS]]
+
+
+def main(argv=None) -> list[Path]:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--jobs", type=int, default=-1, help="joblib workers (-1: all cores)")
+    args = ap.parse_args(argv)
+    t0 = time.time()
+    tasks = [(r, f) for r in SLANT_READINGS for f in FLOORS]
+    readings = pd.concat(run_parallel(reading_table, tasks, n_jobs=args.jobs, desc="Table 8.1"), ignore_index=True)
+    elapsed = time.time() - t0
+    chosen = readings[(readings["reading"] == "elevation") & (readings["floor"] == "floor 0.05")]
+    params = {"readings": list(SLANT_READINGS), "floors": FLOORS, "classifier": "CurvednessClassifier"}
+    paths = [
+        write_results(TABLE_NAME, chosen.drop(columns=["reading", "floor"]), params, seeds=None, elapsed=elapsed),
+        write_results(READINGS_NAME, readings, params, seeds=None, elapsed=elapsed),
+    ]
+    for path in paths:
+        print(f"wrote {path}")
+    return paths
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,98 @@
+"""Tests of recoglib.glance: the results-at-a-glance rows, computed from the papers' tables and the stored results."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from recoglib import paper
+from recoglib.glance import COMPARISONS, NOT_COMPARED, Comparison, Inputs, glance_table, style_glance, verdict
+
+CHAPTERS = {c.chapter for c in COMPARISONS} | {n[3] for n in NOT_COMPARED}
+
+
+@pytest.fixture(scope="module")
+def table():
+    return glance_table()
+
+
+def test_every_row_has_both_numbers_and_a_verdict(table):
+    assert len(table) == len(COMPARISONS) and table["quantity"].notna().all()
+    assert np.isfinite(table[["paper", "ours", "difference"]].to_numpy()).all()
+    assert set(table["verdict"]) == {"agree", "differ"}
+    np.testing.assert_allclose(table["difference"], table["ours"] - table["paper"])
+    claims = table[table["unit"] == "claim"]
+    assert set(claims["paper"]) | set(claims["ours"]) <= {0.0, 1.0}
+
+
+def test_paper_side_is_read_from_the_transcribed_tables(table):
+    at = table.set_index(["item", "quantity"])
+    assert at.loc[("Table 8.2", "C, SOS, AOS, n = 3"), "paper"] == 72.3
+    assert at.loc[("Table 8.3", "ND, SOS, AOS, W"), "paper"] == 97.9
+    assert at.loc[("Table II", "opponentSIFT rate, Setup-50"), "paper"] == 86.8
+    assert at.loc[("Table 1", "average F1 at SL = 0.1"), "paper"] == 0.74
+    assert at.loc[("section IV-D-2", "categorisation rate in the natural scenes"), "paper"] == 91.7
+    # every Table 8.2, 8.3 and Kasaei Table 1 cell the transcriptions hold has its row
+    assert (table["item"] == "Table 8.2").sum() == len(paper.table("thesis_table_8_2"))
+    assert (table["item"] == "Table 8.3").sum() == 3 * len(paper.table("thesis_table_8_3"))
+    assert (table["item"] == "Table 1").sum() == len(paper.table("kasaei2015_table_1"))
+
+
+def test_ours_follows_the_stored_results(table, tmp_path, monkeypatch):
+    at = table.set_index(["item", "quantity"])
+    sweep = pd.read_csv("data/results/openended_sweep.csv")
+    assert at.loc[("Table 1", "average F1 at CT = 1"), "ours"] == pytest.approx(sweep[sweep.CT == 1.0].F1.mean())
+    # the printed eq. 8.2 does not make elongated boxes AOS-dominant, the corrected form does
+    assert at.loc[("Fig. 8.3", "elongated objects are AOS-dominant, eq. 8.2 as printed"), "ours"] == 0.0
+    assert at.loc[("Fig. 8.3", "elongated objects are AOS-dominant, eq. 8.2 corrected"), "ours"] == 1.0
+    # a stored result that is missing says how to make it
+    monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path))
+    with pytest.raises(FileNotFoundError, match="make reproduce"):
+        glance_table(COMPARISONS[:1])
+
+
+def test_verdict_uses_the_stated_tolerance():
+    assert verdict(72.3, 66.1, 10.0) == "agree" and verdict(70.1, 96.6, 10.0) == "differ"
+    assert verdict(2.0, 2.0, 0.0) == "agree" and verdict(1.0, 2.0, 0.0) == "differ"
+    assert verdict(0.1, 0.2, 0.1) == "agree"  # rounding of 0.2 - 0.1 does not tip it
+    with pytest.raises(ValueError, match="both numbers must be finite, got paper nan"):
+        verdict(float("nan"), 1.0, 1.0)
+    with pytest.raises(ValueError, match="tolerance must be non-negative, got -1.0"):
+        verdict(1.0, 1.0, -1.0)
+
+
+def test_keys_are_unique_and_chapters_exist():
+    keys = [c.key for c in COMPARISONS]
+    assert len(keys) == len(set(keys))
+    for chapter in CHAPTERS:
+        assert (pd.io.common.Path("notebooks") / f"{chapter}.ipynb").exists(), chapter
+    assert {c.source for c in COMPARISONS} == {"thesis_ch8", "kasaei2015", "madry2012"}
+    assert all(c.tolerance >= 0 and c.how for c in COMPARISONS)
+
+
+def test_repeated_keys_are_refused():
+    row = Comparison("s", "Table 1", "q", "%", 1.0, "02_v4_shape", "how", lambda i: 1.0, lambda i: 1.0)
+    assert glance_table([row], Inputs())["verdict"].tolist() == ["agree"]
+    with pytest.raises(ValueError, match="comparisons repeat keys"):
+        glance_table([row, row])
+
+
+def test_styled_table_is_deterministic_and_links_the_chapters(table):
+    names = {c: f"chapter {c[:2]}" for c in CHAPTERS}
+    html = style_glance(table, names).to_html()
+    assert html == style_glance(table, names).to_html()
+    assert '<a href="02_v4_shape.html">chapter 02</a>' in html and "T_glance" in html
+    assert html.count("#d9f2d9") == 1 and "yes" in html and "no" in html
+
+
+def test_stored_chapter_2_and_3_results_have_their_columns():
+    from recoglib.dorsal import cip_activations, load_boxes
+    from recoglib.dorsal.reproduce import cip_table
+    from recoglib.results import load_results
+    from recoglib.v4.reproduce import STORED_COLUMNS
+
+    v4 = load_results("v4_table_8_1")
+    assert list(v4.columns) == STORED_COLUMNS and len(v4) == 72 and v4["in_thesis_table"].sum() == 66
+    cip = cip_table()
+    pd.testing.assert_frame_equal(cip, load_results("dorsal_cip"))
+    box = load_boxes()[0]
+    assert cip.loc[0, "SOS"] == pytest.approx(float(cip_activations(box.dims_mm)[0]))
