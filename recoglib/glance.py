@@ -108,7 +108,9 @@ class Inputs:
         samples = load_results("loc_samples")
         thesis_c = paper.table("thesis_table_8_2").query("n == 3").set_index("feature_set")["C"]
         target = {k: thesis_c[k] for k in ("SOS, AOS", "D1, D2, D3")}
-        sweep = camera_error_sweep(samples, scale_sigmas=(0.0, 0.08, 0.12), rel_sigmas=(0.02, 0.04, 0.06), target=target)
+        sweep = camera_error_sweep(
+            samples, scale_sigmas=(0.0, 0.08, 0.12), rel_sigmas=(0.02, 0.04, 0.06), target=target
+        )
         best = sweep.loc[sweep["distance"].idxmin()]
         return with_camera_error(samples, seed=0, rel_sigma=float(best.rel_sigma), scale_sigma=float(best.scale_sigma))
 
@@ -413,8 +415,9 @@ def _cues_rows() -> list[Comparison]:
         )
     fig_b = ranking[ranking["panel"] == "b"]
     for item, rank in zip(fig_b["item"], fig_b["rank"]):
+        rule = item.split()[0]
 
-        def ours_b(i: Inputs, rule=item.split()[0]) -> float:
+        def ours_b(i: Inputs, rule=rule) -> float:
             linear = i.cues_setup50[i.cues_setup50["kind"] == "linear"]
             return float(linear.groupby("rule")["rate"].mean().rank(ascending=False).loc[rule])
 
@@ -447,7 +450,12 @@ COMPARISONS: tuple[Comparison, ...] = (
 #: the reason and the chapter: (source, item, reason, chapter).
 NOT_COMPARED: tuple[tuple[str, str, str, str], ...] = (
     ("thesis_ch8", "Fig. 8.4", "the source gives no accuracy for its stereo dimensions", "03_dorsal_cip"),
-    ("kasaei2015", "Table 2", "the category introduction orders are an input of the experiments", "07_simulated_teacher"),
+    (
+        "kasaei2015",
+        "Table 2",
+        "the introduction orders are an input of the experiments",
+        "07_simulated_teacher",
+    ),
     ("kasaei2015", "Table 3", "computed live in its chapter, not stored in data/results", "07_simulated_teacher"),
     ("madry2012", "Table I", "the network's variables and states are an input of the model", "09_task_grasping"),
 )
