@@ -15,6 +15,9 @@ parts:
       - file: notebooks/07_simulated_teacher
       - file: notebooks/08_cue_integration
       - file: notebooks/09_task_grasping
+  - caption: Summary
+    chapters:
+      - file: notebooks/results_at_a_glance
   - caption: Reference
     chapters:
       - file: book/notation

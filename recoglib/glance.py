@@ -22,6 +22,7 @@ AOS-dominant) is a *claim*, worth 1 when it holds and 0 when it does not, with t
 from __future__ import annotations
 
 import functools
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -29,9 +30,20 @@ import numpy as np
 import pandas as pd
 
 from recoglib import paper
+from recoglib.paths import REPO_DIR
 from recoglib.results import load_manifest, load_results
 
-__all__ = ["COMPARISONS", "Comparison", "Inputs", "NOT_COMPARED", "glance_table", "style_glance", "verdict"]
+__all__ = [
+    "COMPARISONS",
+    "Comparison",
+    "Inputs",
+    "NOT_COMPARED",
+    "chapter_numbers",
+    "glance_table",
+    "plot_verdicts",
+    "style_glance",
+    "verdict",
+]
 
 GOOD = ("correct", "rescued")
 
@@ -102,6 +114,9 @@ class Inputs:
     @functools.cached_property
     def loc_samples(self) -> pd.DataFrame:
         """Chapter 5's samples with the camera error it fits to Table 8.2 (its cells 3 and 9)."""
+        # recoglib.loc imports Open3D, which in a notebook kernel would print a banner and start
+        # its web visualiser; this page uses neither
+        os.environ.setdefault("OPEN3D_DISABLE_WEB_VISUALIZER", "true")
         from recoglib.loc.evaluation import camera_error_sweep
         from recoglib.loc.samples import with_camera_error
 
@@ -278,7 +293,7 @@ def _openended_rows() -> list[Comparison]:
                 "F1",
                 0.1,
                 "06_open_ended",
-                f"mean F1 of the openended_sweep runs with {par} = {value:g}",
+                "mean F1 of the openended_sweep runs with that parameter value",
                 lambda i, par=par, value=value: float(
                     t1[(t1["parameter"] == par) & np.isclose(t1["value"], value)]["average_f1"].iloc[0]
                 ),
@@ -345,7 +360,7 @@ def _cues_rows() -> list[Comparison]:
             "%",
             10.0,
             "08_cue_integration",
-            f"mean over the repetitions of the {d} rate at Setup-50 in cues_rates",
+            "mean over the repetitions of the descriptor's rate at Setup-50 in cues_rates",
             lambda i, d=d: float(t2.loc[d, "avg_categorization_rate"]),
             lambda i, d=d: float(i.cues_setup50.loc[d, "rate"]),
         )
@@ -526,10 +541,46 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
             "chapter": [f'<a href="{c}.html">{chapters[c]}</a>' for c in table["chapter"]],
         }
     )
-    colours = {"agree": "background-color: #d9f2d9", "differ": "background-color: #f8d7d3"}
+    colours = {"agree": "background-color: #d9f2d9", "differ": "background-color: #f8d7d3"}  # VERDICT_COLOURS, light
     return (
         shown.style.set_uuid("glance")
         .hide(axis="index")
         .map(lambda v: colours.get(v, ""), subset=["verdict"])
         .set_properties(subset=["paper", "ours"], **{"text-align": "right"})
     )
+
+
+def chapter_numbers(toc=None) -> dict[str, int]:
+    """Notebook name -> chapter number, in the order of the book's ``Chapters`` part (``_toc.yml``)."""
+    import yaml
+
+    path = toc if toc is not None else REPO_DIR / "_toc.yml"
+    with open(path, encoding="utf-8") as f:
+        parts = yaml.safe_load(f)["parts"]
+    chapters = next(p for p in parts if p.get("caption") == "Chapters")["chapters"]
+    return {entry["file"].rsplit("/", 1)[-1]: k for k, entry in enumerate(chapters, start=1)}
+
+
+#: Colours of the two verdicts in :func:`plot_verdicts` and :func:`style_glance`.
+VERDICT_COLOURS = {"agree": "#4daf4a", "differ": "#e41a1c"}
+
+
+def plot_verdicts(table: pd.DataFrame, ax=None):
+    """Horizontal bars, one per source table or figure (in the table's order): how many of its
+    numbers agree and how many differ. Returns the axes."""
+    import matplotlib.pyplot as plt
+
+    order = list(dict.fromkeys(zip(table["source"], table["item"])))
+    counts = table.groupby(["source", "item"])["verdict"].value_counts().unstack(fill_value=0)
+    counts = counts.reindex(order).reindex(columns=list(VERDICT_COLOURS), fill_value=0)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.5, 0.32 * len(order) + 1.2))
+    labels = [f"{source}: {item}" for source, item in order]
+    left = np.zeros(len(order))
+    for name, colour in VERDICT_COLOURS.items():
+        ax.barh(labels, counts[name].to_numpy(), left=left, color=colour, label=name)
+        left += counts[name].to_numpy()
+    ax.invert_yaxis()
+    ax.set(xlabel="numbers compared", title="Paper vs ours, per table and figure")
+    ax.legend(loc="lower right")
+    return ax

@@ -96,3 +96,25 @@ def test_stored_chapter_2_and_3_results_have_their_columns():
     pd.testing.assert_frame_equal(cip, load_results("dorsal_cip"))
     box = load_boxes()[0]
     assert cip.loc[0, "SOS"] == pytest.approx(float(cip_activations(box.dims_mm)[0]))
+
+
+def test_chapter_numbers_follow_the_table_of_contents():
+    from recoglib.glance import chapter_numbers
+
+    numbers = chapter_numbers()
+    assert numbers["01_rig"] == 1 and numbers["02_v4_shape"] == 2 and numbers["08_cue_integration"] == 8
+    assert CHAPTERS <= set(numbers)
+
+
+def test_plot_verdicts_has_one_bar_per_table_and_counts_every_row(table):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from recoglib.glance import plot_verdicts
+
+    ax = plot_verdicts(table)
+    items = table[["source", "item"]].drop_duplicates()
+    labels = [t.get_text() for t in ax.get_yticklabels()]
+    assert labels == [f"{s}: {i}" for s, i in zip(items["source"], items["item"])]
+    assert sum(p.get_width() for p in ax.patches) == len(table)
+    assert ax.get_xlabel() == "numbers compared"
