@@ -54,3 +54,40 @@ def test_spread_table_and_plane():
         spread_table({"bar": (200, 30, 30)}, 0.01)
     ax = plot_activation_plane(dims, 0.01, n=50)
     assert [x.get_text() for x in ax.get_legend().get_texts()] == list(dims)
+
+
+def test_plot_box_in_cip_plane_marks_the_box_among_the_named_ones():
+    from recoglib.dorsal.figures import plot_box_in_cip_plane
+
+    ax = plot_box_in_cip_plane({"cube": (50, 50, 50), "plate": (200, 200, 10)}, 30, 200, 30, noise_pct=2.0, n=50)
+    sos, aos = cip_activations((200, 30, 30))
+    star = [line for line in ax.lines if line.get_marker() == "*"][0]
+    np.testing.assert_allclose(star.get_xydata()[0], [sos, aos])
+    assert ax.get_title().startswith("200 x 30 x 30 mm: SOS 0.45, AOS 0.94 (printed eq. 8.2: -2.65)")
+    assert len(ax.collections[0].get_offsets()) == 50 and [t.get_text() for t in ax.texts] == ["cube", "plate"]
+    quiet = plot_box_in_cip_plane({"cube": (50, 50, 50)}, noise_pct=0.0)
+    assert len(quiet.collections) == 0 and quiet.get_xlim() == (-0.55, 1.05)
+
+
+def test_box_edge_points_lie_on_the_twelve_edges():
+    from recoglib.dorsal.figures import box_edge_points
+
+    pts = box_edge_points((0.3, 0.2, 0.1), (1.0, 0.0, 0.5), np.eye(3), per_edge=5)
+    assert pts.shape == (60, 3)
+    local = np.abs(pts - [1.0, 0.0, 0.5]) / [0.15, 0.1, 0.05]
+    assert np.all(np.sum(np.isclose(local, 1.0), axis=1) >= 2)  # on an edge: two coordinates at a face
+
+
+def test_stereo_box_figure_shows_the_measurement_in_3d():
+    from recoglib.dorsal import measure_box_stereo, render_box_stereo
+    from recoglib.dorsal.figures import stereo_box_figure
+
+    view = render_box_stereo((0.12, 0.08, 0.05), centre=(0, 0, 0.025), yaw_deg=20, eye=(0.35, -0.35, 0.40))
+    m = measure_box_stereo(view, body_id=1)
+    fig = stereo_box_figure(view, m)
+    names = [t.name for t in fig.data]
+    assert names == ["depth points (left camera)", "true box", "fitted box", "triangulated corners"]
+    assert len(fig.data[3].x) == len(m.corners_world) and fig.layout.title.text.startswith("Stereo measurement: 119.9")
+    failed = measure_box_stereo(render_box_stereo((0.12, 0.08, 0.05), eye=(0.001, 0, 0.5)), body_id=1, strict=False)
+    with pytest.raises(ValueError, match="the measurement failed"):
+        stereo_box_figure(view, failed)

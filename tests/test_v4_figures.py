@@ -149,3 +149,38 @@ def test_grouped_bars():
     assert len(ax.patches) == 4 and [tx.get_text() for tx in ax.texts] == ["100", "58", "100", "82"]
     with pytest.raises(ValueError, match="non-empty"):
         plot_grouped_bars(pd.DataFrame())
+
+
+class _Source:
+    """A stand-in ViewSource: a stadium whose straight part shrinks as the slant grows."""
+
+    def __init__(self):
+        self.asked = []
+
+    def view(self, obj, vp):
+        from types import SimpleNamespace
+
+        self.asked.append((obj.number, vp.azimuth_deg, vp.elevation_deg))
+        grey = rasterise(stadium_outline(80, 200 * (1 - vp.elevation_deg / 90)))
+        return SimpleNamespace(rgb=np.dstack([grey] * 3))
+
+
+def test_plot_slant_view_draws_the_view_and_the_answer_at_the_threshold():
+    from types import SimpleNamespace
+
+    from recoglib.v4 import TEST_AZIMUTH_DEG, plot_slant_view
+
+    clf = CurvednessClassifier().fit(
+        [0.0, 0.02, 0.5, 0.6, 1.0, 1.0], ["box", "box", "cylinder", "cylinder", "sphere", "sphere"]
+    )
+    objects = [SimpleNamespace(number=14, label="14 bottle", shape_class="cylinder")]
+    source = _Source()
+    fig = plot_slant_view(source, objects, clf, number=14, slant_deg=90.0, threshold_pct=70.0)
+    left, right = fig.axes[:2]
+    assert source.asked == [(14, TEST_AZIMUTH_DEG, 90.0)]
+    assert "slant 90°, c = 1.00" in left.get_title() and right.get_title() == "threshold 70 %: answer sphere"
+    assert clf.threshold == 0.7  # the fitted classifier is left as it was
+    strict = plot_slant_view(source, objects, clf, number=14, slant_deg=45.0, threshold_pct=95.0)
+    assert strict.axes[1].get_title().startswith("threshold 95 %: answer ")
+    with pytest.raises(ValueError, match=r"no object number 3; the objects are \[14\]"):
+        plot_slant_view(source, objects, clf, number=3)

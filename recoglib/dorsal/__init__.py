@@ -28,7 +28,14 @@ from recoglib.dorsal.cip import (
     spread_table,
 )
 from recoglib.dorsal.cloud_box import measure_box_cloud, measure_box_cloud_capture
-from recoglib.dorsal.figures import plot_activation_plane, plot_dimension_errors, plot_stereo_outcomes
+from recoglib.dorsal.figures import (
+    box_edge_points,
+    plot_activation_plane,
+    plot_box_in_cip_plane,
+    plot_dimension_errors,
+    plot_stereo_outcomes,
+    stereo_box_figure,
+)
 from recoglib.dorsal.stereo_box import (
     FAILURE_REASONS,
     BoxMeasurement,
@@ -52,6 +59,7 @@ __all__ = [
     "aos_activation",
     "aos_activation_corrected",
     "box_corners",
+    "box_edge_points",
     "cip_activations",
     "load_boxes",
     "measure_box_cloud",
@@ -60,12 +68,14 @@ __all__ = [
     "measure_box_stereo",
     "plan_approach",
     "plot_activation_plane",
+    "plot_box_in_cip_plane",
     "plot_dimension_errors",
     "plot_stereo_outcomes",
     "render_box_stereo",
     "run_survey",
     "sample_views",
     "sort_dimensions",
+    "stereo_box_figure",
     "sos_activation",
     "spread_table",
     "summarise",

@@ -20,7 +20,10 @@ from recoglib import rng
 from recoglib.plotting import CLASS_COLORS, plot_grouped_bars  # noqa: F401  (re-exported for the chapter)
 
 from .classifier import CLASSES, decide
-from .curvedness import ContourSplit
+from .curvedness import ContourSplit, curvedness_split
+from .explore import Viewpoint
+from .segmentation import segment
+from .views import TEST_AZIMUTH_DEG
 
 __all__ = [
     "OUTCOME_SYMBOL",
@@ -31,6 +34,7 @@ __all__ = [
     "plot_exploration",
     "plot_grouped_bars",
     "plot_membership_map",
+    "plot_slant_view",
     "plot_split",
     "plot_sweep",
     "plot_table_grid",
@@ -146,6 +150,47 @@ def plot_membership_map(classifier, ax=None, n: int = 1001) -> plt.Axes:
     ]
     ax.legend(handles=handles, loc="center left", bbox_to_anchor=(1.01, 0.5))
     return ax
+
+
+def plot_slant_view(
+    source,
+    objects: Sequence,
+    classifier,
+    number: int = 14,
+    slant_deg: float = 30.0,
+    threshold_pct: float = 70.0,
+    axes=None,
+) -> plt.Figure:
+    """One test view and the decision on it: the explorer of chapter 2 (``recoglib.widgets.explore``).
+
+    Object ``number`` of ``objects`` seen by ``source`` (a :class:`~recoglib.v4.views.ViewSource`)
+    from the test azimuth at elevation ``slant_deg``: its contour's straight/curved split (left)
+    and, on the percentages of eq. 8.4 along the curvedness index, where the view falls and the
+    answer the rules give with the class threshold ``threshold_pct`` (in percent, the thesis's
+    70 %) in place of 70 %. ``classifier`` is a fitted
+    :class:`~recoglib.v4.classifier.CurvednessClassifier`; it is not changed. ``axes``: two axes
+    to draw on (default: a new figure). Returns the figure.
+    """
+    import copy
+
+    by_number = {o.number: o for o in objects}
+    if number not in by_number:
+        raise ValueError(f"no object number {number}; the objects are {sorted(by_number)}")
+    obj = by_number[number]
+    clf = copy.copy(classifier)
+    clf.threshold = float(threshold_pct) / 100.0
+    split = curvedness_split(segment(source.view(obj, Viewpoint(TEST_AZIMUTH_DEG, float(slant_deg))).rgb).contour)
+    answer = str(clf.predict([split.curvedness])[0])
+    if axes is None:
+        axes = plt.subplots(1, 2, figsize=(10.5, 3.3), gridspec_kw={"width_ratios": [1, 2.4]})[1]
+    left, right = axes
+    plot_split(
+        split, left, f"{obj.label} ({obj.shape_class})\nslant {float(slant_deg):.0f}°, c = {split.curvedness:.2f}"
+    )
+    plot_membership_map(clf, ax=right)
+    right.axvline(split.curvedness, color="black", lw=1.5)
+    right.set_title(f"threshold {float(threshold_pct):.0f} %: answer {answer}", fontsize=10, pad=14)
+    return right.figure
 
 
 #: Symbols of the outcomes in the Table 8.1 grids and tables (``""`` for a clean answer).
