@@ -154,6 +154,13 @@ class Explorer(widgets.VBox):
             self.controls[name].value = value
         return self
 
+    def _repr_mimebundle_(self, **kwargs):
+        # ipywidgets cuts the text form at 110 characters; the explorer's is short enough whole
+        bundle = super()._repr_mimebundle_(**kwargs)
+        if bundle is not None:
+            bundle["text/plain"] = repr(self)
+        return bundle
+
     def __repr__(self) -> str:
         name = getattr(self.plot_fn, "__name__", None) or getattr(
             getattr(self.plot_fn, "func", None), "__name__", type(self.plot_fn).__name__

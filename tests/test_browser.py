@@ -11,6 +11,9 @@ port of 127.0.0.1, and each page is opened at desktop and at phone width. A page
 * a formula left as raw TeX (MathJax did not typeset it);
 * an output wider than the page column (cut off, or scrolled sideways, at desktop width);
 * a chapter page with fewer rendered figures than its notebook has image outputs;
+* an interactive 3D figure (:mod:`recoglib.plotting3d`) that plotly.js did not draw;
+* a widget output (:mod:`recoglib.widgets`) shown in the book, where it needs a kernel (its cell
+  must be tagged ``remove-output``, with a static figure beside it; CONTRIBUTING.md);
 * a test marker (``# NBVAL_...``) shown in a cell;
 * primary sidebar buttons that do nothing: at desktop width the button collapses the chapter
   list, at phone width it opens it; and a page wider than the screen (sideways scrolling).
@@ -19,7 +22,8 @@ The search page finds a word of the book, and every citation in the text carries
 its entry in the reference list, which lists exactly the cited works (no "n.d.", no notes to the
 project). A screenshot of each chapter's first screen is saved under ``_build/browser/screenshots``.
 ``test_checks_catch_broken_pages`` runs the same checks on the fixture pages of
-``tests/fixtures/browser`` and shows that they fail on a broken image and on raw TeX.
+``tests/fixtures/browser`` and shows that they fail on a broken image, on raw TeX, and on a
+widget output and an undrawn 3D figure.
 
 Needs Debian's ``chromium`` (installed by ``make sysdeps`` when run as root) and the MathJax that
 ``make bookdeps`` installs; the browser tests are skipped, saying which is missing, without
@@ -211,6 +215,12 @@ async () => {
   if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
     await MathJax.startup.promise;
   }
+  const plots = [...document.querySelectorAll(".plotly-graph-div")];
+  for (let k = 0; k < 50 && plots.some((p) => !p.querySelector(".main-svg")); k++) {
+    await new Promise((resolve) => setTimeout(resolve, 100));  // plotly draws a 3D scene asynchronously
+  }
+  const undrawn = plots.filter((p) => !p.querySelector(".main-svg")).length;
+  const widgets = document.querySelectorAll('script[type="application/vnd.jupyter.widget-view+json"]').length;
   const broken = images.filter((img) => !(img.complete && img.naturalWidth > 0)).map((img) => img.getAttribute("src"));
   const rawMath = [...document.querySelectorAll(".math")]
     .filter((el) => !el.querySelector("mjx-container"))
@@ -238,7 +248,7 @@ async () => {
   const hrefs = [...document.querySelectorAll("a[href]")].map((a) => a.getAttribute("href"));
   const markers = [...document.querySelectorAll(".cell_input, .cell_output")]
     .map((el) => (el.textContent.match(/NBVAL_[A-Z_]+/) || [null])[0]).filter((m) => m);
-  return {broken, rawMath, rawText, wide, figures, hrefs, markers};
+  return {broken, rawMath, rawText, wide, figures, hrefs, markers, undrawn, plots: plots.length, widgets};
 }
 """
 
@@ -296,6 +306,13 @@ def check_page(
     problems += [f"output wider than the column: {w}" for w in seen["wide"]]
     problems += [f"test marker shown to readers: {m}" for m in seen["markers"]]
     problems += broken_links(url, seen["hrefs"], base_url, root)
+    if seen["undrawn"]:
+        problems.append(f"{seen['undrawn']} of {seen['plots']} interactive 3D figures not drawn by plotly.js")
+    if seen["widgets"]:
+        problems.append(
+            f"{seen['widgets']} widget output(s) shown, which need a kernel: tag the cell remove-output "
+            "and show a static figure beside it (CONTRIBUTING.md)"
+        )
     if expected_figures is not None and seen["figures"] < expected_figures:
         problems.append(f"{seen['figures']} figures shown of the notebook's {expected_figures}")
     return problems
@@ -357,11 +374,14 @@ def test_checks_catch_broken_pages(browser):
         good = check_page(browser, base + "good.html", base, FIXTURES, expected_figures=1)
         broken = check_page(browser, base + "broken_image.html", base, FIXTURES, expected_figures=1)
         raw = check_page(browser, base + "raw_tex.html", base, FIXTURES)
+        live = check_page(browser, base + "live_only.html", base, FIXTURES)
     assert good == []
     assert any(p.startswith("missing image: no_such_figure.png") for p in broken), broken
     assert any(p.startswith("HTTP 404") and "no_such_figure.png" in p for p in broken), broken
     assert any("0 figures shown of the notebook's 1" in p for p in broken), broken
     assert sum(p.startswith("raw TeX") for p in raw) == 2, raw
+    assert "1 of 1 interactive 3D figures not drawn by plotly.js" in live, live
+    assert any(p.startswith("1 widget output(s) shown, which need a kernel") for p in live), live
     assert broken_links(
         base + "good.html",
         ["missing.html", "good.html#nowhere", "#top", "https://example.org/"],

@@ -54,6 +54,8 @@ def test_text_form_is_deterministic_and_names_every_control():
     assert text == "explore(line): slope = 1.0 (0.0 to 4.0, step 0.5); colour = 'C0' (one of C0, C1)"
     assert text == repr(explore(line, slope=(0.0, 4.0, 0.5), colour=["C0", "C1"]))
     assert "model_id" not in text
+    many = explore(line, slope=(0.0, 4.0, 0.5), colour=["C0", "C1", "C2", "C3", "C4", "C5"], points=(2, 80))
+    assert many._repr_mimebundle_()["text/plain"] == repr(many) and len(repr(many)) > 110  # never cut short
 
 
 def test_a_given_widget_is_used_as_is():
