@@ -11,7 +11,8 @@
 - :mod:`recoglib.dorsal.survey` -- seeded many-view accuracy survey in the rig.
 - :mod:`recoglib.dorsal.synthetic` -- exact synthetic stereo views of a box, for tests and figures.
 - :mod:`recoglib.dorsal.figures` -- the chapter's figures (dimension errors, stereo outcomes, the
-  SOS/AOS plane).
+  SOS/AOS plane, its explorer, the 3D view of a stereo measurement).
+- :mod:`recoglib.dorsal.reproduce` -- the stored survey and SOS/AOS table of ``make reproduce``.
 
 The chapter imports all of it from ``recoglib.dorsal``.
 """
@@ -36,6 +37,7 @@ from recoglib.dorsal.figures import (
     plot_stereo_outcomes,
     stereo_box_figure,
 )
+from recoglib.dorsal.reproduce import cip_table
 from recoglib.dorsal.stereo_box import (
     FAILURE_REASONS,
     BoxMeasurement,
@@ -61,6 +63,7 @@ __all__ = [
     "box_corners",
     "box_edge_points",
     "cip_activations",
+    "cip_table",
     "load_boxes",
     "measure_box_cloud",
     "measure_box_cloud_capture",

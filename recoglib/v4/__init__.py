@@ -14,8 +14,9 @@ The pipeline of thesis sections 8.4.2 and 8.5.2, one module per step:
 The chapter's experiment lives in :mod:`~recoglib.v4.catalogue` (objects),
 :mod:`~recoglib.v4.views` (eye-in-hand views), :mod:`~recoglib.v4.evaluation`,
 :mod:`~recoglib.v4.experiment`, :mod:`~recoglib.v4.protocol` (the protocol questions the thesis
-leaves open: what "slant" means, the deviation floor) and :mod:`~recoglib.v4.figures`; the
-chapter imports all of it from ``recoglib.v4``.
+leaves open: what "slant" means, the deviation floor), :mod:`~recoglib.v4.figures` and
+:mod:`~recoglib.v4.reproduce` (the stored tables of ``make reproduce``); the chapter imports all
+of it from ``recoglib.v4``.
 """
 
 from .catalogue import FIELDS as CATALOGUE_FIELDS
@@ -66,6 +67,7 @@ from .protocol import (
     outcomes_by_class,
     rebuild_all,
 )
+from .reproduce import readings_frame, stored_cells
 from .segmentation import (
     SEGMENTATION_FAILURES,
     BorderContactError,
@@ -146,11 +148,13 @@ __all__ = [
     "plot_sweep",
     "plot_table_grid",
     "rebuild_all",
+    "readings_frame",
     "rebuild_table_8_1",
     "score_summary",
     "score_views",
     "segment",
     "silhouette",
+    "stored_cells",
     "table_frame",
     "thesis_outcomes",
     "thumbnail",

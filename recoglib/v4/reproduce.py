@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Mapping
 from pathlib import Path
 
 import pandas as pd
@@ -31,7 +32,16 @@ from recoglib.v4.experiment import measure_views, rebuild_table_8_1
 from recoglib.v4.protocol import SLANT_READINGS, measure_reading
 from recoglib.v4.views import ViewSource
 
-__all__ = ["FLOORS", "READINGS_NAME", "STORED_COLUMNS", "TABLE_NAME", "main", "reading_table", "stored_cells"]
+__all__ = [
+    "FLOORS",
+    "READINGS_NAME",
+    "STORED_COLUMNS",
+    "TABLE_NAME",
+    "main",
+    "reading_table",
+    "readings_frame",
+    "stored_cells",
+]
 
 TABLE_NAME = "v4_table_8_1"
 READINGS_NAME = "v4_slant_readings"
@@ -62,6 +72,17 @@ def stored_cells(table: pd.DataFrame) -> pd.DataFrame:
     return table[STORED_COLUMNS].sort_values(["object", "slant_deg"], kind="stable").reset_index(drop=True)
 
 
+def readings_frame(tables: Mapping[str, Mapping[str, pd.DataFrame]]) -> pd.DataFrame:
+    """The rebuilt tables ``{floor name: {reading name: table}}`` as one frame, in the format of
+    ``v4_slant_readings``: columns ``reading``, ``floor`` and :data:`STORED_COLUMNS`."""
+    parts = [
+        stored_cells(table).assign(reading=reading, floor=floor)
+        for floor, by_reading in tables.items()
+        for reading, table in by_reading.items()
+    ]
+    return pd.concat(parts, ignore_index=True)[["reading", "floor", *STORED_COLUMNS]]
+
+
 def reading_table(task: tuple[str, str]) -> pd.DataFrame:
     """Table 8.1 for ``(reading name, floor name)``: fit on the training views, score that reading's views."""
     reading, floor = task
@@ -71,10 +92,10 @@ def reading_table(task: tuple[str, str]) -> pd.DataFrame:
         train, _ = measure_views(source, objects, "train")
         clf = CurvednessClassifier(sigma_floor=FLOORS[floor]).fit(train["curvedness"], train["shape_class"])
         views = measure_reading(source, objects, SLANT_READINGS[reading])
-        table = stored_cells(rebuild_table_8_1(views, clf))
+        table = rebuild_table_8_1(views, clf)
     finally:
         source.close()
-    return table.assign(reading=reading, floor=floor)[["reading", "floor", *STORED_COLUMNS]]
+    return readings_frame({floor: {reading: table}})
 
 
 def main(argv=None) -> list[Path]:
