@@ -81,8 +81,8 @@ class Comparison:
     tolerance: float
     chapter: str
     how: str
-    paper: Callable[[Inputs], float]
-    ours: Callable[[Inputs], float]
+    paper: Callable[..., float]
+    ours: Callable[..., float]
 
     @property
     def key(self) -> str:
