@@ -533,10 +533,7 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
             "quantity": table["quantity"],
             "paper": [_number(v, u) for v, u in zip(table["paper"], table["unit"])],
             "ours": [_number(v, u) for v, u in zip(table["ours"], table["unit"])],
-            "within": [
-                "equal" if t == 0 else f"± {_number(t, u)} {u}".rstrip()
-                for t, u in zip(table["tolerance"], table["unit"])
-            ],
+            "within": ["equal" if t == 0 else f"± {t:g} {u}" for t, u in zip(table["tolerance"], table["unit"])],
             "verdict": table["verdict"],
             "chapter": [f'<a href="{c}.html">{chapters[c]}</a>' for c in table["chapter"]],
         }
@@ -546,7 +543,8 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
         shown.style.set_uuid("glance")
         .hide(axis="index")
         .map(lambda v: colours.get(v, ""), subset=["verdict"])
-        .set_properties(subset=["paper", "ours"], **{"text-align": "right"})
+        .set_properties(subset=["paper", "ours"], **{"text-align": "right", "padding-right": "0.6em"})
+        .set_properties(subset=["within", "chapter"], **{"white-space": "nowrap"})
     )
 
 
