@@ -38,6 +38,7 @@ __all__ = [
     "Comparison",
     "Inputs",
     "NOT_COMPARED",
+    "SOURCE_NAMES",
     "chapter_numbers",
     "glance_table",
     "plot_verdicts",
@@ -522,13 +523,17 @@ def _number(value: float, unit: str) -> str:
     return f"{value:.2f}" if unit == "F1" else f"{value:.1f}"
 
 
+#: How :func:`style_glance` names the sources (their bibliography keys otherwise).
+SOURCE_NAMES = {"thesis_ch8": "thesis", "kasaei2015": "Kasaei 2015", "madry2012": "Madry 2012"}
+
+
 def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
     """The glance table for the page: numbers formatted per unit, the verdict coloured, the
     chapter a link (``chapters``: notebook name -> its title on the page). Returns a pandas
     ``Styler`` with a fixed id, so its HTML is the same on every run."""
     shown = pd.DataFrame(
         {
-            "source": table["source"],
+            "source": table["source"].map(lambda k: SOURCE_NAMES.get(k, k)),
             "table / figure": table["item"],
             "quantity": table["quantity"],
             "paper": [_number(v, u) for v, u in zip(table["paper"], table["unit"])],
@@ -543,8 +548,7 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
         shown.style.set_uuid("glance")
         .hide(axis="index")
         .map(lambda v: colours.get(v, ""), subset=["verdict"])
-        .set_properties(subset=["paper", "ours"], **{"text-align": "right", "padding-right": "0.6em"})
-        .set_properties(subset=["within", "chapter"], **{"white-space": "nowrap"})
+        .set_properties(subset=["paper", "ours"], **{"text-align": "right", "padding-right": "0.4em"})
     )
 
 
