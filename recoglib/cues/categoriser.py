@@ -219,6 +219,23 @@ class CueCategoriser(ClassifierMixin, BaseEstimator):
             self.threshold_ = self._choose_threshold(E[val], y[val], unknown[val])
         return self
 
+    def fit_threshold(self, X, y) -> CueCategoriser:
+        """Choose ``threshold_`` anew on other validation rows ``X`` with categories ``y``
+        (:data:`~recoglib.evaluation.UNKNOWN` for views of categories never taught), by the rule of
+        the module docstring: e.g. on views taken as the categoriser will be used, in a scene."""
+        X = self._check(X)
+        y = np.asarray(y, dtype=object)
+        if y.shape != (len(X),):
+            raise ValueError(f"y must hold one category per row of X ({len(X)}), got shape {y.shape}")
+        unknown = np.array([str(v) == UNKNOWN for v in y])
+        if unknown.all() or not unknown.any():
+            raise ValueError("choosing a threshold needs rows of taught categories and rows labelled UNKNOWN")
+        extra = sorted(set(y[~unknown].tolist()) - set(self.classes_.tolist()))
+        if extra:
+            raise ValueError(f"rows have categories the categoriser was not taught: {extra}")
+        self.threshold_ = self._choose_threshold(self._evidences(self._blocks(X)), y, unknown)
+        return self
+
     def _evidences(self, blocks) -> np.ndarray:
         return np.hstack([clf.predict_proba(B) for clf, B in zip(self.classifiers_, blocks)])
 

@@ -1,0 +1,51 @@
+"""The capstone (chapter 10): "robot, bring me something to pour with", end to end.
+
+- :mod:`recoglib.capstone.scene` -- the seeded cluttered tables and the robot's training split.
+- :mod:`recoglib.capstone.robot` -- what the robot knows beforehand: the chapter 8 categoriser,
+  V4's shape classifier (chapter 2) and the chapter 9 task network.
+- :mod:`recoglib.capstone.pipeline` -- the steps: look, categorise, learn what is unknown, serve a request.
+- :mod:`recoglib.capstone.episodes` -- one episode end to end, many seeded ones, their tables and rates.
+- :mod:`recoglib.capstone.reproduce` -- ``python -m recoglib.capstone.reproduce``: the stored episodes.
+"""
+
+from recoglib.capstone.episodes import Episode, episode_tables, run_episode, run_episodes, second_task, summary
+from recoglib.capstone.pipeline import (
+    CAPSTONE_FAILURES,
+    Candidate,
+    PipelineParams,
+    RequestOutcome,
+    View,
+    grasp_model_of,
+    look,
+    resolve_unknowns,
+    serve_request,
+)
+from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge, silhouette_curvedness
+from recoglib.capstone.scene import SceneParams, TableScene, make_scene, scene_rig, training_objects
+
+__all__ = [
+    "CAPSTONE_FAILURES",
+    "SHAPE_OF",
+    "Candidate",
+    "Episode",
+    "PipelineParams",
+    "RequestOutcome",
+    "RobotKnowledge",
+    "SceneParams",
+    "TableScene",
+    "View",
+    "episode_tables",
+    "grasp_model_of",
+    "look",
+    "make_scene",
+    "resolve_unknowns",
+    "robot_knowledge",
+    "run_episode",
+    "run_episodes",
+    "scene_rig",
+    "second_task",
+    "serve_request",
+    "silhouette_curvedness",
+    "summary",
+    "training_objects",
+]

@@ -1,0 +1,409 @@
+"""The capstone's steps (chapter 10): look, categorise, learn what is unknown, serve a request.
+
+1. :func:`look` -- the arm carries the eye-in-hand camera to a look pose
+   (:meth:`recoglib.sim.Rig.look_at`), the left image is segmented by the table-top pipeline
+   (:func:`recoglib.tabletop.segment_tabletop`) and scored against the simulator's mask
+   (:func:`recoglib.tabletop.score_segmentation`: a candidate is paired with the object it overlaps
+   most, one to one). Every candidate is categorised by the integrated categoriser of chapter 8
+   (:meth:`recoglib.cues.CueCategoriser.categorise`, with its confidence and reject option) and
+   gets V4's shape class from its silhouette (chapter 2).
+2. :func:`resolve_unknowns` -- a candidate the categoriser rejects is *unknown*. On the first
+   look the simulated teacher names its category (the teacher knows what the object is: here
+   the simulator's label of the object the candidate is) and the open-ended memory of chapter 6
+   (:class:`recoglib.openended.OpenEndedRecogniser`) learns its spin images under that name on
+   the spot. On a later look a rejected candidate is first asked of that memory (eq. 7's
+   unknown rule with its threshold CT); the teacher is called only when the memory does not know it.
+3. :func:`serve_request` -- the task network of chapter 9 ranks the candidates for the task by
+   ``P(obcl, task) . C`` (:func:`recoglib.tasknet.transfer.grasp_order`): ``C`` is the
+   categoriser's integrated support of an accepted candidate, the one-hot vector of a taught
+   category the memory or the teacher named, and zero for a category the task network does not
+   know. The best candidate's grasp is the database grasp of highest ``P(pos, dir | obcl, task)``
+   (:func:`recoglib.tasknet.taskgrasp.choose_grasp`), transferred to the object's size (its
+   cloud's minimum bounding sphere) and executed by the PA10 and BarrettHand
+   (:func:`recoglib.tasknet.taskgrasp.execute_choice`: the object alone at the grasping spot, as in
+   chapter 9) and judged (:func:`recoglib.tasknet.taskgrasp.task_success`). Before it, the
+   episodic memory of chapter 5 (:class:`recoglib.loc.recall.EpisodicMemory`) is asked for this
+   very object: an encounter of the category stored within ``recall_radius`` of where the
+   candidate stands whose dimensions D1-D3 (the LOC features, from the cloud) agree within
+   ``dimension_tolerance`` -- then its weight is known before the grasp and the grip is set
+   from it (:func:`recoglib.loc.recall.grip_force`). Otherwise the object is weighed where it
+   stands in the scene: grasped, lifted and read by the wrist sensor with the noise of chapter
+   4 (:func:`recoglib.weight.sensor_noise`, Robotiq FT 300), and the encounter (category,
+   dimensions and weight, place) is stored.
+
+Failures carry the reason codes of :data:`CAPSTONE_FAILURES`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from recoglib.cues import CandidateCategory
+from recoglib.evaluation import UNKNOWN
+from recoglib.failures import Failure, register_codes
+from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view
+
+from .robot import RobotKnowledge, silhouette_curvedness
+from .scene import SceneParams
+
+__all__ = [
+    "CAPSTONE_FAILURES",
+    "Candidate",
+    "PipelineParams",
+    "RequestOutcome",
+    "View",
+    "grasp_model_of",
+    "look",
+    "resolve_unknowns",
+    "serve_request",
+]
+
+CAPSTONE_FAILURES = register_codes(
+    "capstone",
+    {
+        "look_unreachable": "the arm cannot take the look pose",
+        "look_no_table": "the table-top pipeline found no table in the view",
+        "no_task_object": "no candidate is believed to be of a category that affords the task",
+        "spurious_choice": "the chosen candidate is not one of the objects on the table (a spurious cluster)",
+        "task_grasp_failed": "the task grasp did not lift and hold the object",
+        "task_failed": "the object was lifted, but not in a way that serves the task",
+        "weighing_failed": "the weighing grasp in the scene failed (the rig's grasp code is in the details)",
+    },
+)
+"""Reason codes of the capstone's steps (registered in :mod:`recoglib.failures`)."""
+
+
+@dataclass(frozen=True)
+class PipelineParams:
+    """Parameters of the steps.
+
+    - ``min_iou``: a candidate counts as having found its object when their IoU is at least this.
+    - ``spin_images``: the open-ended memory's view descriptor (a keypoint voxel of 2 cm and a 5 cm
+      support: table-top objects are 6-30 cm, smaller than the paper's restaurant objects).
+    - ``classification_threshold``: CT of eq. 7 in the open-ended memory.
+    - ``recall_radius``: how far (m) from a stored encounter's place an object may stand to be that object.
+    - ``dimension_tolerance``: how far (m) each of D1-D3 may differ from the stored encounter's.
+    - ``min_score``: the least ``P(obcl, task) . C`` a candidate needs to be chosen for a task (below it
+      the robot says no object on the table serves the task).
+    - ``first_task``: the first request's task (the second request is another, seeded, and the third repeats the first).
+    """
+
+    min_iou: float = 0.5
+    spin_images: SpinImageParams = field(default_factory=lambda: SpinImageParams(voxel_size=0.02, support_length=0.05))
+    classification_threshold: float = 1.0
+    recall_radius: float = 0.05
+    dimension_tolerance: float = 0.02
+    min_score: float = 0.005
+    first_task: str = "pouring"
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One candidate of a look and what the robot made of it.
+
+    - ``index``: the candidate's number in the segmentation; ``mask`` (H x W) and ``points`` (N x 3, world).
+    - ``body``, ``name``, ``truth``: the object it is paired with (None for a spurious cluster) and its
+      true category, known to the simulator and the teacher only.
+    - ``iou``: the pair's intersection over union.
+    - ``where``: the cloud's centroid on the table (m, x and y); ``dims``: D1-D3, its extents along the world
+      axes, largest first (m).
+    - ``answer``: the categoriser's answer; ``shape``: V4's class from the silhouette, ``curvedness`` its index.
+    - ``label``: what the robot believes it is after this look; ``source``: who said so
+      (``"categoriser"``, ``"memory"`` or ``"teacher"``).
+    """
+
+    index: int
+    mask: np.ndarray = field(repr=False)
+    points: np.ndarray = field(repr=False)
+    body: int | None
+    name: str | None
+    truth: str | None
+    iou: float
+    where: tuple[float, float]
+    dims: tuple[float, float, float]
+    answer: CandidateCategory
+    shape: str
+    curvedness: float
+    label: str = UNKNOWN
+    source: str = ""
+
+
+@dataclass(frozen=True)
+class View:
+    """One look: the camera ``image``, the ``segmentation``, its ``scores`` (one row per object on
+    the table) and the ``candidates``; ``failure`` when the look could not be made."""
+
+    pose: tuple[float, float, float]
+    image: object = field(repr=False)
+    segmentation: object = field(repr=False)
+    scores: list[dict]
+    candidates: list[Candidate]
+    failure: Failure | None = None
+
+
+def look(rig, bodies: dict, pose, knowledge: RobotKnowledge, params: SceneParams | None = None, seed: int = 0) -> View:
+    """Step 1 (module docstring): look from ``pose`` (azimuth, elevation in deg, distance in m),
+    segment, score, categorise and shape-classify every candidate."""
+    params = params or SceneParams()
+    from recoglib.sim.kinematics import ReachError
+    from recoglib.tabletop import NoTableError, TabletopParams, score_segmentation, segment_tabletop
+
+    az, el, dist = (float(v) for v in pose)
+    target = (*params.look_target, rig.table_top_z)
+    try:
+        rig.look_at(target, az, el, dist, seed=seed)
+    except ReachError as exc:
+        return View(tuple(pose), None, None, [], [], Failure("look_unreachable", str(exc)))
+    image = rig.capture(seed=seed, right=False).left
+    try:
+        seg = segment_tabletop(image, TabletopParams(), seed=seed)
+    except NoTableError as exc:
+        return View(tuple(pose), image, None, [], [], Failure("look_no_table", str(exc)))
+    ids = list(bodies)
+    scores = score_segmentation(seg, image, ids)
+    pair = {r["candidate"]: r for r in scores if r["candidate"] >= 0}
+    cam = image.T_world_cam[:3, 3]
+    cands = []
+    for k, obj in enumerate(seg.objects):
+        mask = seg.mask(k)
+        answer = knowledge.categoriser.categorise(image.rgb, mask, obj.points, cam)
+        try:
+            c = silhouette_curvedness(mask)
+            shape = str(knowledge.v4.predict([c])[0])
+        except ValueError:
+            c, shape = float("nan"), UNKNOWN
+        r = pair.get(k)
+        body = None if r is None else int(r["body"])
+        ext = np.sort(np.ptp(obj.points, axis=0))[::-1]
+        cands.append(
+            Candidate(
+                index=k,
+                mask=mask,
+                points=obj.points,
+                body=body,
+                name=None if body is None else bodies[body].name,
+                truth=None if body is None else bodies[body].category,
+                iou=0.0 if r is None else float(r["iou"]),
+                where=(float(obj.centroid[0]), float(obj.centroid[1])),
+                dims=tuple(float(v) for v in ext),
+                answer=answer,
+                shape=shape,
+                curvedness=c,
+                label=answer.label,
+                source="categoriser" if not answer.rejected else "",
+            )
+        )
+    return View(tuple(pose), image, seg, scores, cands)
+
+
+def _replace(c: Candidate, **kw) -> Candidate:
+    from dataclasses import replace
+
+    return replace(c, **kw)
+
+
+def resolve_unknowns(
+    view: View, memory: OpenEndedRecogniser, first: bool, params: PipelineParams = PipelineParams()
+) -> tuple[View, int]:
+    """Step 2 (module docstring): the view with every rejected candidate labelled, and the number
+    of times the teacher was asked. On the ``first`` look the teacher names every rejected
+    candidate; later the memory is asked first. A spurious cluster the teacher is asked about is
+    "not an object" and stays unknown."""
+    cam = view.image.T_world_cam[:3, 3] if view.image is not None else np.zeros(3)
+    out, asked = [], 0
+    for c in view.candidates:
+        desc = describe_view(c.points, params.spin_images, viewpoint=cam)
+        if not c.answer.rejected:
+            if first:
+                memory.teach(desc, c.label)
+            out.append(c)
+            continue
+        if not first and memory.categories:
+            answer = memory.recognise(desc).label
+            if answer != UNKNOWN:
+                out.append(_replace(c, label=str(answer), source="memory"))
+                continue
+        asked += 1
+        if c.truth is None:
+            out.append(_replace(c, label=UNKNOWN, source="teacher"))
+            continue
+        memory.teach(desc, c.truth)
+        out.append(_replace(c, label=c.truth, source="teacher"))
+    return View(view.pose, view.image, view.segmentation, view.scores, out, view.failure), asked
+
+
+def grasp_model_of(obj):
+    """The task network's :class:`recoglib.tasknet.models.GraspModel` of a catalogue object (a
+    :class:`recoglib.cues.CueObject`): its spec, its box decomposition, and for a mug or a bottle
+    the radius of its opening (the top ring of vertices around the main box's axis)."""
+    from recoglib.tasknet.models import GraspModel, box_decomposition, surface_samples
+
+    spec = obj.spec
+    lo, hi = np.asarray(spec.local_bounds)
+    centre = (lo + hi) / 2
+    boxes = box_decomposition(surface_samples(spec.geometry, seed=0) - centre)
+    opening = handle = None
+    if obj.category in ("mug", "bottle"):
+        v = np.asarray(spec.geometry.vertices) - centre
+        top = v[v[:, 2] > v[:, 2].max() - 0.004]
+        opening = float(max(np.hypot(top[:, 0] - boxes[0].centre[0], top[:, 1] - boxes[0].centre[1]).max(), 0.005))
+    if obj.category == "screwdriver" and len(boxes) > 1:
+        handle = int(np.argmax([np.prod(np.sort(b.extents)[:2]) for b in boxes]))
+    return GraspModel(
+        spec, obj.category, int(obj.instance), 1.0, tuple(float(x) for x in hi - lo), boxes, opening, handle
+    )
+
+
+@dataclass(frozen=True)
+class RequestOutcome:
+    """One request served (module docstring, step 3).
+
+    - ``task``; ``candidate``: the chosen candidate's index (None when none was chosen); ``believed``: the
+      category the robot took it for; ``name``, ``truth``: what it is; ``affords``: whether the true
+      category affords the task; ``score``: its ``P(obcl, task) . C``.
+    - ``grasp``: the database grasp executed; ``lifted``, ``task_success``: how the grasp went.
+    - ``recalled``: whether the episodic memory knew this very object; ``weight_before``: the weight
+      known before the grasp (kg, recalled) or None; ``grip_force``: the grip set from it (N).
+    - ``measured``: the weight the wrist sensor read in this request (kg) or None; ``true_mass`` (kg).
+    - ``weighing``: the rig's :class:`~recoglib.sim.grasp.WeighResult` of the weighing grasp (None if
+      none was made), with the force trace.
+    - ``failure``: why the request was not served (:data:`CAPSTONE_FAILURES`), or None.
+    """
+
+    task: str
+    candidate: int | None
+    believed: str | None
+    name: str | None
+    truth: str | None
+    affords: bool
+    score: float
+    grasp: str | None
+    lifted: bool
+    task_success: bool
+    recalled: bool
+    weight_before: float | None
+    grip_force: float | None
+    measured: float | None
+    true_mass: float | None
+    weighing: object = field(default=None, repr=False)
+    failure: Failure | None = None
+
+    @property
+    def weight(self) -> float | None:
+        """The object's weight as the robot knows it after the request (kg)."""
+        return self.weight_before if self.recalled else self.measured
+
+
+def _confidences(view: View, categories) -> np.ndarray:
+    C = np.zeros((len(view.candidates), len(categories)))
+    for i, c in enumerate(view.candidates):
+        if c.source == "categoriser":
+            C[i] = [c.answer.support[k] for k in categories]
+        elif c.label in categories:
+            C[i, list(categories).index(c.label)] = 1.0
+    return C
+
+
+def serve_request(
+    rig,
+    bodies: dict,
+    view: View,
+    knowledge: RobotKnowledge,
+    task: str,
+    episodic,
+    params: PipelineParams = PipelineParams(),
+    seed: int = 0,
+) -> RequestOutcome:
+    """Step 3 (module docstring): choose, recall, grasp, weigh and remember, for ``task``."""
+    from recoglib.loc.recall import grip_force
+    from recoglib.tasknet.labels import AFFORDS
+    from recoglib.tasknet.models import CATEGORIES
+    from recoglib.tasknet.taskgrasp import choose_grasp, execute_choice, task_success, transfer_candidates
+    from recoglib.tasknet.transfer import filter_cloud, grasp_order, minimum_bounding_sphere
+    from recoglib.weight import ROBOTIQ_FT300, sensor_noise
+
+    empty = dict(candidate=None, believed=None, name=None, truth=None, affords=False, score=0.0, grasp=None)
+    none = dict(lifted=False, task_success=False, recalled=False, weight_before=None, grip_force=None)
+    if not view.candidates:
+        return RequestOutcome(
+            task,
+            **empty,
+            **none,
+            measured=None,
+            true_mass=None,
+            failure=Failure("no_task_object", "the view has no candidate"),
+        )
+    order, score = grasp_order(knowledge.net, _confidences(view, CATEGORIES), task)
+    c = view.candidates[int(order[0])]
+    if score[order[0]] < params.min_score or c.label not in CATEGORIES:
+        return RequestOutcome(
+            task,
+            **empty,
+            **none,
+            measured=None,
+            true_mass=None,
+            failure=Failure("no_task_object", f"no candidate is believed to afford {task}"),
+        )
+    allowed = AFFORDS[task]
+    chosen = dict(
+        candidate=c.index,
+        believed=c.label,
+        name=c.name,
+        truth=c.truth,
+        affords=c.truth is not None and (allowed is None or c.truth in allowed),
+        score=float(score[order[0]]),
+    )
+    if c.body is None:
+        return RequestOutcome(
+            task,
+            **chosen,
+            grasp=None,
+            **none,
+            measured=None,
+            true_mass=None,
+            failure=Failure("spurious_choice", "the chosen candidate is a spurious cluster"),
+        )
+    enc = episodic.recall(c.label, c.where, radius=params.recall_radius)
+    if enc is not None and np.all(
+        np.abs(np.asarray(enc.features[:3]) - np.asarray(c.dims)) <= params.dimension_tolerance
+    ):
+        recalled, before, grip = True, float(enc.weight), grip_force(float(enc.weight))
+    else:
+        recalled, before, grip = False, None, None
+    cands = transfer_candidates(knowledge.grasps, c.label)
+    row = cands.iloc[choose_grasp(knowledge.net, knowledge.disc, cands, c.label, task)]
+    cloud = filter_cloud(c.points) if len(c.points) > 20 else c.points
+    diameter = 2.0 * minimum_bounding_sphere(cloud)[1]
+    outcome = execute_choice(grasp_model_of(bodies[c.body]), row, diameter)
+    ok = task_success(task, outcome)
+    failure = None
+    if not outcome["lifted"]:
+        failure = Failure("task_grasp_failed", f"the task grasp did not hold: {outcome['reason']}")
+    elif not ok:
+        failure = Failure("task_failed", f"the grasp lifted the object but does not serve {task}")
+    measured, weighing = None, None
+    true_mass = float(rig.object_mass(rig.objects[c.body]))
+    if not recalled:
+        with sensor_noise(rig, ROBOTIQ_FT300, seed=seed):
+            weighing = rig.grasp_lift_weigh(rig.objects[c.body], seed=seed)
+        if weighing.lifted:
+            measured = float(weighing.mass)
+            episodic.remember(c.label, np.array([*c.dims, measured]), c.where, measured)
+        elif failure is None:
+            failure = Failure("weighing_failed", "the weighing grasp failed", {"grasp_code": weighing.failure.code})
+    return RequestOutcome(
+        task,
+        **chosen,
+        grasp=str(row["grasp"]),
+        lifted=bool(outcome["lifted"]),
+        task_success=bool(ok),
+        recalled=recalled,
+        weight_before=before,
+        grip_force=grip,
+        measured=measured,
+        true_mass=true_mass,
+        weighing=weighing,
+        failure=failure,
+    )
