@@ -16,7 +16,7 @@ RUN_ENV := TQDM_DISABLE=1 PYTHONHASHSEED=0 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREAD
 
 # Modules run by `make reproduce` (each `python -m <module>` writes data/results/<name>.csv and its
 # manifest through recoglib.results); a chapter with paper-scale runs adds its module here.
-REPRODUCE := recoglib.loc.reproduce recoglib.openended.reproduce recoglib.cues.reproduce recoglib.tasknet.reproduce
+REPRODUCE := recoglib.loc.reproduce recoglib.openended.reproduce recoglib.cues.reproduce recoglib.tasknet.reproduce recoglib.capstone.reproduce
 
 .PHONY: help setup sysdeps bookdeps book test execute lab bench reproduce format clean
 

@@ -125,3 +125,18 @@ def test_fit_categoriser_on_the_view_database_categorises_a_segmented_view():
     assert answer.label in ("bottle", UNKNOWN) and answer.failed_cues == ()
     with pytest.raises(ValueError, match="categories never taught"):
         fit_categoriser(*args[:3], pick("ball_04"), params=params)
+
+
+def test_fit_threshold_chooses_anew_on_other_rows():
+    X, y, role, centres, g = _data(seed=4)
+    taught = y != UNKNOWN
+    model = CueCategoriser(cues=("A", "B")).fit(X[taught], y[taught], role=role[taught])
+    assert model.threshold_ == 0.0
+    rows = np.vstack([_histograms(centres[c], 8, g) for c in ("ball", "mug", "novel")])
+    labels = np.array(["ball"] * 8 + ["mug"] * 8 + [UNKNOWN] * 8, dtype=object)
+    model.fit_threshold(rows, labels)
+    assert model.threshold_ > 0 and np.mean(model.predict(rows[16:]) == UNKNOWN) > 0.5
+    with pytest.raises(ValueError, match="rows of taught categories and rows labelled"):
+        model.fit_threshold(rows[:16], labels[:16])
+    with pytest.raises(ValueError, match="not taught"):
+        model.fit_threshold(rows, np.where(labels == "ball", "cup", labels))

@@ -84,7 +84,8 @@ class PipelineParams:
       support: table-top objects are 6-30 cm, smaller than the paper's restaurant objects).
     - ``classification_threshold``: CT of eq. 7 in the open-ended memory.
     - ``recall_radius``: how far (m) from a stored encounter's place an object may stand to be that object.
-    - ``dimension_tolerance``: how far (m) each of D1-D3 may differ from the stored encounter's.
+    - ``dimension_tolerance``: how far (m) each of D1-D3 may differ from the stored encounter's (the
+      extents of a cloud seen from another pose differ by a few centimetres: its hidden side changes).
     - ``min_score``: the least ``P(obcl, task) . C`` a candidate needs to be chosen for a task (below it
       the robot says no object on the table serves the task).
     - ``first_task``: the first request's task (the second request is another, seeded, and the third repeats the first).
@@ -93,8 +94,8 @@ class PipelineParams:
     min_iou: float = 0.5
     spin_images: SpinImageParams = field(default_factory=lambda: SpinImageParams(voxel_size=0.02, support_length=0.05))
     classification_threshold: float = 1.0
-    recall_radius: float = 0.05
-    dimension_tolerance: float = 0.02
+    recall_radius: float = 0.06
+    dimension_tolerance: float = 0.04
     min_score: float = 0.005
     first_task: str = "pouring"
 

@@ -19,6 +19,7 @@ the stereo head at ``image_size``) with the scene's objects on the table.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,9 +108,10 @@ class TableScene:
         return tuple(o.category for o in self.objects)
 
 
-def _by_category(objects) -> dict[str, dict[int, CueObject]]:
+@functools.lru_cache(maxsize=1)
+def _catalogue() -> dict[str, dict[int, CueObject]]:
     out: dict[str, dict[int, CueObject]] = {}
-    for o in objects:
+    for o in load_cue_catalogue():
         out.setdefault(o.category, {})[o.instance] = o
     return out
 
@@ -117,7 +119,7 @@ def _by_category(objects) -> dict[str, dict[int, CueObject]]:
 def training_objects(params: SceneParams = SceneParams()) -> dict[str, list[CueObject]]:
     """The categoriser's objects by role: ``train``, ``val_single``, ``val_integration`` and ``unknown``
     (module docstring)."""
-    cat = _by_category(load_cue_catalogue())
+    cat = _catalogue()
     return {
         "train": [cat[c][i] for c in params.taught for i in params.train_instances],
         "val_single": [cat[c][params.val_single_instance] for c in params.taught],
@@ -129,7 +131,7 @@ def training_objects(params: SceneParams = SceneParams()) -> dict[str, list[CueO
 def make_scene(seed: int, params: SceneParams = SceneParams()) -> TableScene:
     """The seeded scene ``seed`` (module docstring)."""
     g = rng(seed)
-    cat = _by_category(load_cue_catalogue())
+    cat = _catalogue()
     container = params.containers[int(g.integers(len(params.containers)))]
     others = [c for c in params.taught if c != container]
     taught = [container] + [others[int(i)] for i in g.choice(len(others), params.n_taught - 1, replace=False)]
@@ -171,7 +173,7 @@ def validation_scenes(params: SceneParams = SceneParams(), seed: int = 0) -> lis
     taught and never on the capstone's tables), as many per table as there are cells: the views on
     which the reject threshold is chosen as the categoriser will be used, in a cluttered scene."""
     g = rng(seed)
-    cat = _by_category(load_cue_catalogue())
+    cat = _catalogue()
     objs = [cat[c][i] for c in params.taught for i in (params.val_single_instance, params.val_integration_instance)]
     objs += [cat[c][i] for c in params.reject_validation for i in (0, 1)]
     order = [objs[int(i)] for i in g.permutation(len(objs))]

@@ -1,0 +1,122 @@
+"""The capstone's scenes, training split, grasp models, request rules and summary (recoglib.capstone)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from recoglib.capstone import (
+    CAPSTONE_FAILURES,
+    PipelineParams,
+    SceneParams,
+    View,
+    grasp_model_of,
+    make_scene,
+    second_task,
+    serve_request,
+    summary,
+    training_objects,
+)
+from recoglib.capstone.scene import validation_scenes
+from recoglib.cues import load_cue_catalogue
+from recoglib.tasknet.labels import TASKS
+
+
+def test_scenes_are_seeded_and_hold_what_the_chapter_says():
+    p = SceneParams()
+    for seed in range(12):
+        s = make_scene(seed, p)
+        assert s == make_scene(seed, p)
+        cats = s.categories
+        taught = [c for c in cats if c in p.taught]
+        untaught = [c for c in cats if c in p.untaught]
+        assert len(taught) == p.n_taught == len(set(taught)) and p.n_untaught[0] <= len(untaught) <= p.n_untaught[1]
+        assert any(c in p.containers for c in cats)
+        assert all(o.instance in p.scene_instances for o in s.objects)
+        xy = np.array(s.xy)
+        gaps = np.linalg.norm(xy[:, None] - xy[None], axis=2)[np.triu_indices(len(xy), 1)]
+        assert gaps.min() > 0.2  # distinct cells, 25 cm apart, at most 2 cm off
+    assert make_scene(0, p) != make_scene(1, p)
+
+
+def test_no_scene_object_was_seen_in_training_or_validation():
+    p = SceneParams()
+    roles = training_objects(p)
+    seen = {o.name for objs in roles.values() for o in objs}
+    seen |= {o.name for s in validation_scenes(p) for o in s.objects}
+    on_tables = {o.name for seed in range(20) for o in make_scene(seed, p).objects}
+    assert not seen & on_tables
+    assert {o.category for o in roles["train"]} == set(p.taught) and len(roles["train"]) == 4 * len(p.taught)
+    assert not {o.category for o in roles["unknown"]} & (set(p.taught) | set(p.untaught))
+    val = [o for s in validation_scenes(p) for o in s.objects]
+    assert len(val) == len({o.name for o in val}) == 2 * len(p.taught) + 2 * len(p.reject_validation)
+
+
+def test_scene_params_refuse_impossible_scenes():
+    with pytest.raises(ValueError, match="needs that many cells"):
+        SceneParams(n_taught=6)
+    with pytest.raises(ValueError, match="disjoint"):
+        SceneParams(untaught=("mug",))
+    with pytest.raises(ValueError, match="containers must be taught"):
+        SceneParams(containers=("can",))
+
+
+def test_grasp_models_of_catalogue_objects():
+    by = {o.name: o for o in load_cue_catalogue()}
+    mug = grasp_model_of(by["mug_06"])
+    assert mug.opening is not None and 0.02 < mug.opening < 0.06 and mug.handle is None
+    assert np.allclose(mug.extents, np.ptp(np.asarray(by["mug_06"].spec.local_bounds), axis=0))
+    screwdriver = grasp_model_of(by["screwdriver_06"])
+    assert screwdriver.opening is None and screwdriver.handle is not None
+    assert grasp_model_of(by["ball_06"]).opening is None
+
+
+def test_second_task_is_another_task_and_seeded():
+    tasks = {second_task(s) for s in range(30)}
+    assert "pouring" not in tasks and tasks <= set(TASKS) and len(tasks) > 1
+    assert second_task(3) == second_task(3)
+
+
+def test_a_view_without_candidates_serves_no_request():
+    view = View((0.0, 55.0, 0.75), None, None, [], [])
+    out = serve_request(None, {}, view, None, "pouring", None, PipelineParams())
+    assert out.failure.code == "no_task_object" and not out.lifted and out.weight is None
+    assert "no_task_object" in CAPSTONE_FAILURES
+
+
+def test_summary_counts_each_step():
+    objects = pd.DataFrame(
+        {
+            "scene": [0] * 4,
+            "view": [1, 1, 2, 2],
+            "object": ["mug_06", "can_06"] * 2,
+            "category": ["mug", "can"] * 2,
+            "untaught": [False, True] * 2,
+            "iou": [0.9, 0.8, 0.9, 0.4],
+            "found": [True, True, True, False],
+            "predicted": ["mug", "unclassified", "unclassified", "unclassified"],
+            "rejected": [False, True, True, True],
+            "label": ["mug", "can", "mug", "can"],
+            "source": ["categoriser", "teacher", "memory", "memory"],
+            "shape_truth": ["", "cylinder"] * 2,
+            "shape": ["cylinder", "cylinder", "cylinder", "box"],
+        }
+    )
+    requests = pd.DataFrame(
+        {
+            "scene": [0, 0, 0],
+            "request": [1, 2, 3],
+            "affords": [True, False, True],
+            "lifted": [True, True, False],
+            "task_success": [True, False, False],
+            "recalled": [False, False, True],
+            "measured_kg": [0.3, np.nan, np.nan],
+            "true_kg": [0.302, 0.1, 0.302],
+            "teacher_calls": [1, 0, 0],
+        }
+    )
+    s = summary(objects, requests)
+    assert s["segmentation recall %"] == 75.0 and s["taught objects categorised right %"] == 50.0
+    assert s["untaught objects detected (first look) %"] == 100.0 and s["untaught objects learnt (first look)"] == 1
+    assert s["learnt objects recognised in the next view %"] == 100.0
+    assert s["weight mean abs error g"] == pytest.approx(2.0) and s["repeat request recalled %"] == 100.0
+    assert s["task successful %"] == pytest.approx(100 / 3) and s["teacher calls in the next view"] == 0
