@@ -15,6 +15,7 @@ parts:
       - file: notebooks/07_simulated_teacher
       - file: notebooks/08_cue_integration
       - file: notebooks/09_task_grasping
+      - file: notebooks/10_capstone
   - caption: Reference
     chapters:
       - file: book/notation

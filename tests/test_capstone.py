@@ -94,6 +94,7 @@ def test_summary_counts_each_step():
             "iou": [0.9, 0.8, 0.9, 0.4],
             "found": [True, True, True, False],
             "predicted": ["mug", "unclassified", "unclassified", "unclassified"],
+            "best": ["mug", "mug", "mug", "ball"],
             "rejected": [False, True, True, True],
             "label": ["mug", "can", "mug", "can"],
             "source": ["categoriser", "teacher", "memory", "memory"],
@@ -116,6 +117,7 @@ def test_summary_counts_each_step():
     )
     s = summary(objects, requests)
     assert s["segmentation recall %"] == 75.0 and s["taught objects categorised right %"] == 50.0
+    assert s["taught objects, best category right %"] == 100.0
     assert s["untaught objects detected (first look) %"] == 100.0 and s["untaught objects learnt (first look)"] == 1
     assert s["learnt objects recognised in the next view %"] == 100.0
     assert s["weight mean abs error g"] == pytest.approx(2.0) and s["repeat request recalled %"] == 100.0

@@ -5,10 +5,12 @@
   V4's shape classifier (chapter 2) and the chapter 9 task network.
 - :mod:`recoglib.capstone.pipeline` -- the steps: look, categorise, learn what is unknown, serve a request.
 - :mod:`recoglib.capstone.episodes` -- one episode end to end, many seeded ones, their tables and rates.
+- :mod:`recoglib.capstone.figures` -- the chapter's figures.
 - :mod:`recoglib.capstone.reproduce` -- ``python -m recoglib.capstone.reproduce``: the stored episodes.
 """
 
 from recoglib.capstone.episodes import Episode, episode_tables, run_episode, run_episodes, second_task, summary
+from recoglib.capstone.figures import CATEGORY_COLOURS, draw_force_trace, draw_view, scene_cloud_figure
 from recoglib.capstone.pipeline import (
     CAPSTONE_FAILURES,
     Candidate,
@@ -20,11 +22,15 @@ from recoglib.capstone.pipeline import (
     resolve_unknowns,
     serve_request,
 )
+from recoglib.capstone.reproduce import LIVE_SEEDS, SEEDS
 from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge, silhouette_curvedness
-from recoglib.capstone.scene import SceneParams, TableScene, make_scene, scene_rig, training_objects
+from recoglib.capstone.scene import SceneParams, TableScene, make_scene, scene_rig, training_objects, validation_scenes
 
 __all__ = [
     "CAPSTONE_FAILURES",
+    "CATEGORY_COLOURS",
+    "LIVE_SEEDS",
+    "SEEDS",
     "SHAPE_OF",
     "Candidate",
     "Episode",
@@ -34,6 +40,8 @@ __all__ = [
     "SceneParams",
     "TableScene",
     "View",
+    "draw_force_trace",
+    "draw_view",
     "episode_tables",
     "grasp_model_of",
     "look",
@@ -42,10 +50,12 @@ __all__ = [
     "robot_knowledge",
     "run_episode",
     "run_episodes",
+    "scene_cloud_figure",
     "scene_rig",
     "second_task",
     "serve_request",
     "silhouette_curvedness",
     "summary",
     "training_objects",
+    "validation_scenes",
 ]

@@ -204,6 +204,7 @@ def summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
             "segmentation recall %": 100 * objects["found"].mean(),
             "segmentation mean IoU": objects["iou"].mean(),
             "taught objects categorised right %": 100 * (taught["predicted"] == taught["category"]).mean(),
+            "taught objects, best category right %": 100 * (taught["best"] == taught["category"]).mean(),
             "taught objects rejected %": 100 * taught["rejected"].mean(),
             "untaught objects detected (first look) %": 100 * unk1["rejected"].mean(),
             "untaught objects learnt (first look)": int((unk1["source"] == "teacher").sum()),

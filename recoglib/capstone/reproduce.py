@@ -23,8 +23,8 @@ __all__ = ["LIVE_SEEDS", "SEEDS", "main"]
 
 #: The stored episodes' seeds.
 SEEDS = tuple(range(8))
-#: The episodes the chapter re-runs live.
-LIVE_SEEDS = (0, 1)
+#: The episodes the chapter re-runs live (the first is its step-by-step example).
+LIVE_SEEDS = (7, 1)
 
 
 def main(argv=None) -> None:
