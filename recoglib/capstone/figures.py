@@ -93,4 +93,4 @@ def scene_cloud_figure(view, title: str = ""):
         name = f"{c.index}: {c.label}"
         clouds[name] = c.points
         colours[name] = _colour(c.label)
-    return cloud_figure(clouds, colours, title=title, max_points=1500)
+    return cloud_figure(clouds, colours, title=title, max_points=400, marker_size=3.0)
