@@ -8,7 +8,7 @@ import numpy as np
 from recoglib.evaluation import UNKNOWN
 from recoglib.openended.teacher import TeachingRun
 
-__all__ = ["plot_teaching_run", "plot_session_frame"]
+__all__ = ["plot_session_distances", "plot_session_frame", "plot_teaching_run"]
 
 
 def plot_teaching_run(
@@ -51,8 +51,10 @@ def plot_teaching_run(
 
 
 def plot_session_frame(ax: plt.Axes, frame, title: str | None = None) -> plt.Axes:
-    """One frame of the replayed session: the camera image, a box per track with its TID and the
-    recogniser's answer, and the instructor's arm (shoulder, elbow, hand) with its pointing ray."""
+    """One frame of the replayed session: the camera image (the instructor's arm is a body in it),
+    a box per track with its TID and the recogniser's answer, a gold box per candidate taken for
+    the instructor's arm, and, when pointing, the tracked skeleton (shoulder, elbow, wrist,
+    fingertip) with the pointing ray from the fingertip (dashed)."""
     ax.imshow(frame.rgb)
     for tid, (u0, v0, u1, v1), ans in zip(frame.tids, frame.boxes, frame.answers, strict=True):
         colour = "tab:red" if ans == UNKNOWN else "tab:green"
@@ -66,12 +68,49 @@ def plot_session_frame(ax: plt.Axes, frame, title: str | None = None) -> plt.Axe
             va="bottom",
             bbox={"fc": colour, "ec": "none", "pad": 1},
         )
+    for u0, v0, u1, v1 in frame.instructor:
+        ax.add_patch(plt.Rectangle((u0, v0), u1 - u0, v1 - v0, fill=False, ec="gold", lw=1.2))
+        ax.text(
+            u1,
+            v1 + 3,
+            "instructor",
+            color="k",
+            fontsize=6,
+            va="top",
+            ha="right",
+            bbox={"fc": "gold", "ec": "none", "pad": 1},
+        )
     if frame.arm_pixels is not None:
         px = np.asarray(frame.arm_pixels)
-        ax.plot(px[:3, 0], px[:3, 1], "-o", color="gold", lw=2, ms=3)
-        ax.plot(px[2:, 0], px[2:, 1], "--", color="gold", lw=1)
+        ax.plot(px[:-1, 0], px[:-1, 1], "-o", color="gold", lw=1, ms=2)
+        ax.plot(px[-2:, 0], px[-2:, 1], "--", color="gold", lw=1.2)
     h, w = frame.rgb.shape[:2]
     ax.set(xlim=(0, w), ylim=(h, 0), xticks=[], yticks=[])
     if title:
         ax.set_title(title, fontsize=8)
     return ax
+
+
+def plot_session_distances(distances, probes, threshold: float, axes=None):
+    """Left: the smallest normalised distance (eq. 6) of every track in every frame of the session
+    (``session_distances``), one marker per object; right: the probes (``probe_objects``), one
+    column per object. The classification threshold CT is the dashed line: below it, a category."""
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(12, 3.8), gridspec_kw={"width_ratios": [1.6, 1]})
+    ax0, ax1 = axes
+    d = distances.dropna(subset=["nd"])
+    for name, g in d.groupby("object", sort=False):
+        ax0.plot(g.frame, g.nd, "o", ms=5, label=name)
+    ax0.axhline(threshold, color="k", ls="--", lw=1, label=f"CT = {threshold:g}")
+    ax0.set(xlabel="frame of the session", ylabel="smallest normalised distance ND", ylim=(0, None))
+    ax0.legend(fontsize=7, ncol=2, loc="upper right")
+    ax0.set_title("the session's objects", fontsize=9)
+    names = list(dict.fromkeys(probes.object))
+    for i, name in enumerate(names):
+        g = probes[probes.object == name]
+        ax1.plot(np.full(len(g), i), g.nd, "o", ms=5, color="tab:blue" if g.category.iloc[0] == "Mug" else "tab:grey")
+    ax1.axhline(threshold, color="k", ls="--", lw=1)
+    ax1.set_xticks(range(len(names)), names, rotation=45, fontsize=8)
+    ax1.set(ylabel="smallest normalised distance ND", ylim=(0, None))
+    ax1.set_title("other objects at the table centre (blue: mugs)", fontsize=9)
+    return axes
