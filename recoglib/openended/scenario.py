@@ -4,7 +4,7 @@ A simulated instructor puts objects on the table, moves them about, points at on
 right forearm and picks a category name from a menu. Every frame the robot's camera (fixed above
 the table) takes a depth image, the table-top pipeline finds the candidates, and:
 
-- **The instructor's arm** is a body in the scene (:class:`recoglib.sim.Instructor`), seen by the
+- **The instructor's arm** is a body in the scene (:class:`recoglib.sim.instructor.Instructor`), seen by the
   camera: it reaches over the table only in the frames where the instructor points, and is
   turned away otherwise. The skeleton tracker reports the arm's joints (section 5.1); a candidate
   most of whose points lie within ``arm_radius`` m of the tracked arm is the instructor's arm (one

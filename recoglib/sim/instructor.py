@@ -19,7 +19,7 @@ world, seen by the robot's camera like anything else on the table:
 - **Observation** (:meth:`Instructor.pointing_ray`). What the skeleton tracker reports: the
   elbow and fingertip positions read back from the simulator (``getLinkState``), and the ray
   from the fingertip along the forearm (elbow to fingertip).
-- :meth:`Instructor.retract` turns the arm away from the table, out of the camera's view.
+- :meth:`Instructor.retract` lets the arm hang at the instructor's side, beyond the table.
 """
 
 from __future__ import annotations
@@ -257,8 +257,8 @@ class Instructor:
         return aim
 
     def retract(self) -> None:
-        """Turn the arm away from the table (upper arm back, forearm up), out of the camera's view."""
-        self._set((0.0, -np.pi / 2 - 0.3, -0.3))
+        """Let the arm hang at the instructor's side, beyond the far edge of the table."""
+        self._set((0.0, np.pi / 2 - 0.15, -0.9))
 
     def _link_position(self, link: int) -> np.ndarray:
         import pybullet as p
