@@ -3,12 +3,18 @@
 - :mod:`recoglib.openended.spin_image` -- voxel-grid keypoints, normals and spin images (eqs. 1-2).
 - :mod:`recoglib.openended.distances` -- view distance, ICD, OCD, ND and the unknown rule (eqs. 3-7).
 - :mod:`recoglib.openended.recogniser` -- the perceptual memory (SQLite), conceptualiser and recogniser.
-- :mod:`recoglib.openended.views` -- the restaurant catalogue, table-top scenes, segmented and cached views.
-- :mod:`recoglib.openended.evaluation` -- Algorithm 1 (leave-one-out), precision/recall/F1, the 96-run sweep.
+- :mod:`recoglib.openended.views` -- the restaurant catalogue, table-top scenes, segmented and cached
+  views, and the segmentation's failures by reason code.
+- :mod:`recoglib.openended.evaluation` -- Algorithm 1 (leave-one-out), precision/recall/F1, the 96-run
+  sweep and its stored results.
 - :mod:`recoglib.openended.teacher` -- the simulated teacher of Algorithm 2 and the Table 3 measures.
 - :mod:`recoglib.openended.scenario` -- the interactive session of section 6.2 replayed in the rig.
-- :mod:`recoglib.openended.plots` -- the chapters' figures (success curves, session frames).
-- :mod:`recoglib.openended.reproduce` -- ``python -m recoglib.openended.reproduce``: the stored sweep.
+- :mod:`recoglib.openended.plots` -- the chapters' figures (success curves, session frames, distances).
+- :mod:`recoglib.openended.widgets` -- an interactive slider for the classification threshold CT.
+- :mod:`recoglib.openended.reproduce` -- ``python -m recoglib.openended.reproduce``: the stored sweep
+  (not imported here, so that running it as a module stays clean).
+
+Chapters import everything from this namespace (``from recoglib.openended import ...``).
 """
 
 from recoglib.openended.distances import (
@@ -20,7 +26,36 @@ from recoglib.openended.distances import (
     view_distance,
     view_distance_matrix,
 )
+from recoglib.openended.evaluation import (
+    SWEEP_GRID,
+    SWEEP_NAME,
+    algorithm1_counts,
+    best_run,
+    describe_views,
+    evaluate_setting,
+    holdout_predictions,
+    leave_one_out_predictions,
+    load_sweep,
+    precision_recall_f1,
+    sweep,
+    table_1,
+)
+from recoglib.openended.plots import (
+    plot_session_distances,
+    plot_session_frame,
+    plot_teaching_run,
+)
 from recoglib.openended.recogniser import OpenEndedRecogniser, Recognition
+from recoglib.openended.scenario import (
+    SECOND_MUG,
+    SECTION_6_2,
+    Frame,
+    FrameResult,
+    pointing_target,
+    probe_objects,
+    replay_session,
+    session_distances,
+)
 from recoglib.openended.spin_image import (
     SpinImageParams,
     ViewDescriptor,
@@ -30,22 +65,89 @@ from recoglib.openended.spin_image import (
     spin_images,
     voxel_keypoints,
 )
+from recoglib.openended.teacher import (
+    TeacherParams,
+    TeachingRun,
+    simulated_teacher,
+    table_3,
+    window_success,
+)
+from recoglib.openended.views import (
+    CATALOGUE,
+    CATEGORIES,
+    ObjectView,
+    ScenePlacement,
+    ScenePlan,
+    SceneSnapshot,
+    ViewSet,
+    harder_views,
+    load_openended_catalogue,
+    render_views,
+    restaurant_views,
+    scene_plans,
+    scene_snapshots,
+    segmentation_summary,
+    select_dataset,
+)
 
 __all__ = [
+    "CATALOGUE",
+    "CATEGORIES",
+    "SECOND_MUG",
+    "SECTION_6_2",
+    "SWEEP_GRID",
+    "SWEEP_NAME",
     "UNKNOWN",
+    "Frame",
+    "FrameResult",
+    "ObjectView",
     "OpenEndedRecogniser",
     "Recognition",
+    "ScenePlacement",
+    "ScenePlan",
+    "SceneSnapshot",
     "SpinImageParams",
+    "TeacherParams",
+    "TeachingRun",
     "ViewDescriptor",
+    "ViewSet",
+    "algorithm1_counts",
+    "best_run",
     "classify",
     "describe_view",
+    "describe_views",
     "estimate_normals",
+    "evaluate_setting",
+    "harder_views",
+    "holdout_predictions",
     "intra_category_distance",
+    "leave_one_out_predictions",
+    "load_openended_catalogue",
+    "load_sweep",
     "normalised_distance",
     "object_category_distance",
+    "plot_session_distances",
+    "plot_session_frame",
+    "plot_teaching_run",
+    "pointing_target",
+    "precision_recall_f1",
+    "probe_objects",
+    "render_views",
+    "replay_session",
+    "restaurant_views",
+    "scene_plans",
+    "scene_snapshots",
+    "segmentation_summary",
+    "select_dataset",
+    "session_distances",
+    "simulated_teacher",
     "spin_image_shape",
     "spin_images",
+    "sweep",
+    "table_1",
+    "table_3",
     "view_distance",
     "view_distance_matrix",
     "voxel_keypoints",
+    "window_success",
 ]

@@ -43,7 +43,7 @@ from recoglib.openended.distances import UNKNOWN, view_distance_matrix
 from recoglib.openended.recogniser import OpenEndedRecogniser
 from recoglib.openended.spin_image import SpinImageParams, describe_view
 from recoglib.paths import cache_dir
-from recoglib.results import run_parallel
+from recoglib.results import load_manifest, load_results, run_parallel
 
 __all__ = [
     "SWEEP_GRID",
@@ -51,8 +51,10 @@ __all__ = [
     "best_run",
     "describe_views",
     "evaluate_setting",
+    "SWEEP_NAME",
     "holdout_predictions",
     "leave_one_out_predictions",
+    "load_sweep",
     "precision_recall_f1",
     "sweep",
     "table_1",
@@ -65,6 +67,14 @@ SWEEP_GRID = {
     "CT": (0.5, 0.75, 1.0),
 }
 """The parameter values of the paper's 96 runs (Table 1)."""
+
+SWEEP_NAME = "openended_sweep"
+"""Name of the stored sweep in ``data/results`` (written by ``python -m recoglib.openended.reproduce``)."""
+
+
+def load_sweep() -> tuple[pd.DataFrame, dict]:
+    """The stored sweep and its manifest (``FileNotFoundError`` saying to run ``make reproduce`` if missing)."""
+    return load_results(SWEEP_NAME), load_manifest(SWEEP_NAME)
 
 
 def algorithm1_counts(true_labels, predicted_labels) -> tuple[int, int, int]:

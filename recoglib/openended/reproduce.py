@@ -5,7 +5,8 @@ cache, the restaurant data set, runs Algorithm 1 for every (VS, IW, SL, CT) of
 :data:`~recoglib.openended.evaluation.SWEEP_GRID` through :func:`recoglib.results.run_parallel`
 and writes ``data/results/openended_sweep.csv`` with its manifest through
 :func:`recoglib.results.write_results` (parameters, seeds, package versions, elapsed seconds).
-The chapter reads them and recomputes three of the settings live. ``RECOGLIB_JOBS`` sets the
+The chapter reads them (:func:`recoglib.openended.evaluation.load_sweep`) and recomputes three of
+the settings live. ``RECOGLIB_JOBS`` sets the
 number of joblib workers (default 1).
 """
 
@@ -16,13 +17,13 @@ import time
 
 import pandas as pd
 
-from recoglib.openended.evaluation import SWEEP_GRID, sweep
+from recoglib.openended.evaluation import SWEEP_GRID, SWEEP_NAME, sweep
 from recoglib.openended.views import restaurant_views, select_dataset
-from recoglib.results import load_manifest, load_results, write_results
+from recoglib.results import write_results
 
-__all__ = ["NAME", "SEED", "load_sweep", "run", "main"]
+__all__ = ["NAME", "SEED", "run", "main"]
 
-NAME = "openended_sweep"
+NAME = SWEEP_NAME
 SEED = 0
 
 
@@ -40,11 +41,6 @@ def run(seed: int = SEED, n_jobs: int = 1) -> tuple[pd.DataFrame, dict]:
         "n_jobs": n_jobs,
     }
     return results, params
-
-
-def load_sweep() -> tuple[pd.DataFrame, dict]:
-    """The stored sweep and its manifest (``FileNotFoundError`` saying to run ``make reproduce`` if missing)."""
-    return load_results(NAME), load_manifest(NAME)
 
 
 def main() -> None:
