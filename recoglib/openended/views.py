@@ -21,8 +21,9 @@ hand. Here the same is done in the rig:
    object's category, as an annotator labels a partial view; a candidate paired with a household
    object, or with nothing (a fragment: a split-off part, a strip of table), is unknown (the
    project's reject label ``UNKNOWN``), a
-   false object. A catalogue object without such a candidate is a segmentation failure
-   (``ViewSet.failures``).
+   false object. A placed object without such a candidate is a segmentation failure
+   (``ViewSet.failures``), with a reason code of :data:`SEGMENTATION_FAILURES`
+   (:func:`placement_failure`, counted by :func:`recoglib.failures.failure_table`).
 5. **Down-sampling**. Each object view is reduced by a 5 mm voxel grid (PCL ``VoxelGrid``).
 
 The views of a plan are cached as one ``.npz`` file under ``cache_dir("openended", "views")``,
@@ -43,6 +44,7 @@ import pandas as pd
 from recoglib import rng
 from recoglib.catalogue import Field, load_catalogue
 from recoglib.evaluation import UNKNOWN
+from recoglib.failures import Failure, register_codes
 from recoglib.paths import DATA_DIR, cache_dir
 from recoglib.progress import progress
 
@@ -55,12 +57,16 @@ __all__ = [
     "SceneSnapshot",
     "ViewSet",
     "harder_views",
+    "MIN_VISIBLE_PIXELS",
+    "SEGMENTATION_FAILURES",
     "load_openended_catalogue",
+    "placement_failure",
     "render_views",
     "restaurant_views",
     "scene_plans",
     "scene_snapshots",
     "segmentation_summary",
+    "segmentation_failures",
     "select_dataset",
 ]
 
@@ -83,6 +89,55 @@ _MIDDLE = (0.70, 0.0)
 _TARGET = (0.70, 0.0)
 DOWNSAMPLE = 0.005
 """Voxel size (m) of the down-sampling of each object view (section 4.1)."""
+
+
+MIN_VISIBLE_PIXELS = 50
+"""Fewest image pixels of a placed object for its segmentation to be judged (below: ``hidden_or_out_of_view``)."""
+
+SEGMENTATION_FAILURES = register_codes(
+    "openended_segmentation",
+    {
+        "no_table_plane": "no table plane was found in the scene (recoglib.tabletop.NoTableError): no view of it",
+        "hidden_or_out_of_view": "the object shows fewer than MIN_VISIBLE_PIXELS pixels: hidden by another object "
+        "or out of view",
+        "no_candidate": "no candidate holds the object's points: it lies below the prism's floor (flat cutlery) "
+        "or its cluster is smaller than the minimum cluster size",
+        "merged_candidate": "the object's candidate is mostly something else (precision < 0.5): merged with "
+        "another object or with a part of the table",
+        "partial_candidate": "the object's candidate covers less than a quarter of it (recall < 0.25): the rest "
+        "was cut off or split into other candidates",
+    },
+)
+"""Reason codes of a placed object without a usable view (:func:`placement_failure`)."""
+
+
+def placement_failure(row: dict) -> Failure | None:
+    """The reason a placed object has no usable view, from its segmentation score row (a
+    ``ViewSet.scores`` entry), or None when its candidate is usable (precision >= 0.5 and recall
+    >= 0.25). The first that applies of: ``no_table_plane``, ``hidden_or_out_of_view``, ``no_candidate``,
+    ``merged_candidate``, ``partial_candidate`` (:data:`SEGMENTATION_FAILURES`)."""
+    where = f"scene {row.get('scene', '?')}, {row.get('object', 'object')}"
+    prec, rec = float(row["precision"]), float(row["recall"])
+    if row.get("no_table"):
+        return Failure("no_table_plane", f"{where}: no table plane in the scene")
+    if row["true_pixels"] < MIN_VISIBLE_PIXELS:
+        return Failure(
+            "hidden_or_out_of_view",
+            f"{where}: {int(row['true_pixels'])} pixels in view",
+            {"pixels": int(row["true_pixels"])},
+        )
+    if row["candidate"] < 0:
+        return Failure("no_candidate", f"{where}: no candidate holds its points")
+    if prec < 0.5:
+        return Failure("merged_candidate", f"{where}: its candidate is {prec:.0%} of it", {"precision": prec})
+    if rec < 0.25:
+        return Failure("partial_candidate", f"{where}: its candidate covers {rec:.0%} of it", {"recall": rec})
+    return None
+
+
+def segmentation_failures(viewset) -> list[Failure | None]:
+    """:func:`placement_failure` of every placed object of ``viewset`` (one per score row, in order)."""
+    return [placement_failure(r) for r in viewset.scores]
 
 
 CATALOGUE_FIELDS = (
@@ -156,9 +211,8 @@ class ViewSet:
 
     @property
     def failures(self) -> list[dict]:
-        return [
-            s for s in self.scores if s["role"] != "unknown" and not (s["precision"] >= 0.5 and s["recall"] >= 0.25)
-        ]
+        """Score rows of the catalogue objects (not household ones) without a usable view."""
+        return [s for s in self.scores if s["role"] != "unknown" and placement_failure(s) is not None]
 
     def counts(self) -> dict[str, int]:
         """Views per label."""
@@ -261,7 +315,7 @@ def _capture(rig, plan: ScenePlan, catalogue: dict, seed: int):
     """Place the plan's objects, move the camera, render, segment and score; returns
     (image, segmentation, placed (placement, SceneObject) pairs, score rows, camera position)."""
     from recoglib.sim import ReachError
-    from recoglib.tabletop import score_segmentation, segment_tabletop
+    from recoglib.tabletop import NoTableError, score_segmentation, segment_tabletop
 
     z = rig.table_top_z
     placed = [(o, rig.add_object(catalogue[o.name]["spec"], o.xy, yaw=o.yaw)) for o in plan.objects]
@@ -277,7 +331,23 @@ def _capture(rig, plan: ScenePlan, catalogue: dict, seed: int):
     except ReachError:  # keep the plan's direction but come closer
         vp = rig.look_at((*_TARGET, z), plan.azimuth_deg, plan.elevation_deg, 0.6, seed=seed)
     image = rig.capture(seed=seed + plan.index, right=False).left
-    seg = segment_tabletop(image, _tabletop_params(), seed=seed + plan.index)
+    try:
+        seg = segment_tabletop(image, _tabletop_params(), seed=seed + plan.index)
+    except NoTableError:
+        rows = [
+            {
+                "body": so.body,
+                "true_pixels": int(np.count_nonzero(image.segmentation == so.body)),
+                "candidate": -1,
+                "found_pixels": 0,
+                "precision": 0.0,
+                "recall": 0.0,
+                "iou": 0.0,
+                "no_table": True,
+            }
+            for _, so in placed
+        ]
+        return image, None, placed, rows, vp.T_world_cam[:3, 3].copy()
     rows = score_segmentation(seg, image, [so.body for _, so in placed])
     return image, seg, placed, rows, vp.T_world_cam[:3, 3].copy()
 
@@ -304,7 +374,7 @@ def _render(plans: list[ScenePlan], catalogue: dict, seed: int) -> tuple[list[Ob
                 )
                 if row["candidate"] >= 0:
                     paired[row["candidate"]] = (o, role, row)
-            for k, cand in enumerate(seg.objects):
+            for k, cand in enumerate(seg.objects if seg is not None else ()):
                 o, role, row = paired.get(k, (None, None, None))
                 good = row is not None and row["precision"] >= 0.5 and row["recall"] >= 0.25
                 label = catalogue[o.name]["spec"].category if good and role != "unknown" else UNKNOWN
@@ -358,7 +428,11 @@ def scene_snapshots(plans: list[ScenePlan], indices, seed: int = 0) -> dict[int,
                 for i, (_, so) in enumerate(placed):
                     truth[image.segmentation == so.body] = i
                 out[plan.index] = SceneSnapshot(
-                    image.rgb, seg.pixel_labels, truth, tuple(o.name for o, _ in placed), tuple(rows)
+                    image.rgb,
+                    seg.pixel_labels if seg is not None else np.full(image.shape, -1),
+                    truth,
+                    tuple(o.name for o, _ in placed),
+                    tuple(rows),
                 )
             for _, so in placed:
                 rig.remove_object(so)
@@ -423,9 +497,10 @@ def harder_views(seed: int = 0, n_scenes: int = 60) -> ViewSet:
 
 def segmentation_summary(viewset: ViewSet) -> pd.DataFrame:
     """Per category: placements, mean precision, recall and IoU of the paired candidate (0 when
-    none) and the failures (no candidate with precision >= 0.5 and recall >= 0.25)."""
+    none) and the failures (:func:`placement_failure`: no candidate with precision >= 0.5 and
+    recall >= 0.25)."""
     df = pd.DataFrame(list(viewset.scores))
-    df["failed"] = ~((df["precision"] >= 0.5) & (df["recall"] >= 0.25))
+    df["failed"] = [placement_failure(r) is not None for r in viewset.scores]
     df["category"] = np.where(df["role"] == "unknown", "(household)", df["category"])
     out = df.groupby("category").agg(
         placements=("object", "size"),
