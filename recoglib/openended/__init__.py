@@ -34,6 +34,7 @@ from recoglib.openended.evaluation import (
     describe_views,
     evaluate_setting,
     holdout_predictions,
+    leave_one_out_nearest,
     leave_one_out_predictions,
     load_sweep,
     precision_recall_f1,
@@ -93,6 +94,7 @@ from recoglib.openended.views import (
     segmentation_summary,
     select_dataset,
 )
+from recoglib.openended.widgets import ct_decisions, ct_explorer, ct_scores, plot_ct_decisions
 
 __all__ = [
     "CATALOGUE",
@@ -120,6 +122,9 @@ __all__ = [
     "algorithm1_counts",
     "best_run",
     "classify",
+    "ct_decisions",
+    "ct_explorer",
+    "ct_scores",
     "describe_view",
     "describe_views",
     "estimate_normals",
@@ -127,11 +132,13 @@ __all__ = [
     "harder_views",
     "holdout_predictions",
     "intra_category_distance",
+    "leave_one_out_nearest",
     "leave_one_out_predictions",
     "load_openended_catalogue",
     "load_sweep",
     "normalised_distance",
     "object_category_distance",
+    "plot_ct_decisions",
     "plot_session_distances",
     "plot_session_frame",
     "plot_teaching_run",

@@ -53,6 +53,7 @@ __all__ = [
     "evaluate_setting",
     "SWEEP_NAME",
     "holdout_predictions",
+    "leave_one_out_nearest",
     "leave_one_out_predictions",
     "load_sweep",
     "precision_recall_f1",
@@ -127,13 +128,22 @@ def describe_views(views, params: SpinImageParams, cache_key: str | None = None)
 
 def leave_one_out_predictions(D, labels, threshold: float) -> np.ndarray:
     """Prediction (eq. 7) for each view with all the other categorised views as memory (module docstring)."""
+    if not (np.isfinite(threshold) and threshold > 0):
+        raise ValueError(f"classification threshold must be a positive number, got {float(threshold)}")
+    names, best_nd = leave_one_out_nearest(D, labels)
+    return np.where(~np.isnan(best_nd) & (best_nd > threshold), UNKNOWN, names).astype(object)
+
+
+def leave_one_out_nearest(D, labels) -> tuple[np.ndarray, np.ndarray]:
+    """For each view, with all the other categorised views as memory: the category of smallest
+    normalised distance (eq. 6) and that distance; NaN where no category has an ICD (the view
+    then goes to the category of smallest OCD and is never unknown). Eq. 7 at any CT follows:
+    the category where the distance is at most CT, unknown elsewhere."""
     D = np.asarray(D, dtype=float)
     labels = np.asarray(labels, dtype=object)
     n = len(labels)
     if D.shape != (n, n):
         raise ValueError(f"D must be {n} x {n} for {n} labels, got {D.shape}")
-    if not (np.isfinite(threshold) and threshold > 0):
-        raise ValueError(f"classification threshold must be a positive number, got {float(threshold)}")
     cats = list(dict.fromkeys(lab for lab in labels if lab != UNKNOWN))
     if not cats:
         raise ValueError("no categorised view: nothing to learn")
@@ -169,9 +179,8 @@ def leave_one_out_predictions(D, labels, threshold: float) -> np.ndarray:
         nd = np.where(icd == 0, np.where(ocd == 0, 0.0, np.inf), ocd / icd)
     no_scale = np.isnan(row_mean)
     best = np.where(no_scale, ocd.argmin(axis=1), np.nan_to_num(nd, nan=np.inf).argmin(axis=1))
-    best_nd = nd[np.arange(n), best]
-    names = np.array(cats, dtype=object)[best]
-    return np.where(~no_scale & (best_nd > threshold), UNKNOWN, names).astype(object)
+    best_nd = np.where(no_scale, np.nan, nd[np.arange(n), best])
+    return np.array(cats, dtype=object)[best], best_nd
 
 
 def holdout_predictions(train, train_labels, test, threshold: float) -> np.ndarray:

@@ -206,8 +206,8 @@ def spin_images(
     iw, sl = params.image_width, float(params.support_length)
     rows, cols = spin_image_shape(iw)
     # all (keypoint, neighbour) pairs within the support sphere, as flat arrays with their distances
-    pairs = cKDTree(pts[kp]).sparse_distance_matrix(cKDTree(pts), sl, output_type="coo_matrix")
-    i, j, norm = pairs.row.astype(np.int64), pairs.col.astype(np.int64), pairs.data
+    pairs = cKDTree(pts[kp]).sparse_distance_matrix(cKDTree(pts), sl, output_type="ndarray")
+    i, j, norm = pairs["i"].astype(np.int64), pairs["j"].astype(np.int64), pairs["v"]
     keep = norm >= _EPS  # rule 5: the keypoint itself (and exact duplicates of it)
     counts = np.bincount(i[keep], minlength=len(kp)) + 1  # neighbours, the keypoint included
     few = counts < params.min_neighbours
@@ -217,11 +217,12 @@ def spin_images(
             f"{params.min_neighbours} neighbours within support_length {sl} m (fewest: {int(counts.min())})"
         )
     n_p = nrm[kp][i]
+    d = pts[j] - pts[kp][i]
     cos_a = float(np.cos(params.support_angle))
     cos_a = 0.0 if abs(cos_a) < 1e-12 else cos_a  # cos(pi/2) is 6e-17 in floating point: no test
     if cos_a > 0:
         keep &= np.abs(np.clip(np.einsum("ij,ij->i", nrm[j], n_p), -1, 1)) >= cos_a
-    beta = np.einsum("ij,ij->i", pts[j] - pts[kp][i], n_p)
+    beta = np.einsum("ij,ij->i", d, n_p)
     alpha = np.sqrt(np.maximum(norm**2 - beta**2, 0.0))
     bin_size = sl / iw / np.sqrt(2.0)
     keep &= (np.abs(beta) < bin_size * iw) & (alpha < bin_size * iw)
@@ -238,12 +239,15 @@ def spin_images(
     a = alpha / bin_size - a_bin
     b = beta / bin_size - (b_bin - iw)
     base = i * (rows * cols) + a_bin * cols + b_bin
-    flat = np.bincount(
-        np.concatenate([base, base + cols, base + 1, base + cols + 1]),
-        weights=np.concatenate([(1 - a) * (1 - b), a * (1 - b), (1 - a) * b, a * b]),
-        minlength=len(kp) * rows * cols,
-    )
-    img = flat.astype(float).reshape(len(kp), rows * cols)
+    size = len(kp) * rows * cols
+    # the four bilinear corners, one bincount each (one bincount of the four concatenated arrays
+    # would copy them all first, which costs more than the counting)
+    a1, b1 = 1.0 - a, 1.0 - b
+    flat = np.bincount(base, weights=a1 * b1, minlength=size)
+    flat += np.bincount(base + cols, weights=a * b1, minlength=size)
+    flat += np.bincount(base + 1, weights=a1 * b, minlength=size)
+    flat += np.bincount(base + cols + 1, weights=a * b, minlength=size)
+    img = flat.astype(float, copy=False).reshape(len(kp), rows * cols)
     total = img.sum(axis=1, keepdims=True)
     return np.divide(img, total, out=np.zeros_like(img), where=total > 0)
 

@@ -1,0 +1,125 @@
+"""The classification threshold CT explored interactively (Kasaei et al. 2015, eq. 7; chapter 6).
+
+Eq. 7 compares one number per view with CT: the smallest normalised distance of the view to the
+categories in memory. So once the leave-one-out nearest category and its normalised distance are
+known for every view (:func:`recoglib.openended.evaluation.leave_one_out_nearest`), the decisions,
+and Algorithm 1's counts, follow at any CT without a new distance:
+
+- :func:`ct_scores` -- TP, FP, FN, precision, recall, F1 and the unknown answers at several CT;
+- :func:`plot_ct_decisions` -- every view's normalised distance against CT, coloured by what
+  eq. 7 decides (right category, wrong category, unknown) and by what the view is;
+- :func:`ct_explorer` -- an ipywidgets slider for CT that redraws both in a live notebook.
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from recoglib.evaluation import UNKNOWN
+
+__all__ = ["ct_decisions", "ct_explorer", "ct_scores", "plot_ct_decisions"]
+
+
+def _check(nearest, nd, labels) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    nearest = np.asarray(nearest, dtype=object)
+    nd = np.asarray(nd, dtype=float)
+    labels = np.asarray(labels, dtype=object)
+    if not (nearest.shape == nd.shape == labels.shape) or nd.ndim != 1 or len(nd) == 0:
+        raise ValueError(
+            f"nearest, nd and labels must be 1-D and of one length, got {nearest.shape}, {nd.shape}, {labels.shape}"
+        )
+    return nearest, nd, labels
+
+
+def ct_decisions(nearest, nd, labels, threshold: float) -> np.ndarray:
+    """Eq. 7 for every view: its ``nearest`` category where its normalised distance ``nd`` is at
+    most ``threshold`` (or undefined, NaN), :data:`UNKNOWN` elsewhere."""
+    nearest, nd, _ = _check(nearest, nd, labels)
+    if not (np.isfinite(threshold) and threshold > 0):
+        raise ValueError(f"classification threshold must be a positive number, got {float(threshold)}")
+    return np.where(~np.isnan(nd) & (nd > threshold), UNKNOWN, nearest).astype(object)
+
+
+def ct_scores(nearest, nd, labels, thresholds) -> pd.DataFrame:
+    """Algorithm 1's counts, precision, recall, F1 and the number of unknown answers at each CT."""
+    from recoglib.openended.evaluation import algorithm1_counts, precision_recall_f1
+
+    rows = []
+    for ct in thresholds:
+        pred = ct_decisions(nearest, nd, labels, float(ct))
+        tp, fp, fn = algorithm1_counts(np.asarray(labels, dtype=object), pred)
+        p, r, f = precision_recall_f1(tp, fp, fn)
+        rows.append(
+            {
+                "CT": float(ct),
+                "TP": tp,
+                "FP": fp,
+                "FN": fn,
+                "precision": p,
+                "recall": r,
+                "F1": f,
+                "unknown answers": int((pred == UNKNOWN).sum()),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def plot_ct_decisions(nearest, nd, labels, threshold: float, ax: plt.Axes | None = None) -> plt.Axes:
+    """Every view's smallest normalised distance (views sorted by it; unknown objects below the
+    axis as crosses), coloured by eq. 7's decision at ``threshold``: green a right category, red a
+    wrong one or a category for an unknown object, grey unknown; CT is the dashed line."""
+    nearest, nd, labels = _check(nearest, nd, labels)
+    pred = ct_decisions(nearest, nd, labels, threshold)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(9, 3.2))
+    order = np.argsort(np.nan_to_num(nd, nan=0.0), kind="stable")
+    x = np.arange(len(nd))
+    colour = np.where(pred == UNKNOWN, "tab:grey", np.where(pred == labels, "tab:green", "tab:red"))[order]
+    obj = labels[order] != UNKNOWN
+    ax.scatter(x[obj], nd[order][obj], s=8, c=colour[obj], marker="o", label="object views")
+    ax.scatter(x[~obj], nd[order][~obj], s=22, c=colour[~obj], marker="x", label="unknown objects")
+    ax.axhline(threshold, color="k", ls="--", lw=1)
+    for c, name in (("tab:green", "right category"), ("tab:red", "wrong category"), ("tab:grey", "unknown")):
+        ax.plot([], [], "s", color=c, label=name)
+    ax.set(
+        xlabel="views, sorted by normalised distance",
+        ylabel="smallest ND",
+        ylim=(0, max(2.5, 1.1 * threshold)),
+        title=f"CT = {threshold:.2f}",
+    )
+    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    return ax
+
+
+def ct_explorer(nearest, nd, labels, value: float = 1.0, low: float = 0.25, high: float = 2.5, step: float = 0.05):
+    """An ipywidgets slider for CT (from ``low`` to ``high``) above a text line with precision,
+    recall and F1 and the figure of :func:`plot_ct_decisions`, redrawn as the slider moves; the
+    slider starts at ``value``. Returns the widget (a ``VBox``: slider, text label, figure output)."""
+    import ipywidgets as widgets
+
+    nearest, nd, labels = _check(nearest, nd, labels)
+    if not 0 < low <= value <= high:
+        raise ValueError(f"need 0 < low <= value <= high, got {float(low)}, {float(value)}, {float(high)}")
+    slider = widgets.FloatSlider(
+        value=value, min=low, max=high, step=step, description="CT", continuous_update=False, readout_format=".2f"
+    )
+    text = widgets.Label()
+    out = widgets.Output()
+
+    def draw(ct: float) -> None:
+        row = ct_scores(nearest, nd, labels, [ct]).iloc[0]
+        text.value = (
+            f"CT {ct:.2f}: precision {row.precision:.3f}, recall {row.recall:.3f}, F1 {row.F1:.3f} "
+            f"(TP {row.TP}, FP {row.FP}, FN {row.FN}; {row['unknown answers']} unknown answers)"
+        )
+        with out:
+            out.clear_output(wait=True)
+            fig, ax = plt.subplots(figsize=(9, 3.2))
+            plot_ct_decisions(nearest, nd, labels, ct, ax=ax)
+            plt.show()
+
+    slider.observe(lambda change: draw(change["new"]), names="value")
+    draw(value)
+    return widgets.VBox([slider, text, out])
