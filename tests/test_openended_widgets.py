@@ -12,6 +12,7 @@ from recoglib.openended import (
     algorithm1_counts,
     ct_decisions,
     ct_explorer,
+    ct_figure,
     ct_scores,
     leave_one_out_nearest,
     leave_one_out_predictions,
@@ -49,12 +50,14 @@ def test_undefined_distance_is_never_unknown():
 def test_explorer_redraws_when_the_slider_moves(database):
     D, labels = database
     nearest, nd = leave_one_out_nearest(D, labels)
-    box = ct_explorer(nearest, nd, labels, value=1.0)
-    slider, text, _ = box.children
-    assert slider.value == 1.0 and text.value.startswith("CT 1.00: precision")
-    slider.value = 0.5
+    ex = ct_explorer(nearest, nd, labels, value=1.0)
+    assert repr(ex) == "explore(ct_figure): threshold = 1.0 (0.25 to 2.5, step 0.05)"
+    first = ex.image.value
+    ex.set(threshold=0.5)
+    assert ex.values == {"threshold": 0.5} and ex.image.value != first and ex.message.value == ""
     row = ct_scores(nearest, nd, labels, [0.5]).iloc[0]
-    assert text.value.startswith("CT 0.50") and f"F1 {row.F1:.3f}" in text.value
+    fig = ct_figure(nearest, nd, labels, 0.5)
+    assert f"F1 {row.F1:.3f}" in fig.axes[0].get_title()
     ax = plot_ct_decisions(nearest, nd, labels, 0.5)
     assert ax.get_title() == "CT = 0.50"
 

@@ -94,7 +94,7 @@ from recoglib.openended.views import (
     segmentation_summary,
     select_dataset,
 )
-from recoglib.openended.widgets import ct_decisions, ct_explorer, ct_scores, plot_ct_decisions
+from recoglib.openended.widgets import ct_decisions, ct_explorer, ct_figure, ct_scores, plot_ct_decisions
 
 __all__ = [
     "CATALOGUE",
@@ -124,6 +124,7 @@ __all__ = [
     "classify",
     "ct_decisions",
     "ct_explorer",
+    "ct_figure",
     "ct_scores",
     "describe_view",
     "describe_views",

@@ -8,10 +8,14 @@ and Algorithm 1's counts, follow at any CT without a new distance:
 - :func:`ct_scores` -- TP, FP, FN, precision, recall, F1 and the unknown answers at several CT;
 - :func:`plot_ct_decisions` -- every view's normalised distance against CT, coloured by what
   eq. 7 decides (right category, wrong category, unknown) and by what the view is;
-- :func:`ct_explorer` -- an ipywidgets slider for CT that redraws both in a live notebook.
+- :func:`ct_figure` -- that figure at one CT, its title giving precision, recall and F1;
+- :func:`ct_explorer` -- a slider for CT that redraws :func:`ct_figure` in a live notebook
+  (:func:`recoglib.widgets.explore`).
 """
 
 from __future__ import annotations
+
+from functools import partial
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -19,7 +23,7 @@ import pandas as pd
 
 from recoglib.evaluation import UNKNOWN
 
-__all__ = ["ct_decisions", "ct_explorer", "ct_scores", "plot_ct_decisions"]
+__all__ = ["ct_decisions", "ct_explorer", "ct_figure", "ct_scores", "plot_ct_decisions"]
 
 
 def _check(nearest, nd, labels) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -93,33 +97,29 @@ def plot_ct_decisions(nearest, nd, labels, threshold: float, ax: plt.Axes | None
     return ax
 
 
+def ct_figure(nearest, nd, labels, threshold: float = 1.0) -> plt.Figure:
+    """:func:`plot_ct_decisions` at ``threshold`` in a figure of its own, its title giving
+    precision, recall and F1 (Algorithm 1's counts) at that CT."""
+    row = ct_scores(nearest, nd, labels, [threshold]).iloc[0]
+    fig, ax = plt.subplots(figsize=(9, 3.2))
+    plot_ct_decisions(nearest, nd, labels, threshold, ax=ax)
+    ax.set_title(
+        f"CT = {threshold:.2f}: precision {row.precision:.3f}, recall {row.recall:.3f}, F1 {row.F1:.3f} "
+        f"({row['unknown answers']} unknown answers)",
+        fontsize=9,
+    )
+    return fig
+
+
 def ct_explorer(nearest, nd, labels, value: float = 1.0, low: float = 0.25, high: float = 2.5, step: float = 0.05):
-    """An ipywidgets slider for CT (from ``low`` to ``high``) above a text line with precision,
-    recall and F1 and the figure of :func:`plot_ct_decisions`, redrawn as the slider moves; the
-    slider starts at ``value``. Returns the widget (a ``VBox``: slider, text label, figure output)."""
+    """A slider for CT (``low`` to ``high``, starting at ``value``) above :func:`ct_figure`,
+    redrawn when the slider is released: a :class:`recoglib.widgets.Explorer`."""
     import ipywidgets as widgets
+
+    from recoglib.widgets import explore
 
     nearest, nd, labels = _check(nearest, nd, labels)
     if not 0 < low <= value <= high:
         raise ValueError(f"need 0 < low <= value <= high, got {float(low)}, {float(value)}, {float(high)}")
-    slider = widgets.FloatSlider(
-        value=value, min=low, max=high, step=step, description="CT", continuous_update=False, readout_format=".2f"
-    )
-    text = widgets.Label()
-    out = widgets.Output()
-
-    def draw(ct: float) -> None:
-        row = ct_scores(nearest, nd, labels, [ct]).iloc[0]
-        text.value = (
-            f"CT {ct:.2f}: precision {row.precision:.3f}, recall {row.recall:.3f}, F1 {row.F1:.3f} "
-            f"(TP {row.TP}, FP {row.FP}, FN {row.FN}; {row['unknown answers']} unknown answers)"
-        )
-        with out:
-            out.clear_output(wait=True)
-            fig, ax = plt.subplots(figsize=(9, 3.2))
-            plot_ct_decisions(nearest, nd, labels, ct, ax=ax)
-            plt.show()
-
-    slider.observe(lambda change: draw(change["new"]), names="value")
-    draw(value)
-    return widgets.VBox([slider, text, out])
+    slider = widgets.FloatSlider(value=value, min=low, max=high, step=step, description="CT", readout_format=".2f")
+    return explore(partial(ct_figure, nearest, nd, labels), threshold=slider)
