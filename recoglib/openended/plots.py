@@ -102,8 +102,13 @@ def plot_session_distances(distances, probes, threshold: float, axes=None):
     for name, g in d.groupby("object", sort=False):
         ax0.plot(g.frame, g.nd, "o", ms=5, label=name)
     ax0.axhline(threshold, color="k", ls="--", lw=1, label=f"CT = {threshold:g}")
-    ax0.set(xlabel="frame of the session", ylabel="smallest normalised distance ND", ylim=(0, None))
-    ax0.legend(fontsize=7, ncol=2, loc="upper right")
+    ax0.set(
+        xlabel="frame of the session",
+        ylabel="smallest normalised distance ND",
+        ylim=(0, None),
+        xlim=(0, int(distances.frame.max()) + 1),
+    )
+    ax0.legend(fontsize=7, loc="center left")  # the first frames have no distance yet: room there
     ax0.set_title("the session's objects", fontsize=9)
     names = list(dict.fromkeys(probes.object))
     for i, name in enumerate(names):

@@ -82,9 +82,11 @@ def plot_ct_decisions(nearest, nd, labels, threshold: float, ax: plt.Axes | None
     x = np.arange(len(nd))
     colour = np.where(pred == UNKNOWN, "tab:grey", np.where(pred == labels, "tab:green", "tab:red"))[order]
     obj = labels[order] != UNKNOWN
-    ax.scatter(x[obj], nd[order][obj], s=8, c=colour[obj], marker="o", label="object views")
-    ax.scatter(x[~obj], nd[order][~obj], s=22, c=colour[~obj], marker="x", label="unknown objects")
+    ax.scatter(x[obj], nd[order][obj], s=8, c=colour[obj], marker="o")
+    ax.scatter(x[~obj], nd[order][~obj], s=22, c=colour[~obj], marker="x")
     ax.axhline(threshold, color="k", ls="--", lw=1)
+    ax.plot([], [], "o", ms=3, color="k", label="views of the ten objects")
+    ax.plot([], [], "x", color="k", label="unknown objects")
     for c, name in (("tab:green", "right category"), ("tab:red", "wrong category"), ("tab:grey", "unknown")):
         ax.plot([], [], "s", color=c, label=name)
     ax.set(
