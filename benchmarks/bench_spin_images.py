@@ -30,7 +30,10 @@ from recoglib.openended import (
     UNKNOWN,
     OpenEndedRecogniser,
     SpinImageParams,
+    describe_views,
     estimate_normals,
+    restaurant_views,
+    select_dataset,
     spin_images,
 )
 from recoglib.sim.shapes import teapot
@@ -131,9 +134,6 @@ def main() -> None:
     print(f"spin images (vectorised): {t_si * 1e3:8.1f} ms")
     print(f"Open3D FPFH:              {t_fpfh * 1e3:8.1f} ms   ratio spin/FPFH = {t_si / t_fpfh:.2f} (aim <= 2)")
     print(f"per-keypoint loop:        {t_loop * 1e3:8.1f} ms   speed-up = {t_loop / t_si:.0f}x (aim >= 30)")
-
-    from recoglib.openended.evaluation import describe_views
-    from recoglib.openended.views import restaurant_views, select_dataset
 
     viewset = restaurant_views()
     views, labels = select_dataset(viewset)
