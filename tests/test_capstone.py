@@ -122,3 +122,50 @@ def test_summary_counts_each_step():
     assert s["learnt objects recognised in the next view %"] == 100.0
     assert s["weight mean abs error g"] == pytest.approx(2.0) and s["repeat request recalled %"] == 100.0
     assert s["task successful %"] == pytest.approx(100 / 3) and s["teacher calls in the next view"] == 0
+
+
+def test_look_and_resolve_unknowns_on_a_small_table():
+    """Step 1 and step 2 on a real three-object table, with a small categoriser that rejects
+    everything: the teacher names each candidate on the first look, the memory on the next."""
+    from recoglib.capstone import RobotKnowledge, TableScene, look, resolve_unknowns, scene_rig
+    from recoglib.cues import CategoriserParams, ViewParams, fit_categoriser
+    from recoglib.openended import OpenEndedRecogniser
+    from recoglib.v4 import CurvednessClassifier
+
+    by = {o.name: o for o in load_cue_catalogue()}
+    small = CategoriserParams(
+        cues=("HoG", "FPFH"),
+        words=(("HoG", 20), ("FPFH", 20)),
+        pyramid_levels=1,
+        C_grid=(10.0,),
+        threshold=1e6,
+        views=ViewParams(n_views=4),
+    )
+    pick = lambda *names: [by[n] for n in names]  # noqa: E731
+    cat = fit_categoriser(
+        pick("ball_00", "bottle_00"), pick("ball_01", "bottle_01"), pick("ball_02", "bottle_02"), params=small
+    )
+    v4 = CurvednessClassifier().fit(
+        [0.05, 0.1, 0.7, 0.75, 0.95, 1.0], ["box", "box", "cylinder", "cylinder", "sphere", "sphere"]
+    )
+    knowledge = RobotKnowledge(cat, v4, None, None, None)
+    p = SceneParams()
+    scene = TableScene(
+        0, tuple(pick("ball_06", "bottle_06", "can_06")), ((0.45, -0.2), (0.7, 0.0), (0.45, 0.2)), (0.0, 0.5, 1.0)
+    )
+    rig, bodies = scene_rig(scene, p)
+    memory = OpenEndedRecogniser()
+    try:
+        v1 = look(rig, bodies, p.look_poses[0], knowledge, p, seed=0)
+        assert sorted(c.name for c in v1.candidates) == ["ball_06", "bottle_06", "can_06"]
+        assert all(c.iou > 0.9 and c.answer.rejected and len(c.dims) == 3 for c in v1.candidates)
+        v1, asked1 = resolve_unknowns(v1, memory, first=True)
+        assert asked1 == 3 and all(c.label == c.truth and c.source == "teacher" for c in v1.candidates)
+        assert sorted(memory.categories) == ["ball", "bottle", "can"]
+        v2 = look(rig, bodies, p.look_poses[1], knowledge, p, seed=1)
+        v2, asked2 = resolve_unknowns(v2, memory, first=False)
+        assert asked2 == 0 and all(c.source == "memory" for c in v2.candidates)
+        assert sum(c.label == c.truth for c in v2.candidates) >= 2
+    finally:
+        rig.close()
+        memory.close()
