@@ -3,10 +3,11 @@ features of Madry et al. (2012), Table I.
 
 Candidates. For every box of a model's decomposition (:mod:`recoglib.tasknet.models`) that is at
 least :attr:`GraspParams.min_part` thick, the hand approaches each face but the bottom one, along
-the face's inward normal: from the top (``+z`` face) with two preshapes, the two opposed-finger
-preshape (spread 0) and the tripod (spread 60 deg), and from the four sides, tilted down by
-:attr:`GraspParams.side_elevation_deg` (a horizontal hand would strike the table beside objects
-this low), with the opposed preshape (a spread finger would point at the table). A box longer than
+the face's inward normal: from the top (``+z`` face) with the preshapes of :attr:`GraspParams.top_spreads_deg` (the
+two opposed-finger preshape, spread 0, the tripod, spread 60 deg, and between them spread 30
+deg), and from the four sides, tilted down by each of :attr:`GraspParams.side_elevations_deg`
+(a horizontal hand would strike the table beside objects this low), with the opposed preshape
+(a spread finger would point at the table). A box longer than
 :attr:`GraspParams.split_length` across the approach is targeted at its two halves as well, so
 that a long part (a screwdriver's handle and shaft) is grasped at several positions.
 
@@ -38,9 +39,10 @@ other sizes):
 - ``fvol`` (1): the fraction of the model's boxes' volume left free by the hand: grid points
   inside the boxes not within :attr:`GraspParams.hand_margin` of a hand link's bounding box.
 
-Also stored, for the task rules (:mod:`recoglib.tasknet.labels`): the object's tilt from upright
-after the lift, whether the hand covers a container's opening and whether the contacts lie on
-a tool's handle.
+Also stored: the candidate's ``spread_deg`` and ``elevation_deg`` (the approach's downward
+tilt; 90 from the top) and, for the task rules (:mod:`recoglib.tasknet.labels`): the object's
+tilt from upright after the lift, whether the hand covers a container's opening and whether the
+contacts lie on a tool's handle.
 """
 
 from __future__ import annotations
@@ -90,8 +92,9 @@ _FACES = {
 class GraspParams:
     """Parameters of grasp generation and execution.
 
-    ``xy``: table position of the model (m); ``side_elevation_deg``: downward tilt of side
-    approaches; ``azimuths_deg``: the world azimuths tried for side approaches, from the radial
+    ``xy``: table position of the model (m); ``side_elevations_deg``: downward tilts (deg) of
+    side approaches, one candidate each; ``top_spreads_deg``: the hand's spreads (deg) of top
+    approaches, one candidate each; ``azimuths_deg``: the world azimuths tried for side approaches, from the radial
     direction, in order; ``min_part``: boxes thinner than this (m) across
     both non-long axes are not grasped; ``split_length``: boxes longer than this (m) across the
     approach are also grasped at their two halves; ``max_per_model``: at most this many
@@ -101,11 +104,12 @@ class GraspParams:
     """
 
     xy: tuple[float, float] = (0.6, 0.0)
-    side_elevation_deg: float = 45.0
+    side_elevations_deg: tuple[float, ...] = (45.0, 30.0)
+    top_spreads_deg: tuple[float, ...] = (0.0, 30.0, 60.0)
     azimuths_deg: tuple[float, ...] = (90.0, -90.0, 0.0)
     min_part: float = 0.008
     split_length: float = 0.1
-    max_per_model: int = 12
+    max_per_model: int = 36
     settle: float = 0.3
     window: float = 0.2
     max_settle: float = 0.5
@@ -117,22 +121,32 @@ class GraspParams:
                 raise ValueError(f"{name} must be positive, got {float(getattr(self, name))}")
         if self.max_per_model < 1:
             raise ValueError(f"max_per_model must be at least 1, got {self.max_per_model}")
+        if not self.side_elevations_deg or not all(0 < e < 90 for e in self.side_elevations_deg):
+            got = [float(e) for e in self.side_elevations_deg]
+            raise ValueError(f"side elevations must be in (0, 90) deg, got {got}")
+        if not self.top_spreads_deg or not all(0 <= s <= 180 for s in self.top_spreads_deg):
+            got = [float(s) for s in self.top_spreads_deg]
+            raise ValueError(f"top spreads must be in [0, 180] deg, got {got}")
 
 
 @dataclass(frozen=True)
 class GraspCandidate:
     """A grasp planned on a box: ``box`` index, approached ``face``, target centre and extents of
-    the (possibly halved) box in the object frame, and the hand's ``spread`` (rad)."""
+    the (possibly halved) box in the object frame, the hand's ``spread`` (rad) and, for side
+    approaches, the approach's downward tilt ``elevation_deg`` (ignored from the top)."""
 
     box: int
     face: str
     centre: tuple[float, float, float]
     extents: tuple[float, float, float]
     spread: float
+    elevation_deg: float = 45.0
 
     @property
     def label(self) -> str:
-        return f"b{self.box}{self.face}@{self.centre[0]:+.3f},{self.centre[1]:+.3f}/s{np.degrees(self.spread):.0f}"
+        tilt = "" if self.face == "top" else f"/e{self.elevation_deg:.0f}"
+        at = f"{self.centre[0]:+.3f},{self.centre[1]:+.3f}"
+        return f"b{self.box}{self.face}@{at}/s{np.degrees(self.spread):.0f}{tilt}"
 
 
 def grasp_candidates(model: GraspModel, params: GraspParams = GraspParams(), seed: int = 0) -> list[GraspCandidate]:
@@ -153,10 +167,14 @@ def grasp_candidates(model: GraspModel, params: GraspParams = GraspParams(), see
                         ee[ax] = e[ax] / 2
                         cc[ax] = c[ax] + sign * e[ax] / 4
                         targets.append((cc, ee))
-            spreads = (0.0, float(np.radians(60.0))) if face == "top" else (0.0,)
+            if face == "top":
+                variants = [(float(np.radians(s)), 45.0) for s in params.top_spreads_deg]
+            else:
+                variants = [(0.0, float(el)) for el in params.side_elevations_deg]
             for cc, ee in targets:
-                for s in spreads:
-                    out.append(GraspCandidate(i, face, tuple(float(v) for v in cc), tuple(float(v) for v in ee), s))
+                for s, el in variants:
+                    centre, ext = tuple(float(v) for v in cc), tuple(float(v) for v in ee)
+                    out.append(GraspCandidate(i, face, centre, ext, s, el))
     if len(out) > params.max_per_model:
         keep = np.sort(recoglib.rng(seed).choice(len(out), params.max_per_model, replace=False))
         out = [out[k] for k in keep]
@@ -228,10 +246,11 @@ def execute_grasp(model: GraspModel, cand: GraspCandidate, params: GraspParams =
         "box": cand.box,
         "face": cand.face,
         "spread_deg": round(float(np.degrees(cand.spread)), 1),
+        "elevation_deg": 90.0 if cand.face == "top" else float(cand.elevation_deg),
     }
     radial = float(np.arctan2(params.xy[1], params.xy[0]))
     azimuths = [0.0] if cand.face == "top" else [radial + np.radians(a) for a in params.azimuths_deg]
-    el = np.radians(params.side_elevation_deg)
+    el = np.radians(cand.elevation_deg)
     for k, az in enumerate(azimuths):
         rig = Rig()
         obj = rig.add_object(model.spec, params.xy, yaw=_yaw_for(cand.face, az))

@@ -34,7 +34,7 @@ def run_params(params: GraspParams, box_params: BoxParams, planned: int) -> dict
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n-jobs", type=int, default=2)
+    ap.add_argument("--jobs", "--n-jobs", dest="n_jobs", type=int, default=2, help="joblib processes")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--chunk", type=int, default=56, help="grasps per chunk written to the table")
     ap.add_argument("--limit", type=int, default=None, help="execute only the first LIMIT grasps (development)")
