@@ -259,13 +259,52 @@ def test_task_blind_choice_and_success_rules():
     assert choose_grasp(None, disc, cands, "mug", None) == 1  # the most frequent (pos, dir) pair
     with pytest.raises(ValueError, match="unknown task"):
         choose_grasp(None, disc, cands, "mug", "juggling")
-    held = {"lifted": True, "covers_opening": False, "tilt_deg": 5.0, "on_handle": False, "face": "+x"}
+    held = {
+        "lifted": True,
+        "category": "mug",
+        "covers_opening": False,
+        "tilt_deg": 5.0,
+        "on_handle": False,
+        "face": "+x",
+        "fvol": 0.7,
+        "coc_z": -0.1,
+    }
     assert task_success("pouring", held) and not task_success("tool-use", held)
     assert not task_success("pouring", {**held, "covers_opening": True})
     assert not task_success("pouring", {**held, "tilt_deg": 30.0})
     assert not task_success("pouring", {**held, "face": "top"})
-    assert task_success("tool-use", {**held, "on_handle": True})
+    assert task_success("dishwashing", held) and not task_success("dishwashing", {**held, "coc_z": 0.2})
+    assert task_success("hand-over", held) and not task_success("hand-over", {**held, "fvol": 0.4})
+    assert not task_success("playing", held)  # a mug is no toy
+    assert task_success("playing", {**held, "category": "car"})
+    assert not task_success("playing", {**held, "category": "car", "lifted": False})
+    tool = {**held, "category": "screwdriver"}
+    assert task_success("tool-use", {**tool, "on_handle": True}) and not task_success("tool-use", tool)
+    assert not task_success("hand-over", {**tool, "on_handle": True})  # the handle goes to the receiver
     assert not task_success("hand-over", {**held, "lifted": False})
+    with pytest.raises(ValueError, match="unknown task"):
+        task_success("juggling", held)
+    with pytest.raises(ValueError, match="lacks the fields"):
+        task_success("pouring", {"lifted": True})
+
+
+def test_grasp_candidates_cover_preshapes_and_tilts_with_unique_labels():
+    import dataclasses
+
+    from recoglib.tasknet.grasps import GraspParams, grasp_candidates
+    from recoglib.tasknet.models import grasp_model
+
+    m = grasp_model("toilet_paper", 0, 1.2)
+    cands = grasp_candidates(m, dataclasses.replace(GraspParams(), max_per_model=1000))
+    top = {round(float(np.degrees(c.spread))) for c in cands if c.face == "top"}
+    side = {c.elevation_deg for c in cands if c.face != "top"}
+    assert top == {0, 30, 60} and side == {45.0, 30.0}
+    assert len({c.label for c in cands}) == len(cands)
+    assert len(grasp_candidates(m)) == min(len(cands), GraspParams().max_per_model)
+    with pytest.raises(ValueError, match="side elevations"):
+        GraspParams(side_elevations_deg=(95.0,))
+    with pytest.raises(ValueError, match="top spreads"):
+        GraspParams(top_spreads_deg=())
 
 
 def test_learn_structure_finds_dependence_and_keeps_required_edges():

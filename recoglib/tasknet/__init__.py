@@ -4,11 +4,176 @@
 - :mod:`recoglib.tasknet.models` -- the seven categories' models and their box decomposition;
 - :mod:`recoglib.tasknet.grasps` -- grasps planned on the boxes, executed, and the Table I features;
 - :mod:`recoglib.tasknet.labels` -- the written task rules that label the grasps;
-- :mod:`recoglib.tasknet.database` -- the grasp database (built by ``python -m recoglib.tasknet.reproduce``);
+- :mod:`recoglib.tasknet.database` -- the grasp database (built by ``python -m recoglib.tasknet.reproduce``)
+  and its loader;
 - :mod:`recoglib.tasknet.discretise` -- k-means per feature into Table I's states;
 - :mod:`recoglib.tasknet.network` -- structure learning, parameter estimation and checked inference;
 - :mod:`recoglib.tasknet.transfer` -- bounding sphere, grasp maps and the grasp order;
 - :mod:`recoglib.tasknet.scenes` -- scenes of unseen shapes segmented by the table-top pipeline;
-- :mod:`recoglib.tasknet.taskgrasp` -- executing the chosen task grasp and judging the task;
-- :mod:`recoglib.tasknet.figures` -- the chapter's figures.
+- :mod:`recoglib.tasknet.taskgrasp` -- executing the chosen task grasp, judging the task, and the
+  task-aware against task-blind trials over seeded scenes;
+- :mod:`recoglib.tasknet.figures` -- the chapter's figures;
+- :mod:`recoglib.tasknet.reproduce` -- the paper-scale runs (not imported here: run it as a module).
+
+The chapter imports everything it uses from ``recoglib.tasknet``.
 """
+
+from __future__ import annotations
+
+from .database import (
+    RESULTS_NAME,
+    grasp_jobs,
+    live_check,
+    load_grasps,
+    run_grasps,
+)
+from .discretise import (
+    STATES,
+    Discretiser,
+    fit_discretiser,
+)
+from .figures import (
+    draw_boxes,
+    draw_grasp_map_views,
+    draw_network,
+    draw_scene_maps,
+)
+from .grasps import (
+    FEATURE_COLUMNS,
+    GraspCandidate,
+    GraspParams,
+    execute_grasp,
+    grasp_candidates,
+    object_to_world,
+    world_to_object,
+)
+from .labels import (
+    AFFORDS,
+    TASKS,
+    cases,
+    task_labels,
+    task_rules,
+)
+from .models import (
+    CATEGORIES,
+    SHAPES_PER_CATEGORY,
+    SIZE_FACTORS,
+    Box,
+    BoxParams,
+    GraspModel,
+    box_decomposition,
+    database_models,
+    grasp_model,
+    surface_samples,
+)
+from .network import (
+    EXPERT_EDGES,
+    GRASP_QUESTION_EDGES,
+    STRUCTURE_METHODS,
+    NetworkChoice,
+    TaskNetwork,
+    fit_network,
+    learn_structure,
+    log_likelihood,
+    select_network,
+    structure_score,
+)
+from .scenes import (
+    SCENE_FAILURES,
+    SCENE_SHAPES,
+    Scene,
+    SceneParams,
+    object_clouds,
+    task_scene,
+)
+from .taskgrasp import (
+    EXECUTION_NAME,
+    TRIAL_KEYS,
+    choose_grasp,
+    execute_choice,
+    execution_trials,
+    load_trials,
+    scene_trials,
+    task_success,
+    transfer_candidates,
+)
+from .transfer import (
+    GraspMap,
+    ellipsoid_points,
+    filter_cloud,
+    grasp_map,
+    grasp_order,
+    minimum_bounding_sphere,
+    pos_ellipsoid,
+    size_confidence,
+)
+
+__all__ = [
+    "AFFORDS",
+    "Box",
+    "BoxParams",
+    "CATEGORIES",
+    "Discretiser",
+    "EXECUTION_NAME",
+    "EXPERT_EDGES",
+    "FEATURE_COLUMNS",
+    "GRASP_QUESTION_EDGES",
+    "GraspCandidate",
+    "GraspMap",
+    "GraspModel",
+    "GraspParams",
+    "NetworkChoice",
+    "RESULTS_NAME",
+    "SCENE_FAILURES",
+    "SCENE_SHAPES",
+    "SHAPES_PER_CATEGORY",
+    "SIZE_FACTORS",
+    "STATES",
+    "STRUCTURE_METHODS",
+    "Scene",
+    "SceneParams",
+    "TASKS",
+    "TRIAL_KEYS",
+    "TaskNetwork",
+    "box_decomposition",
+    "cases",
+    "choose_grasp",
+    "database_models",
+    "draw_boxes",
+    "draw_grasp_map_views",
+    "draw_network",
+    "draw_scene_maps",
+    "ellipsoid_points",
+    "execute_choice",
+    "execute_grasp",
+    "execution_trials",
+    "filter_cloud",
+    "fit_discretiser",
+    "fit_network",
+    "grasp_candidates",
+    "grasp_jobs",
+    "grasp_map",
+    "grasp_model",
+    "grasp_order",
+    "learn_structure",
+    "live_check",
+    "load_grasps",
+    "load_trials",
+    "log_likelihood",
+    "minimum_bounding_sphere",
+    "object_clouds",
+    "object_to_world",
+    "pos_ellipsoid",
+    "run_grasps",
+    "scene_trials",
+    "select_network",
+    "size_confidence",
+    "structure_score",
+    "surface_samples",
+    "task_labels",
+    "task_rules",
+    "task_scene",
+    "task_success",
+    "transfer_candidates",
+    "world_to_object",
+]

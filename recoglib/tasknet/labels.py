@@ -24,7 +24,7 @@ from collections.abc import Mapping
 
 import pandas as pd
 
-__all__ = ["AFFORDS", "TASKS", "cases", "task_labels"]
+__all__ = ["AFFORDS", "TASKS", "cases", "task_labels", "task_rules"]
 
 TASKS: tuple[str, ...] = ("hand-over", "pouring", "dishwashing", "playing", "tool-use")
 """The five tasks of the paper."""
@@ -41,13 +41,13 @@ AFFORDS: dict[str, frozenset[str] | None] = {
 _REQUIRED = ("lifted", "category", "fvol", "covers_opening", "on_handle", "tilt_deg", "face", "coc_z")
 
 
-def task_labels(grasp: Mapping) -> tuple[str, ...]:
-    """The tasks (in :data:`TASKS` order) the executed grasp ``grasp`` suits, by the module's rules."""
+def task_rules(grasp: Mapping) -> dict[str, bool]:
+    """For every task of :data:`TASKS`, whether the executed grasp ``grasp`` passes the task's
+    rule of the module docstring: stable, the category one :data:`AFFORDS` allows, and the rule's
+    conditions on the grasp."""
     missing = [k for k in _REQUIRED if k not in grasp]
     if missing:
         raise ValueError(f"grasp lacks the fields {missing} the task rules read")
-    if not bool(grasp["lifted"]):
-        return ()
     cat = grasp["category"]
     covers, handle = bool(grasp["covers_opening"]), bool(grasp["on_handle"])
     rules = {
@@ -57,7 +57,13 @@ def task_labels(grasp: Mapping) -> tuple[str, ...]:
         "playing": True,
         "tool-use": handle,
     }
-    return tuple(t for t in TASKS if rules[t] and (AFFORDS[t] is None or cat in AFFORDS[t]))
+    lifted = bool(grasp["lifted"])
+    return {t: lifted and rules[t] and (AFFORDS[t] is None or cat in AFFORDS[t]) for t in TASKS}
+
+
+def task_labels(grasp: Mapping) -> tuple[str, ...]:
+    """The tasks (in :data:`TASKS` order) the executed grasp ``grasp`` suits, by the module's rules."""
+    return tuple(t for t, ok in task_rules(grasp).items() if ok)
 
 
 def cases(grasps: pd.DataFrame) -> pd.DataFrame:

@@ -6,6 +6,13 @@ under the BDeu or the BIC score, or drawn by hand (:data:`EXPERT_EDGES`). Parame
 posterior mean of every conditional probability table under a Dirichlet prior that spreads
 ``ess`` pseudo-counts evenly over each table. Inference: variable elimination, e.g.
 ``P(obcl | task)``, ``P(pos | obcl, task)``, ``P(pos, dir | task)``.
+
+The chapter's network (:func:`select_network`): the database cases are discretised
+(:func:`recoglib.tasknet.discretise.fit_discretiser`), the candidate structures of
+:data:`STRUCTURE_METHODS` and :data:`EXPERT_EDGES` are learnt and fitted without the models of
+one shape and scored on that shape's cases (mean log-likelihood per case); among the
+structures that keep :data:`GRASP_QUESTION_EDGES`, the best held-out one is learnt again and
+fitted on all cases.
 """
 
 from __future__ import annotations
@@ -31,10 +38,13 @@ with warnings.catch_warnings():
 __all__ = [
     "EXPERT_EDGES",
     "GRASP_QUESTION_EDGES",
+    "STRUCTURE_METHODS",
+    "NetworkChoice",
     "TaskNetwork",
     "fit_network",
     "learn_structure",
     "log_likelihood",
+    "select_network",
     "structure_score",
 ]
 
@@ -176,3 +186,69 @@ def log_likelihood(net: TaskNetwork, data: pd.DataFrame) -> float:
                 raise ValueError(f"column {v!r} holds values outside its states") from exc
         total += np.log(cpd.values[tuple(idx)])
     return float(total.mean())
+
+
+STRUCTURE_METHODS: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
+    "hill climbing, BDeu": ("bdeu", ()),
+    "hill climbing, BIC": ("bic", ()),
+    "hill climbing, BDeu, grasp edges kept": ("bdeu", GRASP_QUESTION_EDGES),
+    "hill climbing, BIC, grasp edges kept": ("bic", GRASP_QUESTION_EDGES),
+}
+"""The learnt candidate structures: name -> (score, edges the search must keep)."""
+
+
+@dataclass(frozen=True)
+class NetworkChoice:
+    """The result of :func:`select_network`: the fitted ``disc`` (discretiser) and the
+    discretised ``data`` of all cases; per candidate structure its ``structures`` (edges learnt
+    without the held-out shape) and a ``comparison`` row (edges, whether it keeps the grasp
+    question's links, BIC and BDeu on the training cases, held-out mean log-likelihood per
+    case); the ``chosen`` name, its ``edges`` learnt on all cases and the fitted ``net``."""
+
+    disc: object
+    data: pd.DataFrame
+    structures: dict
+    comparison: pd.DataFrame
+    chosen: str
+    edges: tuple[tuple[str, str], ...]
+    net: TaskNetwork
+
+
+def select_network(cases: pd.DataFrame, seed: int = 0, held_shape: int = 3, ess: float = 5.0) -> NetworkChoice:
+    """Discretise the database ``cases`` (k-means seeded with ``seed``), compare the candidate
+    structures with the models of shape ``held_shape`` held out, and fit the chosen one on all
+    cases (module docstring)."""
+    from recoglib.tasknet.discretise import fit_discretiser
+
+    if "shape" not in cases.columns or not (cases["shape"] == held_shape).any():
+        raise ValueError(f"no cases of the held-out shape {held_shape} in the database")
+    disc = fit_discretiser(cases, seed=seed)
+    data = disc.transform(cases)
+    held = (cases["shape"] == held_shape).to_numpy()
+    train, test = data[~held], data[held]
+    structures = {name: learn_structure(train, sc, required=req) for name, (sc, req) in STRUCTURE_METHODS.items()}
+    structures["expert"] = EXPERT_EDGES
+    rows = {}
+    for name, e in structures.items():
+        net_k = fit_network(e, train, disc.state_names, ess)
+        rows[name] = {
+            "edges": len(e),
+            "task-pos-dir links": set(GRASP_QUESTION_EDGES) <= set(e),
+            "BIC (train)": structure_score(e, train, "bic"),
+            "BDeu (train)": structure_score(e, train, "bdeu"),
+            "held-out log-lik / case": log_likelihood(net_k, test),
+        }
+    comparison = pd.DataFrame(rows).T
+    comparison["edges"] = comparison["edges"].astype(int)
+    comparison["task-pos-dir links"] = comparison["task-pos-dir links"].astype(bool)
+    for c in ("BIC (train)", "BDeu (train)", "held-out log-lik / case"):
+        comparison[c] = comparison[c].astype(float)
+    usable = comparison[comparison["task-pos-dir links"]]
+    chosen = str(usable["held-out log-lik / case"].idxmax())
+    if chosen == "expert":
+        edges = EXPERT_EDGES
+    else:
+        score, req = STRUCTURE_METHODS[chosen]
+        edges = learn_structure(data, score, required=req)
+    net = fit_network(edges, data, disc.state_names, ess)
+    return NetworkChoice(disc, data, structures, comparison, chosen, edges, net)

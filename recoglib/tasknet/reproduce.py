@@ -1,10 +1,17 @@
-"""Build the grasp database at the paper's scale: ``python -m recoglib.tasknet.reproduce``.
+"""The chapter's paper-scale runs: ``python -m recoglib.tasknet.reproduce [--stage grasps|execution|all]``.
 
-Executes every grasp of :func:`recoglib.tasknet.database.grasp_jobs` in PyBullet (joblib over
-processes), round-robin over the models and in chunks, and writes ``data/results/tasknet_grasps.csv``
-with its manifest after every chunk (``recoglib.results.write_results``: parameters, seeds,
-package versions, elapsed seconds; ``params["planned_grasps"]`` against ``rows`` says whether the
-table is complete).
+``grasps``: executes every grasp of :func:`recoglib.tasknet.database.grasp_jobs` in PyBullet
+(joblib over processes), round-robin over the models and in chunks, and writes
+``data/results/tasknet_grasps.csv`` with its manifest after every chunk
+(``recoglib.results.write_results``: parameters, seeds, package versions, elapsed seconds;
+``params["planned_grasps"]`` against ``rows`` says whether the table is complete).
+
+``execution``: from the stored grasp table, the chapter's network
+(:func:`recoglib.tasknet.network.select_network` on the labelled cases) and the executed
+task-aware and task-blind grasps of every task on the seeded scenes ``0 .. --scenes - 1``
+(:func:`recoglib.tasknet.taskgrasp.execution_trials`), written to
+``data/results/tasknet_execution.csv``; scenes the table-top pipeline cannot segment are
+skipped and listed in the manifest.
 """
 
 from __future__ import annotations
@@ -17,10 +24,13 @@ import time
 import pandas as pd
 
 from recoglib.results import write_results
-from recoglib.tasknet.database import RESULTS_NAME, grasp_jobs, run_grasps
+from recoglib.tasknet.database import RESULTS_NAME, grasp_jobs, load_grasps, run_grasps
 from recoglib.tasknet.grasps import GraspParams
 from recoglib.tasknet.labels import cases
 from recoglib.tasknet.models import BoxParams
+from recoglib.tasknet.network import select_network
+from recoglib.tasknet.scenes import SceneParams
+from recoglib.tasknet.taskgrasp import EXECUTION_NAME, execution_trials
 
 
 def run_params(params: GraspParams, box_params: BoxParams, planned: int) -> dict:
@@ -32,18 +42,13 @@ def run_params(params: GraspParams, box_params: BoxParams, planned: int) -> dict
     }
 
 
-def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--jobs", "--n-jobs", dest="n_jobs", type=int, default=2, help="joblib processes")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--chunk", type=int, default=56, help="grasps per chunk written to the table")
-    ap.add_argument("--limit", type=int, default=None, help="execute only the first LIMIT grasps (development)")
-    args = ap.parse_args(argv)
+def build_database(seed: int = 0, n_jobs: int = 2, chunk: int = 56, limit: int | None = None) -> pd.DataFrame:
+    """Execute the grasp database (module docstring, stage ``grasps``) and store it."""
     params, box_params = GraspParams(), BoxParams()
     t0 = time.time()
-    jobs = grasp_jobs(args.seed, params, box_params)
-    if args.limit:
-        jobs = jobs[: args.limit]
+    jobs = grasp_jobs(seed, params, box_params)
+    if limit:
+        jobs = jobs[:limit]
     # round-robin over the models, in chunks written as they finish: a partial table is usable
     rank = {}
     order = []
@@ -52,13 +57,54 @@ def main(argv=None) -> None:
         order.append((rank[m.key], k))
     jobs = [jobs[k] for _, k in sorted(order)]
     parts = []
-    for start in range(0, len(jobs), args.chunk):
-        parts.append(run_grasps(jobs[start : start + args.chunk], params, n_jobs=args.n_jobs))
+    for start in range(0, len(jobs), chunk):
+        parts.append(run_grasps(jobs[start : start + chunk], params, n_jobs=n_jobs))
         df = pd.concat(parts, ignore_index=True)
         elapsed = time.time() - t0
-        write_results(RESULTS_NAME, df, run_params(params, box_params, len(jobs)), {"seed": args.seed}, elapsed)
+        write_results(RESULTS_NAME, df, run_params(params, box_params, len(jobs)), {"seed": seed}, elapsed)
         summary = {"grasps": len(df), "of": len(jobs), "stable": int(df["lifted"].sum()), "cases": len(cases(df))}
         print(json.dumps({**summary, "elapsed_s": round(elapsed, 1)}), flush=True)
+    return df
+
+
+def run_execution(n_scenes: int = 12, seed: int = 0, n_jobs: int = 2) -> pd.DataFrame:
+    """Execute the task-aware and task-blind grasps on the seeded scenes (stage ``execution``) and store them."""
+    if n_scenes < 1:
+        raise ValueError(f"number of scenes must be at least 1, got {n_scenes}")
+    t0 = time.time()
+    grasps, manifest = load_grasps()
+    if manifest["rows"] != manifest["params"]["planned_grasps"]:
+        raise ValueError(f"the grasp table is partial ({manifest['rows']} of {manifest['params']['planned_grasps']})")
+    choice = select_network(cases(grasps), seed=seed)
+    seeds = list(range(n_scenes))
+    trials, skipped = execution_trials(choice.net, choice.disc, grasps, seeds, n_jobs=n_jobs)
+    params = {
+        "scene_params": dataclasses.asdict(SceneParams()),
+        "network": choice.chosen,
+        "edges": [list(e) for e in choice.edges],
+        "grasp_table_written": manifest["written"],
+        "skipped_scenes": skipped,
+    }
+    elapsed = time.time() - t0
+    write_results(EXECUTION_NAME, trials, params, {"discretiser": seed, "scenes": seeds}, elapsed)
+    rates = trials.groupby(["task", "choice"])["success"].mean().round(3).unstack().to_dict()
+    print(json.dumps({"trials": len(trials), "skipped": len(skipped), "elapsed_s": round(elapsed, 1), **rates}))
+    return trials
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--stage", choices=("grasps", "execution", "all"), default="all")
+    ap.add_argument("--jobs", "--n-jobs", dest="n_jobs", type=int, default=2, help="joblib processes")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--chunk", type=int, default=56, help="grasps per chunk written to the table")
+    ap.add_argument("--limit", type=int, default=None, help="execute only the first LIMIT grasps (development)")
+    ap.add_argument("--scenes", type=int, default=12, help="seeded scenes of the execution stage")
+    args = ap.parse_args(argv)
+    if args.stage in ("grasps", "all"):
+        build_database(args.seed, args.n_jobs, args.chunk, args.limit)
+    if args.stage in ("execution", "all"):
+        run_execution(args.scenes, args.seed, args.n_jobs)
 
 
 if __name__ == "__main__":

@@ -2,19 +2,20 @@
 
 For a scene object of known category, the candidate grasps are the database's stable grasps of
 that category (:func:`transfer_candidates`): each one's target (the box it was planned on, in
-the normalised object frame), approached face and preshape, transferred to the object by
-scaling with the object's largest dimension as estimated from its cloud (the diameter of the
-minimum bounding sphere). The task-aware choice takes the candidate with the highest
+the normalised object frame), approached face, approach tilt and preshape, transferred to the
+object by scaling with the object's largest dimension as estimated from its cloud (the diameter
+of the minimum bounding sphere). The task-aware choice takes the candidate with the highest
 ``P(pos, dir | obcl, task)`` at its discretised grasp position and approach; the task-blind
 baseline the candidate whose (pos, dir) states are the most frequent among the category's
 stable grasps, whatever their task labels: where a robot that learnt only which grasps hold
-would grasp. The chosen
-grasp is executed on the object by :func:`recoglib.tasknet.grasps.execute_grasp` (the object
-alone, at the rig's grasping spot, turned as the approach needs) and judged by
-:func:`task_success`: lifted and held; for pouring also the opening uncovered, the object
-upright (tilt at most 20 deg) and the hand not from above (a hand that came from above holds the
-rim with its palm over the opening, even where the palm is higher than the ray test of
-:mod:`recoglib.tasknet.grasps` reaches); for tool-use also the hand on the handle.
+would grasp (one choice per object, whatever the task). The chosen grasp is executed on the
+object by :func:`recoglib.tasknet.grasps.execute_grasp` (the object alone, at the rig's grasping
+spot, turned as the approach needs) and judged by :func:`task_success`.
+
+:func:`scene_trials` does this for every task and every object of a seeded scene
+(:func:`recoglib.tasknet.scenes.task_scene`) that affords the task, both choices;
+:func:`execution_trials` over several scenes (``recoglib.results.run_parallel``), which
+``python -m recoglib.tasknet.reproduce`` stores as ``data/results/tasknet_execution.csv``.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ from functools import lru_cache
 import numpy as np
 import pandas as pd
 
+from recoglib.failures import MeasurementError
+from recoglib.results import load_manifest, load_results, run_parallel
 from recoglib.tasknet.discretise import Discretiser
 from recoglib.tasknet.grasps import (
     FEATURE_COLUMNS,
@@ -32,11 +35,28 @@ from recoglib.tasknet.grasps import (
     execute_grasp,
     grasp_candidates,
 )
-from recoglib.tasknet.labels import TASKS
+from recoglib.tasknet.labels import AFFORDS, TASKS, task_rules
 from recoglib.tasknet.models import CATEGORIES, GraspModel, grasp_model
 from recoglib.tasknet.network import TaskNetwork
+from recoglib.tasknet.scenes import SceneParams, task_scene
 
-__all__ = ["choose_grasp", "execute_choice", "task_success", "transfer_candidates"]
+__all__ = [
+    "EXECUTION_NAME",
+    "TRIAL_KEYS",
+    "choose_grasp",
+    "execute_choice",
+    "execution_trials",
+    "load_trials",
+    "scene_trials",
+    "task_success",
+    "transfer_candidates",
+]
+
+EXECUTION_NAME = "tasknet_execution"
+"""Name of the stored execution trials under ``data/results/``."""
+
+TRIAL_KEYS = ["scene", "task", "object", "choice"]
+"""The columns that identify a row of the execution trials (:func:`scene_trials`)."""
 
 
 @lru_cache(maxsize=128)
@@ -48,7 +68,8 @@ def _candidates_of(category: str, shape: int, factor: float) -> dict:
 def transfer_candidates(grasps: pd.DataFrame, category: str) -> pd.DataFrame:
     """The stable database grasps of ``category`` with their targets in the normalised object
     frame (``t_cx, t_cy, t_cz``: centre, ``t_ex, t_ey, t_ez``: extents, divided by the model's
-    largest dimension)."""
+    largest dimension), the hand's spread ``t_spread`` (rad) and the approach tilt
+    ``t_elevation`` (deg)."""
     if category not in CATEGORIES:
         raise ValueError(f"unknown category {category!r}; expected one of {list(CATEGORIES)}")
     g = grasps[(grasps["category"] == category) & grasps["lifted"].astype(bool)].copy()
@@ -57,9 +78,9 @@ def transfer_candidates(grasps: pd.DataFrame, category: str) -> pd.DataFrame:
         m, cands = _candidates_of(category, int(r["shape"]), float(r["factor"]))
         c = cands[r["grasp"]]
         D = max(m.extents)
-        targets.append([*(np.asarray(c.centre) / D), *(np.asarray(c.extents) / D), c.spread])
-    t = np.asarray(targets).reshape(-1, 7)
-    for k, name in enumerate(("t_cx", "t_cy", "t_cz", "t_ex", "t_ey", "t_ez", "t_spread")):
+        targets.append([*(np.asarray(c.centre) / D), *(np.asarray(c.extents) / D), c.spread, c.elevation_deg])
+    t = np.asarray(targets).reshape(-1, 8)
+    for k, name in enumerate(("t_cx", "t_cy", "t_cz", "t_ex", "t_ey", "t_ez", "t_spread", "t_elevation")):
         g[name] = t[:, k]
     return g.reset_index(drop=True)
 
@@ -93,22 +114,115 @@ def execute_choice(model: GraspModel, candidate: pd.Series, diameter: float, par
         centre=tuple(float(candidate[k]) * diameter for k in ("t_cx", "t_cy", "t_cz")),
         extents=tuple(float(candidate[k]) * diameter for k in ("t_ex", "t_ey", "t_ez")),
         spread=float(candidate["t_spread"]),
+        elevation_deg=float(candidate["t_elevation"]),
     )
     return execute_grasp(model, c, params)
 
 
 def task_success(task: str, outcome) -> bool:
-    """Whether an executed grasp's ``outcome`` (a row of :func:`execute_grasp`) serves ``task``."""
+    """Whether an executed grasp's ``outcome`` (a row of :func:`execute_grasp`) serves ``task``.
+
+    The checks are the task rules of :mod:`recoglib.tasknet.labels` (:func:`task_rules`) applied
+    to the grasp as executed on the new object; every task needs the object lifted and held
+    (stable, as the rig judges a lift) and of a category that affords the task, and then
+
+    - ``hand-over``: at least half of the object's volume left free by the hand (``fvol >= 0.5``),
+      a container's opening not covered and a tool's handle not held (left to the receiver);
+    - ``pouring``: a mug or bottle, its opening not covered (no vertical ray into it meets the
+      robot), the object upright in the hand (tilt at most 20 deg) and the hand not from above
+      (a hand that came from above holds the rim with its palm over the opening, even where the
+      palm is higher than the ray test reaches);
+    - ``dishwashing``: a mug or bottle, the opening not covered and the contacts' centre in the
+      object's lower half (``coc_z <= 0``), so the inside and the rim are free;
+    - ``playing``: a ball or a car, held;
+    - ``tool-use``: a screwdriver held by its handle (the contacts' centre in the handle box).
+    """
     if task not in TASKS:
         raise ValueError(f"unknown task {task!r}; expected one of {list(TASKS)}")
-    ok = bool(outcome["lifted"])
-    if task == "pouring":
-        ok = (
-            ok
-            and not bool(outcome["covers_opening"])
-            and float(outcome["tilt_deg"]) <= 20.0
-            and outcome["face"] != "top"
-        )
-    if task == "tool-use":
-        ok = ok and bool(outcome["on_handle"])
-    return ok
+    return bool(task_rules(outcome)[task])
+
+
+_OUTCOME_COLUMNS = ("lifted", "reason", "covers_opening", "tilt_deg", "on_handle", "fvol", "coc_z")
+
+
+def scene_trials(
+    net: TaskNetwork,
+    disc: Discretiser,
+    grasps: pd.DataFrame,
+    seed: int,
+    tasks=TASKS,
+    params: SceneParams | None = None,
+) -> pd.DataFrame:
+    """The executed trials of the scene ``seed``: for every task of ``tasks`` and every scene
+    object whose category affords it (:data:`recoglib.tasknet.labels.AFFORDS`), the task-aware
+    and the task-blind grasp (module docstring) executed on the object, one row each (columns
+    :data:`TRIAL_KEYS`, the category, the grasp, ``success`` by :func:`task_success` and the
+    outcome's checks). A grasp chosen twice for an object is executed once (every execution
+    starts from a fresh rig, so a second one would give the same row). Raises
+    :class:`recoglib.failures.MeasurementError` where the scene cannot be segmented."""
+    bad = [t for t in tasks if t not in TASKS]
+    if bad:
+        raise ValueError(f"unknown tasks {bad}; expected some of {list(TASKS)}")
+    scene = task_scene(seed, params or SceneParams())
+    done: dict = {}
+    rows = []
+    for task in tasks:
+        for m, (_, r) in zip(scene.models, scene.spheres):
+            if AFFORDS[task] is not None and m.category not in AFFORDS[task]:
+                continue
+            cands = transfer_candidates(grasps, m.category)
+            for mode, t in (("task-aware", task), ("task-blind", None)):
+                row = cands.iloc[choose_grasp(net, disc, cands, m.category, t)]
+                key = (m.key, row["model"], row["grasp"])
+                if key not in done:
+                    done[key] = execute_choice(m, row, 2 * r)
+                out = done[key]
+                rows.append(
+                    {
+                        "scene": int(seed),
+                        "task": task,
+                        "object": m.key,
+                        "category": m.category,
+                        "choice": mode,
+                        "grasp": f"{row['model']}:{row['grasp']}",
+                        "success": task_success(task, out),
+                        **{k: out[k] for k in _OUTCOME_COLUMNS},
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def _scene_job(job) -> pd.DataFrame | str:
+    net, disc, grasps, seed, tasks, params = job
+    try:
+        return scene_trials(net, disc, grasps, seed, tasks, params)
+    except MeasurementError as exc:
+        return f"scene {seed}: {exc}"
+
+
+def execution_trials(
+    net: TaskNetwork,
+    disc: Discretiser,
+    grasps: pd.DataFrame,
+    seeds,
+    tasks=TASKS,
+    params: SceneParams | None = None,
+    n_jobs: int = 1,
+) -> tuple[pd.DataFrame, list[str]]:
+    """:func:`scene_trials` of every scene in ``seeds`` (joblib, ``n_jobs`` processes), and the
+    messages of the scenes skipped because the table-top pipeline missed an object."""
+    jobs = [(net, disc, grasps, int(s), tuple(tasks), params) for s in seeds]
+    if not jobs:
+        raise ValueError("no scene seeds given")
+    results = run_parallel(_scene_job, jobs, n_jobs=n_jobs, desc="scenes")
+    frames = [r for r in results if isinstance(r, pd.DataFrame)]
+    skipped = [r for r in results if isinstance(r, str)]
+    trials = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=TRIAL_KEYS)
+    return trials, skipped
+
+
+def load_trials(name: str = EXECUTION_NAME) -> tuple[pd.DataFrame, dict]:
+    """The stored execution trials (failure reasons as strings, empty for stable grasps) and their manifest."""
+    df = load_results(name)
+    df["reason"] = df["reason"].fillna("")
+    return df, load_manifest(name)
