@@ -12,6 +12,7 @@
 - :mod:`recoglib.tasknet.scenes` -- scenes of unseen shapes segmented by the table-top pipeline;
 - :mod:`recoglib.tasknet.taskgrasp` -- executing the chosen task grasp, judging the task, and the
   task-aware against task-blind trials over seeded scenes;
+- :mod:`recoglib.tasknet.categorise` -- the cue-integration categoriser's confidence for the grasp order;
 - :mod:`recoglib.tasknet.figures` -- the chapter's figures;
 - :mod:`recoglib.tasknet.reproduce` -- the paper-scale runs (not imported here: run it as a module).
 
@@ -20,6 +21,7 @@ The chapter imports everything it uses from ``recoglib.tasknet``.
 
 from __future__ import annotations
 
+from .categorise import TaskCategoriserParams, scene_confidences, task_categoriser
 from .database import (
     RESULTS_NAME,
     grasp_jobs,
@@ -134,6 +136,7 @@ __all__ = [
     "SceneParams",
     "TASKS",
     "TRIAL_KEYS",
+    "TaskCategoriserParams",
     "TaskNetwork",
     "box_decomposition",
     "cases",
@@ -165,11 +168,13 @@ __all__ = [
     "object_to_world",
     "pos_ellipsoid",
     "run_grasps",
+    "scene_confidences",
     "scene_trials",
     "select_network",
     "size_confidence",
     "structure_score",
     "surface_samples",
+    "task_categoriser",
     "task_labels",
     "task_rules",
     "task_scene",

@@ -6,6 +6,8 @@ A scene holds ``n_objects`` objects of distinct, seeded categories, each a new s
 upright (the orientation the paper assumes known) on seeded cells of a grid on the table. The
 camera renders the scene from the front (the robot's side); the table-top pipeline segments the
 objects from the cloud (:func:`object_clouds`), and each object's cloud is filtered of outliers.
+The scene keeps each object's image mask too, for the categoriser
+(:mod:`recoglib.tasknet.categorise`).
 """
 
 from __future__ import annotations
@@ -58,7 +60,8 @@ class SceneParams:
 @dataclass(frozen=True)
 class Scene:
     """A built scene: its models, where they stand, their filtered clouds (world, m), the
-    clouds' minimum bounding spheres (centre, radius) and the camera pose."""
+    clouds' minimum bounding spheres (centre, radius), the camera pose, the camera's RGB image
+    and each object's segmented pixels (``masks``, H x W booleans)."""
 
     seed: int
     models: tuple[GraspModel, ...]
@@ -67,17 +70,19 @@ class Scene:
     spheres: tuple[tuple[np.ndarray, float], ...]
     T_world_cam: np.ndarray
     rgb: np.ndarray
+    masks: tuple[np.ndarray, ...] = ()
 
     @property
     def categories(self) -> list[str]:
         return [m.category for m in self.models]
 
 
-def object_clouds(capture, xy, seed: int = 0, max_offset: float = 0.08) -> list[np.ndarray | None]:
+def object_clouds(capture, xy, seed: int = 0, max_offset: float = 0.08, masks: bool = False) -> list:
     """Each placed object's cloud (world, m) from the table-top pipeline
     (:func:`recoglib.tabletop.segment_tabletop` on the left image): the candidate whose centroid
     lies nearest the object's table position, within ``max_offset`` (m) of it; None where no
-    candidate is that close (the object was missed or merged)."""
+    candidate is that close (the object was missed or merged). With ``masks`` each found entry
+    is a pair (cloud, the candidate's H x W image mask)."""
     from recoglib.tabletop import segment_tabletop
 
     seg = segment_tabletop(capture.left, seed=seed)
@@ -86,7 +91,10 @@ def object_clouds(capture, xy, seed: int = 0, max_offset: float = 0.08) -> list[
     for p in np.asarray(xy, dtype=float).reshape(-1, 2):
         d = np.linalg.norm(cents - p, axis=1) if len(cents) else np.array([])
         k = int(np.argmin(d)) if d.size else -1
-        out.append(seg.objects[k].points if k >= 0 and d[k] <= max_offset else None)
+        if k >= 0 and d[k] <= max_offset:
+            out.append((seg.objects[k].points, seg.mask(k)) if masks else seg.objects[k].points)
+        else:
+            out.append(None)
     return out
 
 
@@ -104,7 +112,7 @@ def task_scene(seed: int, params: SceneParams = SceneParams()) -> Scene:
         rig.settle(0.3)
         az, el, dist = params.view
         cap = rig.free_camera_capture((*params.target, rig.table_top_z), az, el, dist, seed=seed, right=False)
-        raw = object_clouds(cap, cells, seed=seed)
+        raw = object_clouds(cap, cells, seed=seed, masks=True)
     missed = [m.key for m, c in zip(models, raw) if c is None]
     if missed:
         raise MeasurementError(
@@ -112,7 +120,7 @@ def task_scene(seed: int, params: SceneParams = SceneParams()) -> Scene:
             f"scene {seed}: the table-top segmentation found no cloud for {missed}",
             missed=missed,
         )
-    clouds = [filter_cloud(c) for c in raw]
+    clouds = [filter_cloud(c) for c, _ in raw]
     spheres = tuple(minimum_bounding_sphere(c) for c in clouds)
     return Scene(
         seed=seed,
@@ -122,4 +130,5 @@ def task_scene(seed: int, params: SceneParams = SceneParams()) -> Scene:
         spheres=spheres,
         T_world_cam=cap.left.T_world_cam,
         rgb=cap.left.rgb,
+        masks=tuple(mk for _, mk in raw),
     )
