@@ -346,3 +346,45 @@ def test_bad_category_and_task_inputs():
         pos_ellipsoid(pd.DataFrame({"category": [], "lifted": []}), "teapot")
     with pytest.raises(ValueError, match="unknown task"):
         task_success("juggling", {"lifted": True})
+
+
+def _random_cases(n: int = 240, seed: int = 0) -> pd.DataFrame:
+    g = np.random.default_rng(seed)
+    df = pd.DataFrame({"task": g.choice(TASKS, n), "category": g.choice(CATEGORIES, n), "shape": g.integers(0, 4, n)})
+    for cols in FEATURE_COLUMNS.values():
+        for c in cols:
+            df[c] = g.normal(size=n)
+    return df
+
+
+def test_select_network_keeps_the_grasp_question_and_scores_every_candidate():
+    from recoglib.tasknet.network import GRASP_QUESTION_EDGES, STRUCTURE_METHODS, select_network
+
+    db = _random_cases()
+    choice = select_network(db, seed=0)
+    assert list(choice.comparison.index) == [*STRUCTURE_METHODS, "expert"]
+    assert choice.comparison.loc[choice.chosen, "task-pos-dir links"]
+    assert set(GRASP_QUESTION_EDGES) <= set(choice.net.edges)
+    assert choice.data.equals(fit_discretiser(db, seed=0).transform(db))
+    best = choice.comparison[choice.comparison["task-pos-dir links"]]["held-out log-lik / case"].max()
+    assert choice.comparison.loc[choice.chosen, "held-out log-lik / case"] == best
+    with pytest.raises(ValueError, match="held-out shape 7"):
+        select_network(db, held_shape=7)
+
+
+def test_trial_and_categoriser_inputs_are_checked():
+    from recoglib.tasknet.categorise import TaskCategoriserParams, scene_confidences
+    from recoglib.tasknet.scenes import Scene
+    from recoglib.tasknet.taskgrasp import execution_trials, scene_trials
+
+    with pytest.raises(ValueError, match="unknown tasks"):
+        scene_trials(None, None, None, 0, tasks=("juggling",))
+    with pytest.raises(ValueError, match="no scene seeds"):
+        execution_trials(None, None, None, [])
+    with pytest.raises(ValueError, match="distinct numbers"):
+        TaskCategoriserParams(train=(0, 1), val_single=(1,))
+    with pytest.raises(ValueError, match="empty"):
+        TaskCategoriserParams(val_integration=())
+    scene = Scene(0, (), (), (np.zeros((30, 3)),), ((np.zeros(3), 0.1),), np.eye(4), np.zeros((4, 4, 3)))
+    with pytest.raises(ValueError, match="1 clouds but 0 masks"):
+        scene_confidences(scene, None)
