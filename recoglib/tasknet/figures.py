@@ -63,7 +63,7 @@ def draw_grasp_map_views(gm: GraspMap, cloud, axes=None, vmax: float | None = No
     ]
     sc = None
     for ax, (name, sel, h, v, flip) in zip(axes, views):
-        ax.scatter(flip * cloud[:, h], cloud[:, v], s=1, c="0.6", label="object cloud")
+        ax.scatter(flip * cloud[:, h], cloud[:, v], s=1, c="0.6", label="segmented cloud")
         order = np.argsort(L[sel])
         sc = ax.scatter(
             flip * P[sel][order, h],
@@ -75,11 +75,13 @@ def draw_grasp_map_views(gm: GraspMap, cloud, axes=None, vmax: float | None = No
             vmax=vmax,
             edgecolors="0.3",
             linewidths=0.2,
+            label="grasp-map points",
         )
         ax.set_aspect("equal")
         ax.set_title(name)
         ax.set_xlabel("-y (m)" if flip < 0 else "y (m)")
         ax.set_ylabel("x (m)" if v == 0 else "z (m)")
+    axes[0].legend(fontsize=7, loc="lower left", markerscale=2)
     return sc
 
 
@@ -104,17 +106,29 @@ def draw_scene_maps(
     axes[0].set_xlabel("u (pixel)")
     axes[0].set_ylabel("v (pixel)")
     vmax = max(float(m.likelihood.max()) for ms in maps_by_task.values() for m in ms)
-    for ax, task in zip(axes[1:], tasks):
-        for cl in clouds:
-            ax.scatter(cl[:, 1], cl[:, 0], s=0.5, c="0.7")
-        for m in maps_by_task[task]:
+    for j, (ax, task) in enumerate(zip(axes[1:], tasks)):
+        for n, cl in enumerate(clouds):
+            ax.scatter(cl[:, 1], cl[:, 0], s=0.5, c="0.7", label="segmented clouds" if n == 0 else None)
+        for n, m in enumerate(maps_by_task[task]):
             k = np.argsort(m.likelihood)
-            sc = ax.scatter(m.points[k, 1], m.points[k, 0], c=m.likelihood[k], s=5, cmap="inferno", vmin=0, vmax=vmax)
+            sc = ax.scatter(
+                m.points[k, 1],
+                m.points[k, 0],
+                c=m.likelihood[k],
+                s=5,
+                cmap="inferno",
+                vmin=0,
+                vmax=vmax,
+                label="grasp-map points" if n == 0 else None,
+            )
         if order_by_task is not None:
             for rank, i in enumerate(order_by_task[task]):
                 cx = maps_by_task[task][i].centre
                 ax.annotate(str(rank + 1), (cx[1], cx[0]), color="tab:blue", fontsize=11, weight="bold", ha="center")
         ax.set_title(task)
+        if j == 0:
+            title = "numbers: grasp order" if order_by_task is not None else None
+            ax.legend(fontsize=7, loc="lower left", markerscale=4, title=title, title_fontsize=7)
         ax.set_aspect("equal")
         ax.invert_xaxis()
         ax.set_xlabel("y (m)")
@@ -132,10 +146,14 @@ def draw_boxes(model, ax=None, seed: int = 0):
     if ax is None:
         _, ax = plt.subplots(figsize=(3, 3))
     pts = surface_samples(model.spec.geometry, 3000, seed) - model.offset
-    ax.scatter(pts[:, 0], pts[:, 2], s=0.5, c="0.6")
+    ax.scatter(pts[:, 0], pts[:, 2], s=0.5, c="0.6", label="surface samples")
     for i, b in enumerate(model.boxes):
         colour = "tab:red" if i == model.handle else f"C{i}"
-        ax.add_patch(Rectangle((b.lo[0], b.lo[2]), b.extents[0], b.extents[2], fill=False, lw=1.6, ec=colour))
+        label = "handle box" if i == model.handle else f"box {i}"
+        ax.add_patch(
+            Rectangle((b.lo[0], b.lo[2]), b.extents[0], b.extents[2], fill=False, lw=1.6, ec=colour, label=label)
+        )
+    ax.legend(fontsize=7, loc="upper right", markerscale=8)
     ax.set_aspect("equal")
     ax.set_title(model.key.replace("_", " "))
     ax.set_xlabel("x (m)")
