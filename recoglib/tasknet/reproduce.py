@@ -9,7 +9,9 @@
 ``execution``: from the stored grasp table, the chapter's network
 (:func:`recoglib.tasknet.network.select_network` on the labelled cases) and the executed
 task-aware and task-blind grasps of every task on the seeded scenes ``0 .. --scenes - 1``
-(:func:`recoglib.tasknet.taskgrasp.execution_trials`), written to
+(:func:`recoglib.tasknet.taskgrasp.execution_trials`), each object ranked in every task's grasp
+order with the cue-integration categoriser's confidence
+(:func:`recoglib.tasknet.categorise.task_categoriser`), written to
 ``data/results/tasknet_execution.csv``; scenes the table-top pipeline cannot segment are
 skipped and listed in the manifest.
 """
@@ -24,6 +26,7 @@ import time
 import pandas as pd
 
 from recoglib.results import write_results
+from recoglib.tasknet.categorise import TaskCategoriserParams, task_categoriser
 from recoglib.tasknet.database import RESULTS_NAME, grasp_jobs, load_grasps, run_grasps
 from recoglib.tasknet.grasps import GraspParams
 from recoglib.tasknet.labels import cases
@@ -77,9 +80,12 @@ def run_execution(n_scenes: int = 12, seed: int = 0, n_jobs: int = 2) -> pd.Data
         raise ValueError(f"the grasp table is partial ({manifest['rows']} of {manifest['params']['planned_grasps']})")
     choice = select_network(cases(grasps), seed=seed)
     seeds = list(range(n_scenes))
-    trials, skipped = execution_trials(choice.net, choice.disc, grasps, seeds, n_jobs=n_jobs)
+    cat_params = TaskCategoriserParams()
+    categoriser = task_categoriser(cat_params)
+    trials, skipped = execution_trials(choice.net, choice.disc, grasps, seeds, categoriser=categoriser, n_jobs=n_jobs)
     params = {
         "scene_params": dataclasses.asdict(SceneParams()),
+        "categoriser_params": dataclasses.asdict(cat_params),
         "network": choice.chosen,
         "edges": [list(e) for e in choice.edges],
         "grasp_table_written": manifest["written"],

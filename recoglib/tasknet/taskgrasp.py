@@ -152,22 +152,36 @@ def scene_trials(
     seed: int,
     tasks=TASKS,
     params: SceneParams | None = None,
+    categoriser=None,
 ) -> pd.DataFrame:
     """The executed trials of the scene ``seed``: for every task of ``tasks`` and every scene
     object whose category affords it (:data:`recoglib.tasknet.labels.AFFORDS`), the task-aware
     and the task-blind grasp (module docstring) executed on the object, one row each (columns
     :data:`TRIAL_KEYS`, the category, the grasp, ``success`` by :func:`task_success` and the
     outcome's checks). A grasp chosen twice for an object is executed once (every execution
-    starts from a fresh rig, so a second one would give the same row). Raises
+    starts from a fresh rig, so a second one would give the same row). With a ``categoriser``
+    (:func:`recoglib.tasknet.categorise.task_categoriser`) each row also holds the object's
+    ``rank`` in the task's grasp order by ``P(obcl, task) . C``
+    (:func:`recoglib.tasknet.transfer.grasp_order`, ``C`` from
+    :func:`recoglib.tasknet.categorise.scene_confidences`; 1 = grasped first). Raises
     :class:`recoglib.failures.MeasurementError` where the scene cannot be segmented."""
+    from recoglib.tasknet.categorise import scene_confidences
+    from recoglib.tasknet.transfer import grasp_order
+
     bad = [t for t in tasks if t not in TASKS]
     if bad:
         raise ValueError(f"unknown tasks {bad}; expected some of {list(TASKS)}")
     scene = task_scene(seed, params or SceneParams())
+    ranks = {}
+    if categoriser is not None:
+        C, _ = scene_confidences(scene, categoriser)
+        for task in tasks:
+            order = grasp_order(net, C, task)[0]
+            ranks[task] = {int(i): k + 1 for k, i in enumerate(order)}
     done: dict = {}
     rows = []
     for task in tasks:
-        for m, (_, r) in zip(scene.models, scene.spheres):
+        for j, (m, (_, r)) in enumerate(zip(scene.models, scene.spheres)):
             if AFFORDS[task] is not None and m.category not in AFFORDS[task]:
                 continue
             cands = transfer_candidates(grasps, m.category)
@@ -187,15 +201,16 @@ def scene_trials(
                         "grasp": f"{row['model']}:{row['grasp']}",
                         "success": task_success(task, out),
                         **{k: out[k] for k in _OUTCOME_COLUMNS},
+                        **({"rank": ranks[task][j]} if ranks else {}),
                     }
                 )
     return pd.DataFrame(rows)
 
 
 def _scene_job(job) -> pd.DataFrame | str:
-    net, disc, grasps, seed, tasks, params = job
+    net, disc, grasps, seed, tasks, params, categoriser = job
     try:
-        return scene_trials(net, disc, grasps, seed, tasks, params)
+        return scene_trials(net, disc, grasps, seed, tasks, params, categoriser)
     except MeasurementError as exc:
         return f"scene {seed}: {exc}"
 
@@ -207,11 +222,12 @@ def execution_trials(
     seeds,
     tasks=TASKS,
     params: SceneParams | None = None,
+    categoriser=None,
     n_jobs: int = 1,
 ) -> tuple[pd.DataFrame, list[str]]:
     """:func:`scene_trials` of every scene in ``seeds`` (joblib, ``n_jobs`` processes), and the
     messages of the scenes skipped because the table-top pipeline missed an object."""
-    jobs = [(net, disc, grasps, int(s), tuple(tasks), params) for s in seeds]
+    jobs = [(net, disc, grasps, int(s), tuple(tasks), params, categoriser) for s in seeds]
     if not jobs:
         raise ValueError("no scene seeds given")
     results = run_parallel(_scene_job, jobs, n_jobs=n_jobs, desc="scenes")
