@@ -212,7 +212,7 @@ def _scene_job(job) -> pd.DataFrame | str:
     try:
         return scene_trials(net, disc, grasps, seed, tasks, params, categoriser)
     except MeasurementError as exc:
-        return f"scene {seed}: {exc}"
+        return str(exc)
 
 
 def execution_trials(
