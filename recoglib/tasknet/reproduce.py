@@ -70,7 +70,7 @@ def build_database(seed: int = 0, n_jobs: int = 2, chunk: int = 56, limit: int |
     return df
 
 
-def run_execution(n_scenes: int = 12, seed: int = 0, n_jobs: int = 2) -> pd.DataFrame:
+def run_execution(n_scenes: int = 24, seed: int = 0, n_jobs: int = 2) -> pd.DataFrame:
     """Execute the task-aware and task-blind grasps on the seeded scenes (stage ``execution``) and store them."""
     if n_scenes < 1:
         raise ValueError(f"number of scenes must be at least 1, got {n_scenes}")
@@ -105,7 +105,7 @@ def main(argv=None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--chunk", type=int, default=56, help="grasps per chunk written to the table")
     ap.add_argument("--limit", type=int, default=None, help="execute only the first LIMIT grasps (development)")
-    ap.add_argument("--scenes", type=int, default=12, help="seeded scenes of the execution stage")
+    ap.add_argument("--scenes", type=int, default=24, help="seeded scenes of the execution stage")
     args = ap.parse_args(argv)
     if args.stage in ("grasps", "all"):
         build_database(args.seed, args.n_jobs, args.chunk, args.limit)
