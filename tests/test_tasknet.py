@@ -259,13 +259,52 @@ def test_task_blind_choice_and_success_rules():
     assert choose_grasp(None, disc, cands, "mug", None) == 1  # the most frequent (pos, dir) pair
     with pytest.raises(ValueError, match="unknown task"):
         choose_grasp(None, disc, cands, "mug", "juggling")
-    held = {"lifted": True, "covers_opening": False, "tilt_deg": 5.0, "on_handle": False, "face": "+x"}
+    held = {
+        "lifted": True,
+        "category": "mug",
+        "covers_opening": False,
+        "tilt_deg": 5.0,
+        "on_handle": False,
+        "face": "+x",
+        "fvol": 0.7,
+        "coc_z": -0.1,
+    }
     assert task_success("pouring", held) and not task_success("tool-use", held)
     assert not task_success("pouring", {**held, "covers_opening": True})
     assert not task_success("pouring", {**held, "tilt_deg": 30.0})
     assert not task_success("pouring", {**held, "face": "top"})
-    assert task_success("tool-use", {**held, "on_handle": True})
+    assert task_success("dishwashing", held) and not task_success("dishwashing", {**held, "coc_z": 0.2})
+    assert task_success("hand-over", held) and not task_success("hand-over", {**held, "fvol": 0.4})
+    assert not task_success("playing", held)  # a mug is no toy
+    assert task_success("playing", {**held, "category": "car"})
+    assert not task_success("playing", {**held, "category": "car", "lifted": False})
+    tool = {**held, "category": "screwdriver"}
+    assert task_success("tool-use", {**tool, "on_handle": True}) and not task_success("tool-use", tool)
+    assert not task_success("hand-over", {**tool, "on_handle": True})  # the handle goes to the receiver
     assert not task_success("hand-over", {**held, "lifted": False})
+    with pytest.raises(ValueError, match="unknown task"):
+        task_success("juggling", held)
+    with pytest.raises(ValueError, match="lacks the fields"):
+        task_success("pouring", {"lifted": True})
+
+
+def test_grasp_candidates_cover_preshapes_and_tilts_with_unique_labels():
+    import dataclasses
+
+    from recoglib.tasknet.grasps import GraspParams, grasp_candidates
+    from recoglib.tasknet.models import grasp_model
+
+    m = grasp_model("toilet_paper", 0, 1.2)
+    cands = grasp_candidates(m, dataclasses.replace(GraspParams(), max_per_model=1000))
+    top = {round(float(np.degrees(c.spread))) for c in cands if c.face == "top"}
+    side = {c.elevation_deg for c in cands if c.face != "top"}
+    assert top == {0, 30, 60} and side == {45.0, 30.0}
+    assert len({c.label for c in cands}) == len(cands)
+    assert len(grasp_candidates(m)) == min(len(cands), GraspParams().max_per_model)
+    with pytest.raises(ValueError, match="side elevations"):
+        GraspParams(side_elevations_deg=(95.0,))
+    with pytest.raises(ValueError, match="top spreads"):
+        GraspParams(top_spreads_deg=())
 
 
 def test_learn_structure_finds_dependence_and_keeps_required_edges():
@@ -307,3 +346,45 @@ def test_bad_category_and_task_inputs():
         pos_ellipsoid(pd.DataFrame({"category": [], "lifted": []}), "teapot")
     with pytest.raises(ValueError, match="unknown task"):
         task_success("juggling", {"lifted": True})
+
+
+def _random_cases(n: int = 240, seed: int = 0) -> pd.DataFrame:
+    g = np.random.default_rng(seed)
+    df = pd.DataFrame({"task": g.choice(TASKS, n), "category": g.choice(CATEGORIES, n), "shape": g.integers(0, 4, n)})
+    for cols in FEATURE_COLUMNS.values():
+        for c in cols:
+            df[c] = g.normal(size=n)
+    return df
+
+
+def test_select_network_keeps_the_grasp_question_and_scores_every_candidate():
+    from recoglib.tasknet.network import GRASP_QUESTION_EDGES, STRUCTURE_METHODS, select_network
+
+    db = _random_cases()
+    choice = select_network(db, seed=0)
+    assert list(choice.comparison.index) == [*STRUCTURE_METHODS, "expert"]
+    assert choice.comparison.loc[choice.chosen, "task-pos-dir links"]
+    assert set(GRASP_QUESTION_EDGES) <= set(choice.net.edges)
+    assert choice.data.equals(fit_discretiser(db, seed=0).transform(db))
+    best = choice.comparison[choice.comparison["task-pos-dir links"]]["held-out log-lik / case"].max()
+    assert choice.comparison.loc[choice.chosen, "held-out log-lik / case"] == best
+    with pytest.raises(ValueError, match="held-out shape 7"):
+        select_network(db, held_shape=7)
+
+
+def test_trial_and_categoriser_inputs_are_checked():
+    from recoglib.tasknet.categorise import TaskCategoriserParams, scene_confidences
+    from recoglib.tasknet.scenes import Scene
+    from recoglib.tasknet.taskgrasp import execution_trials, scene_trials
+
+    with pytest.raises(ValueError, match="unknown tasks"):
+        scene_trials(None, None, None, 0, tasks=("juggling",))
+    with pytest.raises(ValueError, match="no scene seeds"):
+        execution_trials(None, None, None, [])
+    with pytest.raises(ValueError, match="distinct numbers"):
+        TaskCategoriserParams(train=(0, 1), val_single=(1,))
+    with pytest.raises(ValueError, match="empty"):
+        TaskCategoriserParams(val_integration=())
+    scene = Scene(0, (), (), (np.zeros((30, 3)),), ((np.zeros(3), 0.1),), np.eye(4), np.zeros((4, 4, 3)))
+    with pytest.raises(ValueError, match="1 clouds but 0 masks"):
+        scene_confidences(scene, None)
