@@ -9,12 +9,17 @@ from recoglib import rng
 from recoglib.loc import (
     FEATURE_SETS,
     UNCERTAIN,
+    DynamicN,
+    FixedN,
     LinearToleranceClassifier,
+    answer_rates,
+    cross_val_answers,
+    feature_matrix,
+    incremental_run,
     load_loc_catalogue,
     make_classifier,
+    stream_rates,
 )
-from recoglib.loc.evaluation import answer_rates, cross_val_answers, feature_matrix
-from recoglib.loc.incremental import DynamicN, FixedN, incremental_run, stream_rates
 
 
 def _gaussians(n_per=200, means=((0.0, 0.0), (3.0, 0.0), (20.0, 20.0)), sigma=1.0, seed=0):

@@ -19,6 +19,7 @@ from recoglib.weight import (
     grasp_failure_code,
     measured_geometry,
     sensor_noise,
+    weigh_object,
 )
 from recoglib.weight.cache import record_key
 
@@ -109,8 +110,18 @@ def test_measured_geometry_uses_the_measurement_not_the_truth():
     np.testing.assert_allclose(g.centre, [0.5, 0.1, 0.2])
     with pytest.raises(ValueError, match="failed measurement"):
         measured_geometry(BoxMeasurement(ok=False, reason="not_visible"))
-    with pytest.raises(ValueError, match="elevation_deg"):
+
+
+def test_weighing_viewpoints_are_the_shared_viewpoint():
+    from recoglib.views import Viewpoint as SharedViewpoint
+    from recoglib.weight import CANONICAL_VIEWPOINTS
+
+    assert Viewpoint is SharedViewpoint
+    assert all(isinstance(v, SharedViewpoint) and v.distance == 0.5 for v in CANONICAL_VIEWPOINTS)
+    with pytest.raises(ValueError, match="elevation must lie"):
         Viewpoint(0.0, 95.0)
+    with pytest.raises(ValueError, match="needs a distance"):
+        weigh_object(None, None, (0.5, 0.0, 0.1), [Viewpoint(0.0, 40.0)])
 
 
 def test_trace_windows_and_weight_of_a_real_grasp():

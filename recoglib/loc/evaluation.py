@@ -18,15 +18,17 @@ from sklearn.base import clone
 from sklearn.model_selection import StratifiedKFold
 
 from recoglib.loc.classifiers import TABLE_8_3_CLASSIFIERS, make_classifier
-from recoglib.loc.linear import UNCERTAIN, LinearToleranceClassifier
-from recoglib.loc.samples import FEATURE_SETS
+from recoglib.loc.linear import UNCERTAIN, LinearToleranceClassifier, tolerance_answers
+from recoglib.loc.samples import FEATURE_SETS, with_camera_error
 
 __all__ = [
     "answer_rates",
     "camera_error_sweep",
     "confused_pairs",
     "cross_val_answers",
+    "cross_val_deviations",
     "feature_matrix",
+    "rates_over_n",
     "table_8_2",
     "table_8_3",
 ]
@@ -70,6 +72,40 @@ def cross_val_answers(estimator, X, y, folds: int = 5, seed: int = 0) -> np.ndar
         model = clone(estimator).fit(X[train], y[train])
         out[test] = model.predict(X[test])
     return out
+
+
+def cross_val_deviations(X, y, folds: int = 5, seed: int = 0, min_sigma: float = 1e-6):
+    """Each sample's eq. 8.5 deviations from every object learnt on the other folds.
+
+    Returns ``(deviation, classes)``: :meth:`~recoglib.loc.linear.LinearToleranceClassifier.deviation`
+    of every held-out sample (n_samples, n_classes) and the classes in column order. The folds are
+    those of :func:`cross_val_answers` (same ``folds`` and ``seed``), and
+    :func:`~recoglib.loc.linear.tolerance_answers` turns the matrix into the answers for any ``n``:
+    at ``n`` they equal ``cross_val_answers(LinearToleranceClassifier(n=n), X, y, folds, seed)``.
+    """
+    X, y = np.asarray(X, float), np.asarray(y)
+    if len(X) != len(y) or len(X) == 0:
+        raise ValueError(f"X and y must have the same non-zero length, got {len(X)} and {len(y)}")
+    classes = np.unique(y)
+    dev = np.empty((len(y), len(classes)))
+    for train, test in StratifiedKFold(folds, shuffle=True, random_state=seed).split(X, y):
+        model = LinearToleranceClassifier(min_sigma=min_sigma).fit(X[train], y[train])
+        if len(model.classes_) != len(classes):
+            raise ValueError("every object needs samples in every training fold; use fewer folds")
+        dev[test] = model.deviation(X[test])
+    return dev, classes
+
+
+def rates_over_n(samples: pd.DataFrame, features, ns, folds: int = 5, seed: int = 0, several: str = "closest"):
+    """C, W and U of eq. 8.5 (percent, cross-validated as :func:`table_8_2`) for every tolerance in
+    ``ns``, from one deviation matrix (:func:`cross_val_deviations`); one row per ``n``."""
+    ns = [float(n) for n in np.atleast_1d(ns)]
+    if not ns:
+        raise ValueError("ns must hold at least one tolerance")
+    X, y = feature_matrix(samples, features)
+    dev, classes = cross_val_deviations(X, y, folds, seed)
+    rows = [{"n": n, **answer_rates(y, tolerance_answers(dev, classes, n, several))} for n in ns]
+    return pd.DataFrame(rows)
 
 
 def table_8_2(
@@ -141,8 +177,6 @@ def camera_error_sweep(
     ``n``. ``target`` (optional) is ``{"SOS, AOS": C, "D1, D2, D3": C}``; the column
     ``distance`` is then the root-mean-square gap to it (percentage points).
     """
-    from recoglib.loc.samples import with_camera_error
-
     rows = []
     for sc in scale_sigmas:
         for rel in rel_sigmas:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import pandas as pd
 
-__all__ = ["object_colours", "plot_feature_space"]
+__all__ = ["object_colours", "plot_feature_space", "plot_rates_over_n"]
 
 
 def object_colours(labels) -> dict:
@@ -45,3 +45,25 @@ def plot_feature_space(samples: pd.DataFrame, features=("SOS", "AOS"), ax=None, 
     if len(features) == 3:
         ax.set_zlabel(labels.get(features[2], features[2]))
     return ax
+
+
+def plot_rates_over_n(table: pd.DataFrame, feature_sets=None, mark=(2.0, 3.0), axes=None):
+    """Correct, wrong and uncertain answers of eq. 8.5 against the tolerance ``n``, one panel per
+    rate, one line per feature set, from :func:`recoglib.loc.widgets.tolerance_table`; the
+    tolerances in ``mark`` (the thesis's) are drawn as vertical lines."""
+    if not {"feature_set", "n", "C", "W", "U"} <= set(table.columns):
+        raise ValueError("table must be a tolerance_table (columns feature_set, n, C, W, U)")
+    names = list(dict.fromkeys(table["feature_set"])) if feature_sets is None else list(feature_sets)
+    if axes is None:
+        _, axes = plt.subplots(1, 3, figsize=(12, 3.4), sharey=True)
+    titles = {"C": "correct", "W": "wrong", "U": "uncertain"}
+    for ax, rate in zip(axes, "CWU"):
+        for name in names:
+            rows = table[table["feature_set"] == name].sort_values("n")
+            ax.plot(rows["n"], rows[rate], marker=".", label=name)
+        for n in mark:
+            ax.axvline(n, color="0.6", lw=0.8, ls=":")
+        ax.set(xlabel="tolerance n (standard deviations)", title=titles[rate])
+    axes[0].set_ylabel("% of samples")
+    axes[0].legend(fontsize=7)
+    return axes

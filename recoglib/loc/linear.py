@@ -39,10 +39,34 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from recoglib.evaluation import UNKNOWN, with_reject
 
-__all__ = ["UNCERTAIN", "LinearToleranceClassifier"]
+__all__ = ["UNCERTAIN", "LinearToleranceClassifier", "tolerance_answers"]
 
 UNCERTAIN = UNKNOWN
 """The linear classifier's *uncertain* answer for string labels: the project's reject label."""
+
+
+def tolerance_answers(deviation, classes, n: float, several: str = "closest", reject: bool = True) -> np.ndarray:
+    """Eq. 8.5's answers from the deviations: sample ``s`` matches object ``i`` when
+    ``deviation[s, i] <= n`` (module docstring for the rule when several match).
+
+    ``deviation`` is :meth:`LinearToleranceClassifier.deviation` (n_samples, n_classes), ``classes``
+    the fitted ``classes_``. The deviations do not depend on ``n``, so one matrix answers every
+    tolerance: the chapter's slider over ``n`` and :func:`recoglib.loc.rates_over_n` use that.
+    """
+    d = np.asarray(deviation, dtype=float)
+    classes = np.asarray(classes)
+    if d.ndim != 2 or d.shape[1] != len(classes) or len(classes) == 0:
+        raise ValueError(f"deviation must be (n_samples, {len(classes)}) for {len(classes)} classes, got {d.shape}")
+    if not (np.isfinite(n) and n > 0):
+        raise ValueError(f"n must be positive, got {float(n)}")
+    if several not in ("closest", "uncertain"):
+        raise ValueError(f"several must be 'closest' or 'uncertain', got {several!r}")
+    best = classes[np.argmin(d, axis=1)]
+    if not reject:
+        return best
+    count = (d <= n).sum(axis=1)
+    rejected = (count == 0) | ((count > 1) if several == "uncertain" else False)
+    return with_reject(best, rejected, classes)
 
 
 class LinearToleranceClassifier(ClassifierMixin, BaseEstimator):
@@ -163,14 +187,7 @@ class LinearToleranceClassifier(ClassifierMixin, BaseEstimator):
     def predict(self, X, n: float | None = None) -> np.ndarray:
         """The answer per sample (module docstring); ``n`` overrides the fitted tolerance."""
         n = self.n if n is None else n
-        dev = self.deviation(X)
-        match = dev <= n
-        best = self.classes_[np.argmin(dev, axis=1)]
-        if not self.reject:
-            return best
-        count = match.sum(axis=1)
-        rejected = (count == 0) | ((count > 1) if self.several == "uncertain" else False)
-        return with_reject(best, rejected, self.classes_)
+        return tolerance_answers(self.deviation(X), self.classes_, n, self.several, self.reject)
 
     def predict_proba(self, X) -> np.ndarray:
         """Scores of the objects' bands: ``exp(-d_i^2 / 2)`` normalised over the objects, with ``d_i``

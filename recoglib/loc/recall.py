@@ -83,16 +83,20 @@ class EpisodicMemory:
         ]
 
     def recall(self, label: str, where, radius: float = 0.05) -> Encounter | None:
-        """The encounter of ``label`` stored nearest to ``where`` within ``radius`` (m), or None."""
+        """The encounter of ``label`` stored nearest to ``where`` within ``radius`` (m), or None.
+
+        The store reads only that label's encounters (an index on collection and label); their
+        distances to ``where`` are computed at once. Of equally near encounters the latest wins.
+        """
         if not (np.isfinite(radius) and radius > 0):
             raise ValueError(f"radius must be positive (m), got {float(radius)}")
         p = np.asarray(_where(where))
-        best, best_d = None, float(radius)
-        for e in self.encounters(label):
-            d = float(np.hypot(*(np.asarray(e.where) - p)))
-            if d <= best_d:
-                best, best_d = e, d
-        return best
+        found = self.encounters(label)
+        if not found:
+            return None
+        d = np.hypot(*(np.array([e.where for e in found], dtype=float) - p).T)
+        last = len(d) - 1 - int(np.argmin(d[::-1]))  # of equally near encounters, the latest
+        return found[last] if d[last] <= float(radius) else None
 
     def close(self) -> None:
         self.store.close()

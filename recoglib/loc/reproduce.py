@@ -1,67 +1,80 @@
 """Paper-scale LOC sample set: ``python -m recoglib.loc.reproduce`` (also run by ``make reproduce``).
 
-Takes :data:`SAMPLES_PER_OBJECT` samples of each of the nine objects by the protocol of
-:mod:`recoglib.loc.samples` (every sample a look, a stereo measurement and a grasp-lift-weigh
-with sensor noise, in a fresh rig) and writes ``data/results/loc_samples.csv`` with
-``loc_samples.manifest.json`` (parameters, seeds, package versions, elapsed seconds). The
-chapter loads the file and recomputes the named subset :data:`LIVE_SUBSET` live, asserting that
-it equals the stored rows.
+Takes :data:`~recoglib.loc.stored.SAMPLES_PER_OBJECT` samples of each of the nine objects by the
+protocol of :mod:`recoglib.loc.samples` (every sample a look, a stereo measurement and a
+grasp-lift-weigh with sensor noise, in a fresh rig) and writes ``data/results/loc_samples.csv``
+with ``loc_samples.manifest.json`` (parameters, seeds, package versions, elapsed seconds).
+
+Sample ``k`` of an object is seeded by ``base_seed + 1000 * number + k`` alone, so the rows of a
+stored set taken with the same protocol and catalogue are what a new run would give: they are
+kept as stored (read back exactly) and only the missing samples are simulated (``--fresh``
+simulates all). The chapter re-simulates the subset :data:`~recoglib.loc.stored.LIVE_SUBSET`
+and asserts that it equals the stored rows, so a stale file fails the chapter.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import time
 from pathlib import Path
 
 import pandas as pd
 
 from recoglib.loc.objects import load_loc_catalogue, loc_catalogue_digest
-from recoglib.loc.samples import SampleProtocol, collect_samples
-from recoglib.results import load_results, write_results
+from recoglib.loc.samples import SampleProtocol, sample_jobs, take_samples
+from recoglib.loc.stored import RESULTS_NAME, SAMPLES_PER_OBJECT
+from recoglib.results import results_dir, write_results
 
-__all__ = [
-    "LIVE_SUBSET",
-    "RESULTS_NAME",
-    "SAMPLES_PER_OBJECT",
-    "load_samples",
-    "main",
-    "write_results",
-]
-
-SAMPLES_PER_OBJECT = 20
-"""Samples per object in the stored set (180 in all)."""
-
-LIVE_SUBSET = {"first": 0, "per_object": 1}
-"""The subset the chapter recomputes live: sample 0 of every object."""
-
-RESULTS_NAME = "loc_samples"
+__all__ = ["main", "reusable_rows"]
 
 
-def load_samples() -> pd.DataFrame:
-    """The stored sample set (:func:`recoglib.results.load_results`; it says how to make it if missing)."""
-    return load_results(RESULTS_NAME)
+def reusable_rows(params: dict, per_object: int) -> pd.DataFrame | None:
+    """The stored rows that a run with ``params`` (protocol and catalogue) can keep: samples below
+    ``per_object`` of a stored set with the same protocol and catalogue, read back (pandas reads floats exactly);
+    None if there is no stored set or it was taken otherwise."""
+    folder = results_dir()
+    csv, manifest = folder / f"{RESULTS_NAME}.csv", folder / f"{RESULTS_NAME}.manifest.json"
+    if not (csv.is_file() and manifest.is_file()):
+        return None
+    old = json.loads(manifest.read_text(encoding="utf-8"))["params"]
+    same = json.loads(json.dumps({k: params[k] for k in ("protocol", "catalogue")})) == {
+        k: old.get(k) for k in ("protocol", "catalogue")
+    }
+    if not same:
+        return None
+    rows = pd.read_csv(csv)
+    return rows[rows["sample"] < int(per_object)]
 
 
 def main(argv=None) -> Path:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--per-object", type=int, default=SAMPLES_PER_OBJECT)
     ap.add_argument("--jobs", type=int, default=-1, help="joblib workers (-1: all cores)")
+    ap.add_argument("--fresh", action="store_true", help="simulate every sample, keep no stored row")
     args = ap.parse_args(argv)
     protocol = SampleProtocol()
-    t0 = time.time()
-    df = collect_samples(load_loc_catalogue(), args.per_object, protocol, n_jobs=args.jobs)
+    objects = load_loc_catalogue()
     params = {
         "per_object": args.per_object,
         "protocol": dataclasses.asdict(protocol),
         "catalogue": loc_catalogue_digest(),
     }
+    t0 = time.time()
+    kept = None if args.fresh else reusable_rows(params, args.per_object)
+    have = set() if kept is None else set(zip(kept["object"], kept["sample"]))
+    jobs = [(o, k) for o, k in sample_jobs(objects, args.per_object) if (o.label, k) not in have]
+    print(f"keeping {len(have)} stored samples, simulating {len(jobs)}", flush=True)
+    new = take_samples(jobs, protocol, n_jobs=args.jobs)
+    df = pd.concat([d for d in (kept, new) if d is not None and len(d)], ignore_index=True)
+    df = df.sort_values(["number", "sample"], kind="stable").reset_index(drop=True)
+    params.update({"kept_rows": len(have), "simulated_rows": len(jobs)})
     path = write_results(
         RESULTS_NAME,
         df,
         params,
-        seeds={"sample": "base_seed + 1000 * number + k", "base_seed": 0},
+        seeds={"sample": "base_seed + 1000 * number + k", "base_seed": protocol.base_seed},
         elapsed=time.time() - t0,
     )
     print(f"wrote {path} ({len(df)} samples)")

@@ -33,8 +33,11 @@ __all__ = [
     "FEATURE_SETS",
     "SampleProtocol",
     "collect_samples",
+    "sample_jobs",
     "sample_record",
     "sample_trial",
+    "take_samples",
+    "with_camera_error",
 ]
 
 FEATURES = ("D1", "D2", "D3", "SOS", "AOS", "W")
@@ -125,6 +128,26 @@ def sample_record(obj: LocObject, k: int, protocol: SampleProtocol = SampleProto
     return row
 
 
+def sample_jobs(objects, per_object: int, first: int = 0) -> list[tuple[LocObject, int]]:
+    """The ``(object, k)`` pairs of samples ``first`` to ``first + per_object - 1`` of every object."""
+    objects = list(objects)
+    if not objects or not all(isinstance(o, LocObject) for o in objects):
+        raise ValueError("objects must be a non-empty sequence of LocObject")
+    if int(per_object) < 1:
+        raise ValueError(f"per_object must be at least 1, got {per_object}")
+    if int(first) < 0:
+        raise ValueError(f"first must be >= 0, got {first}")
+    return [(o, k) for o in objects for k in range(int(first), int(first) + int(per_object))]
+
+
+def take_samples(jobs, protocol: SampleProtocol = SampleProtocol(), n_jobs: int = 1) -> pd.DataFrame:
+    """One row per ``(object, k)`` of ``jobs`` (:func:`sample_record`, cached trials), through
+    :func:`recoglib.results.run_parallel`; an empty ``jobs`` gives an empty table."""
+    jobs = list(jobs)
+    rows = run_parallel(_sample_job, [(o, k, protocol) for o, k in jobs], n_jobs=n_jobs, desc="samples")
+    return pd.DataFrame(rows)
+
+
 def collect_samples(
     objects,
     per_object: int,
@@ -133,14 +156,7 @@ def collect_samples(
     n_jobs: int = 1,
 ) -> pd.DataFrame:
     """Samples ``first`` to ``first + per_object - 1`` of every object, one row each (cached trials)."""
-    objects = list(objects)
-    if not objects or not all(isinstance(o, LocObject) for o in objects):
-        raise ValueError("objects must be a non-empty sequence of LocObject")
-    if int(per_object) < 1:
-        raise ValueError(f"per_object must be at least 1, got {per_object}")
-    jobs = [(o, k) for o in objects for k in range(int(first), int(first) + int(per_object))]
-    rows = run_parallel(_sample_job, [(o, k, protocol) for o, k in jobs], n_jobs=n_jobs, desc="samples")
-    return pd.DataFrame(rows)
+    return take_samples(sample_jobs(objects, per_object, first), protocol, n_jobs=n_jobs)
 
 
 def _sample_job(args) -> dict:

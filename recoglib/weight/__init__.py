@@ -7,9 +7,29 @@ procedure of thesis section 8.4.3.
   weight read from it.
 - :mod:`recoglib.weight.weigh` -- look, measure, plan from the measured box, grasp, lift, weigh,
   retry from another approach; failures by reason code.
-- :mod:`recoglib.weight.experiments` -- the chapter's repeated-grasp experiments, cached on disk.
+- :mod:`recoglib.weight.experiments` -- the chapter's repeated-grasp experiments, cached on disk,
+  and the measured spread of the estimate.
+- :mod:`recoglib.weight.figures` -- the force trace with its windows.
+
+``Viewpoint`` is the shared :class:`recoglib.views.Viewpoint`; ``GRASP_FAILURES``,
+``grip_capacity`` and ``hand_opening`` are the rig's (:mod:`recoglib.sim.grasp`), exported here
+because the weighing chapter states the hand's limits with them.
 """
 
+from recoglib.sim.grasp import grip_capacity, hand_opening
+from recoglib.views import Viewpoint
+from recoglib.weight.experiments import (
+    CANONICAL_VIEWPOINTS,
+    PLACE_XY,
+    Trial,
+    failure_counts,
+    repeat_trials,
+    run_trials,
+    weigh_once,
+    weigh_trial,
+    weighing_spread,
+)
+from recoglib.weight.figures import plot_force_trace
 from recoglib.weight.noise import (
     NO_NOISE,
     ROBOTIQ_FT300,
@@ -21,7 +41,6 @@ from recoglib.weight.trace import TraceAnalysis, analyse_trace, gravity_in_palm
 from recoglib.weight.weigh import (
     GRASP_FAILURES,
     VIEW_REFUSALS,
-    Viewpoint,
     WeighAttempt,
     WeighOutcome,
     grasp_failure_code,
@@ -32,22 +51,34 @@ from recoglib.weight.weigh import (
 )
 
 __all__ = [
+    "CANONICAL_VIEWPOINTS",
     "GRASP_FAILURES",
     "NO_NOISE",
+    "PLACE_XY",
     "ROBOTIQ_FT300",
     "VIEW_REFUSALS",
     "FTNoiseSpec",
     "NoisyForceTorqueSensor",
     "TraceAnalysis",
+    "Trial",
     "Viewpoint",
     "WeighAttempt",
     "WeighOutcome",
     "analyse_trace",
+    "failure_counts",
     "grasp_failure_code",
     "grasp_measured",
     "gravity_in_palm",
+    "grip_capacity",
+    "hand_opening",
     "look_and_measure",
     "measured_geometry",
+    "plot_force_trace",
+    "repeat_trials",
+    "run_trials",
     "sensor_noise",
     "weigh_object",
+    "weigh_once",
+    "weigh_trial",
+    "weighing_spread",
 ]

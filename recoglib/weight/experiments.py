@@ -9,6 +9,10 @@ approach vector still comes from the measurement), for the comparison of the two
 runs in its own :class:`~recoglib.sim.Rig` built with ``seed``, so a trial gives the same record
 whenever and wherever it runs, and is cached by :func:`recoglib.weight.cache.cached_record`.
 
+:func:`repeat_trials` and :func:`weighing_spread` are the chapter's measurement of the estimate's
+spread (the same block, turned the same way, weighed again and again), the figure the LOC
+chapter's weight feature carries.
+
 :func:`run_trials` runs a list of trials (joblib through :func:`recoglib.results.run_parallel`, so a
 sweep can go to a Dask cluster with ``joblib.parallel_config(backend="dask")``) and returns a DataFrame.
 """
@@ -24,23 +28,21 @@ from recoglib.dorsal import plan_approach
 from recoglib.failures import failure_table
 from recoglib.results import run_parallel
 from recoglib.sim import ObjectSpec, Rig
+from recoglib.views import Viewpoint
 from recoglib.weight.cache import cached_record
 from recoglib.weight.noise import ROBOTIQ_FT300, FTNoiseSpec, sensor_noise
-from recoglib.weight.weigh import (
-    Viewpoint,
-    grasp_failure_code,
-    look_and_measure,
-    weigh_object,
-)
+from recoglib.weight.weigh import grasp_failure_code, look_and_measure, weigh_object
 
 __all__ = [
     "CANONICAL_VIEWPOINTS",
     "PLACE_XY",
     "Trial",
     "failure_counts",
+    "repeat_trials",
     "run_trials",
     "weigh_once",
     "weigh_trial",
+    "weighing_spread",
 ]
 
 PLACE_XY = (0.55, 0.0)
@@ -179,3 +181,31 @@ def failure_counts(trials: pd.DataFrame) -> pd.DataFrame:
     if "code" not in trials.columns or trials.empty:
         raise ValueError("need a non-empty table of trial records with a 'code' column")
     return failure_table([None if c == "ok" else c for c in trials["code"]])
+
+
+def repeat_trials(
+    spec: ObjectSpec,
+    noise: FTNoiseSpec = ROBOTIQ_FT300,
+    repeats: int = 12,
+    yaw_deg: float = 25.0,
+    first_seed: int = 100,
+) -> list[Trial]:
+    """``repeats`` weighings of ``spec``, all turned by ``yaw_deg``, with seeds ``first_seed``,
+    ``first_seed + 1``, ...: each has new camera and sensor noise, nothing else changes. The weight
+    chapter measures the sensor noise's effect on the estimate with them (12 of object 1)."""
+    if not isinstance(spec, ObjectSpec):
+        raise ValueError(f"spec must be an ObjectSpec, got {type(spec).__name__}")
+    if int(repeats) < 2:
+        raise ValueError(f"need at least 2 repeats to measure a spread, got {repeats}")
+    return [Trial(spec, yaw_deg=float(yaw_deg), seed=int(first_seed) + k, noise=noise) for k in range(int(repeats))]
+
+
+def weighing_spread(trials: pd.DataFrame) -> float:
+    """The spread of the weight estimate (g): the sample standard deviation of ``error_g`` over the
+    trials that weighed (``code == "ok"``), as :func:`run_trials` returns them."""
+    if not isinstance(trials, pd.DataFrame) or not {"code", "error_g"} <= set(trials.columns):
+        raise ValueError("trials must be a DataFrame of trial records with 'code' and 'error_g' columns")
+    errors = trials.loc[trials["code"] == "ok", "error_g"].astype(float)
+    if len(errors) < 2:
+        raise ValueError(f"need at least 2 weighed trials to measure a spread, got {len(errors)}")
+    return float(errors.std(ddof=1))

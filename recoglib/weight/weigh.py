@@ -30,6 +30,7 @@ from recoglib.dorsal import BoxMeasurement, measure_box_stereo, plan_approach
 from recoglib.failures import register_codes
 from recoglib.sim.grasp import GRASP_FAILURES, ObjectGeometry, WeighResult
 from recoglib.sim.kinematics import ReachError
+from recoglib.views import Viewpoint
 
 __all__ = [
     "GRASP_FAILURES",
@@ -60,24 +61,6 @@ def grasp_failure_code(result: WeighResult) -> str | None:
     if not isinstance(result, WeighResult):
         raise ValueError(f"result must be a WeighResult, got {type(result).__name__}")
     return None if result.lifted else result.failure.code
-
-
-@dataclass(frozen=True)
-class Viewpoint:
-    """A camera viewpoint on the object: azimuth and elevation (deg), distance (m); see
-    :func:`recoglib.sim.rig.viewpoint_pose` for the convention."""
-
-    azimuth_deg: float
-    elevation_deg: float
-    distance: float = 0.5
-
-    def __post_init__(self):
-        if not (np.isfinite(self.azimuth_deg) and -180 <= self.azimuth_deg <= 180):
-            raise ValueError(f"azimuth_deg must be in [-180, 180], got {float(self.azimuth_deg)}")
-        if not (np.isfinite(self.elevation_deg) and 0 < self.elevation_deg < 90):
-            raise ValueError(f"elevation_deg must be in (0, 90), got {float(self.elevation_deg)}")
-        if not (np.isfinite(self.distance) and self.distance > 0):
-            raise ValueError(f"distance must be positive, got {float(self.distance)}")
 
 
 def measured_geometry(measurement: BoxMeasurement) -> ObjectGeometry:
@@ -185,12 +168,15 @@ def weigh_object(rig, obj, target, viewpoints, max_attempts: int = 3, seed: int 
     """Look, measure, plan and weigh ``obj``, retrying failed grasps (module docstring).
 
     ``target`` is the world point the camera looks at (where the object stands); ``viewpoints``
-    a sequence of :class:`Viewpoint`, taken in order for the first look and for every retry's new
+    a sequence of :class:`recoglib.views.Viewpoint` (the shared viewpoint of every chapter; its
+    ``distance`` must be set), taken in order for the first look and for every retry's new
     look. ``grasp_kwargs`` go to ``grasp_lift_weigh`` (``lift``, ``settle``, ``window``, ...).
     """
     viewpoints = list(viewpoints)
     if not viewpoints or not all(isinstance(v, Viewpoint) for v in viewpoints):
-        raise ValueError("viewpoints must be a non-empty sequence of Viewpoint")
+        raise ValueError("viewpoints must be a non-empty sequence of recoglib.views.Viewpoint")
+    if any(v.distance is None for v in viewpoints):
+        raise ValueError("every viewpoint of a weighing needs a distance (m), got None")
     if int(max_attempts) < 1:
         raise ValueError(f"max_attempts must be at least 1, got {max_attempts}")
     attempts: list[WeighAttempt] = []
