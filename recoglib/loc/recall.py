@@ -56,6 +56,23 @@ class EpisodicMemory:
 
     def __init__(self, store: MemoryStore | str | Path = ":memory:"):
         self.store = store if isinstance(store, MemoryStore) else MemoryStore(store)
+        self._places: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+    def _places_of(self, label: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(ids, where)`` of the label's encounters, read from the store once and kept while the
+        store holds as many encounters of the label (another writer's additions are seen)."""
+        cached = self._places.get(label)
+        if cached is None or len(cached[0]) != self.store.count(COLLECTION, label):
+            found = self.store.records(COLLECTION, label=label)
+            ids = np.array([r.id for r in found], dtype=np.int64)
+            where = np.array([r.meta["where"] for r in found], dtype=float).reshape(-1, 2)
+            cached = self._places[label] = (ids, where)
+        return cached
+
+    def _encounter(self, record) -> Encounter:
+        return Encounter(
+            record.id, record.label, np.asarray(record.array), tuple(record.meta["where"]), float(record.meta["weight"])
+        )
 
     def remember(self, label: str, features, where, weight: float) -> int:
         """Store an encounter; returns its id."""
@@ -67,36 +84,29 @@ class EpisodicMemory:
         if not (np.isfinite(weight) and weight > 0):
             raise ValueError(f"weight must be positive (kg), got {float(weight)}")
         x, y = _where(where)
+        self._places.pop(label, None)
         return self.store.add(COLLECTION, label, f, meta={"where": [x, y], "weight": float(weight)})
 
     def encounters(self, label: str | None = None) -> list[Encounter]:
         """Stored encounters (of ``label``, or all), oldest first."""
-        return [
-            Encounter(
-                r.id,
-                r.label,
-                np.asarray(r.array),
-                tuple(r.meta["where"]),
-                float(r.meta["weight"]),
-            )
-            for r in self.store.records(COLLECTION, label=label)
-        ]
+        return [self._encounter(r) for r in self.store.records(COLLECTION, label=label)]
 
     def recall(self, label: str, where, radius: float = 0.05) -> Encounter | None:
         """The encounter of ``label`` stored nearest to ``where`` within ``radius`` (m), or None.
 
-        The store reads only that label's encounters (an index on collection and label); their
-        distances to ``where`` are computed at once. Of equally near encounters the latest wins.
+        The places of the label's encounters are read from the store once (through its index on
+        collection and label) and kept; the distances to ``where`` are computed at once and only
+        the nearest encounter is read back. Of equally near encounters the latest wins.
         """
         if not (np.isfinite(radius) and radius > 0):
             raise ValueError(f"radius must be positive (m), got {float(radius)}")
         p = np.asarray(_where(where))
-        found = self.encounters(label)
-        if not found:
+        ids, places = self._places_of(label)
+        if not len(ids):
             return None
-        d = np.hypot(*(np.array([e.where for e in found], dtype=float) - p).T)
+        d = np.hypot(*(places - p).T)
         last = len(d) - 1 - int(np.argmin(d[::-1]))  # of equally near encounters, the latest
-        return found[last] if d[last] <= float(radius) else None
+        return self._encounter(self.store.get(int(ids[last]))) if d[last] <= float(radius) else None
 
     def close(self) -> None:
         self.store.close()
