@@ -92,12 +92,10 @@ def test_tolerance_table_and_slider():
     with pytest.raises(ValueError, match="not in the table's grid"):
         rates_at(table, 2.5)
     box = tolerance_slider(table, value=3.0)
-    slider, out = box.children
-    assert slider.value == 3.0 and slider.options == (("2", 2.0), ("3", 3.0))
-    slider.value = 2.0  # moving the slider redraws the table below it
-    assert len(out.outputs) == 1
+    assert repr(box) == "explore(plot_tolerance): n = 3.0 (2.0 to 3.0, step 1.0)"
+    assert box.set(n=2.0).values == {"n": 2.0} and bytes(box.image.value).startswith(b"\x89PNG")
     with pytest.raises(ValueError, match="must be one of"):
-        tolerance_slider(table, value=1.0)
+        tolerance_slider(table, value=1.5)
     assert 2.0 in TOLERANCE_GRID and 3.0 in TOLERANCE_GRID
 
 

@@ -25,7 +25,7 @@ from recoglib.loc.evaluation import (
     table_8_2,
     table_8_3,
 )
-from recoglib.loc.figures import object_colours, plot_feature_space, plot_rates_over_n
+from recoglib.loc.figures import object_colours, plot_feature_space, plot_rates_over_n, plot_tolerance
 from recoglib.loc.incremental import DynamicN, FixedN, incremental_run, stream_rates
 from recoglib.loc.linear import UNCERTAIN, LinearToleranceClassifier, tolerance_answers
 from recoglib.loc.objects import LOC_CATALOGUE, LocObject, load_loc_catalogue, loc_catalogue_digest
@@ -85,6 +85,7 @@ __all__ = [
     "object_colours",
     "plot_feature_space",
     "plot_rates_over_n",
+    "plot_tolerance",
     "rates_at",
     "rates_over_n",
     "sample_jobs",

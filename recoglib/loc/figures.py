@@ -1,11 +1,12 @@
-"""Figures of the LOC chapter: the samples in feature space (thesis Fig. 8.6)."""
+"""Figures of the LOC chapter: the samples in feature space (thesis Fig. 8.6), eq. 8.5's answers against n."""
 
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 
-__all__ = ["object_colours", "plot_feature_space", "plot_rates_over_n"]
+__all__ = ["object_colours", "plot_feature_space", "plot_rates_over_n", "plot_tolerance"]
 
 
 def object_colours(labels) -> dict:
@@ -67,3 +68,23 @@ def plot_rates_over_n(table: pd.DataFrame, feature_sets=None, mark=(2.0, 3.0), a
     axes[0].set_ylabel("% of samples")
     axes[0].legend(fontsize=7)
     return axes
+
+
+def plot_tolerance(table: pd.DataFrame, n: float = 3.0, ax=None):
+    """Correct, wrong and uncertain answers (%) of eq. 8.5 at tolerance ``n``, grouped bars per
+    feature set, from :func:`recoglib.loc.widgets.tolerance_table`; returns the figure (the
+    chapter's slider redraws it)."""
+    from recoglib.loc.widgets import rates_at
+
+    rows = rates_at(table, n)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.4, 3.4))
+    x = np.arange(len(rows))
+    for j, (rate, colour, name) in enumerate(
+        zip("CWU", ("#55a868", "#c44e52", "#8c8c8c"), ("correct", "wrong", "uncertain"))
+    ):
+        ax.bar(x + (j - 1) * 0.27, rows[rate], 0.27, color=colour, label=name)
+    ax.set_xticks(x, rows.index, rotation=25, ha="right", fontsize=8)
+    ax.set(ylim=(0, 100), ylabel="% of samples", title=f"eq. 8.5 at n = {float(n):g}")
+    ax.legend(fontsize=7)
+    return ax.figure

@@ -3,12 +3,16 @@
 :func:`tolerance_table` computes the correct / wrong / uncertain rates of eq. 8.5 for every feature
 set and every ``n`` of a grid, from one cross-validated deviation matrix per feature set
 (:func:`recoglib.loc.evaluation.rates_over_n`); :func:`tolerance_slider` is an ipywidgets slider
-over that grid that shows the rates at the chosen ``n``. The table is computed before the slider
-is built, so moving it costs nothing, and the book, which has no kernel, shows the same numbers
-as a figure (:func:`recoglib.loc.figures.plot_rates_over_n`).
+over that grid (:func:`recoglib.widgets.explore`) whose figure, the rates at the chosen ``n``
+(:func:`recoglib.loc.figures.plot_tolerance`), is redrawn as it moves. The table is computed
+before the slider is built, so moving it only redraws; the book, which has no kernel, shows the
+same function at a few values of ``n`` and the rates against ``n``
+(:func:`recoglib.loc.figures.plot_rates_over_n`).
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 import pandas as pd
@@ -45,25 +49,19 @@ def rates_at(table: pd.DataFrame, n: float) -> pd.DataFrame:
 
 
 def tolerance_slider(table: pd.DataFrame, value: float = 3.0):
-    """An ipywidgets box: a slider over the table's ``n`` and the :func:`rates_at` table below it,
-    redrawn as the slider moves."""
+    """A :func:`recoglib.widgets.explore` slider over the table's grid of ``n`` (evenly spaced)
+    above :func:`recoglib.loc.figures.plot_tolerance` at the chosen ``n``, starting at ``value``."""
     import ipywidgets as widgets
 
-    grid = sorted(float(n) for n in set(table["n"]))
-    if not any(np.isclose(value, grid)):
-        raise ValueError(f"value must be one of the table's n {grid}, got {float(value)}")
-    slider = widgets.SelectionSlider(
-        options=[(f"{n:g}", n) for n in grid],
-        value=grid[int(np.argmin(np.abs(np.asarray(grid) - value)))],
-        description="n",
-        continuous_update=True,
+    from recoglib.loc.figures import plot_tolerance
+    from recoglib.widgets import explore
+
+    grid = np.array(sorted(float(n) for n in set(table["n"])))
+    if len(grid) < 2 or not np.allclose(np.diff(grid), grid[1] - grid[0]):
+        raise ValueError(f"the table's n must be at least two evenly spaced values, got {grid.tolist()}")
+    if not np.isclose(grid, value).any():
+        raise ValueError(f"value must be one of the table's n {grid.tolist()}, got {float(value)}")
+    slider = widgets.FloatSlider(
+        value=float(value), min=float(grid[0]), max=float(grid[-1]), step=float(grid[1] - grid[0]), description="n"
     )
-    out = widgets.Output()
-
-    def show(_change=None):
-        out.outputs = ()
-        out.append_display_data(rates_at(table, slider.value))
-
-    slider.observe(show, names="value")
-    show()
-    return widgets.VBox([slider, out])
+    return explore(functools.partial(plot_tolerance, table), n=slider)
