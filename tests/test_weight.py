@@ -114,14 +114,14 @@ def test_measured_geometry_uses_the_measurement_not_the_truth():
 
 def test_weighing_viewpoints_are_the_shared_viewpoint():
     from recoglib.views import Viewpoint as SharedViewpoint
-    from recoglib.weight import CANONICAL_VIEWPOINTS
+    from recoglib.weight import CANONICAL_VIEWPOINTS, LOOK_DISTANCE
 
     assert Viewpoint is SharedViewpoint
-    assert all(isinstance(v, SharedViewpoint) and v.distance == 0.5 for v in CANONICAL_VIEWPOINTS)
+    assert all(isinstance(v, SharedViewpoint) and v.distance == LOOK_DISTANCE for v in CANONICAL_VIEWPOINTS)
     with pytest.raises(ValueError, match="elevation must lie"):
         Viewpoint(0.0, 95.0)
-    with pytest.raises(ValueError, match="needs a distance"):
-        weigh_object(None, None, (0.5, 0.0, 0.1), [Viewpoint(0.0, 40.0)])
+    with pytest.raises(ValueError, match="non-empty sequence"):
+        weigh_object(None, None, (0.5, 0.0, 0.1), [(0.0, 40.0)])
 
 
 def test_trace_windows_and_weight_of_a_real_grasp():

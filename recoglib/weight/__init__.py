@@ -40,6 +40,7 @@ from recoglib.weight.noise import (
 from recoglib.weight.trace import TraceAnalysis, analyse_trace, gravity_in_palm
 from recoglib.weight.weigh import (
     GRASP_FAILURES,
+    LOOK_DISTANCE,
     VIEW_REFUSALS,
     WeighAttempt,
     WeighOutcome,
@@ -53,6 +54,7 @@ from recoglib.weight.weigh import (
 __all__ = [
     "CANONICAL_VIEWPOINTS",
     "GRASP_FAILURES",
+    "LOOK_DISTANCE",
     "NO_NOISE",
     "PLACE_XY",
     "ROBOTIQ_FT300",

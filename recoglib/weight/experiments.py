@@ -31,7 +31,7 @@ from recoglib.sim import ObjectSpec, Rig
 from recoglib.views import Viewpoint
 from recoglib.weight.cache import cached_record
 from recoglib.weight.noise import ROBOTIQ_FT300, FTNoiseSpec, sensor_noise
-from recoglib.weight.weigh import grasp_failure_code, look_and_measure, weigh_object
+from recoglib.weight.weigh import LOOK_DISTANCE, grasp_failure_code, look_and_measure, weigh_object
 
 __all__ = [
     "CANONICAL_VIEWPOINTS",
@@ -49,8 +49,8 @@ PLACE_XY = (0.55, 0.0)
 """Where objects stand on the table (m, world x, y): in front of the robot, within easy reach."""
 
 CANONICAL_VIEWPOINTS = tuple(
-    [Viewpoint(a, 40.0, 0.5) for a in (0.0, 30.0, -30.0, 15.0, -15.0, 45.0, -45.0)]
-    + [Viewpoint(a, 55.0, 0.5) for a in (0.0, 30.0, -30.0)]
+    [Viewpoint(a, 40.0, LOOK_DISTANCE) for a in (0.0, 30.0, -30.0, 15.0, -15.0, 45.0, -45.0)]
+    + [Viewpoint(a, 55.0, LOOK_DISTANCE) for a in (0.0, 30.0, -30.0)]
 )
 """The viewpoints the arm takes in turn: seven azimuths over 90 degrees at 40 degrees of elevation
 (the thesis's protocol, section 8.5.2), then three steeper ones; a refused view moves to the next."""

@@ -34,6 +34,7 @@ from recoglib.views import Viewpoint
 
 __all__ = [
     "GRASP_FAILURES",
+    "LOOK_DISTANCE",
     "VIEW_REFUSALS",
     "Viewpoint",
     "WeighAttempt",
@@ -54,6 +55,10 @@ VIEW_REFUSALS = register_codes(
 """Reason code (registered in :mod:`recoglib.failures`) of a viewpoint refused before any image
 (measurement refusals use the stereo
 codes of :data:`recoglib.dorsal.FAILURE_REASONS`)."""
+
+
+LOOK_DISTANCE = 0.5
+"""Distance (m) from the object at which the camera looks when a viewpoint gives none."""
 
 
 def grasp_failure_code(result: WeighResult) -> str | None:
@@ -101,7 +106,8 @@ def look_and_measure(rig, obj, target, viewpoints, seed: int = 0):
     last = None
     for i, vp in enumerate(viewpoints):
         try:
-            rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, vp.distance, seed=seed)
+            distance = LOOK_DISTANCE if vp.distance is None else vp.distance
+            rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, distance, seed=seed)
         except ReachError:
             refusals.append((i, "unreachable"))
             continue
@@ -168,15 +174,13 @@ def weigh_object(rig, obj, target, viewpoints, max_attempts: int = 3, seed: int 
     """Look, measure, plan and weigh ``obj``, retrying failed grasps (module docstring).
 
     ``target`` is the world point the camera looks at (where the object stands); ``viewpoints``
-    a sequence of :class:`recoglib.views.Viewpoint` (the shared viewpoint of every chapter; its
-    ``distance`` must be set), taken in order for the first look and for every retry's new
-    look. ``grasp_kwargs`` go to ``grasp_lift_weigh`` (``lift``, ``settle``, ``window``, ...).
+    a sequence of :class:`recoglib.views.Viewpoint` (the shared viewpoint of every chapter; one
+    without a distance is taken at :data:`LOOK_DISTANCE`), taken in order for the first look and
+    for every retry's new look. ``grasp_kwargs`` go to ``grasp_lift_weigh`` (``lift``, ``settle``, ``window``, ...).
     """
     viewpoints = list(viewpoints)
     if not viewpoints or not all(isinstance(v, Viewpoint) for v in viewpoints):
         raise ValueError("viewpoints must be a non-empty sequence of recoglib.views.Viewpoint")
-    if any(v.distance is None for v in viewpoints):
-        raise ValueError("every viewpoint of a weighing needs a distance (m), got None")
     if int(max_attempts) < 1:
         raise ValueError(f"max_attempts must be at least 1, got {max_attempts}")
     attempts: list[WeighAttempt] = []
