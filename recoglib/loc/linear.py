@@ -51,7 +51,7 @@ def tolerance_answers(deviation, classes, n: float, several: str = "closest", re
 
     ``deviation`` is :meth:`LinearToleranceClassifier.deviation` (n_samples, n_classes), ``classes``
     the fitted ``classes_``. The deviations do not depend on ``n``, so one matrix answers every
-    tolerance: the chapter's slider over ``n`` and :func:`recoglib.loc.rates_over_n` use that.
+    tolerance: the chapter's slider over ``n`` and :func:`recoglib.loc.evaluation.rates_over_n` use that.
     """
     d = np.asarray(deviation, dtype=float)
     classes = np.asarray(classes)

@@ -26,7 +26,7 @@ object alone, so a larger set keeps the rows of a smaller one unchanged."""
 
 LIVE_SUBSET = {"first": 0, "per_object": 1}
 """The subset the chapter recomputes live: sample 0 of every object (the arguments of
-:func:`recoglib.loc.collect_samples`)."""
+:func:`recoglib.loc.samples.collect_samples`)."""
 
 RESULTS_NAME = "loc_samples"
 """Name of the stored table under ``data/results``."""
