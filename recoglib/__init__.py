@@ -21,6 +21,8 @@ The package behind the book. One module per idea; the names follow the source pa
 - :mod:`recoglib.cues` -- 2D-3D cue integration for categorisation (Madry et al. 2012), chapter 8.
 - :mod:`recoglib.tasknet` -- task-constrained grasping with a Bayesian network (Madry et al.
   2012), chapter 9.
+- :mod:`recoglib.capstone` -- the whole robot on one request ("bring me something to pour
+  with"): every chapter's part in one loop over seeded scenes, chapter 10.
 - :mod:`recoglib.paper` -- the source papers' result tables, read from ``data/paper_tables``.
 
 Shared parts every chapter uses:
@@ -44,7 +46,14 @@ Shared parts every chapter uses:
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
+
+# Open3D, imported by the 3D modules, turns its web visualiser on and prints a banner when it
+# finds a Jupyter kernel; recoglib never uses that visualiser (its 3D figures are plotly), so
+# the banner would only clutter every notebook that touches a point cloud.
+os.environ.setdefault("OPEN3D_DISABLE_WEB_VISUALIZER", "true")
 
 __version__ = "0.1.0"
 
