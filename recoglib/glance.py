@@ -114,31 +114,34 @@ class Inputs:
 
     @functools.cached_property
     def loc_samples(self) -> pd.DataFrame:
-        """Chapter 5's samples with the camera error it fits to Table 8.2 (its cells 3 and 9)."""
+        """Chapter 5's samples with all six features and the camera error it fits to Table 8.2
+        (its cells 4 and 9: the same grid, the same target, the same seed)."""
         # recoglib.loc imports Open3D, which in a notebook kernel would print a banner and start
         # its web visualiser; this page uses neither
         os.environ.setdefault("OPEN3D_DISABLE_WEB_VISUALIZER", "true")
-        from recoglib.loc.evaluation import camera_error_sweep
-        from recoglib.loc.samples import with_camera_error
+        from recoglib.loc import camera_error_sweep, load_samples, with_camera_error
 
-        samples = load_results("loc_samples")
+        samples = load_samples().dropna(subset=["W"]).reset_index(drop=True)
         thesis_c = paper.table("thesis_table_8_2").query("n == 3").set_index("feature_set")["C"]
         target = {k: thesis_c[k] for k in ("SOS, AOS", "D1, D2, D3")}
         sweep = camera_error_sweep(
-            samples, scale_sigmas=(0.0, 0.08, 0.12), rel_sigmas=(0.02, 0.04, 0.06), target=target
+            samples,
+            scale_sigmas=(0.0, 0.05, 0.10, 0.15, 0.20),
+            rel_sigmas=(0.02, 0.03, 0.04, 0.05, 0.06),
+            target=target,
         )
         best = sweep.loc[sweep["distance"].idxmin()]
         return with_camera_error(samples, seed=0, rel_sigma=float(best.rel_sigma), scale_sigma=float(best.scale_sigma))
 
     @functools.cached_property
     def table_8_2(self) -> pd.DataFrame:
-        from recoglib.loc.evaluation import table_8_2
+        from recoglib.loc import table_8_2
 
         return table_8_2(self.loc_samples).set_index(["feature_set", "n"])
 
     @functools.cached_property
     def table_8_3(self) -> pd.DataFrame:
-        from recoglib.loc.evaluation import table_8_3
+        from recoglib.loc import table_8_3
 
         return table_8_3(self.loc_samples).set_index("feature_set")
 
