@@ -22,7 +22,6 @@ AOS-dominant) is a *claim*, worth 1 when it holds and 0 when it does not, with t
 from __future__ import annotations
 
 import functools
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -116,9 +115,6 @@ class Inputs:
     def loc_samples(self) -> pd.DataFrame:
         """Chapter 5's samples with all six features and the camera error it fits to Table 8.2
         (its cells 4 and 9: the same grid, the same target, the same seed)."""
-        # recoglib.loc imports Open3D, which in a notebook kernel would print a banner and start
-        # its web visualiser; this page uses neither
-        os.environ.setdefault("OPEN3D_DISABLE_WEB_VISUALIZER", "true")
         from recoglib.loc import camera_error_sweep, load_samples, with_camera_error
 
         samples = load_samples().dropna(subset=["W"]).reset_index(drop=True)
