@@ -11,7 +11,8 @@
 - :mod:`recoglib.dorsal.survey` -- seeded many-view accuracy survey in the rig.
 - :mod:`recoglib.dorsal.synthetic` -- exact synthetic stereo views of a box, for tests and figures.
 - :mod:`recoglib.dorsal.figures` -- the chapter's figures (dimension errors, stereo outcomes, the
-  SOS/AOS plane).
+  SOS/AOS plane, its explorer, the 3D view of a stereo measurement).
+- :mod:`recoglib.dorsal.reproduce` -- the stored survey and SOS/AOS table of ``make reproduce``.
 
 The chapter imports all of it from ``recoglib.dorsal``.
 """
@@ -28,7 +29,15 @@ from recoglib.dorsal.cip import (
     spread_table,
 )
 from recoglib.dorsal.cloud_box import measure_box_cloud, measure_box_cloud_capture
-from recoglib.dorsal.figures import plot_activation_plane, plot_dimension_errors, plot_stereo_outcomes
+from recoglib.dorsal.figures import (
+    box_edge_points,
+    plot_activation_plane,
+    plot_box_in_cip_plane,
+    plot_dimension_errors,
+    plot_stereo_outcomes,
+    stereo_box_figure,
+)
+from recoglib.dorsal.reproduce import cip_table
 from recoglib.dorsal.stereo_box import (
     FAILURE_REASONS,
     BoxMeasurement,
@@ -52,7 +61,9 @@ __all__ = [
     "aos_activation",
     "aos_activation_corrected",
     "box_corners",
+    "box_edge_points",
     "cip_activations",
+    "cip_table",
     "load_boxes",
     "measure_box_cloud",
     "measure_box_cloud_capture",
@@ -60,12 +71,14 @@ __all__ = [
     "measure_box_stereo",
     "plan_approach",
     "plot_activation_plane",
+    "plot_box_in_cip_plane",
     "plot_dimension_errors",
     "plot_stereo_outcomes",
     "render_box_stereo",
     "run_survey",
     "sample_views",
     "sort_dimensions",
+    "stereo_box_figure",
     "sos_activation",
     "spread_table",
     "summarise",
