@@ -10,7 +10,9 @@ from recoglib.openended import (
     SpinImageParams,
     describe_view,
     estimate_normals,
+    spin_image_support,
     spin_images,
+    spin_support_figure,
     voxel_keypoints,
 )
 
@@ -138,3 +140,36 @@ def test_too_few_points_for_a_spin_image():
 def test_bad_parameters(field, value):
     with pytest.raises(ValueError, match=field):
         SpinImageParams(**{field: value})
+
+
+def test_spin_image_support_holds_the_points_the_image_bins():
+    # the hand-computed case above: points 1 and 2 enter the image, point 3 lies outside its cylinder
+    pts = np.array([[0, 0, 0], [0.05, 0, 0.05], [0, 0.15, -0.12], [0.25, 0, 0]], dtype=float)
+    normals = np.tile([0.0, 0.0, 1.0], (4, 1))
+    params = SpinImageParams(image_width=2, support_length=0.2 * np.sqrt(2))
+    sup = spin_image_support(pts, normals, 0, params)
+    assert sup.keypoint == 0 and sorted(sup.indices.tolist()) == [1, 2]
+    order = np.argsort(sup.indices)
+    np.testing.assert_allclose(sup.alpha[order], [0.05, 0.15], atol=1e-12)
+    np.testing.assert_allclose(sup.beta[order], [0.05, -0.12], atol=1e-12)
+
+
+def test_spin_image_support_of_a_real_view_is_what_its_image_counts(bunny):
+    params = SpinImageParams(image_width=8, support_length=0.02)
+    normals = estimate_normals(bunny, params.normal_neighbours)
+    sup = spin_image_support(bunny, normals, 100, params)
+    img = spin_images(bunny, normals, [100], params.image_width, params.support_length)[0]
+    assert len(sup.indices) > 10 and img.sum() == pytest.approx(1.0)
+    assert np.all(np.linalg.norm(bunny[sup.indices] - bunny[100], axis=1) <= params.support_length)
+    fig = spin_support_figure(bunny, normals, 100, params)
+    assert [t.name for t in fig.data] == ["rest of the view", "spin-image support", "keypoint", "normal (+- SL)"]
+    assert len(fig.data[1].x) == len(sup.indices)
+
+
+def test_spin_image_support_rejects_a_bad_keypoint():
+    pts = np.zeros((3, 3)) + np.arange(3)[:, None]
+    normals = np.tile([0.0, 0.0, 1.0], (3, 1))
+    with pytest.raises(ValueError, match="keypoint must be an index"):
+        spin_image_support(pts, normals, 3)
+    with pytest.raises(ValueError, match="unit vectors"):
+        spin_image_support(pts, 2 * normals, 0)

@@ -45,6 +45,7 @@ from recoglib.openended.plots import (
     plot_session_distances,
     plot_session_frame,
     plot_teaching_run,
+    spin_support_figure,
 )
 from recoglib.openended.recogniser import OpenEndedRecogniser, Recognition
 from recoglib.openended.scenario import (
@@ -59,10 +60,12 @@ from recoglib.openended.scenario import (
 )
 from recoglib.openended.spin_image import (
     SpinImageParams,
+    SpinSupport,
     ViewDescriptor,
     describe_view,
     estimate_normals,
     spin_image_shape,
+    spin_image_support,
     spin_images,
     voxel_keypoints,
 )
@@ -115,6 +118,7 @@ __all__ = [
     "ScenePlan",
     "SceneSnapshot",
     "SpinImageParams",
+    "SpinSupport",
     "TeacherParams",
     "TeachingRun",
     "ViewDescriptor",
@@ -158,7 +162,9 @@ __all__ = [
     "session_distances",
     "simulated_teacher",
     "spin_image_shape",
+    "spin_image_support",
     "spin_images",
+    "spin_support_figure",
     "sweep",
     "table_1",
     "table_3",

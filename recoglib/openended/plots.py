@@ -6,9 +6,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from recoglib.evaluation import UNKNOWN
+from recoglib.openended.spin_image import SpinImageParams, spin_image_support
 from recoglib.openended.teacher import TeachingRun
 
-__all__ = ["plot_session_distances", "plot_session_frame", "plot_teaching_run"]
+__all__ = ["plot_session_distances", "plot_session_frame", "plot_teaching_run", "spin_support_figure"]
 
 
 def plot_teaching_run(
@@ -119,3 +120,28 @@ def plot_session_distances(distances, probes, threshold: float, axes=None):
     ax1.set(ylabel="smallest normalised distance ND", ylim=(0, None))
     ax1.set_title("other objects at the table centre (blue: mugs)", fontsize=9)
     return axes
+
+
+def spin_support_figure(points, normals, keypoint: int, params: SpinImageParams | None = None, title: str = ""):
+    """An interactive 3D figure (:func:`recoglib.plotting3d.cloud_figure`) of the support of one
+    keypoint's spin image (chapter 6, eq. 1): the view's points, those that enter the spin image
+    coloured by their height ``beta`` along the keypoint's normal, the keypoint, and its normal
+    line drawn over the support length SL (``params``: :class:`SpinImageParams`, the defaults if None)."""
+    from recoglib.plotting3d import cloud_figure
+
+    params = SpinImageParams() if params is None else params
+    pts = np.asarray(points, dtype=float)
+    sup = spin_image_support(pts, normals, keypoint, params)
+    rest = np.setdiff1d(np.arange(len(pts)), sup.indices)
+    p, n = pts[sup.keypoint], np.asarray(normals, dtype=float)[sup.keypoint]
+    line = p + np.linspace(-1.0, 1.0, 21)[:, None] * float(params.support_length) * n
+    names = ("rest of the view", "spin-image support", "keypoint", "normal (+- SL)")
+    clouds = dict(zip(names, (pts[rest], pts[sup.indices], p[None, :], line)))
+    return cloud_figure(
+        clouds,
+        colours={names[0]: "#c7c7c7", names[2]: "#d62728", names[3]: "#d62728"},
+        values={names[1]: sup.beta},
+        value_label="beta (m)",
+        marker_size={names[0]: 2, names[1]: 3, names[2]: 8, names[3]: 3},
+        title=title,
+    )

@@ -50,11 +50,13 @@ from scipy.spatial import cKDTree
 
 __all__ = [
     "SpinImageParams",
+    "SpinSupport",
     "ViewDescriptor",
     "check_cloud",
     "describe_view",
     "estimate_normals",
     "spin_image_shape",
+    "spin_image_support",
     "spin_images",
     "voxel_keypoints",
 ]
@@ -172,39 +174,23 @@ def spin_image_shape(image_width: int) -> tuple[int, int]:
     return int(image_width) + 1, 2 * int(image_width) + 1
 
 
-def spin_images(
-    points,
-    normals,
-    keypoints,
-    image_width: int = 8,
-    support_length: float = 0.1,
-    support_angle: float = np.pi / 2,
-    min_neighbours: int = 1,
-) -> np.ndarray:
-    """Spin images (K x (IW+1)(2 IW+1)) of the keypoints ``points[keypoints]`` (eqs. 1-2).
-
-    ``points`` (N x 3, m) is the surface, ``normals`` (N x 3, unit) its normals and ``keypoints``
-    indices into it. The conventions (PCL's ``SpinImageEstimation``) are in the module docstring.
-    """
+def _cloud_with_normals(points, normals) -> tuple[np.ndarray, np.ndarray]:
+    """The checked cloud and its normals: finite, of the cloud's shape, unit length."""
     pts = check_cloud(points)
     nrm = np.asarray(normals, dtype=float)
     if nrm.shape != pts.shape or not np.isfinite(nrm).all():
         raise ValueError(f"normals must be a finite array of the cloud's shape {pts.shape}, got shape {nrm.shape}")
     if not np.allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=1e-5):
         raise ValueError("normals must be unit vectors")
-    kp = np.asarray(keypoints)
-    if kp.ndim != 1 or (kp.size and (not np.issubdtype(kp.dtype, np.integer) or kp.min() < 0 or kp.max() >= len(pts))):
-        raise ValueError(f"keypoints must be a 1-D array of indices into the {len(pts)} points")
-    if kp.size == 0:
-        raise ValueError("no keypoints given")
-    params = SpinImageParams(
-        image_width=image_width,
-        support_length=support_length,
-        support_angle=support_angle,
-        min_neighbours=min_neighbours,
-    )
+    return pts, nrm
+
+
+def _support_pairs(pts: np.ndarray, nrm: np.ndarray, kp: np.ndarray, params: SpinImageParams):
+    """The (keypoint, neighbour) pairs that enter the keypoints' spin images: flat arrays of the
+    keypoint's position in ``kp``, the neighbour's index into ``pts`` and its (alpha, beta)
+    (eq. 1), after the support tests of the module docstring (sphere of radius SL, the keypoint
+    itself left out, the support angle, the image's extent)."""
     iw, sl = params.image_width, float(params.support_length)
-    rows, cols = spin_image_shape(iw)
     # all (keypoint, neighbour) pairs within the support sphere, as flat arrays with their distances
     pairs = cKDTree(pts[kp]).sparse_distance_matrix(cKDTree(pts), sl, output_type="ndarray")
     i, j, norm = pairs["i"].astype(np.int64), pairs["j"].astype(np.int64), pairs["v"]
@@ -226,7 +212,39 @@ def spin_images(
     alpha = np.sqrt(np.maximum(norm**2 - beta**2, 0.0))
     bin_size = sl / iw / np.sqrt(2.0)
     keep &= (np.abs(beta) < bin_size * iw) & (alpha < bin_size * iw)
-    i, alpha, beta = i[keep], alpha[keep], beta[keep]
+    return i[keep], j[keep], alpha[keep], beta[keep]
+
+
+def spin_images(
+    points,
+    normals,
+    keypoints,
+    image_width: int = 8,
+    support_length: float = 0.1,
+    support_angle: float = np.pi / 2,
+    min_neighbours: int = 1,
+) -> np.ndarray:
+    """Spin images (K x (IW+1)(2 IW+1)) of the keypoints ``points[keypoints]`` (eqs. 1-2).
+
+    ``points`` (N x 3, m) is the surface, ``normals`` (N x 3, unit) its normals and ``keypoints``
+    indices into it. The conventions (PCL's ``SpinImageEstimation``) are in the module docstring.
+    """
+    pts, nrm = _cloud_with_normals(points, normals)
+    kp = np.asarray(keypoints)
+    if kp.ndim != 1 or (kp.size and (not np.issubdtype(kp.dtype, np.integer) or kp.min() < 0 or kp.max() >= len(pts))):
+        raise ValueError(f"keypoints must be a 1-D array of indices into the {len(pts)} points")
+    if kp.size == 0:
+        raise ValueError("no keypoints given")
+    params = SpinImageParams(
+        image_width=image_width,
+        support_length=support_length,
+        support_angle=support_angle,
+        min_neighbours=min_neighbours,
+    )
+    iw = params.image_width
+    rows, cols = spin_image_shape(iw)
+    i, _, alpha, beta = _support_pairs(pts, nrm, kp, params)
+    bin_size = float(params.support_length) / iw / np.sqrt(2.0)
     a_bin = np.floor(alpha / bin_size).astype(np.int64)
     b_bin = np.floor(beta / bin_size).astype(np.int64) + iw
     # PCL's border fix-ups (only reached through rounding)
@@ -250,6 +268,30 @@ def spin_images(
     img = flat.astype(float, copy=False).reshape(len(kp), rows * cols)
     total = img.sum(axis=1, keepdims=True)
     return np.divide(img, total, out=np.zeros_like(img), where=total > 0)
+
+
+@dataclass(frozen=True)
+class SpinSupport:
+    """The support of one keypoint's spin image: ``indices`` of the cloud's points that enter it
+    and their cylindrical coordinates ``alpha`` (distance from the normal line, m) and ``beta``
+    (height along the normal, m), eq. 1."""
+
+    keypoint: int
+    indices: np.ndarray
+    alpha: np.ndarray
+    beta: np.ndarray
+
+
+def spin_image_support(points, normals, keypoint: int, params: SpinImageParams = SpinImageParams()) -> SpinSupport:
+    """The points that enter the spin image of ``points[keypoint]`` (eq. 1 and the support
+    tests of the module docstring): what :func:`spin_images` bins, for drawing it."""
+    if not isinstance(params, SpinImageParams):
+        raise TypeError(f"params must be a SpinImageParams, got {type(params).__name__}")
+    pts, nrm = _cloud_with_normals(points, normals)
+    if isinstance(keypoint, bool) or not isinstance(keypoint, (int, np.integer)) or not 0 <= keypoint < len(pts):
+        raise ValueError(f"keypoint must be an index into the {len(pts)} points, got {keypoint!r}")
+    _, j, alpha, beta = _support_pairs(pts, nrm, np.array([int(keypoint)]), params)
+    return SpinSupport(int(keypoint), j, alpha, beta)
 
 
 def describe_view(points, params: SpinImageParams = SpinImageParams(), viewpoint=(0.0, 0.0, 0.0)) -> ViewDescriptor:
