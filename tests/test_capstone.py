@@ -15,10 +15,10 @@ from recoglib.capstone import (
     serve_request,
     summary,
     training_objects,
+    validation_scenes,
 )
-from recoglib.capstone.scene import validation_scenes
 from recoglib.cues import load_cue_catalogue
-from recoglib.tasknet.labels import TASKS
+from recoglib.tasknet import TASKS
 
 
 def test_scenes_are_seeded_and_hold_what_the_chapter_says():

@@ -50,7 +50,7 @@ class Episode:
 
 def second_task(seed: int, first: str = "pouring") -> str:
     """The seeded second request's task: one of the other four."""
-    from recoglib.tasknet.labels import TASKS
+    from recoglib.tasknet import TASKS
 
     others = [t for t in TASKS if t != first]
     return others[int(rng(np.random.SeedSequence([int(seed), 2])).integers(len(others)))]
@@ -65,7 +65,7 @@ def run_episode(
     """Run episode ``seed`` (module docstring)."""
     scene_params = scene_params or SceneParams()
     params = params or PipelineParams()
-    from recoglib.loc.recall import EpisodicMemory
+    from recoglib.loc import EpisodicMemory
     from recoglib.openended import OpenEndedRecogniser
 
     scene = make_scene(seed, scene_params)

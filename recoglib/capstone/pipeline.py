@@ -148,7 +148,7 @@ def look(rig, bodies: dict, pose, knowledge: RobotKnowledge, params: SceneParams
     """Step 1 (module docstring): look from ``pose`` (azimuth, elevation in deg, distance in m),
     segment, score, categorise and shape-classify every candidate."""
     params = params or SceneParams()
-    from recoglib.sim.kinematics import ReachError
+    from recoglib.sim import ReachError
     from recoglib.tabletop import NoTableError, TabletopParams, score_segmentation, segment_tabletop
 
     az, el, dist = (float(v) for v in pose)
@@ -239,7 +239,7 @@ def grasp_model_of(obj):
     """The task network's :class:`recoglib.tasknet.models.GraspModel` of a catalogue object (a
     :class:`recoglib.cues.CueObject`): its spec, its box decomposition, and for a mug or a bottle
     the radius of its opening (the top ring of vertices around the main box's axis)."""
-    from recoglib.tasknet.models import GraspModel, box_decomposition, surface_samples
+    from recoglib.tasknet import GraspModel, box_decomposition, surface_samples
 
     spec = obj.spec
     lo, hi = np.asarray(spec.local_bounds)
@@ -318,11 +318,18 @@ def serve_request(
     seed: int = 0,
 ) -> RequestOutcome:
     """Step 3 (module docstring): choose, recall, grasp, weigh and remember, for ``task``."""
-    from recoglib.loc.recall import grip_force
-    from recoglib.tasknet.labels import AFFORDS
-    from recoglib.tasknet.models import CATEGORIES
-    from recoglib.tasknet.taskgrasp import choose_grasp, execute_choice, task_success, transfer_candidates
-    from recoglib.tasknet.transfer import filter_cloud, grasp_order, minimum_bounding_sphere
+    from recoglib.loc import grip_force
+    from recoglib.tasknet import (
+        AFFORDS,
+        CATEGORIES,
+        choose_grasp,
+        execute_choice,
+        filter_cloud,
+        grasp_order,
+        minimum_bounding_sphere,
+        task_success,
+        transfer_candidates,
+    )
     from recoglib.weight import ROBOTIQ_FT300, sensor_noise
 
     empty = dict(candidate=None, believed=None, name=None, truth=None, affords=False, score=0.0, grasp=None)

@@ -102,10 +102,7 @@ def _scene_validation(categoriser: CueCategoriser, params: SceneParams) -> tuple
 def robot_knowledge(params: SceneParams | None = None) -> RobotKnowledge:
     """Train (or load from the caches) everything the robot knows (module docstring)."""
     params = params or SceneParams()
-    from recoglib.tasknet.database import load_grasps
-    from recoglib.tasknet.discretise import fit_discretiser
-    from recoglib.tasknet.labels import cases
-    from recoglib.tasknet.network import EXPERT_EDGES, fit_network
+    from recoglib.tasknet import EXPERT_EDGES, cases, fit_discretiser, fit_network, load_grasps
 
     roles = training_objects(params)
     categoriser = fit_categoriser(roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])

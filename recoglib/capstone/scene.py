@@ -26,7 +26,7 @@ import numpy as np
 
 from recoglib import rng
 from recoglib.cues import CueObject, load_cue_catalogue
-from recoglib.tasknet.models import CATEGORIES as TASK_CATEGORIES
+from recoglib.tasknet import CATEGORIES as TASK_CATEGORIES
 
 __all__ = ["SceneParams", "TableScene", "make_scene", "scene_rig", "training_objects", "validation_scenes"]
 
@@ -151,7 +151,7 @@ def make_scene(seed: int, params: SceneParams = SceneParams()) -> TableScene:
 def scene_rig(scene: TableScene, params: SceneParams = SceneParams()):
     """The rig with ``scene``'s objects on the table: ``(rig, {body id: CueObject})``. The caller closes the rig."""
     from recoglib.sim import CameraIntrinsics, Rig, SensorNoise, StereoCamera
-    from recoglib.sim.scene import SKY
+    from recoglib.sim.scene import SKY  # not exported by recoglib.sim
 
     intr = CameraIntrinsics.from_hfov(params.image_size[0], params.image_size[1], params.hfov_deg)
     cam = StereoCamera(
