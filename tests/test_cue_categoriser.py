@@ -56,6 +56,19 @@ def test_fit_by_roles_predicts_taught_categories_and_rejects_a_new_one():
     assert np.array_equal(again.predict_proba(known), S) and again.threshold_ == model.threshold_
 
 
+@pytest.mark.parametrize("rule", ["product", "sum"])
+def test_confidence_is_the_log_support_margin_in_nats_and_the_reject_rule_uses_it(rule):
+    X, y, role, centres, g = _data(seed=2)
+    model = CueCategoriser(cues=("A", "B"), rule=rule).fit(X, y, role=role)
+    S, conf = model.predict_proba(X), model.confidence(X)
+    top2 = np.sort(S, axis=1)[:, -2:]
+    ok = top2[:, 0] > 1e-12  # where the runner-up's support has not underflowed
+    assert ok.any()
+    assert np.allclose(conf[ok], np.log(top2[ok, 1] / top2[ok, 0]), rtol=1e-6, atol=1e-6)
+    assert (conf >= 0).all() and conf.max() > 1.0  # a margin in nats, not a probability in [0, 1]
+    assert np.array_equal(model.predict(X) == UNKNOWN, conf < model.threshold_)
+
+
 def test_a_fixed_threshold_and_no_unknown_rows():
     X, y, role, centres, g = _data(seed=1)
     taught = y != UNKNOWN

@@ -14,8 +14,12 @@ and searches the weights of eq. 2 on the ``"val_integration"`` rows (``role`` gi
 without it every row plays every role).
 
 **Reject option.** The integrated confidence of a sample is eq. 1's margin taken on the logarithms
-of the integrated supports ``S_j`` of eq. 2: ``C(x) = log S_{j*}(x) - max_{j != j*} log S_j(x)``
-(>= 0). For the product rule ``log S_j`` is, up to a constant, ``sum_i w_i D_ij(x) / tau_i``, so
+of the integrated supports ``S_j`` of eq. 2: ``C(x) = log S_{j*}(x) - max_{j != j*} log S_j(x)``,
+the natural logarithm of the ratio of the best support to the runner-up's. Its unit is the nat;
+it is >= 0 and unbounded above: a margin, not a probability, so it does not lie in [0, 1], and
+``threshold_`` is in the same unit. The normalised supports themselves, each in [0, 1] and
+summing to one, are :meth:`CueCategoriser.predict_proba` (``CandidateCategory.support``). For
+the product rule ``log S_j`` is, up to a constant, ``sum_i w_i D_ij(x) / tau_i``, so
 ``C`` is eq. 1 on the weighted sum of the cues' calibrated ``D_j``; on the supports themselves the
 margin would saturate at 1 (product supports are nearly one-hot). A sample whose
 confidence is below ``threshold_`` is answered :data:`recoglib.evaluation.UNKNOWN`. With
@@ -75,8 +79,10 @@ class CandidateCategory:
 
     - ``label``: the category, or :data:`~recoglib.evaluation.UNKNOWN` when the confidence is below the threshold.
     - ``best``: the category of highest integrated support (whatever the confidence).
-    - ``confidence``: the integrated confidence (eq. 1's margin on the logarithms of eq. 2's supports), >= 0.
-    - ``support``: the integrated support of every taught category (sums to one).
+    - ``confidence``: the integrated confidence, eq. 1's margin on the natural logarithms of eq. 2's
+      supports, ``log(S_best / S_runner-up)`` in nats: >= 0 and unbounded above, not a probability
+      (compare it with ``CueCategoriser.threshold_``, in the same unit).
+    - ``support``: the integrated support of every taught category (each in [0, 1], summing to one).
     - ``failed_cues``: the cues that could not be computed for the candidate (their histograms are zero).
     """
 
@@ -104,8 +110,8 @@ class CueCategoriser(ClassifierMixin, BaseEstimator):
     rule : eq. 2's function, ``"sum"``, ``"product"`` or ``"max"``.
     C_grid : the SVMs' ``C`` tried on the single-cue validation rows (most right, then the smaller).
     weight_step : grid step of eq. 2's weight search.
-    threshold : the reject threshold on the integrated confidence; ``None`` chooses it on the
-        integration validation rows.
+    threshold : the reject threshold on the integrated confidence (nats, >= 0); ``None`` chooses it
+        on the integration validation rows.
     descriptors : the descriptors' parameters :meth:`categorise` uses (those of the training views).
     """
 
@@ -285,7 +291,8 @@ class CueCategoriser(ClassifierMixin, BaseEstimator):
         return self.fusion_.predict_proba(self._evidences(self._blocks(X)))
 
     def confidence(self, X) -> np.ndarray:
-        """The integrated confidence: eq. 1's margin on the logarithms of eq. 2's supports (>= 0)."""
+        """The integrated confidence: eq. 1's margin on the natural logarithms of eq. 2's supports,
+        ``log(S_best / S_runner-up)`` in nats (>= 0, unbounded above; module docstring)."""
         X = self._check(X)
         return confidence(self._log_supports(self._evidences(self._blocks(X))))
 
