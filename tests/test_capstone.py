@@ -1,5 +1,7 @@
 """The capstone's scenes, training split, grasp models, request rules and summary (recoglib.capstone)."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -18,7 +20,7 @@ from recoglib.capstone import (
     validation_scenes,
 )
 from recoglib.cues import load_cue_catalogue
-from recoglib.tasknet import TASKS
+from recoglib.tasknet import TASKS, grasp_model
 
 
 def test_scenes_are_seeded_and_hold_what_the_chapter_says():
@@ -68,6 +70,14 @@ def test_grasp_models_of_catalogue_objects():
     screwdriver = grasp_model_of(by["screwdriver_06"])
     assert screwdriver.opening is None and screwdriver.handle is not None
     assert grasp_model_of(by["ball_06"]).opening is None
+
+
+@pytest.mark.parametrize("category, shape", [("mug", 4), ("bottle", 5), ("screwdriver", 6), ("car", 4)])
+def test_grasp_model_of_follows_chapter_9s_rule(category, shape):
+    m = grasp_model(category, shape, 1.0)
+    ours = grasp_model_of(SimpleNamespace(spec=m.spec, category=category, instance=shape))
+    assert ours.opening == m.opening and ours.handle == m.handle and ours.extents == m.extents
+    assert ours.boxes == m.boxes
 
 
 def test_second_task_is_another_task_and_seeded():

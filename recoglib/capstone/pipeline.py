@@ -238,7 +238,9 @@ def resolve_unknowns(
 def grasp_model_of(obj):
     """The task network's :class:`recoglib.tasknet.models.GraspModel` of a catalogue object (a
     :class:`recoglib.cues.CueObject`): its spec, its box decomposition, and for a mug or a bottle
-    the radius of its opening (the top ring of vertices around the main box's axis)."""
+    the radius of its opening, by the rule of :func:`recoglib.tasknet.models.grasp_model` (the top
+    ring of the vertices within 8 cm of the main box's axis, so that a mug's handle is not taken
+    for the rim), and for a screwdriver its handle box (the thickest)."""
     from recoglib.tasknet import GraspModel, box_decomposition, surface_samples
 
     spec = obj.spec
@@ -248,8 +250,9 @@ def grasp_model_of(obj):
     opening = handle = None
     if obj.category in ("mug", "bottle"):
         v = np.asarray(spec.geometry.vertices) - centre
-        top = v[v[:, 2] > v[:, 2].max() - 0.004]
-        opening = float(max(np.hypot(top[:, 0] - boxes[0].centre[0], top[:, 1] - boxes[0].centre[1]).max(), 0.005))
+        r = np.hypot(v[:, 0] - boxes[0].centre[0], v[:, 1] - boxes[0].centre[1])
+        near, r = v[r < 0.08], r[r < 0.08]
+        opening = float(max(r[near[:, 2] > near[:, 2].max() - 0.004].max(), 0.005))
     if obj.category == "screwdriver" and len(boxes) > 1:
         handle = int(np.argmax([np.prod(np.sort(b.extents)[:2]) for b in boxes]))
     return GraspModel(
