@@ -16,6 +16,9 @@ parts:
       - file: notebooks/08_cue_integration
       - file: notebooks/09_task_grasping
       - file: notebooks/10_capstone
+  - caption: Summary
+    chapters:
+      - file: notebooks/results_at_a_glance
   - caption: Reference
     chapters:
       - file: book/notation
