@@ -24,7 +24,7 @@ __all__ = ["LIVE_SEEDS", "SEEDS", "main"]
 #: The stored episodes' seeds.
 SEEDS = tuple(range(8))
 #: The episodes the chapter re-runs live (the first is its step-by-step example).
-LIVE_SEEDS = (7, 1)
+LIVE_SEEDS = (4, 1)
 
 
 def main(argv=None) -> None:
