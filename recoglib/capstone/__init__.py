@@ -9,7 +9,16 @@
 - :mod:`recoglib.capstone.reproduce` -- ``python -m recoglib.capstone.reproduce``: the stored episodes.
 """
 
-from recoglib.capstone.episodes import Episode, episode_tables, run_episode, run_episodes, second_task, summary
+from recoglib.capstone.episodes import (
+    LIVE_SEEDS,
+    SEEDS,
+    Episode,
+    episode_tables,
+    run_episode,
+    run_episodes,
+    second_task,
+    summary,
+)
 from recoglib.capstone.figures import CATEGORY_COLOURS, draw_force_trace, draw_view, scene_cloud_figure
 from recoglib.capstone.pipeline import (
     CAPSTONE_FAILURES,
@@ -22,7 +31,6 @@ from recoglib.capstone.pipeline import (
     resolve_unknowns,
     serve_request,
 )
-from recoglib.capstone.reproduce import LIVE_SEEDS, SEEDS
 from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge, silhouette_curvedness
 from recoglib.capstone.scene import SceneParams, TableScene, make_scene, scene_rig, training_objects, validation_scenes
 

@@ -30,7 +30,12 @@ from .pipeline import PipelineParams, RequestOutcome, View, look, resolve_unknow
 from .robot import SHAPE_OF, RobotKnowledge, robot_knowledge
 from .scene import SceneParams, TableScene, make_scene, scene_rig
 
-__all__ = ["Episode", "episode_tables", "run_episode", "run_episodes", "second_task", "summary"]
+__all__ = ["LIVE_SEEDS", "SEEDS", "Episode", "episode_tables", "run_episode", "run_episodes", "second_task", "summary"]
+
+#: The stored episodes' seeds (``python -m recoglib.capstone.reproduce``).
+SEEDS = tuple(range(8))
+#: The episodes the chapter re-runs live (the first is its step-by-step example).
+LIVE_SEEDS = (4, 1)
 
 
 @dataclass(frozen=True)

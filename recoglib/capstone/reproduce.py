@@ -1,10 +1,11 @@
 """The capstone's stored run: ``python -m recoglib.capstone.reproduce [--jobs N]`` (or ``make reproduce``).
 
-:data:`SEEDS` episodes (:func:`recoglib.capstone.run_episode`) through
+:data:`~recoglib.capstone.episodes.SEEDS` episodes (:func:`recoglib.capstone.run_episode`) through
 :func:`recoglib.results.run_parallel`, written to ``data/results/`` with manifests:
 ``capstone_objects`` (one row per object on the table and look) and ``capstone_requests`` (one
-row per request). The chapter re-runs the episodes :data:`LIVE_SEEDS` within its time budget and
-checks that their rows equal the stored ones.
+row per request). The chapter re-runs the episodes
+:data:`~recoglib.capstone.episodes.LIVE_SEEDS` within its time budget and checks that their rows
+equal the stored ones.
 """
 
 from __future__ import annotations
@@ -15,20 +16,15 @@ from dataclasses import asdict
 
 from recoglib.results import write_results
 
-from .episodes import run_episodes
+from .episodes import SEEDS, run_episodes
 from .pipeline import PipelineParams
 from .scene import SceneParams
 
-__all__ = ["LIVE_SEEDS", "SEEDS", "main"]
-
-#: The stored episodes' seeds.
-SEEDS = tuple(range(8))
-#: The episodes the chapter re-runs live (the first is its step-by-step example).
-LIVE_SEEDS = (4, 1)
+__all__ = ["main"]
 
 
 def main(argv=None) -> None:
-    """Run the :data:`SEEDS` episodes and store their tables."""
+    """Run the :data:`~recoglib.capstone.episodes.SEEDS` episodes and store their tables."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=1, help="joblib workers (-1: all cores)")
     args = ap.parse_args(argv)
