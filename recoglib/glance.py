@@ -155,9 +155,11 @@ class Inputs:
 
     @functools.cached_property
     def cues_scenes(self) -> pd.DataFrame:
-        """Chapter 8's natural scenes (``cues_scenes``): the candidates matched to an object."""
+        """Chapter 8's natural scenes (``cues_scenes``): the candidates matched to an object, each
+        categorised in the view the arm takes when it fixates the candidate (the chapter's result;
+        the overview rows are its first look)."""
         scenes = load_results("cues_scenes")
-        return scenes[scenes["object"].notna()]
+        return scenes[scenes["object"].notna() & (scenes["view"] == "fixated")]
 
 
 def _share(cells: pd.DataFrame, outcomes=GOOD) -> float:
@@ -402,7 +404,8 @@ def _cues_rows() -> list[Comparison]:
             "%",
             10.0,
             "08_cue_integration",
-            "share of the scene candidates matched to an object whose predicted category is right (cues_scenes)",
+            "share of the scene candidates matched to an object whose predicted category is right, each seen "
+            "fixated (cues_scenes)",
             lambda i: _paper_value("madry2012_headline", "natural_scene_rate"),
             lambda i: 100.0 * float((i.cues_scenes["predicted"] == i.cues_scenes["category"]).mean()),
         ),
