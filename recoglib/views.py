@@ -41,15 +41,18 @@ camera's for this view. With ``with_truth`` the file also keeps the camera pose 
 simulator's segmentation (the object's body id per pixel), so that a chapter can segment the view
 with its own pipeline (:meth:`View.camera_image`) and score it against the truth (:attr:`View.truth`).
 
-**The arm's joint solution** is kept per requested camera pose and seed for the life of the
-:class:`ViewSource`: every view starts from the rest posture, so the inverse kinematics of one
-requested pose always gives the same joints, and a turntable series (one camera pose, the object
-turned) solves it once. The kept solution is used again only if the robot then keeps
-``collision_margin`` clear of the object as it now stands; otherwise the arm is asked afresh.
-What is kept are the joints the arm settled at for the first view of that pose, so a later view
-of the same pose puts the camera within about a micrometre of where a fresh solution would, not
-bit for bit there: a series rendered in one order is reproduced exactly by rendering it in that
-order again (a chapter's database renders each object's views in turn).
+**The arm's joint solution**, with ``keep_arm_solutions``, is kept per requested camera pose and
+seed: every view starts from the rest posture, so the inverse kinematics of one requested pose
+always gives the same joints, and a turntable series (one camera pose, the object turned) solves
+it once. The kept joints are those the arm settled at for the first view rendered from that pose,
+and they are stored in the cache beside the views (``arm/<pose digest>.npy``), so that every
+process and every later run uses the same joints for that pose, whichever views it happens to find
+already rendered; a kept solution is used again only if the robot then keeps ``collision_margin``
+clear of the object as it now stands, otherwise the arm is asked afresh. A view from kept joints
+puts the camera within about a micrometre of where a fresh solution would, not bit for bit there,
+so the first view rendered from a pose is the one solved afresh: a chapter renders each object's
+series from its first view on. Without ``keep_arm_solutions`` (the default) every view is solved
+afresh, and a view's pixels depend on its key alone.
 
 Not in the key: the object's name (two objects of the same name but different shapes get
 different views), and the source text of the simulator (editing a docstring does not re-render
@@ -63,6 +66,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import os
 import zlib
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -261,6 +265,8 @@ class ViewSource:
         Largest camera pose error (m, deg) accepted from the arm; beyond it the free camera is used.
     with_truth
         Also keep every view's camera pose and the simulator's segmentation (module docstring).
+    keep_arm_solutions
+        Keep the arm's joint solution per camera pose (module docstring); False: solve every view afresh.
     collision_margin
         Clearance (m) the robot must keep from the object for a kept joint solution to be used again.
     compress
@@ -283,6 +289,7 @@ class ViewSource:
         with_truth: bool = False,
         collision_margin: float = 0.005,
         compress: bool = True,
+        keep_arm_solutions: bool = False,
     ):
         from recoglib.sim.camera import SensorNoise, StereoCamera
 
@@ -304,6 +311,7 @@ class ViewSource:
         self.with_truth = bool(with_truth)
         self.collision_margin = float(collision_margin)
         self.compress = bool(compress)
+        self.keep_arm_solutions = bool(keep_arm_solutions)
         self._arm_solutions: dict[str, np.ndarray] = {}
         self._rig = None
         self._digests: dict[Any, str] = {}
@@ -448,7 +456,10 @@ class ViewSource:
 
         T_req = viewpoint_pose(target, vp.azimuth_deg, vp.elevation_deg, distance, vp.roll_deg)
         memo = content_digest(np.round(T_req, 9), self.seed)
-        q = self._arm_solutions.get(memo)
+        stored = cache_dir(self.cache_name, "arm") / f"{memo}.npy"
+        q = self._arm_solutions.get(memo) if self.keep_arm_solutions else None
+        if q is None and self.keep_arm_solutions and stored.is_file():
+            q = self._arm_solutions[memo] = np.load(stored)
         if q is not None:
             rig.set_arm(q)
             rig.step(24)  # as look_at settles
@@ -462,7 +473,12 @@ class ViewSource:
             return False
         if pose.position_error > self.max_position_error or pose.angle_error_deg > self.max_angle_error_deg:
             return False
-        self._arm_solutions[memo] = pose.q
+        if self.keep_arm_solutions:
+            self._arm_solutions[memo] = np.asarray(pose.q, dtype=float)
+            if not stored.is_file():
+                tmp = stored.with_name(f"{memo}.{os.getpid()}.tmp.npy")
+                np.save(tmp, self._arm_solutions[memo])
+                tmp.replace(stored)
         return True
 
     def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, capture_seed: int, xy, lighting):

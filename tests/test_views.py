@@ -67,12 +67,12 @@ def test_place_light_and_truth_enter_the_key_only_when_asked_for():
 def test_truth_views_and_the_kept_arm_solution(tmp_path, monkeypatch):
     monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
     vp = Viewpoint(0.0, 35.0, distance=0.4)
-    with ViewSource(with_depth=True, with_truth=True, compress=False) as src:
+    with ViewSource(with_depth=True, with_truth=True, compress=False, keep_arm_solutions=True) as src:
         a = src.view(BOX, vp, 0.0, xy=(0.7, 0.1))
         b = src.view(BOX, vp, 30.0, xy=(0.7, 0.1))  # same camera pose: the kept joint solution
         assert len(src._arm_solutions) == 1 and (src.rendered, src.from_cache) == (2, 0)
         again = src.view(BOX, vp, 30.0, xy=(0.7, 0.1))
-    with ViewSource(with_depth=True, with_truth=True, compress=False) as fresh:
+    with ViewSource(with_depth=True, with_truth=True, compress=False, keep_arm_solutions=True) as fresh:
         monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path / "fresh"))
         b_fresh = fresh.view(BOX, vp, 30.0, xy=(0.7, 0.1))  # solved afresh by inverse kinematics
     # the kept joints (the settled ones of the first view) put the camera within a micrometre of
@@ -87,3 +87,18 @@ def test_truth_views_and_the_kept_arm_solution(tmp_path, monkeypatch):
     assert 0.3 < float(np.nanmedian(img.depth[b.truth])) < 0.5
     with pytest.raises(ValueError, match="with_truth"):
         _ = ViewSource().view(BOX, Viewpoint(0.0, 40.0)).truth
+
+
+def test_the_kept_arm_solution_is_shared_through_the_cache(tmp_path, monkeypatch):
+    # a view rendered by a second source (another process, a later run) that finds the pose's
+    # first view already rendered uses the same kept joints, so it equals the first source's view
+    monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
+    vp = Viewpoint(0.0, 35.0, distance=0.4)
+    with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as one:
+        one.view(BOX, vp, 0.0, xy=(0.7, 0.1))
+        late = one.view(BOX, vp, 60.0, xy=(0.7, 0.1))
+        (tmp_path / "views" / f"{one.key(BOX, vp, 60.0, xy=(0.7, 0.1))}.npz").unlink()
+    with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as two:
+        again = two.view(BOX, vp, 60.0, xy=(0.7, 0.1))
+        assert two.rendered == 1 and len(two._arm_solutions) == 1
+    assert np.array_equal(late.rgb, again.rgb) and np.array_equal(late.T_world_cam, again.T_world_cam)

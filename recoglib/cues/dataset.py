@@ -173,6 +173,7 @@ def _view_source(params: ViewParams):
             with_depth=True,
             with_truth=True,
             compress=False,
+            keep_arm_solutions=True,
         )
     return _SOURCES[key]
 

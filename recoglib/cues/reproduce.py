@@ -6,6 +6,7 @@
 2. The five repetitions of the protocol (:func:`recoglib.cues.run_repetition`) through
    :func:`recoglib.results.run_parallel`, each worker reading the database from the cache.
 3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0.
+
 The chapter recomputes the segmentation rows of :data:`recoglib.cues.LIVE_OBJECTS` live.
 
 Written to ``data/results/`` with manifests: ``cues_rates`` (rate of every method, setup and
