@@ -44,15 +44,16 @@ with its own pipeline (:meth:`View.camera_image`) and score it against the truth
 **The arm's joint solution**, with ``keep_arm_solutions``, is kept per requested camera pose and
 seed: every view starts from the rest posture, so the inverse kinematics of one requested pose
 always gives the same joints, and a turntable series (one camera pose, the object turned) solves
-it once. The kept joints are those the arm settled at for the first view rendered from that pose,
-and they are stored in the cache beside the views (``arm/<pose digest>.npy``), so that every
-process and every later run uses the same joints for that pose, whichever views it happens to find
-already rendered; a kept solution is used again only if the robot then keeps ``collision_margin``
-clear of the object as it now stands, otherwise the arm is asked afresh. A view from kept joints
-puts the camera within about a micrometre of where a fresh solution would, not bit for bit there,
-so the first view rendered from a pose is the one solved afresh: a chapter renders each object's
-series from its first view on. Without ``keep_arm_solutions`` (the default) every view is solved
-afresh, and a view's pixels depend on its key alone.
+it once. The kept joints are those the arm settled at for the first view rendered from that pose.
+They are stored in the cache beside the views (``arm/<pose digest>.npz``, with the key of the
+view that solved them), so that every process and every later run uses the same joints for that
+pose, whichever views it happens to find already rendered; a kept solution is used again only if
+the robot then keeps ``collision_margin`` clear of the object as it now stands, otherwise the arm
+is asked afresh. A view from kept joints puts the camera within about a micrometre of where a
+fresh solution would, not bit for bit there, so the view that first solved a pose is solved
+afresh whenever it is rendered (two processes rendering it at once agree), and a chapter renders
+each object's series from its first view on. Without ``keep_arm_solutions`` (the default) every
+view is solved afresh, and a view's pixels depend on its key alone.
 
 Not in the key: the object's name (two objects of the same name but different shapes get
 different views), and the source text of the simulator (editing a docstring does not re-render
@@ -413,9 +414,7 @@ class ViewSource:
                 object_id = int(data["object_id"]) if "object_id" in data.files else None
             self.from_cache += 1
             return self._view(spec, vp, distance, source, rgb, stored, object_id)
-        rgb, image, object_id, source = self._render(
-            spec, vp, distance, yaw_deg, zlib.crc32(key.encode()), xy, lighting
-        )
+        rgb, image, object_id, source = self._render(spec, vp, distance, yaw_deg, key, xy, lighting)
         crop, origin = _crop(rgb, self.crop_level)
         stored = {"T_world_cam": np.asarray(image.T_world_cam, float)}
         if self.with_depth:
@@ -447,19 +446,24 @@ class ViewSource:
             self.camera if truth else None,
         )
 
-    def _arm_view(self, rig, body: int, target, vp: Viewpoint, distance: float) -> bool:
+    def _arm_view(self, rig, body: int, target, vp: Viewpoint, distance: float, key: str) -> bool:
         """Put the camera at ``vp`` with the arm (kept joint solution or inverse kinematics);
-        False when the arm cannot reach it within the tolerances."""
+        False when the arm cannot reach it within the tolerances. The view ``key`` that first
+        solved a pose is solved afresh again whenever it is rendered (so that two processes
+        rendering that view at once give the same pixels); every other view of the pose uses
+        the kept joints."""
         import pybullet
 
         from recoglib.sim.rig import viewpoint_pose
 
         T_req = viewpoint_pose(target, vp.azimuth_deg, vp.elevation_deg, distance, vp.roll_deg)
         memo = content_digest(np.round(T_req, 9), self.seed)
-        stored = cache_dir(self.cache_name, "arm") / f"{memo}.npy"
-        q = self._arm_solutions.get(memo) if self.keep_arm_solutions else None
-        if q is None and self.keep_arm_solutions and stored.is_file():
-            q = self._arm_solutions[memo] = np.load(stored)
+        stored = cache_dir(self.cache_name, "arm") / f"{memo}.npz"
+        kept = self._arm_solutions.get(memo) if self.keep_arm_solutions else None
+        if kept is None and self.keep_arm_solutions and stored.is_file():
+            with np.load(stored) as data:
+                kept = self._arm_solutions[memo] = (data["q"], str(data["first_view"]))
+        q = None if kept is None or kept[1] == key else kept[0]
         if q is not None:
             rig.set_arm(q)
             rig.step(24)  # as look_at settles
@@ -473,16 +477,18 @@ class ViewSource:
             return False
         if pose.position_error > self.max_position_error or pose.angle_error_deg > self.max_angle_error_deg:
             return False
-        if self.keep_arm_solutions:
-            self._arm_solutions[memo] = np.asarray(pose.q, dtype=float)
+        if self.keep_arm_solutions and kept is None:
+            self._arm_solutions[memo] = (np.asarray(pose.q, dtype=float), key)
             if not stored.is_file():
-                tmp = stored.with_name(f"{memo}.{os.getpid()}.tmp.npy")
-                np.save(tmp, self._arm_solutions[memo])
+                tmp = stored.with_name(f"{memo}.{os.getpid()}.tmp.npz")
+                np.savez(tmp, q=self._arm_solutions[memo][0], first_view=np.array(key))
                 tmp.replace(stored)
         return True
 
-    def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, capture_seed: int, xy, lighting):
-        """Place ``spec`` alone, at rest posture; render from the arm, or from a free camera."""
+    def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, key: str, xy, lighting):
+        """Place ``spec`` alone, at rest posture; render from the arm, or from a free camera
+        (the view's cache ``key`` seeds the sensor noise)."""
+        capture_seed = zlib.crc32(key.encode())
         rig = self.rig
         rig.reset()
         place = self.xy if xy is None else (float(xy[0]), float(xy[1]))
@@ -491,7 +497,7 @@ class ViewSource:
         if lighting is not None:
             rig.camera = dataclasses.replace(self.camera, lighting=lighting)
         try:
-            if self._arm_view(rig, body, target, vp, distance):
+            if self._arm_view(rig, body, target, vp, distance, key):
                 image = rig.capture(seed=capture_seed, right=False).left
                 source = "arm"
             else:

@@ -102,3 +102,16 @@ def test_the_kept_arm_solution_is_shared_through_the_cache(tmp_path, monkeypatch
         again = two.view(BOX, vp, 60.0, xy=(0.7, 0.1))
         assert two.rendered == 1 and len(two._arm_solutions) == 1
     assert np.array_equal(late.rgb, again.rgb) and np.array_equal(late.T_world_cam, again.T_world_cam)
+
+
+def test_the_view_that_solved_a_pose_is_solved_afresh_again(tmp_path, monkeypatch):
+    # rendering the pose's first view again (another process at the same time, a deleted cache
+    # file) must not take the kept joints, which would move its camera by a micrometre
+    monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
+    vp = Viewpoint(0.0, 35.0, distance=0.4)
+    with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as one:
+        first = one.view(BOX, vp, 0.0, xy=(0.7, 0.1))
+        (tmp_path / "views" / f"{one.key(BOX, vp, 0.0, xy=(0.7, 0.1))}.npz").unlink()
+    with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as two:
+        again = two.view(BOX, vp, 0.0, xy=(0.7, 0.1))
+    assert np.array_equal(first.rgb, again.rgb) and np.array_equal(first.T_world_cam, again.T_world_cam)
