@@ -30,7 +30,7 @@ N_SCENES = 10
 #: The live subset the chapter recomputes within its time budget: one object of each kind of
 #: segmentation outcome the chapter discusses -- a lying phone (part missing in some views), a tall
 #: bottle (background included in most), a ball and a citrus fruit (the paper's hardest look-alikes).
-LIVE_OBJECTS = ("mobile_03", "bottle_05", "ball_03", "citrus_03")
+LIVE_OBJECTS = ("mobile_03", "bottle_07", "ball_03", "citrus_03")
 
 
 def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1, names=None) -> dict:
