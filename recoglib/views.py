@@ -67,7 +67,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
 import zlib
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -75,7 +74,7 @@ from typing import Any
 
 import numpy as np
 
-from recoglib.paths import cache_dir
+from recoglib.paths import cache_dir, temporary_sibling
 
 __all__ = [
     "CACHE_VERSION",
@@ -422,7 +421,7 @@ class ViewSource:
         if self.with_truth:
             stored["segmentation"] = np.asarray(image.segmentation, np.int16)
             stored["object_id"] = np.array(object_id)
-        tmp = path.with_name(path.stem + ".tmp.npz")
+        tmp = temporary_sibling(path, ".npz")
         (np.savez_compressed if self.compress else np.savez)(
             tmp, crop=crop, origin=origin, shape=np.array(rgb.shape), source=np.array(source), **stored
         )
@@ -480,7 +479,7 @@ class ViewSource:
         if self.keep_arm_solutions and kept is None:
             self._arm_solutions[memo] = (np.asarray(pose.q, dtype=float), key)
             if not stored.is_file():
-                tmp = stored.with_name(f"{memo}.{os.getpid()}.tmp.npz")
+                tmp = temporary_sibling(stored, ".npz")
                 np.savez(tmp, q=self._arm_solutions[memo][0], first_view=np.array(key))
                 tmp.replace(stored)
         return True

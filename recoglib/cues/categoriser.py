@@ -52,7 +52,7 @@ from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from recoglib.evaluation import UNKNOWN, reject_label_for
-from recoglib.paths import cache_dir
+from recoglib.paths import cache_dir, temporary_sibling
 
 from .bow import Vocabulary
 from .catalogue import CueObject
@@ -450,7 +450,7 @@ def fit_categoriser(
         with path.open("rb") as f:
             return pickle.load(f)
     model = _fit(groups, list(unknown), params)
-    tmp = path.with_suffix(".tmp")
+    tmp = temporary_sibling(path)
     with tmp.open("wb") as f:
         pickle.dump(model, f)
     tmp.replace(path)

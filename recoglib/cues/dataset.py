@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from recoglib import rng
-from recoglib.paths import cache_dir
+from recoglib.paths import cache_dir, temporary_sibling
 
 from .catalogue import CueObject
 from .descriptors import (
@@ -328,7 +328,7 @@ def _save(path: Path, result: dict) -> None:
         arrays[f"{name}/failures"] = np.array(result["fails"][name])
     for q, values in result["quality"].items():
         arrays[f"quality/{q}"] = np.asarray(values)
-    tmp = path.with_suffix(".tmp.npz")
+    tmp = temporary_sibling(path, ".npz")
     np.savez_compressed(tmp, **arrays)
     tmp.replace(path)
 

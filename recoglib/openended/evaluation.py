@@ -33,7 +33,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import os
 from collections.abc import Sequence
 
 import numpy as np
@@ -42,7 +41,7 @@ import pandas as pd
 from recoglib.openended.distances import UNKNOWN, view_distance_matrix
 from recoglib.openended.recogniser import OpenEndedRecogniser
 from recoglib.openended.spin_image import SpinImageParams, describe_view
-from recoglib.paths import cache_dir
+from recoglib.paths import cache_dir, temporary_sibling
 from recoglib.results import load_manifest, load_results, run_parallel
 
 __all__ = [
@@ -116,7 +115,7 @@ def describe_views(views, params: SpinImageParams, cache_key: str | None = None)
                 return np.split(z["images"], z["offsets"][1:-1])
     out = [describe_view(v.points, params, v.viewpoint).images for v in views]
     if path is not None:
-        tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
+        tmp = temporary_sibling(path, ".npz")
         np.savez(
             tmp,
             images=np.concatenate(out),

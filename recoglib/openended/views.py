@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -45,7 +44,7 @@ from recoglib import rng
 from recoglib.catalogue import Field, load_catalogue
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
-from recoglib.paths import DATA_DIR, cache_dir
+from recoglib.paths import DATA_DIR, cache_dir, temporary_sibling
 from recoglib.progress import progress
 
 __all__ = [
@@ -465,7 +464,7 @@ def render_views(plans: list[ScenePlan], seed: int = 0) -> ViewSet:
         ],
         "scores": [{k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in s.items()} for s in scores],
     }
-    tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
+    tmp = temporary_sibling(path, ".npz")
     np.savez_compressed(
         tmp,
         points=np.concatenate([v.points for v in views]),

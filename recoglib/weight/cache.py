@@ -14,7 +14,7 @@ import hashlib
 import json
 from pathlib import Path
 
-from recoglib.paths import PACKAGE_DIR, cache_dir
+from recoglib.paths import PACKAGE_DIR, cache_dir, temporary_sibling
 
 __all__ = ["cached_record", "record_key", "source_digest"]
 
@@ -57,7 +57,7 @@ def cached_record(folder: str, description: dict, compute, packages=("sim", "dor
     if path.is_file():
         return json.loads(path.read_text())
     record = compute()
-    tmp = path.with_suffix(".tmp")
+    tmp = temporary_sibling(path)
     tmp.write_text(json.dumps(record, sort_keys=True))
     tmp.replace(path)
     return record
