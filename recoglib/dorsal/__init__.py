@@ -12,7 +12,8 @@
 - :mod:`recoglib.dorsal.synthetic` -- exact synthetic stereo views of a box, for tests and figures.
 - :mod:`recoglib.dorsal.figures` -- the chapter's figures (dimension errors, stereo outcomes, the
   SOS/AOS plane, its explorer, the 3D view of a stereo measurement).
-- :mod:`recoglib.dorsal.reproduce` -- the stored survey and SOS/AOS table of ``make reproduce``.
+- :mod:`recoglib.dorsal.reproduce` -- the stored survey and SOS/AOS table of ``make reproduce``
+  (not imported here: run it as a module).
 
 The chapter imports all of it from ``recoglib.dorsal``.
 """
@@ -24,6 +25,7 @@ from recoglib.dorsal.cip import (
     aos_activation,
     aos_activation_corrected,
     cip_activations,
+    cip_table,
     sort_dimensions,
     sos_activation,
     spread_table,
@@ -37,7 +39,6 @@ from recoglib.dorsal.figures import (
     plot_stereo_outcomes,
     stereo_box_figure,
 )
-from recoglib.dorsal.reproduce import cip_table
 from recoglib.dorsal.stereo_box import (
     FAILURE_REASONS,
     BoxMeasurement,

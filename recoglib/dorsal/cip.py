@@ -80,6 +80,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = [
+    "cip_table",
     "HAND_OPENING_MM",
     "sort_dimensions",
     "sos_activation",
@@ -299,3 +300,26 @@ def spread_table(
     out["nearest"] = [names[j] for j in d.argmin(axis=1)]
     out["distance"] = d.min(axis=1)
     return out
+
+
+def cip_table(boxes=None) -> pd.DataFrame:
+    """Each catalogue box: ``box``, ``kind``, true ``D1``-``D3`` (mm), ``SOS``, ``AOS`` (corrected), ``AOS_printed``."""
+    from recoglib.dorsal.survey import load_boxes
+
+    rows = []
+    for b in boxes if boxes is not None else load_boxes():
+        sos, aos = cip_activations(b.dims_mm)
+        d1, d2, d3 = (float(v) for v in b.dims_mm)
+        rows.append(
+            {
+                "box": b.name,
+                "kind": b.kind,
+                "D1": d1,
+                "D2": d2,
+                "D3": d3,
+                "SOS": float(sos),
+                "AOS": float(aos),
+                "AOS_printed": float(aos_activation(b.dims_mm)),
+            }
+        )
+    return pd.DataFrame(rows)

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from recoglib.dorsal.cip import aos_activation, cip_activations
+from recoglib.dorsal.cip import cip_table
 from recoglib.dorsal.survey import load_boxes, run_survey, sample_views
 from recoglib.results import run_parallel, write_results
 
@@ -47,27 +47,6 @@ def survey_chunk(task: tuple[int, pd.DataFrame]) -> pd.DataFrame:
     with Rig(seed=0) as rig:
         out = run_survey(rig, views, load_boxes(), xy=SURVEY_XY, seed=SURVEY_SEED + start)
     return out.assign(view=np.arange(start, start + len(out)))
-
-
-def cip_table(boxes=None) -> pd.DataFrame:
-    """Each catalogue box: ``box``, ``kind``, true ``D1``-``D3`` (mm), ``SOS``, ``AOS`` (corrected), ``AOS_printed``."""
-    rows = []
-    for b in boxes if boxes is not None else load_boxes():
-        sos, aos = cip_activations(b.dims_mm)
-        d1, d2, d3 = (float(v) for v in b.dims_mm)
-        rows.append(
-            {
-                "box": b.name,
-                "kind": b.kind,
-                "D1": d1,
-                "D2": d2,
-                "D3": d3,
-                "SOS": float(sos),
-                "AOS": float(aos),
-                "AOS_printed": float(aos_activation(b.dims_mm)),
-            }
-        )
-    return pd.DataFrame(rows)
 
 
 def main(argv=None) -> list[Path]:

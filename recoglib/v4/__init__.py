@@ -15,8 +15,8 @@ The chapter's experiment lives in :mod:`~recoglib.v4.catalogue` (objects),
 :mod:`~recoglib.v4.views` (eye-in-hand views), :mod:`~recoglib.v4.evaluation`,
 :mod:`~recoglib.v4.experiment`, :mod:`~recoglib.v4.protocol` (the protocol questions the thesis
 leaves open: what "slant" means, the deviation floor), :mod:`~recoglib.v4.figures` and
-:mod:`~recoglib.v4.reproduce` (the stored tables of ``make reproduce``); the chapter imports all
-of it from ``recoglib.v4``.
+:mod:`~recoglib.v4.stored` (the stored tables, which :mod:`~recoglib.v4.reproduce` writes
+under ``make reproduce``); the chapter imports all of it from ``recoglib.v4``.
 """
 
 from .catalogue import FIELDS as CATALOGUE_FIELDS
@@ -67,7 +67,6 @@ from .protocol import (
     outcomes_by_class,
     rebuild_all,
 )
-from .reproduce import readings_frame, stored_cells
 from .segmentation import (
     SEGMENTATION_FAILURES,
     BorderContactError,
@@ -80,6 +79,7 @@ from .segmentation import (
     segment,
     silhouette,
 )
+from .stored import readings_frame, stored_cells
 from .synthetic import validation_table
 from .views import TEST_AZIMUTH_DEG, TEST_SLANTS_DEG, View, ViewSource, slant_viewpoints, training_viewpoints
 
