@@ -11,8 +11,14 @@ NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
 # What ruff checks (tests/test_style.py, run by `make test`) and `make format` fixes.
 STYLE_PATHS := recoglib tests benchmarks notebooks
 # The same environment for `make test` (through conftest.py) and `make execute`: no progress
-# bars in stored outputs, fixed hashing, single-threaded BLAS.
-RUN_ENV := TQDM_DISABLE=1 PYTHONHASHSEED=0 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
+# bars in stored outputs, fixed hashing, single-threaded BLAS, pinned CPU kernels.
+# The same floating point on every x86-64 machine: numpy, OpenBLAS, OpenCV (and its IPP) and MKL
+# choose their kernels at AVX2 level whatever the CPU offers (recoglib/numerics.py explains why;
+# tests/test_numerics.py checks that this list is recoglib.numerics.PINNED_ENV).
+AVX512 := $(shell grep -qw avx512f /proc/cpuinfo 2>/dev/null && echo yes)
+PIN_ENV := NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR" OPENBLAS_CORETYPE=Haswell OPENBLAS_L2_SIZE=256 \
+  OPENCV_IPP=avx2 OPENCV_FOR_THREADS_NUM=1 MKL_CBWR=AVX2 $(if $(AVX512),OPENCV_CPU_DISABLE=AVX512-SKX)
+RUN_ENV := TQDM_DISABLE=1 PYTHONHASHSEED=0 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PIN_ENV)
 
 # Modules run by `make reproduce` (each `python -m <module>` writes data/results/<name>.csv and its
 # manifest through recoglib.results); a chapter with paper-scale runs adds its module here.
@@ -99,7 +105,7 @@ execute: setup
 	done
 
 lab: setup
-	$(BIN)/jupyter lab notebooks/
+	$(PIN_ENV) $(BIN)/jupyter lab notebooks/
 
 bench: setup
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python "$$b" || exit 1; done

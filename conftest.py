@@ -1,4 +1,4 @@
-"""Test-wide settings: no progress bars, fixed hashing, single-threaded BLAS.
+"""Test-wide settings: no progress bars, fixed hashing, single-threaded BLAS, pinned CPU kernels.
 
 The same variables reach the notebook kernels that nbval starts, since they inherit this
 process's environment; so a notebook under test computes exactly what `make execute` stored.
@@ -20,3 +20,10 @@ os.environ.setdefault("PYTHONHASHSEED", "0")
 # reductions give bit-identical floating point sums run after run.
 for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(var, "1")
+# The libraries' CPU kernels pinned at AVX2 level (recoglib/numerics.py), so that the notebook
+# kernels compute what was stored on any x86-64 machine; `make test` sets them before this process
+# starts, which a plain `pytest` run cannot do for its own (already loaded) numpy.
+from recoglib.numerics import pinned_environment  # noqa: E402
+
+for var, value in pinned_environment().items():
+    os.environ.setdefault(var, value)
