@@ -1,7 +1,16 @@
 """The experiments of chapter 8 shared by the paper-scale run (:mod:`recoglib.cues.reproduce`)
 and the chapter (Madry et al. 2012, sections IV-B to IV-D): the database of every object's
-views, the live subset the chapter recomputes within its time budget, the segmentation table,
-and the choice of the best integration.
+views, what the chapter recomputes live within its time budget, the segmentation table, and the
+choice of the best integration.
+
+**What the chapter recomputes live.** Rendering, segmenting and describing all 2240 views takes
+the paper-scale run about ten minutes on two cores, beyond a chapter's budget. The chapter
+renders the views of :data:`LIVE_OBJECTS` afresh (:func:`live_segmentation`) and encodes them
+with repetition 0's stored vocabularies (:func:`live_encodings`): both must equal the stored
+rows. It then reruns repetition 0 from the stored encodings of every view
+(:func:`live_repetition`: every SVM, temperature, weight search and nonlinear integration, at
+every setup), whose rates and predictions must equal the stored ones. Only the vocabularies'
+k-means and the other 136 objects' descriptors are not recomputed.
 """
 
 from __future__ import annotations
@@ -12,6 +21,8 @@ from recoglib.results import run_parallel
 
 from .catalogue import load_cue_catalogue
 from .dataset import DESCRIPTORS, ViewParams, object_views
+from .encodings import Encodings, encode_database, encodings_tables
+from .protocol import ProtocolParams, classify_repetition
 
 __all__ = [
     "LIVE_OBJECTS",
@@ -19,6 +30,8 @@ __all__ = [
     "REPETITIONS",
     "best_integration",
     "database",
+    "live_encodings",
+    "live_repetition",
     "live_segmentation",
     "segmentation_table",
 ]
@@ -55,6 +68,22 @@ def live_segmentation(params: ViewParams | None = None) -> pd.DataFrame:
     """The segmentation table (:func:`segmentation_table`) of the :data:`LIVE_OBJECTS`, rendered,
     segmented and described now if not cached (what the chapter recomputes live)."""
     return segmentation_table(database(params=params, names=LIVE_OBJECTS))
+
+
+def live_encodings(stored: Encodings, params: ViewParams | None = None) -> pd.DataFrame:
+    """The :data:`LIVE_OBJECTS`' views (rendered and described now if not cached) encoded with the
+    vocabularies of ``stored`` (:func:`recoglib.cues.load_encodings`), as rows of the stored form
+    (:func:`recoglib.cues.encodings_tables`)."""
+    live = encode_database(database(params=params, names=LIVE_OBJECTS), stored.vocabularies, stored.repetition)
+    return encodings_tables(live)[0]
+
+
+def live_repetition(stored: Encodings, params: ProtocolParams | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """``(rates, predictions)`` of the repetition of ``stored`` rerun from its encodings
+    (:func:`recoglib.cues.classify_repetition`), as the stored ``cues_rates`` and
+    ``cues_predictions`` rows of that repetition."""
+    rows, preds = classify_repetition(stored, ProtocolParams() if params is None else params)
+    return pd.DataFrame(rows), pd.DataFrame(preds)
 
 
 def best_integration(rows: pd.DataFrame):

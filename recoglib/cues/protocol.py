@@ -22,6 +22,10 @@ each nonlinear kernel trained on that set's evidences.
 
 :func:`run_repetition` returns the categorisation rate of every method and setup as rows, plus
 the Setup-50 predictions of the single cues and the integrations (for the confusion matrices).
+It runs in two stages: :func:`encode_repetition` (the vocabularies and every view's word counts,
+from the database's local descriptors) and :func:`classify_repetition` (everything after, from
+those encodings alone), so that a repetition's encodings can be stored and its second stage
+rerun without the database (:mod:`recoglib.cues.encodings`).
 """
 
 from __future__ import annotations
@@ -44,11 +48,14 @@ from .classifiers import (
     fit_temperature,
 )
 from .dataset import DESCRIPTORS, ObjectViews
+from .encodings import Encodings, encode_database
 
 __all__ = [
     "ProtocolParams",
     "Split",
+    "classify_repetition",
     "combinations",
+    "encode_repetition",
     "method_name",
     "run_repetition",
     "setup_views",
@@ -169,33 +176,10 @@ def method_name(cues: tuple[str, ...], how: str) -> str:
     return "+".join(cues) if how == "single" else f"{how}: {'+'.join(cues)}"
 
 
-def _encode(views: ObjectViews, desc: str, ks, vocab: Vocabulary) -> np.ndarray:
-    rows = []
-    for k in ks:
-        d = views.view(desc, k)
-        rows.append(vocab.encode(d) if views.failures[desc][k] == "" and len(d) else np.zeros(vocab.length))
-    return np.array(rows)
-
-
-def run_repetition(
-    database: dict[str, ObjectViews],
-    repetition: int,
-    params: ProtocolParams = ProtocolParams(),
-    keep_models: bool = False,
-):
-    """One repetition of the protocol: ``(rows, predictions)``.
-
-    ``rows``: dicts with ``repetition, setup (N), method, kind (single/linear/nonlinear), cues,
-    rule, rate, n_test, weights``. ``predictions``: dicts with ``repetition, method, true,
-    predicted`` for every Setup-50 test view (single cues and integrations). With ``keep_models``
-    a third item holds the trained system: ``{"vocabularies": {descriptor: Vocabulary},
-    "classifiers": {descriptor: ChiSquareSVM}, "integrations": {(cues, rule or kernel): model},
-    "split": Split}``.
-    """
-    objects = [v.obj for v in database.values()]
+def _sets(objects: list[CueObject], repetition: int, params: ProtocolParams):
+    """The split, the ``(object, view)`` samples of every set, and the distinct test samples."""
     split = split_objects(objects, repetition, params)
     index = {o.name: i for i, o in enumerate(sorted(objects, key=lambda o: o.name))}
-    cat_of = {o.name: o.category for o in objects}
     train_views = list(range(0, params.n_views, 2))
     half = params.n_test_views // 2
 
@@ -213,42 +197,57 @@ def run_repetition(
     }
     for s in params.setups:
         sets[f"test{s}"] = samples(split.test, s)
-    # every distinct test sample is encoded once
     test_samples = sorted({x for s in params.setups for x in sets[f"test{s}"]})
-    pos = {x: i for i, x in enumerate(test_samples)}
-    y = {name: np.array([cat_of[n] for n, _ in xs]) for name, xs in sets.items()}
-    y["test"] = np.array([cat_of[n] for n, _ in test_samples])
+    return split, sets, test_samples
 
-    evid: dict[str, dict[str, np.ndarray]] = {"val_integration": {}, "test": {}}
-    rows, preds = [], []
-    vocabularies, classifiers = {}, {}
+
+def encode_repetition(
+    database: dict[str, ObjectViews], repetition: int, params: ProtocolParams = ProtocolParams()
+) -> Encodings:
+    """The first stage of one repetition (:mod:`recoglib.cues.encodings`): per descriptor a
+    vocabulary fitted on the training objects' training views (a seeded sample of their local
+    descriptors), and the word counts of every view of every object in ``database``."""
+    objects = [v.obj for v in database.values()]
+    _, sets, _ = _sets(objects, repetition, params)
+    vocabularies = {}
     for d_i, desc in enumerate(DESCRIPTORS):
         levels = 1 if desc == "FPFH" else params.pyramid_levels
         train_desc = [database[n].view(desc, k) for n, k in sets["train"] if database[n].failures[desc][k] == ""]
-        vocab = Vocabulary.fit(
+        vocabularies[desc] = Vocabulary.fit(
             train_desc,
             params.words[desc],
             levels,
             params.vocabulary_sample,
             seed=_seed(params.seed, repetition, 3, d_i),
         )
+    return encode_database(database, vocabularies, repetition)
 
-        def enc(xs, desc=desc, vocab=vocab):
-            by_obj: dict[str, list[int]] = {}
-            for n, k in xs:
-                by_obj.setdefault(n, []).append(k)
-            out = {}
-            for n, ks in by_obj.items():
-                for k, h in zip(ks, _encode(database[n], desc, ks, vocab)):
-                    out[(n, k)] = h
-            return np.array([out[x] for x in xs])
 
-        ok = np.array([database[n].failures[desc][k] == "" for n, k in sets["train"]])
-        X_train, y_train = enc(sets["train"])[ok], y["train"][ok]
+def classify_repetition(enc: Encodings, params: ProtocolParams = ProtocolParams(), keep_models: bool = False):
+    """The second stage of one repetition, from its :class:`~recoglib.cues.Encodings`: the
+    single-cue SVMs (``C`` and temperature chosen on the single-cue validation set), every
+    integration (fitted on the integration validation set) and the rate of every method at every
+    setup. Returns what :func:`run_repetition` returns."""
+    repetition = enc.repetition
+    objects = list(enc.objects)
+    split, sets, test_samples = _sets(objects, repetition, params)
+    cat_of = {o.name: o.category for o in objects}
+    half = params.n_test_views // 2
+    # every distinct test sample is encoded once
+    pos = {x: i for i, x in enumerate(test_samples)}
+    y = {name: np.array([cat_of[n] for n, _ in xs]) for name, xs in sets.items()}
+    y["test"] = np.array([cat_of[n] for n, _ in test_samples])
+
+    evid: dict[str, dict[str, np.ndarray]] = {"val_integration": {}, "test": {}}
+    rows, preds = [], []
+    classifiers = {}
+    for desc in DESCRIPTORS:
+        ok = np.array([enc.failures[desc][x] == "" for x in sets["train"]])
+        X_train, y_train = enc.histograms(desc, sets["train"])[ok], y["train"][ok]
         X_v1, X_v2, X_test = (
-            enc(sets["val_single"]),
-            enc(sets["val_integration"]),
-            enc(test_samples),
+            enc.histograms(desc, sets["val_single"]),
+            enc.histograms(desc, sets["val_integration"]),
+            enc.histograms(desc, test_samples),
         )
         best = None
         for C in params.C_grid:
@@ -259,7 +258,7 @@ def run_repetition(
         clf = best[2]
         idx = np.searchsorted(clf.classes_, y["val_single"])
         clf.set_params(temperature=fit_temperature(clf.D(X_v1), idx))
-        vocabularies[desc], classifiers[desc] = vocab, clf
+        classifiers[desc] = clf
         evid["val_integration"][desc] = clf.predict_proba(X_v2)
         evid["test"][desc] = clf.predict_proba(X_test)
         classes = clf.classes_
@@ -301,13 +300,32 @@ def run_repetition(
                 preds += _preds(repetition, name, truth, pred)
     if keep_models:
         models = {
-            "vocabularies": vocabularies,
+            "vocabularies": dict(enc.vocabularies),
             "classifiers": classifiers,
             "integrations": {k: m for k, (_, m) in fitted.items()},
             "split": split,
         }
         return rows, preds, models
     return rows, preds
+
+
+def run_repetition(
+    database: dict[str, ObjectViews],
+    repetition: int,
+    params: ProtocolParams = ProtocolParams(),
+    keep_models: bool = False,
+):
+    """One repetition of the protocol: ``(rows, predictions)``, by :func:`encode_repetition` and
+    :func:`classify_repetition`.
+
+    ``rows``: dicts with ``repetition, setup (N), method, kind (single/linear/nonlinear), cues,
+    rule, rate, n_test, weights``. ``predictions``: dicts with ``repetition, method, true,
+    predicted`` for every Setup-50 test view (single cues and integrations). With ``keep_models``
+    a third item holds the trained system: ``{"vocabularies": {descriptor: Vocabulary},
+    "classifiers": {descriptor: ChiSquareSVM}, "integrations": {(cues, rule or kernel): model},
+    "split": Split}``.
+    """
+    return classify_repetition(encode_repetition(database, repetition, params), params, keep_models)
 
 
 def _row(rep, setup, method, kind, cues, rule, pred, truth, weights) -> dict:

@@ -7,11 +7,15 @@
    :func:`recoglib.results.run_parallel`, each worker reading the database from the cache.
 3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0.
 
-The chapter recomputes the segmentation rows of :data:`recoglib.cues.LIVE_OBJECTS` live.
+The chapter recomputes the segmentation rows and the encodings of
+:data:`recoglib.cues.LIVE_OBJECTS` live, and the second stage of repetition 0 from its stored
+encodings (:mod:`recoglib.cues.encodings`).
 
 Written to ``data/results/`` with manifests: ``cues_rates`` (rate of every method, setup and
 repetition), ``cues_predictions`` (Setup-50 test predictions, for confusion matrices),
 ``cues_segmentation`` (segmentation quality of every view against the simulator's masks),
+``cues_encodings`` and ``cues_vocabularies`` (repetition 0's vocabularies and the word counts of
+every view: the first stage of the repetition, from which the chapter reruns the second),
 ``cues_scenes`` (every candidate of the ten natural scenes, categorised by the best integration
 trained in repetition 0).
 """
@@ -28,6 +32,7 @@ from recoglib.results import load_results, run_parallel, write_results
 
 from .catalogue import load_cue_catalogue
 from .dataset import ViewParams
+from .encodings import encodings_tables
 from .experiments import (
     N_SCENES,
     REPETITIONS,
@@ -35,15 +40,20 @@ from .experiments import (
     database,
     segmentation_table,
 )
-from .protocol import ProtocolParams, run_repetition
+from .protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
 from .scenes import SceneParams, natural_scenes
 
 __all__ = ["main", "scenes"]
 
 
 def _repetition(task):
+    """``(rows, predictions, models or None, encodings tables or None)`` of one repetition; the
+    models and the stored first stage (:func:`recoglib.cues.encodings_tables`) of repetition 0 only."""
     categories, repetition, params = task
-    return run_repetition(database(categories), repetition, params, keep_models=repetition == 0)
+    enc = encode_repetition(database(categories), repetition, params)
+    if repetition == 0:
+        return (*classify_repetition(enc, params, keep_models=True), encodings_tables(enc))
+    return (*classify_repetition(enc, params), None, None)
 
 
 def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None) -> pd.DataFrame:
@@ -97,6 +107,10 @@ def main(argv=None) -> None:
     seeds = {"protocol": params.seed, "repetitions": list(range(REPETITIONS))}
     write_results("cues_rates", rows, asdict(params), seeds, elapsed)
     write_results("cues_predictions", preds, asdict(params), seeds, elapsed)
+    counts, vocabularies = out[0][3]
+    first = {"protocol": params.seed, "repetitions": [0]}
+    write_results("cues_encodings", counts, asdict(params), first, elapsed)
+    write_results("cues_vocabularies", vocabularies, asdict(params), first, elapsed)
     scenes(params, rows, out[0][2])
     print(f"database {t_db:.0f} s, repetitions {elapsed:.0f} s")
 
