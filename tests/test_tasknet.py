@@ -257,6 +257,18 @@ def test_task_blind_choice_and_success_rules():
         }
     )
     assert choose_grasp(None, disc, cands, "mug", None) == 1  # the most frequent (pos, dir) pair
+
+    class _Net:  # P(pos, dir | obcl, task): state (0, 1) the most probable
+        def query(self, variables, evidence):
+            return np.array([[0.1, 0.6], [0.2, 0.1]])
+
+    # rows 1-3 share the best state; row 1's database grasp covered the opening, rows 2 and 3 did not
+    labelled = cands.assign(
+        lifted=True, category="mug", fvol=0.8, on_handle=False, tilt_deg=5.0, face="side", coc_z=-0.01
+    ).assign(covers_opening=[False, True, False, False])
+    assert choose_grasp(_Net(), disc, labelled, "mug", "pouring") == 2  # the first that passed pouring
+    assert choose_grasp(_Net(), disc, labelled, "mug", "playing") == 1  # all pass playing: the first row
+    assert choose_grasp(_Net(), disc, labelled.assign(covers_opening=True), "mug", "pouring") == 1
     with pytest.raises(ValueError, match="unknown task"):
         choose_grasp(None, disc, cands, "mug", "juggling")
     held = {

@@ -5,7 +5,8 @@ that category (:func:`transfer_candidates`): each one's target (the box it was p
 the normalised object frame), approached face, approach tilt and preshape, transferred to the
 object by scaling with the object's largest dimension as estimated from its cloud (the diameter
 of the minimum bounding sphere). The task-aware choice takes the candidate with the highest
-``P(pos, dir | obcl, task)`` at its discretised grasp position and approach; the task-blind
+``P(pos, dir | obcl, task)`` at its discretised grasp position and approach (of the candidates
+in that state, one whose database grasp passed the task); the task-blind
 baseline the candidate whose (pos, dir) states are the most frequent among the category's
 stable grasps, whatever their task labels: where a robot that learnt only which grasps hold
 would grasp (one choice per object, whatever the task). The chosen grasp is executed on the
@@ -87,7 +88,13 @@ def transfer_candidates(grasps: pd.DataFrame, category: str) -> pd.DataFrame:
 
 def choose_grasp(net: TaskNetwork, disc: Discretiser, candidates: pd.DataFrame, category: str, task: str | None) -> int:
     """Index (row of ``candidates``) of the grasp with the highest ``P(pos, dir | obcl, task)``;
-    with ``task=None`` the task-blind choice of the module docstring. Ties go to the first row."""
+    with ``task=None`` the task-blind choice of the module docstring.
+
+    Many candidates share a (pos, dir) state and so tie. The task-aware choice breaks a tie for a
+    candidate whose own database grasp passed the task's rule (:func:`recoglib.tasknet.task_rules`),
+    so that it never takes a grasp the database itself saw fail the task while one in the same
+    state passed; the task-blind choice, which knows no task, and any tie left go to the first row.
+    """
     if task is not None and task not in TASKS:
         raise ValueError(f"unknown task {task!r}; expected one of {list(TASKS)}")
     if candidates.empty:
@@ -99,7 +106,10 @@ def choose_grasp(net: TaskNetwork, disc: Discretiser, candidates: pd.DataFrame, 
         counts = np.bincount(pair)[pair]
         return int(np.argmax(counts))
     P = net.query(["pos", "dir"], {"obcl": category, "task": task})
-    return int(np.argmax(P[s_pos, s_dir]))
+    score = P[s_pos, s_dir]
+    passed = np.array([task_rules(row)[task] for _, row in candidates.iterrows()], dtype=bool)
+    # highest P first, then a grasp that passed the task in the database, then the first row
+    return int(np.lexsort((np.arange(len(candidates)), ~passed, -score))[0])
 
 
 def execute_choice(model: GraspModel, candidate: pd.Series, diameter: float, params: GraspParams | None = None) -> dict:
