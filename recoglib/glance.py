@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib import paper
+from recoglib.evaluation import UNKNOWN
 from recoglib.paths import REPO_DIR
 from recoglib.results import load_manifest, load_results
 
@@ -312,7 +313,7 @@ def _openended_rows() -> list[Comparison]:
 
     def known_views(i: Inputs) -> float:
         counts = load_manifest("openended_sweep")["params"]["view_counts"]
-        return float(sum(v for k, v in counts.items() if k != "unknown"))
+        return float(sum(v for k, v in counts.items() if k != UNKNOWN))
 
     rows += [
         Comparison(
@@ -346,7 +347,7 @@ def _openended_rows() -> list[Comparison]:
             "06_open_ended",
             "unknown views in the openended_sweep manifest",
             lambda i: _paper_value("kasaei2015_text_results", "dataset_unknown_views"),
-            lambda i: float(load_manifest("openended_sweep")["params"]["view_counts"]["unknown"]),
+            lambda i: float(load_manifest("openended_sweep")["params"]["view_counts"][UNKNOWN]),
         ),
     ]
     return rows
