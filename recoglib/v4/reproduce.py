@@ -43,6 +43,7 @@ __all__ = [
     "stored_cells",
 ]
 
+
 def reading_table(task: tuple[str, str]) -> pd.DataFrame:
     """Table 8.1 for ``(reading name, floor name)``: fit on the training views, score that reading's views."""
     reading, floor = task
