@@ -1,5 +1,7 @@
 """The capstone's scenes, training split, grasp models, request rules and summary (recoglib.capstone)."""
 
+import tempfile
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -132,6 +134,15 @@ def test_summary_counts_each_step():
     assert s["learnt objects recognised in the next view %"] == 100.0
     assert s["weight mean abs error g"] == pytest.approx(2.0) and s["repeat request recalled %"] == 100.0
     assert s["task successful %"] == pytest.approx(100 / 3) and s["teacher calls in the next view"] == 0
+    # V4 is scored on the primitive-shaped objects only (the can, found in view 1): one right of one.
+    assert s["V4 shape right %"] == 100.0
+    # The same tables written as stored results and read back (empty cells come back as NaN).
+    with tempfile.TemporaryDirectory() as tmp:
+        objects.to_csv(Path(tmp) / "objects.csv", index=False)
+        requests.to_csv(Path(tmp) / "requests.csv", index=False)
+        back = summary(pd.read_csv(Path(tmp) / "objects.csv"), pd.read_csv(Path(tmp) / "requests.csv"))
+    assert back["V4 shape right %"] == 100.0
+    pd.testing.assert_series_equal(back, s)
 
 
 def test_look_and_resolve_unknowns_on_a_small_table():

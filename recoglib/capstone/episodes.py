@@ -197,7 +197,10 @@ def summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
     taught = objects[~objects["untaught"] & objects["found"]]
     unk1 = v1[v1["untaught"]]
     v2 = objects[(objects["view"] == 2) & objects["untaught"]]
-    shaped = objects[(objects["shape_truth"] != "") & objects["found"]]
+    # An object without a primitive shape has an empty ``shape_truth``, which a table read back
+    # from CSV holds as NaN: both mean "no shape to score".
+    has_shape = objects["shape_truth"].fillna("").astype(str) != ""
+    shaped = objects[has_shape & objects["found"]]
     first = requests[requests["request"] == 1]
     later = requests[requests["request"] > 1]
     repeat = requests[requests["request"] == 3]
