@@ -171,9 +171,25 @@ def _entry(module, name: str) -> list[str]:
     if inspect.isroutine(obj):
         return [f".. autofunction:: {full}", ""]
     lines = [f".. autodata:: {full}"]
-    if len(repr(obj)) > MAX_VALUE_CHARS:
+    relative = _repository_relative(obj)
+    if relative is not None:
+        # a path of the checkout: shown relative to the repository, never as the build's own folder
+        lines += ["   :no-value:", f"   :annotation: = {relative}"]
+    elif len(repr(obj)) > MAX_VALUE_CHARS:
         lines.append("   :no-value:")
     return [*lines, ""]
+
+
+def _repository_relative(obj) -> str | None:
+    """``<repository>/data/...`` for a path inside the checkout the book is built from, else None."""
+    if not isinstance(obj, Path):
+        return None
+    root = Path(__file__).resolve().parents[2]
+    try:
+        rel = obj.resolve().relative_to(root)
+    except ValueError:
+        return None
+    return "<repository>" if str(rel) == "." else f"<repository>/{rel.as_posix()}"
 
 
 def package_page(package_name: str) -> str:
