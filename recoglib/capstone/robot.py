@@ -13,9 +13,12 @@ sources built, trained once.
   sphere, box: box, toilet roll: cylinder), each seen from the two look poses of the capstone's
   camera (the simulator's mask gives the silhouette, as the black background does in chapter 2);
 - the task network of chapter 9 (:mod:`recoglib.tasknet`): discretiser and parameters fitted on
-  the stored grasp database ``data/results/tasknet_grasps.csv``, on the expert structure
-  (:data:`recoglib.tasknet.network.EXPERT_EDGES`, which holds the links from task and category to
-  grasp position and approach that the grasp question needs).
+  the stored grasp database ``data/results/tasknet_grasps.csv``, on the hand-drawn structure
+  (:data:`recoglib.tasknet.network.EXPERT_EDGES`: task -> category, grasp position and approach;
+  category -> position; approach -> position). This is not the network chapter 9 selects
+  (:func:`recoglib.tasknet.select_network`: hill climbing with the links of
+  :data:`recoglib.tasknet.network.GRASP_QUESTION_EDGES` kept), and it lacks the category ->
+  approach link of those.
 """
 
 from __future__ import annotations
