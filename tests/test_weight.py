@@ -1,6 +1,7 @@
 """Weight from grasping: the sensor noise model, the force-trace windows, reason codes, measured geometry."""
 
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -11,17 +12,21 @@ from recoglib.sim import ObjectSpec, Rig
 from recoglib.sim.grasp import ForceTrace, GraspPlan, WeighResult
 from recoglib.weight import (
     GRASP_FAILURES,
+    HANG_TILT_DEG,
     NO_NOISE,
+    READING_FAILURES,
     ROBOTIQ_FT300,
     FTNoiseSpec,
     Viewpoint,
     analyse_trace,
     grasp_failure_code,
+    hanging_check,
     measured_geometry,
     sensor_noise,
     weigh_object,
 )
 from recoglib.weight.cache import record_key
+from recoglib.weight.weigh import refused_reading
 
 
 def _plan():
@@ -154,3 +159,57 @@ def test_cache_key_depends_on_every_field():
     with pytest.raises(ValueError, match="JSON"):
         record_key({"x": object()})
     assert dataclasses.asdict(NO_NOISE)["force_sigma"] == 0.0
+
+
+def _lifted(force, mass, window=0.5):
+    """A lifted result whose mean tared force is ``force`` (sensor frame) and estimate ``mass``."""
+    phases = (("tare", 0.0), ("approach", 0.25), ("measure", 3.0), ("release", 3.0 + window))
+    return WeighResult(
+        lifted=True,
+        failure=None,
+        mass=mass,
+        mass_se=0.001,
+        true_mass=mass,
+        wrench=np.r_[force, 0.0, 0.0, 0.0],
+        lift_height=0.1,
+        plan=_plan(),
+        close=None,
+        trace=ForceTrace(np.linspace(0, 4, 5), np.zeros((5, 6)), phases),
+    )
+
+
+def test_a_reading_off_gravity_is_refused_as_not_hanging():
+    """The sideways part of the force read is refused beyond noise plus a 2 degree tilt: a clean
+    1.28 kg reading passes, the same weight read with 6 N sideways (chapter 5's tissue box, whose
+    squeezed contacts leave pybullet's joint reaction off gravity) does not."""
+    exact = SimpleNamespace(force_sigma=0.0, rate_hz=None)
+    noisy = SimpleNamespace(force_sigma=0.1, rate_hz=100.0)
+    weight = 1.28 * 9.81
+    assert hanging_check(_lifted([0.04, 0.0, weight], 1.28), exact) is None
+    tilt = np.sin(np.radians(HANG_TILT_DEG)) * weight  # the tilt allowance alone
+    assert hanging_check(_lifted([0.99 * tilt, 0.0, weight], 1.28), exact) is None
+    assert hanging_check(_lifted([1.01 * tilt, 0.0, weight], 1.28), exact).code == "load_not_hanging"
+    # the noise's allowance: 3.72 standard errors of the tared mean over 50 + 25 readings
+    se = 0.1 * np.sqrt(1 / 50 + 1 / 25)
+    assert hanging_check(_lifted([0.99 * tilt + 3.6 * se, 0.0, weight], 1.28), noisy) is None
+    assert hanging_check(_lifted([1.01 * tilt + 3.8 * se, 0.0, weight], 1.28), noisy).code == "load_not_hanging"
+    bad = hanging_check(_lifted([5.95, -2.01, 12.09], 12.09 / 9.81), noisy)
+    assert bad.code == "load_not_hanging" and bad.details["sideways_N"] == pytest.approx(np.hypot(5.95, 2.01))
+    assert "load_not_hanging" in READING_FAILURES
+    refused = refused_reading(_lifted([6.0, 0.0, weight], 1.28), bad)
+    assert not refused.lifted and refused.mass is None and grasp_failure_code(refused) == "load_not_hanging"
+    assert hanging_check(_result("not_lifted"), noisy) is None  # nothing lifted, nothing to check
+
+
+def test_still_force_spread_follows_the_noise():
+    """The settling rule's allowance: 0 for the exact sensor, the chi-square 95 % bound of a
+    sample standard deviation over the window's independent readings for a noisy one."""
+    with Rig(seed=0) as rig:
+        assert rig.ft.still_force_spread(0.1) == 0.0
+        with sensor_noise(rig, ROBOTIQ_FT300) as ft:
+            spread = ft.still_force_spread(0.1)  # 10 readings at 100 Hz
+            assert spread == pytest.approx(0.1 * np.sqrt(16.918978 / 9), rel=1e-6)
+            draws = np.random.default_rng(0).standard_normal((20000, 10)) * 0.1
+            assert np.mean(draws.std(axis=1) < spread) == pytest.approx(0.95, abs=0.01)
+        with pytest.raises(ValueError, match="seconds"):
+            rig.ft.still_force_spread(0.0)

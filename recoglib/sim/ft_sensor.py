@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
+from scipy.stats import chi2
 
 __all__ = ["FTSensorSpec", "ForceTorqueSensor", "WRIST_FT", "GRAVITY"]
 
@@ -92,6 +93,26 @@ class ForceTorqueSensor:
         p.enableJointForceTorqueSensor(body, joint_index, True, physicsClientId=client_id)
         self.child_link = joint_index
         self.baseline = np.zeros(6)
+
+    #: Standard deviation of the noise on each force axis of one reading (N): none for the
+    #: simulator's exact joint reaction (a noisy sensor, :mod:`recoglib.weight.noise`, has its own).
+    force_sigma: float = 0.0
+    #: Independent readings per second: None for the exact sensor (one per simulation step).
+    rate_hz: float | None = None
+
+    def still_force_spread(self, seconds: float, confidence: float = 0.95) -> float:
+        """The largest standard deviation (N) of one force axis that the sensor's noise alone gives
+        over ``seconds`` with probability ``confidence``: 0 for the exact sensor; for a noisy one
+        ``sigma * sqrt(chi2_q(k - 1) / (k - 1))`` over the ``k`` independent readings in the window
+        (the upper quantile of a sample standard deviation of white Gaussian noise)."""
+        if not (np.isfinite(seconds) and seconds > 0):
+            raise ValueError(f"seconds must be positive, got {float(seconds)}")
+        if not (0.0 < confidence < 1.0):
+            raise ValueError(f"confidence must lie in (0, 1), got {float(confidence)}")
+        if self.force_sigma == 0.0 or self.rate_hz is None:
+            return 0.0
+        k = max(2, int(np.floor(seconds * self.rate_hz + 1e-9)))
+        return float(self.force_sigma * np.sqrt(chi2.ppf(confidence, k - 1) / (k - 1)))
 
     def read_raw(self) -> np.ndarray:
         """The wrench the load exerts on the sensor, sensor frame, without tare (N, N*m)."""

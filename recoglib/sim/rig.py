@@ -77,7 +77,8 @@ forward at the table; also the posture the inverse kinematics pulls the redundan
 
 SETTLED_FORCE_STD = 0.01
 """The load counts as settled once the force along gravity varies by less than this (N, standard
-deviation over 0.1 s): a gram's weight."""
+deviation over 0.1 s: a gram's weight) plus what the sensor's own noise gives a still load
+(:meth:`~recoglib.sim.ft_sensor.ForceTorqueSensor.still_force_spread`; none for the exact sensor)."""
 
 DEFAULT_CHECKS = GraspChecks()
 """The outcome checks :meth:`Rig.grasp_lift_weigh` uses unless given others."""
@@ -822,12 +823,15 @@ class Rig:
         )
 
     def _settle_load(self, settle: float, max_settle: float) -> None:
-        """Let the world run ``settle`` s, then up to ``max_settle`` s more until the load hangs still
-        (the force along gravity varies by less than :data:`SETTLED_FORCE_STD` over 0.1 s)."""
+        """Let the world run ``settle`` s, then up to ``max_settle`` s more until the load hangs still:
+        the force along gravity varies over 0.1 s by less than :data:`SETTLED_FORCE_STD` plus the
+        spread the sensor's noise alone gives (95 % of still windows), so a noisy sensor does not
+        wait out ``max_settle`` on a load that hangs still."""
         self.step(self._steps(settle))
+        still = SETTLED_FORCE_STD + self.ft.still_force_spread(0.1)
         for _ in range(int(np.ceil(max_settle / 0.1))):
             _, block = self.ft.average(self.step, self._steps(0.1))
-            if np.std(block[:, :3] @ self.ft.gravity_in_sensor()) < SETTLED_FORCE_STD:
+            if np.std(block[:, :3] @ self.ft.gravity_in_sensor()) < still:
                 break
 
     def _steps(self, seconds: float) -> int:

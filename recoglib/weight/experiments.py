@@ -31,7 +31,14 @@ from recoglib.sim import ObjectSpec, Rig
 from recoglib.views import Viewpoint
 from recoglib.weight.cache import cached_record
 from recoglib.weight.noise import ROBOTIQ_FT300, FTNoiseSpec, sensor_noise
-from recoglib.weight.weigh import LOOK_DISTANCE, grasp_failure_code, look_and_measure, weigh_object
+from recoglib.weight.weigh import (
+    LOOK_DISTANCE,
+    grasp_failure_code,
+    hanging_check,
+    look_and_measure,
+    refused_reading,
+    weigh_object,
+)
 
 __all__ = [
     "CANONICAL_VIEWPOINTS",
@@ -136,6 +143,9 @@ def _run(trial: Trial) -> dict:
                 if m.ok:
                     approach = plan_approach(m).approach
                     result = rig.grasp_lift_weigh(obj, approach=approach, seed=trial.seed, **_grasp_kwargs(trial))
+                    leaning = hanging_check(result, rig.ft)
+                    if leaning is not None:
+                        result = refused_reading(result, leaning)
                     attempts, code = 1, grasp_failure_code(result)
     true_mass = float(trial.spec.true_mass)
     mass = None if result is None or not result.lifted else float(result.mass)

@@ -126,6 +126,8 @@ class NoisyForceTorqueSensor(ForceTorqueSensor):
         self.child_link = sensor.child_link
         self.baseline = sensor.baseline.copy()
         self.spec = spec
+        self.force_sigma = float(spec.force_sigma)
+        self.rate_hz = float(spec.rate_hz)
         self.clock = clock
         self._gen = recoglib.rng(seed)
         self._tick: int | None = None

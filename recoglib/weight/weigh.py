@@ -22,27 +22,35 @@ needed and why.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from recoglib.dorsal import BoxMeasurement, measure_box_stereo, plan_approach
-from recoglib.failures import register_codes
+from recoglib.failures import Failure, register_codes
+from recoglib.sim.ft_sensor import GRAVITY
 from recoglib.sim.grasp import GRASP_FAILURES, ObjectGeometry, WeighResult
 from recoglib.sim.kinematics import ReachError
 from recoglib.views import Viewpoint
 
 __all__ = [
     "GRASP_FAILURES",
+    "HANG_TILT_DEG",
+    "HANG_Z",
     "LOOK_DISTANCE",
+    "READING_FAILURES",
+    "TARE_SECONDS",
     "VIEW_REFUSALS",
     "Viewpoint",
     "WeighAttempt",
     "WeighOutcome",
     "grasp_failure_code",
     "grasp_measured",
+    "hanging_check",
     "look_and_measure",
     "measured_geometry",
+    "refused_reading",
     "weigh_object",
 ]
 
@@ -55,6 +63,99 @@ VIEW_REFUSALS = register_codes(
 """Reason code (registered in :mod:`recoglib.failures`) of a viewpoint refused before any image
 (measurement refusals use the stereo
 codes of :data:`recoglib.dorsal.FAILURE_REASONS`)."""
+
+READING_FAILURES = register_codes(
+    "weighing",
+    {
+        "load_not_hanging": "the force read is not along gravity: its sideways part exceeds what the sensor's noise "
+        "and a small tilt explain, so something besides gravity acts on the held load and the reading is "
+        "not its weight",
+    },
+)
+"""Reason code of a lift whose reading is refused as a weight (:func:`hanging_check`)."""
+
+HANG_TILT_DEG = 2.0
+"""Largest angle (deg) between the mean force read and gravity that a freely hanging, still load
+is allowed: the tare and the reading are taken at nearly, not exactly, the same orientation of
+the hand, whose own weight then leaves a small sideways part. A stated tolerance, set once for
+the procedure (not fitted to any result)."""
+
+HANG_Z = 3.72
+"""Multiple of the noise's standard error that the sideways force may reach by chance: the
+99.9 % quantile of a Rayleigh variable (the length of a two-dimensional Gaussian error),
+``sqrt(-2 ln 0.001)``."""
+
+TARE_SECONDS = 0.25
+"""Length (s) of the tare :meth:`recoglib.sim.rig.Rig.grasp_lift_weigh` takes before the approach."""
+
+
+def hanging_check(result: WeighResult, sensor) -> Failure | None:
+    r"""Is the lifted load hanging freely? None if so, else a ``load_not_hanging`` failure.
+
+    A still load that hangs from the hand pulls the wrist only along gravity, so the mean tared
+    force ``F`` (sensor frame) has no sideways part but noise. With ``W = m g`` the part along
+    gravity (``m`` the estimate), the sideways part is ``L = sqrt(|F|^2 - W^2)``, and it is refused
+    when
+
+    .. math:: L > z\,\sigma \sqrt{1/k_w + 1/k_t} + \sin(\theta_{max})\,|F|
+
+    with ``sigma`` the sensor's force noise per reading, ``k_w`` and ``k_t`` its independent
+    readings in the window and in the tare, ``z`` :data:`HANG_Z` and ``theta_max``
+    :data:`HANG_TILT_DEG`. Only what the robot reads is used (the wrench and its own sensor's
+    datasheet), never the simulator's contacts.
+
+    Parameters
+    ----------
+    result : WeighResult
+        A lift of :meth:`~recoglib.sim.rig.Rig.grasp_lift_weigh` (one that did not lift passes).
+        The measuring window's length is read from its trace (the ``measure`` phase).
+    sensor : ForceTorqueSensor
+        The rig's wrist sensor that read it (``rig.ft``: its ``force_sigma`` and ``rate_hz``).
+
+    Returns
+    -------
+    Failure or None
+        ``load_not_hanging`` (details: ``sideways_N``, ``bound_N``) when the reading is refused.
+    """
+    if not isinstance(result, WeighResult):
+        raise ValueError(f"result must be a WeighResult, got {type(result).__name__}")
+    if not result.lifted or result.wrench is None:
+        return None
+    window = _measure_seconds(result.trace)
+    force = np.asarray(result.wrench, dtype=float)[:3]
+    along = float(result.mass) * GRAVITY
+    total = float(np.linalg.norm(force))
+    sideways = float(np.sqrt(max(total**2 - along**2, 0.0)))
+    sigma, rate = float(sensor.force_sigma), sensor.rate_hz
+    se = 0.0
+    if sigma > 0 and rate is not None:
+        k_w, k_t = (max(1, int(np.floor(t * float(rate) + 1e-9))) for t in (window, TARE_SECONDS))
+        se = sigma * np.sqrt(1.0 / k_w + 1.0 / k_t)
+    bound = HANG_Z * se + np.sin(np.radians(HANG_TILT_DEG)) * total
+    if sideways <= bound:
+        return None
+    return Failure(
+        "load_not_hanging",
+        f"the force read leans {np.degrees(np.arctan2(sideways, along)):.1f} deg off gravity "
+        f"({sideways:.2f} N sideways against at most {bound:.2f} N for a load hanging freely): not a weight",
+        {"sideways_N": sideways, "bound_N": float(bound)},
+    )
+
+
+def _measure_seconds(trace) -> float:
+    """Length (s) of the trace's ``measure`` phase (to the next phase, or to the trace's end)."""
+    names = [name for name, _ in trace.phases]
+    if "measure" not in names:
+        raise ValueError(f"the force trace has no 'measure' phase (phases: {names})")
+    i = names.index("measure")
+    start = trace.phases[i][1]
+    end = trace.phases[i + 1][1] if i + 1 < len(names) else float(trace.time[-1])
+    return float(end - start)
+
+
+def refused_reading(result: WeighResult, failure: Failure) -> WeighResult:
+    """``result`` as a lift that did not weigh the object, for ``failure``: no mass, no wrench."""
+    return dataclasses.replace(result, lifted=False, failure=failure, mass=None, mass_se=None, wrench=None)
 
 
 LOOK_DISTANCE = 0.5
@@ -201,6 +302,9 @@ def weigh_object(rig, obj, target, viewpoints, max_attempts: int = 3, seed: int 
         approach = plan.approach if kind == plan.kind else kind
         measurement = m
         result = grasp_measured(rig, obj, m, approach=approach, seed=seed, **grasp_kwargs)
+        leaning = hanging_check(result, rig.ft)
+        if leaning is not None:
+            result = refused_reading(result, leaning)
         attempts.append(WeighAttempt(vp_index, kind, grasp_failure_code(result), result.mass))
         if result.lifted:
             break
