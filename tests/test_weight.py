@@ -3,6 +3,7 @@
 import dataclasses
 from types import SimpleNamespace
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
@@ -22,6 +23,7 @@ from recoglib.weight import (
     grasp_failure_code,
     hanging_check,
     measured_geometry,
+    plot_weighing,
     sensor_noise,
     weigh_object,
 )
@@ -150,6 +152,13 @@ def test_trace_windows_and_weight_of_a_real_grasp():
     assert ana.still_at is not None and ana.window("lift")[1] <= ana.still_at <= ana.window("measure")[1]
     with pytest.raises(ValueError, match="no measurement window"):
         analyse_trace(_result("out_of_reach"))
+    # the figure: the whole trace, and the plateau close up at +-0.5 N around the estimate
+    fig = plot_weighing(ana, spec.true_mass)
+    whole, plateau = fig.axes
+    assert plateau.get_ylim() == pytest.approx((ana.mass * 9.81 - 0.5, ana.mass * 9.81 + 0.5))
+    assert plateau.get_xlim()[0] == pytest.approx(ana.window("settle")[0])
+    assert whole.get_ylim()[1] - whole.get_ylim()[0] > 1.0 and whole.get_xlabel() == "time from the tare (s)"
+    plt.close(fig)
 
 
 def test_cache_key_depends_on_every_field():

@@ -15,14 +15,18 @@
 
 from recoglib.loc.classifiers import TABLE_8_3_CLASSIFIERS, make_classifier
 from recoglib.loc.evaluation import (
+    CAMERA_ERROR_SEEDS,
+    FITTED_ROWS,
     answer_rates,
     camera_error_sweep,
     confused_pairs,
     cross_val_answers,
     cross_val_deviations,
     feature_matrix,
+    fit_camera_error,
     rates_over_n,
     table_8_2,
+    table_8_2_over_seeds,
     table_8_3,
 )
 from recoglib.loc.figures import object_colours, plot_feature_space, plot_rates_over_n, plot_tolerance
@@ -69,12 +73,15 @@ __all__ = [
     "LocObject",
     "SampleProtocol",
     "answer_rates",
+    "CAMERA_ERROR_SEEDS",
+    "FITTED_ROWS",
     "camera_error_sweep",
     "collect_samples",
     "confused_pairs",
     "cross_val_answers",
     "cross_val_deviations",
     "feature_matrix",
+    "fit_camera_error",
     "grip_force",
     "incremental_run",
     "load_loc_catalogue",
@@ -93,6 +100,7 @@ __all__ = [
     "sample_trial",
     "stream_rates",
     "table_8_2",
+    "table_8_2_over_seeds",
     "table_8_3",
     "take_samples",
     "tolerance_answers",

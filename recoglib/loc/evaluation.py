@@ -23,13 +23,17 @@ from recoglib.loc.samples import FEATURE_SETS, with_camera_error
 
 __all__ = [
     "answer_rates",
+    "CAMERA_ERROR_SEEDS",
+    "FITTED_ROWS",
     "camera_error_sweep",
     "confused_pairs",
     "cross_val_answers",
     "cross_val_deviations",
     "feature_matrix",
+    "fit_camera_error",
     "rates_over_n",
     "table_8_2",
+    "table_8_2_over_seeds",
     "table_8_3",
 ]
 
@@ -161,34 +165,81 @@ def confused_pairs(y_true, y_pred, reject_label=UNCERTAIN) -> pd.DataFrame:
     )
 
 
+FITTED_ROWS = ("SOS, AOS", "D1, D2, D3")
+"""The rows of Table 8.2 (at ``n = 3``) the camera error is fitted to (:func:`fit_camera_error`):
+their correct rates are fits, every other cell of Tables 8.2 and 8.3 a prediction."""
+
+CAMERA_ERROR_SEEDS = (0, 1, 2, 3, 4)
+"""Seeds of the camera error's draws over which the fit and the tables are averaged."""
+
+
 def camera_error_sweep(
     samples: pd.DataFrame,
     scale_sigmas,
     rel_sigmas,
     target=None,
     n: float = 3.0,
-    seed: int = 0,
+    seeds=(0,),
     folds: int = 5,
 ) -> pd.DataFrame:
     """Percent correct of eq. 8.5 with SOS, AOS and with D1-D3, for samples given a camera error.
 
-    For every pair ``(scale_sigma, rel_sigma)`` the samples pass through
-    :func:`recoglib.loc.samples.with_camera_error` (seed ``seed``) and are scored at tolerance
-    ``n``. ``target`` (optional) is ``{"SOS, AOS": C, "D1, D2, D3": C}``; the column
-    ``distance`` is then the root-mean-square gap to it (percentage points).
+    For every pair ``(scale_sigma, rel_sigma)`` and every seed of ``seeds`` the samples pass
+    through :func:`recoglib.loc.samples.with_camera_error` and are scored at tolerance ``n``; a
+    row holds the mean over the seeds (columns ``"SOS, AOS"``, ``"D1, D2, D3"``) and the standard
+    deviation across them (``"... sd"``, 0 for one seed). ``target`` (optional) is
+    ``{"SOS, AOS": C, "D1, D2, D3": C}``; the column ``distance`` is then the root-mean-square gap
+    of the means to it (percentage points).
     """
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed")
     rows = []
     for sc in scale_sigmas:
         for rel in rel_sigmas:
-            noisy = with_camera_error(samples, rel, sc, seed=seed)
+            rates = {name: [] for name in FITTED_ROWS}
+            for seed in seeds:
+                noisy = with_camera_error(samples, rel, sc, seed=seed)
+                for name in FITTED_ROWS:
+                    X, y = feature_matrix(noisy, FEATURE_SETS[name])
+                    pred = cross_val_answers(LinearToleranceClassifier(n=n), X, y, folds, seed)
+                    rates[name].append(answer_rates(y, pred)["C"])
             row = {"scale_sigma": float(sc), "rel_sigma": float(rel)}
-            for name in ("SOS, AOS", "D1, D2, D3"):
-                X, y = feature_matrix(noisy, FEATURE_SETS[name])
-                row[name] = answer_rates(
-                    y,
-                    cross_val_answers(LinearToleranceClassifier(n=n), X, y, folds, seed),
-                )["C"]
+            row.update({name: float(np.mean(v)) for name, v in rates.items()})
+            row.update({f"{name} sd": float(np.std(v, ddof=1)) if len(v) > 1 else 0.0 for name, v in rates.items()})
             if target is not None:
                 row["distance"] = float(np.sqrt(np.mean([(row[k] - float(v)) ** 2 for k, v in target.items()])))
             rows.append(row)
     return pd.DataFrame(rows)
+
+
+def fit_camera_error(samples: pd.DataFrame, target, scale_sigmas, rel_sigmas, seeds=CAMERA_ERROR_SEEDS):
+    """The camera error whose mean correct rates over ``seeds`` come nearest ``target`` (a fit).
+
+    Returns ``(camera, sweep, on_edge)``: ``camera`` the chosen ``{"rel_sigma", "scale_sigma"}``,
+    ``sweep`` the table of :func:`camera_error_sweep`, and ``on_edge`` whether the optimum lies
+    on the border of the grid (then the grid does not contain the best fit).
+    """
+    scale_sigmas, rel_sigmas = sorted(float(v) for v in scale_sigmas), sorted(float(v) for v in rel_sigmas)
+    if target is None or set(target) != set(FITTED_ROWS):
+        raise ValueError(f"target must give the correct rates of {list(FITTED_ROWS)}, got {target!r}")
+    sweep = camera_error_sweep(samples, scale_sigmas, rel_sigmas, target=target, seeds=seeds)
+    best = sweep.loc[sweep["distance"].idxmin()]
+    camera = {"rel_sigma": float(best.rel_sigma), "scale_sigma": float(best.scale_sigma)}
+    on_edge = (camera["scale_sigma"] in (scale_sigmas[0], scale_sigmas[-1]) and camera["scale_sigma"] != 0.0) or camera[
+        "rel_sigma"
+    ] in (rel_sigmas[0], rel_sigmas[-1])
+    return camera, sweep, bool(on_edge)
+
+
+def table_8_2_over_seeds(samples: pd.DataFrame, camera, seeds=CAMERA_ERROR_SEEDS, ns=(3.0, 2.0)) -> pd.DataFrame:
+    """Table 8.2 (:func:`table_8_2`) for the samples given the camera error ``camera``, once per
+    seed of ``seeds``: the mean of C, W and U over the seeds and their standard deviation
+    (``C sd``, ``W sd``, ``U sd``), and whether the cell's C is fitted (:data:`FITTED_ROWS` at
+    ``n = 3``) or predicted."""
+    tables = [table_8_2(with_camera_error(samples, seed=int(seed), **camera), ns=ns, seed=int(seed)) for seed in seeds]
+    both = pd.concat(tables, ignore_index=True)
+    grouped = both.groupby(["feature_set", "n"], sort=False)[["C", "W", "U"]]
+    out = grouped.mean().join(grouped.std(ddof=1).add_suffix(" sd")).reset_index()
+    out["C is"] = np.where(out["feature_set"].isin(FITTED_ROWS) & (out["n"] == 3), "fitted", "predicted")
+    return out

@@ -9,7 +9,7 @@ procedure of thesis section 8.4.3.
   retry from another approach; failures by reason code.
 - :mod:`recoglib.weight.experiments` -- the chapter's repeated-grasp experiments, cached on disk,
   and the measured spread of the estimate.
-- :mod:`recoglib.weight.figures` -- the force trace with its windows.
+- :mod:`recoglib.weight.figures` -- the force trace with its windows, whole and close up.
 
 ``Viewpoint`` is the shared :class:`recoglib.views.Viewpoint`; ``GRASP_FAILURES``,
 ``grip_capacity`` and ``hand_opening`` are the rig's (:mod:`recoglib.sim.grasp`), exported here
@@ -29,7 +29,7 @@ from recoglib.weight.experiments import (
     weigh_trial,
     weighing_spread,
 )
-from recoglib.weight.figures import plot_force_trace
+from recoglib.weight.figures import plot_force_trace, plot_weighing
 from recoglib.weight.noise import (
     NO_NOISE,
     ROBOTIQ_FT300,
@@ -82,6 +82,7 @@ __all__ = [
     "look_and_measure",
     "measured_geometry",
     "plot_force_trace",
+    "plot_weighing",
     "repeat_trials",
     "run_trials",
     "sensor_noise",
