@@ -96,12 +96,19 @@ def test_reason_codes_come_from_the_rig():
         grasp_failure_code("slipping")
 
 
-def test_the_planner_refuses_a_block_too_heavy_for_the_grip():
+def test_a_block_too_heavy_for_the_grip_is_found_by_lifting_it():
+    """The rig's planner refuses a block heavier than the grip holds when told its mass; the
+    weighing robot, which does not know it, tries the lift and the block does not come up."""
     from recoglib.weight.experiments import Trial, weigh_once
 
     heavy = ObjectSpec("lead_block", shape="box", size=(0.12, 0.08, 0.06), mass=14.0, color=(0.9, 0.9, 0.8, 1.0))
+    with Rig(seed=5) as rig:
+        obj = rig.add_object(heavy, (0.55, 0.0), yaw=0.3)
+        told = rig.grasp_lift_weigh(obj)
+    assert told.failure.code == "too_heavy" and told.trace.time.size == 0
     out = weigh_once(Trial(heavy, yaw_deg=20.0, seed=5, noise=NO_NOISE))
-    assert not out.ok and out.code == "too_heavy" and out.result.trace.time.size == 0
+    assert not out.ok and out.code in ("not_lifted", "slipping") and out.result.trace.time.size > 0
+    assert all(a.code != "too_heavy" for a in out.attempts)
 
 
 def test_measured_geometry_uses_the_measurement_not_the_truth():

@@ -921,6 +921,7 @@ class Rig:
         checks: GraspChecks = DEFAULT_CHECKS,
         geometry: ObjectGeometry | None = None,
         spread: float | None = None,
+        known_mass: bool = True,
     ) -> WeighResult:
         """Grasp ``obj``, lift it ``lift`` m, and weigh it with the wrist sensor.
 
@@ -944,7 +945,9 @@ class Rig:
         ``geometry`` plans the grasp on this :class:`ObjectGeometry` (world frame) instead of the
         object's bounding box, e.g. on one box of a box decomposition of the object (the grasp
         then closes on that part); ``spread`` (rad) sets the hand's preshape (None: the planner's
-        choice, see :func:`~recoglib.sim.grasp.plan_grasp`).
+        choice, see :func:`~recoglib.sim.grasp.plan_grasp`). ``known_mass=False`` plans as a robot
+        that has not yet lifted the object: the ``too_heavy`` check, which needs the object's mass, is
+        skipped, and a load too heavy for the grip shows in the lift instead (it slips or drops).
         """
         _check_weigh_timing(lift, settle, window, max_settle, self.dt)
         geom, body, true_mass, friction = self._grasp_target(obj)
@@ -956,7 +959,14 @@ class Rig:
         self.hand.set_angles(spread=0.0, proximal=0.0)
         try:
             plan, *paths = self._plan_reachable(
-                geom, approach, lift, seed, () if body is None else (body,), true_mass, friction, spread
+                geom,
+                approach,
+                lift,
+                seed,
+                () if body is None else (body,),
+                true_mass if known_mass else None,
+                friction,
+                spread,
             )
         except GraspRefused as exc:
             return WeighResult(

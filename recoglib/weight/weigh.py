@@ -11,8 +11,10 @@ vision. :func:`weigh_object` does the same on the rig:
    grasp planner sees the *measured* box (:func:`measured_geometry`), never the simulator's true
    pose -- :func:`grasp_measured` hands that geometry to the rig;
 3. the rig grasps, lifts and weighs (:meth:`~recoglib.sim.rig.Rig.grasp_lift_weigh`); a failed
-   grasp carries the rig's reason code (:data:`recoglib.sim.grasp.GRASP_FAILURES`; an object the
-   hand cannot take is refused before the arm moves, ``too_wide`` or ``too_heavy``)
+   grasp carries the rig's reason code (:data:`recoglib.sim.grasp.GRASP_FAILURES`; an object wider
+   than the hand opens is refused before the arm moves, ``too_wide``; its mass the robot does not
+   know before the lift, so an object too heavy for the grip slips or drops in the lift); a
+   reading whose force is not along gravity is refused (``load_not_hanging``, :func:`hanging_check`)
    and retried after a fresh look from the next viewpoint, with the other approach kind
    (from the side if it came from above, and the reverse), then the measured one again.
 
@@ -188,11 +190,14 @@ def grasp_measured(rig, obj, measurement: BoxMeasurement, approach=None, **kwarg
     """``rig.grasp_lift_weigh(obj, ...)`` with the grasp planned on the measured box.
 
     ``approach`` defaults to :func:`recoglib.dorsal.plan_approach`'s vector for the measurement;
-    other keyword arguments go to ``grasp_lift_weigh``.
+    other keyword arguments go to ``grasp_lift_weigh``. The plan uses only what the robot knows
+    before the lift: the measured box, not the simulator's mass (``known_mass=False``, so an object
+    too heavy for the grip is found by lifting it, as the weight chapter shows).
     """
     geometry = measured_geometry(measurement)
     if approach is None:
         approach = plan_approach(measurement).approach
+    kwargs.setdefault("known_mass", False)  # the robot weighs the object because it does not know its mass
     return rig.grasp_lift_weigh(obj, approach=approach, geometry=geometry, **kwargs)
 
 
