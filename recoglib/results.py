@@ -2,28 +2,48 @@
 
 A chapter notebook must execute in about 4 minutes on one core from an empty cache. Work beyond
 that (a 96-run parameter sweep, thousands of rendered views, a grasp database) is a module
-``recoglib/<pkg>/reproduce.py`` with a ``main()``, run by ``make reproduce`` (the Makefile's
-``REPRODUCE`` list), which:
+``recoglib/<pkg>/reproduce.py`` run by ``make reproduce``. This module is the one home of what
+such a run stores:
 
-1. runs its tasks with :func:`run_parallel` -- joblib over all cores by default; the same call
-   goes to a Dask cluster under ``joblib.parallel_config(backend="dask")`` with a
-   ``distributed.Client`` open;
-2. writes them with :func:`write_results` to ``data/results/<name>.csv`` plus
-   ``<name>.manifest.json`` (parameters, seeds, package versions, elapsed seconds).
+- :data:`STORED_RESULTS`, the registry: every stored result's name, the module that produces
+  it, the chapter that reads it and what it holds. ``make reproduce`` runs the registry's
+  modules (``python -m recoglib.results --modules``), :func:`load_results` and
+  :func:`write_results` refuse a name it does not know, and the results-at-a-glance page
+  (:mod:`recoglib.book.glance`) lists the ones it reads from it.
+- One command line for every reproduce module (:func:`reproduce_parser`, :func:`reproduce`):
+  ``--jobs N`` (joblib workers, -1 = all cores, the default) and ``--scheduler ADDRESS`` (the
+  tasks go to a Dask cluster under ``joblib.parallel_config(backend="dask")`` with a
+  ``distributed.Client``), plus the module's own options; ``main(argv=None)`` returns the paths
+  it wrote.
+- :func:`run_parallel` runs the tasks (joblib, or the Dask cluster of the session).
+- :func:`write_results` writes ``data/results/<name>.csv`` and ``<name>.manifest.json``
+  atomically; the manifest records the parameters and seeds, the rows, columns and the sha256
+  of the CSV's bytes, the code's commit (:func:`code_commit`), the workers and the backend, and
+  the installed distributions of ``requirements.txt`` (:func:`package_versions`).
+- :func:`load_results` reads a stored table and checks it against its manifest (a CSV edited,
+  cut short or missing a column is refused with the file and the mismatch named).
 
-The chapter then reads them with :func:`load_results` (a clear error says to run
-``make reproduce`` if they are missing), re-computes a named, seeded subset live, and checks it
-with :func:`assert_matches_stored`, so a stale stored result fails the chapter's test.
+The chapter re-computes a named, seeded subset live and checks it with
+:func:`assert_matches_stored`, so a stale stored result fails the chapter's test.
 """
 
 from __future__ import annotations
 
+import argparse
+import contextlib
+import contextvars
+import hashlib
+import io
 import json
 import math
 import os
 import platform
+import re
+import subprocess
+import sys
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -31,36 +51,175 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from recoglib.paths import DATA_DIR
+from recoglib.paths import DATA_DIR, REPO_DIR, temporary_sibling
 from recoglib.progress import progress
 from recoglib.validation import plain
 
 __all__ = [
+    "NOT_RECORDED",
     "RESULTS_DIR",
-    "run_parallel",
-    "write_results",
-    "load_results",
-    "load_manifest",
+    "STORED_RESULTS",
+    "StoredResult",
     "assert_matches_stored",
+    "code_commit",
+    "load_manifest",
+    "load_results",
     "package_versions",
+    "parallel_session",
+    "reproduce",
+    "reproduce_modules",
+    "reproduce_parser",
+    "result_paths",
+    "run_parallel",
+    "stored_result",
+    "upgrade_manifests",
+    "write_results",
 ]
 
 #: Where stored results live (tracked by git, unlike the cache). ``RECOGLIB_RESULTS`` overrides it.
 RESULTS_DIR = DATA_DIR / "results"
 
-#: Packages whose versions every manifest records.
-_PACKAGES = (
-    "recoglib",
-    "numpy",
-    "scipy",
-    "pandas",
-    "scikit-learn",
-    "pybullet",
-    "open3d",
-    "opencv-python",
-    "pgmpy",
-    "joblib",
+#: What a manifest says for a field the run that wrote it did not record.
+NOT_RECORDED = "not recorded"
+
+
+@dataclass(frozen=True)
+class StoredResult:
+    """One stored result of the registry :data:`STORED_RESULTS`.
+
+    Attributes
+    ----------
+    name
+        The file name without ``.csv``: ``data/results/<name>.csv`` and ``<name>.manifest.json``.
+    module
+        The module whose ``main`` writes it (``python -m <module>``).
+    chapter
+        The notebook (name without ``.ipynb``) that reads it and explains it.
+    description
+        What one row is and what the table holds.
+    """
+
+    name: str
+    module: str
+    chapter: str
+    description: str
+
+
+#: The registry of stored results, in the order ``make reproduce`` runs their modules.
+STORED_RESULTS: tuple[StoredResult, ...] = (
+    StoredResult(
+        "v4_table_8_1",
+        "recoglib.v4.reproduce",
+        "02_v4_shape",
+        "Table 8.1 by the chapter's protocol (slant as camera elevation, deviation floor 0.05), "
+        "one row per object and slant",
+    ),
+    StoredResult(
+        "v4_slant_readings",
+        "recoglib.v4.reproduce",
+        "02_v4_shape",
+        "the cells of Table 8.1 under every reading of slant, with and without the deviation floor",
+    ),
+    StoredResult(
+        "dorsal_survey",
+        "recoglib.dorsal.reproduce",
+        "03_dorsal_cip",
+        "seeded views of the catalogue boxes measured by stereo and from the depth cloud, one row per view",
+    ),
+    StoredResult(
+        "dorsal_cip",
+        "recoglib.dorsal.reproduce",
+        "03_dorsal_cip",
+        "every catalogue box: true dimensions, kind and its SOS and AOS responses (eqs. 8.1-8.2)",
+    ),
+    StoredResult(
+        "loc_samples",
+        "recoglib.loc.reproduce",
+        "05_loc",
+        "samples of the nine LOC objects (a look, a stereo measurement and a grasp-lift-weigh each)",
+    ),
+    StoredResult(
+        "openended_sweep",
+        "recoglib.openended.reproduce",
+        "06_open_ended",
+        "the 96-run parameter sweep of Kasaei et al. Table 1, one row per (VS, IW, SL, CT)",
+    ),
+    StoredResult(
+        "cues_segmentation",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "segmentation quality of every database view against the simulator's masks",
+    ),
+    StoredResult(
+        "cues_rates",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "categorisation rate of every method, setup and repetition",
+    ),
+    StoredResult(
+        "cues_predictions",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "the Setup-50 test predictions of every method, for confusion matrices",
+    ),
+    StoredResult(
+        "cues_encodings",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "repetition 0's word counts of every view (the first stage of the repetition)",
+    ),
+    StoredResult(
+        "cues_vocabularies",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "repetition 0's visual vocabularies",
+    ),
+    StoredResult(
+        "cues_scenes",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "every candidate of the ten natural scenes, categorised by the best integration of repetition 0",
+    ),
+    StoredResult(
+        "tasknet_grasps",
+        "recoglib.tasknet.reproduce",
+        "09_task_grasping",
+        "the grasp database: every planned grasp of every model executed in PyBullet",
+    ),
+    StoredResult(
+        "tasknet_execution",
+        "recoglib.tasknet.reproduce",
+        "09_task_grasping",
+        "task-aware and task-blind grasps executed on the seeded scenes",
+    ),
+    StoredResult(
+        "capstone_objects",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the capstone's seeded episodes, one row per object on the table and look",
+    ),
+    StoredResult(
+        "capstone_requests",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the capstone's seeded episodes, one row per request",
+    ),
 )
+
+
+def stored_result(name: str) -> StoredResult:
+    """The registry entry of ``name``; ``ValueError`` listing the known names if there is none."""
+    _check_name(name)
+    for entry in STORED_RESULTS:
+        if entry.name == name:
+            return entry
+    known = ", ".join(e.name for e in STORED_RESULTS)
+    raise ValueError(f"no stored result is named {name!r}; recoglib.results.STORED_RESULTS knows: {known}")
+
+
+def reproduce_modules() -> list[str]:
+    """The modules of :data:`STORED_RESULTS`, each once, in registry order (what ``make reproduce`` runs)."""
+    return list(dict.fromkeys(e.module for e in STORED_RESULTS))
 
 
 def results_dir() -> Path:
@@ -68,50 +227,189 @@ def results_dir() -> Path:
     return Path(os.environ.get("RECOGLIB_RESULTS", RESULTS_DIR))
 
 
+def _check_name(name: str) -> str:
+    if not isinstance(name, str) or not name or not all(c.isalnum() or c in "_-" for c in name):
+        raise ValueError(f"a result name must be letters, digits, '_' or '-', got {name!r}")
+    return name
+
+
+def result_paths(name: str) -> tuple[Path, Path]:
+    """``(<results>/<name>.csv, <results>/<name>.manifest.json)`` of the registered result ``name``."""
+    stored_result(name)
+    folder = results_dir()
+    return folder / f"{name}.csv", folder / f"{name}.manifest.json"
+
+
+# --- running -------------------------------------------------------------------------------
+
+#: The workers and backend of the running :func:`parallel_session`, which :func:`write_results` records.
+_SESSION: contextvars.ContextVar[dict | None] = contextvars.ContextVar("recoglib_results_session", default=None)
+
+
+def _n_jobs(n_jobs: Any, name: str = "n_jobs") -> int:
+    if isinstance(n_jobs, bool) or not isinstance(n_jobs, (int, np.integer)) or n_jobs == 0 or n_jobs < -1:
+        raise ValueError(f"{name} must be a positive int or -1 (all cores), got {n_jobs!r}")
+    return int(n_jobs)
+
+
 def run_parallel(
     func: Callable[[Any], Any], tasks: Iterable[Any], n_jobs: int = -1, desc: str | None = None
 ) -> list[Any]:
     """``[func(t) for t in tasks]``, computed by joblib on ``n_jobs`` workers (-1: all cores), in order.
 
-    The backend is whatever ``joblib.parallel_config`` says (processes by default; ``"dask"`` sends
-    the tasks to a Dask cluster). A progress bar with ``desc`` counts finished tasks when bars are
-    on (:mod:`recoglib.progress`). ``func`` must be picklable (a module-level function) and each
-    task should carry its own seed, so the results do not depend on which worker ran what.
+    The backend is whatever ``joblib.parallel_config`` says (processes by default; ``"dask"``,
+    as :func:`parallel_session` sets it for ``--scheduler``, sends the tasks to a Dask cluster).
+    A progress bar with ``desc`` counts finished tasks when bars are on (:mod:`recoglib.progress`).
+    ``func`` must be picklable (a module-level function) and each task should carry its own
+    seed, so the results do not depend on which worker ran what.
     """
     from joblib import Parallel, delayed
 
     items = list(tasks)
-    if isinstance(n_jobs, bool) or not isinstance(n_jobs, (int, np.integer)) or n_jobs == 0 or n_jobs < -1:
-        raise ValueError(f"n_jobs must be a positive int or -1 (all cores), got {n_jobs!r}")
+    n_jobs = _n_jobs(n_jobs)
     if not callable(func):
         raise ValueError(f"func must be callable, got {func!r}")
     if not items:
         return []
-    runner = Parallel(n_jobs=int(n_jobs), return_as="generator")
+    runner = Parallel(n_jobs=n_jobs, return_as="generator")
     results = runner(delayed(func)(t) for t in items)
     return list(progress(results, desc=desc, total=len(items), unit="task"))
 
 
-def package_versions(packages: Sequence[str] = _PACKAGES) -> dict[str, str]:
-    """Installed versions of ``packages`` (``"not installed"`` for missing ones) and of Python."""
+@contextlib.contextmanager
+def parallel_session(jobs: int = -1, scheduler: str | None = None) -> Iterator[dict]:
+    """Where :func:`run_parallel` runs inside the ``with`` block, and what :func:`write_results` records.
+
+    Without ``scheduler``: joblib's processes on this machine, ``jobs`` of them (-1: all cores).
+    With ``scheduler`` (a Dask scheduler's address, ``tcp://host:port``): a
+    ``distributed.Client`` connected to it and ``joblib.parallel_config(backend="dask")``, so
+    every task goes to the cluster's workers (which must import the same recoglib). Yields
+    ``{"workers": n, "backend": text}``.
+    """
+    import joblib
+
+    jobs = _n_jobs(jobs, "jobs")
+    with contextlib.ExitStack() as stack:
+        if scheduler is None:
+            workers = joblib.cpu_count() if jobs == -1 else jobs
+            backend = "joblib loky (processes)" if workers > 1 else "joblib sequential"
+        else:
+            if not isinstance(scheduler, str) or not scheduler.strip():
+                raise ValueError(f"scheduler must be a Dask scheduler address (tcp://host:port), got {scheduler!r}")
+            import distributed
+
+            client = stack.enter_context(distributed.Client(scheduler))
+            stack.enter_context(joblib.parallel_config(backend="dask"))
+            cluster = sum(client.nthreads().values())
+            workers = cluster if jobs == -1 else min(jobs, cluster)
+            backend = f"dask distributed ({scheduler})"
+        session = {"workers": int(workers), "backend": backend}
+        token = _SESSION.set(session)
+        try:
+            yield session
+        finally:
+            _SESSION.reset(token)
+
+
+def _jobs_option(text: str) -> int:
+    try:
+        return _n_jobs(int(text), "--jobs")
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"--jobs must be a positive integer or -1 (all cores), got {text!r}") from err
+
+
+def reproduce_parser(doc: str) -> argparse.ArgumentParser:
+    """The command line every ``recoglib/<pkg>/reproduce.py`` starts from: ``--jobs`` and ``--scheduler``.
+
+    ``doc`` is the module's docstring (its first line describes the command). A module adds its
+    own options to the parser it gets and passes it to :func:`reproduce`.
+    """
+    ap = argparse.ArgumentParser(
+        description=doc.strip().splitlines()[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
+    ap.add_argument("--jobs", type=_jobs_option, default=-1, help="joblib workers on this machine (-1: all cores)")
+    ap.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="a Dask scheduler (tcp://host:port): run the tasks on its cluster (joblib's dask backend)",
+    )
+    return ap
+
+
+def reproduce(
+    parser: argparse.ArgumentParser, argv: Sequence[str] | None, run: Callable[[argparse.Namespace], Iterable[Path]]
+) -> list[Path]:
+    """Parse ``argv`` with ``parser`` (from :func:`reproduce_parser`), call ``run(args)`` inside the
+    :func:`parallel_session` of ``--jobs`` and ``--scheduler``, print and return the paths it wrote.
+
+    Every reproduce module's ``main(argv=None)`` is ``reproduce(parser(), argv, run)``.
+    """
+    args = parser.parse_args(argv)
+    with parallel_session(args.jobs, args.scheduler):
+        paths = [Path(p) for p in run(args)]
+    for path in paths:
+        print(f"wrote {path}")
+    return paths
+
+
+# --- what a manifest records -------------------------------------------------------------------
+
+
+def _requirement_names(path: Path) -> list[str]:
+    """The distributions of the first block of ``requirements.txt`` (what recoglib and its book use)."""
+    names = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            if names:
+                break
+            continue
+        names.append(re.split(r"[\s=<>!~;\[]", line, maxsplit=1)[0])
+    return names
+
+
+def package_versions(packages: Sequence[str] | None = None) -> dict[str, str]:
+    """Installed versions (:mod:`importlib.metadata`) of ``packages``, of recoglib and of Python.
+
+    ``packages`` are distribution names as pip knows them; by default the first block of the
+    repository's ``requirements.txt`` (the distributions recoglib and its book use, e.g.
+    ``opencv-python-headless``), read when called. A missing one is ``"not installed"``.
+    """
+    if packages is None:
+        requirements = REPO_DIR / "requirements.txt"
+        packages = _requirement_names(requirements) if requirements.is_file() else []
     out = {"python": platform.python_version()}
+    import recoglib
+
+    out["recoglib"] = recoglib.__version__
     for name in packages:
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
-            if name == "recoglib":
-                import recoglib
-
-                out[name] = recoglib.__version__
-            else:
-                out[name] = "not installed"
+            out[name] = "not installed"
     return out
 
 
-def _check_name(name: str) -> str:
-    if not isinstance(name, str) or not name or not all(c.isalnum() or c in "_-" for c in name):
-        raise ValueError(f"a result name must be letters, digits, '_' or '-', got {name!r}")
-    return name
+def code_commit(repo: Path = REPO_DIR) -> str:
+    """The commit of the code that runs: ``git rev-parse HEAD``, ``"<sha>-dirty"`` when tracked files
+    outside ``data/results`` have uncommitted changes, ``"uncommitted"`` in a repository without a
+    commit, ``"unknown"`` without git or outside a repository."""
+
+    def git(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True, timeout=30)
+
+    try:
+        if git("rev-parse", "--is-inside-work-tree").returncode != 0:
+            return "unknown"
+        head = git("rev-parse", "--verify", "HEAD")
+        if head.returncode != 0:
+            return "uncommitted"
+        status = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)data/results")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    sha = head.stdout.strip()
+    return f"{sha}-dirty" if status.stdout.strip() else sha
 
 
 def _jsonable(value: Any) -> Any:
@@ -128,14 +426,32 @@ def _jsonable(value: Any) -> Any:
     return repr(value)
 
 
+def _digest(data: bytes) -> str:
+    return "sha256:" + hashlib.sha256(data).hexdigest()
+
+
+def _write_atomically(path: Path, data: bytes) -> None:
+    tmp = temporary_sibling(path)
+    try:
+        tmp.write_bytes(data)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def write_results(name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds: Any, elapsed: float) -> Path:
     """Write ``df`` to ``<results>/<name>.csv`` and its manifest to ``<name>.manifest.json``; return the CSV path.
 
-    The manifest holds ``name``, ``rows``, ``columns``, ``params`` and ``seeds`` (as given, made
-    JSON-able), ``elapsed_s`` (the run's wall time in seconds), ``versions``
-    (:func:`package_versions`) and ``written`` (UTC time). Both files are written atomically.
+    ``name`` must be registered in :data:`STORED_RESULTS`. The manifest holds ``name``, ``rows``,
+    ``columns``, ``digest`` (``sha256:`` and the hex digest of the CSV's bytes), ``params`` and
+    ``seeds`` (as given, made JSON-able), ``elapsed_s`` (the run's wall time in seconds),
+    ``commit`` (:func:`code_commit`), ``workers`` and ``backend`` (of the running
+    :func:`parallel_session`, :data:`NOT_RECORDED` outside one), ``versions``
+    (:func:`package_versions`) and ``written`` (UTC time). Each file is written under a
+    temporary name unique to this process and call (:func:`recoglib.paths.temporary_sibling`)
+    and renamed, so concurrent writers never share a half-written file.
     """
-    _check_name(name)
+    csv, manifest = result_paths(name)
     if not isinstance(df, pd.DataFrame) or df.empty:
         raise ValueError("df must be a non-empty DataFrame")
     if not isinstance(params, Mapping):
@@ -143,47 +459,134 @@ def write_results(name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds:
     e = float(elapsed)
     if not (math.isfinite(e) and e >= 0):
         raise ValueError(f"elapsed must be a non-negative number of seconds, got {e}")
-    folder = results_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    csv, manifest = folder / f"{name}.csv", folder / f"{name}.manifest.json"
+    data = df.to_csv(index=False).encode("utf-8")
+    session = _SESSION.get() or {"workers": NOT_RECORDED, "backend": NOT_RECORDED}
     meta = {
         "name": name,
         "rows": int(len(df)),
         "columns": [str(c) for c in df.columns],
+        "digest": _digest(data),
         "params": _jsonable(params),
         "seeds": _jsonable(seeds),
         "elapsed_s": round(e, 3),
+        "commit": code_commit(),
+        "workers": session["workers"],
+        "backend": session["backend"],
         "versions": package_versions(),
         "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
-    for path, text in ((csv, df.to_csv(index=False)), (manifest, json.dumps(meta, indent=2) + "\n")):
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
+    csv.parent.mkdir(parents=True, exist_ok=True)
+    _write_atomically(csv, data)
+    _write_atomically(manifest, (json.dumps(meta, indent=2) + "\n").encode("utf-8"))
     return csv
 
 
+# --- reading ----------------------------------------------------------------------------------
+
+
 def _missing(name: str, path: Path) -> FileNotFoundError:
+    module = stored_result(name).module
     return FileNotFoundError(
-        f"stored results {name!r} not found at {path}: run `make reproduce` (or "
-        f"`python -m <module>` for the chapter's reproduce module) to compute them"
+        f"stored results {name!r} not found at {path}: run `make reproduce` (or `python -m {module}`) to compute them"
     )
-
-
-def load_results(name: str) -> pd.DataFrame:
-    """The stored table ``<results>/<name>.csv``; FileNotFoundError telling to run ``make reproduce`` if absent."""
-    path = results_dir() / f"{_check_name(name)}.csv"
-    if not path.is_file():
-        raise _missing(name, path)
-    return pd.read_csv(path)
 
 
 def load_manifest(name: str) -> dict:
     """The manifest of the stored results ``name`` (see :func:`write_results`)."""
-    path = results_dir() / f"{_check_name(name)}.manifest.json"
+    path = result_paths(name)[1]
     if not path.is_file():
         raise _missing(name, path)
-    return json.loads(path.read_text(encoding="utf-8"))
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ValueError(f"the manifest {path} is not valid JSON ({err}): re-run `make reproduce`") from err
+
+
+def _read_csv(path: Path, data: bytes) -> pd.DataFrame:
+    try:
+        return pd.read_csv(io.BytesIO(data))
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+        raise ValueError(f"the stored results {path} cannot be read as CSV ({err})") from err
+
+
+def _mismatch(path: Path, df: pd.DataFrame, data: bytes, meta: Mapping) -> str | None:
+    """What in ``df`` (read from ``data``) disagrees with the manifest ``meta``, or None."""
+    if "digest" not in meta:
+        return "its manifest has no content digest (run `python -m recoglib.results --upgrade-manifests`)"
+    columns = [str(c) for c in df.columns]
+    if columns != list(meta.get("columns", [])):
+        missing = [c for c in meta.get("columns", []) if c not in columns]
+        extra = [c for c in columns if c not in meta.get("columns", [])]
+        return f"its columns differ from the manifest's (missing {missing}, not in the manifest {extra})"
+    if len(df) != meta.get("rows"):
+        return f"it has {len(df)} rows, its manifest says {meta.get('rows')}"
+    if _digest(data) != meta["digest"]:
+        return (
+            f"its content digest {_digest(data)} is not the manifest's {meta['digest']} "
+            "(a cell was changed or the file was cut short)"
+        )
+    return None
+
+
+def load_results(name: str) -> pd.DataFrame:
+    """The stored table ``<results>/<name>.csv``, checked against its manifest.
+
+    ``name`` must be registered in :data:`STORED_RESULTS` (``ValueError`` listing the known names
+    otherwise). ``FileNotFoundError`` telling to run ``make reproduce`` if the CSV or its manifest
+    is absent; ``ValueError`` naming the file and the mismatch if the CSV's columns, number of
+    rows or sha256 digest are not those of its manifest (a file edited, cut short or damaged).
+    """
+    path, manifest = result_paths(name)
+    if not path.is_file():
+        raise _missing(name, path)
+    meta = load_manifest(name)
+    data = path.read_bytes()
+    df = _read_csv(path, data)
+    problem = _mismatch(path, df, data, meta)
+    if problem:
+        raise ValueError(f"the stored results {path} do not match {manifest.name}: {problem}; re-run `make reproduce`")
+    return df
+
+
+def upgrade_manifests(names: Iterable[str] | None = None) -> list[Path]:
+    """Add the content digest to manifests written before it existed, from the stored CSVs as they are.
+
+    For each registered result (or each of ``names``) whose CSV and manifest exist and whose
+    manifest has no ``digest``: checks that the CSV's rows and columns are the manifest's
+    (``ValueError`` naming the file otherwise: a CSV that no longer matches is not blessed),
+    records ``digest``, sets ``commit``, ``workers`` and ``backend`` to :data:`NOT_RECORDED`
+    where missing, and notes the upgrade under ``upgraded``. Never touches a CSV. Returns the
+    manifests it rewrote.
+    """
+    done = []
+    for name in names if names is not None else [e.name for e in STORED_RESULTS]:
+        csv, manifest = result_paths(name)
+        if not (csv.is_file() and manifest.is_file()):
+            continue
+        meta = load_manifest(name)
+        if "digest" in meta:
+            continue
+        data = csv.read_bytes()
+        df = _read_csv(csv, data)
+        problem = _mismatch(csv, df, data, {**meta, "digest": _digest(data)})
+        if problem or "rows" not in meta:
+            raise ValueError(f"cannot upgrade {manifest}: {problem or 'it records no rows'}")
+        head = {k: meta[k] for k in ("name", "rows", "columns") if k in meta}
+        rest = {k: v for k, v in meta.items() if k not in head}
+        missing = {k: NOT_RECORDED for k in ("commit", "workers", "backend") if k not in meta}
+        note = (
+            f"digest of the stored CSV added (its rows and columns checked) on {time.strftime('%Y-%m-%d', time.gmtime())}"
+            " by `python -m recoglib.results --upgrade-manifests`, without re-running"
+        )
+        if missing:
+            note += "; the run did not record " + ", ".join(missing)
+        if meta.get("versions", {}).get("opencv-python") == "not installed":
+            note += "; its versions come from a fixed list that did not name opencv-python-headless"
+        upgraded = {"upgraded": note}
+        new = {**head, "digest": _digest(data), **rest, **missing, **upgraded}
+        _write_atomically(manifest, (json.dumps(new, indent=2) + "\n").encode("utf-8"))
+        done.append(manifest)
+    return done
 
 
 def assert_matches_stored(
@@ -227,3 +630,30 @@ def assert_matches_stored(
         raise AssertionError(
             "live rows differ from the stored results (re-run `make reproduce`?):\n" + "\n".join(problems[:10])
         )
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    """``python -m recoglib.results --modules | --list | --upgrade-manifests``."""
+    ap = argparse.ArgumentParser(prog="python -m recoglib.results", description="The registry of stored results.")
+    what = ap.add_mutually_exclusive_group(required=True)
+    what.add_argument("--modules", action="store_true", help="the reproduce modules, in order (for make reproduce)")
+    what.add_argument("--list", action="store_true", help="every stored result: name, module, chapter, description")
+    what.add_argument(
+        "--upgrade-manifests",
+        action="store_true",
+        help="add rows, columns and digest to manifests that lack the digest, from the CSVs as stored",
+    )
+    args = ap.parse_args(argv)
+    if args.modules:
+        print(" ".join(reproduce_modules()))
+    elif args.list:
+        for e in STORED_RESULTS:
+            print(f"{e.name}\t{e.module}\t{e.chapter}\t{e.description}")
+    else:
+        for path in upgrade_manifests():
+            print(f"upgraded {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_main())
