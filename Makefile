@@ -20,9 +20,14 @@ PIN_ENV := NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR" OPENBLAS_CORE
   OPENCV_IPP=avx2 OPENCV_FOR_THREADS_NUM=1 MKL_CBWR=AVX2 $(if $(AVX512),OPENCV_CPU_DISABLE=AVX512-SKX)
 RUN_ENV := TQDM_DISABLE=1 PYTHONHASHSEED=0 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PIN_ENV)
 
-# Modules run by `make reproduce` (each `python -m <module>` writes data/results/<name>.csv and its
-# manifest through recoglib.results); a chapter with paper-scale runs adds its module here.
-REPRODUCE := recoglib.v4.reproduce recoglib.dorsal.reproduce recoglib.loc.reproduce recoglib.openended.reproduce recoglib.cues.reproduce recoglib.tasknet.reproduce recoglib.capstone.reproduce
+# `make reproduce` runs the modules of the registry of stored results (recoglib.results.STORED_RESULTS,
+# listed by `python -m recoglib.results --modules`); each `python -m <module>` writes
+# data/results/<name>.csv and its manifest. REPRODUCE="m1 m2" runs only those modules, JOBS=N sets
+# their joblib workers (default: all cores) and SCHEDULER=tcp://host:port sends their tasks to a
+# Dask cluster (its workers must have this repository and requirements.txt installed).
+REPRODUCE ?=
+JOBS ?= -1
+SCHEDULER ?=
 
 .PHONY: help setup sysdeps bookdeps book test execute lab bench reproduce format clean
 
@@ -32,7 +37,7 @@ help:
 	@echo "make execute  re-execute every notebook in place (refresh stored outputs)"
 	@echo "make lab      JupyterLab on the notebooks"
 	@echo "make bench    run the benchmarks (side-by-side timings and their ratios)"
-	@echo "make reproduce  the paper-scale runs (REPRODUCE modules) into data/results/"
+	@echo "make reproduce  the paper-scale runs into data/results/ (JOBS=N, SCHEDULER=tcp://host:port)"
 	@echo "make format   fix what ruff can fix and format recoglib, tests, benchmarks, notebooks"
 
 # --- set-up -------------------------------------------------------------------------------
@@ -111,9 +116,10 @@ bench: setup
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python "$$b" || exit 1; done
 
 reproduce: setup
-	@for m in $(REPRODUCE); do \
-	  echo "== python -m $$m"; \
-	  $(RUN_ENV) $(BIN)/python -m $$m || exit 1; \
+	@modules="$(REPRODUCE)"; [ -n "$$modules" ] || modules=$$($(BIN)/python -m recoglib.results --modules) || exit 1; \
+	for m in $$modules; do \
+	  echo "== python -m $$m --jobs $(JOBS)$(if $(SCHEDULER), --scheduler $(SCHEDULER))"; \
+	  $(RUN_ENV) $(BIN)/python -m $$m --jobs $(JOBS) $(if $(SCHEDULER),--scheduler $(SCHEDULER)) || exit 1; \
 	done
 
 format: setup

@@ -55,6 +55,7 @@ sphinx:
     # The API reference: one page per package listed here (adding a package is adding its line).
     recoglib_api_packages:
       - recoglib
+      - recoglib.book
       - recoglib.capstone
       - recoglib.cues
       - recoglib.dorsal

@@ -574,9 +574,10 @@ def upgrade_manifests(names: Iterable[str] | None = None) -> list[Path]:
         head = {k: meta[k] for k in ("name", "rows", "columns") if k in meta}
         rest = {k: v for k, v in meta.items() if k not in head}
         missing = {k: NOT_RECORDED for k in ("commit", "workers", "backend") if k not in meta}
+        today = time.strftime("%Y-%m-%d", time.gmtime())
         note = (
-            f"digest of the stored CSV added (its rows and columns checked) on {time.strftime('%Y-%m-%d', time.gmtime())}"
-            " by `python -m recoglib.results --upgrade-manifests`, without re-running"
+            f"digest of the stored CSV added (its rows and columns checked) on {today} by "
+            "`python -m recoglib.results --upgrade-manifests`, without re-running"
         )
         if missing:
             note += "; the run did not record " + ", ".join(missing)

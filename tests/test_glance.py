@@ -1,11 +1,12 @@
-"""Tests of recoglib.glance: the results-at-a-glance rows, computed from the papers' tables and the stored results."""
+"""Tests of recoglib.book.glance: the results-at-a-glance rows, computed from the papers' tables and the stored
+results."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from recoglib import paper
-from recoglib.glance import COMPARISONS, NOT_COMPARED, Comparison, Inputs, glance_table, style_glance, verdict
+from recoglib.book.glance import COMPARISONS, NOT_COMPARED, Comparison, Inputs, glance_table, style_glance, verdict
 
 CHAPTERS = {c.chapter for c in COMPARISONS} | {n[3] for n in NOT_COMPARED}
 
@@ -13,6 +14,23 @@ CHAPTERS = {c.chapter for c in COMPARISONS} | {n[3] for n in NOT_COMPARED}
 @pytest.fixture(scope="module")
 def table():
     return glance_table()
+
+
+def test_the_page_reads_registered_results_and_lists_them_from_the_registry():
+    from recoglib.book.glance import stored_results
+    from recoglib.results import STORED_RESULTS, load_manifest
+
+    inputs = Inputs()
+    glance_table(inputs=inputs)
+    expected = ["v4_table_8_1", "dorsal_cip", "loc_samples", "openended_sweep", "cues_rates", "cues_scenes"]
+    assert inputs.read == expected
+    listed = stored_results(inputs.read)
+    registry = {e.name: e for e in STORED_RESULTS}
+    assert list(listed["result"]) == expected
+    assert list(listed["module"]) == [registry[n].module for n in expected]
+    assert list(listed["rows"]) == [load_manifest(n)["rows"] for n in expected]
+    with pytest.raises(ValueError, match="no stored result is named 'v4_table'; .* knows: v4_table_8_1"):
+        stored_results(["v4_table"])
 
 
 def test_every_row_has_both_numbers_and_a_verdict(table):
@@ -99,7 +117,7 @@ def test_stored_chapter_2_and_3_results_have_their_columns():
 
 
 def test_chapter_numbers_follow_the_table_of_contents():
-    from recoglib.glance import chapter_numbers
+    from recoglib.book.glance import chapter_numbers
 
     numbers = chapter_numbers()
     assert numbers["01_rig"] == 1 and numbers["02_v4_shape"] == 2 and numbers["08_cue_integration"] == 8
@@ -110,7 +128,7 @@ def test_plot_verdicts_has_one_bar_per_table_and_counts_every_row(table):
     import matplotlib
 
     matplotlib.use("Agg")
-    from recoglib.glance import plot_verdicts
+    from recoglib.book.glance import plot_verdicts
 
     ax = plot_verdicts(table)
     items = table[["source", "item"]].drop_duplicates()

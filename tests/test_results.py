@@ -1,14 +1,37 @@
-"""recoglib.results: run_parallel (joblib, and the same runs on a local Dask cluster), stored results."""
+"""recoglib.results: run_parallel (joblib, and the same runs on a local Dask cluster), the registry of stored
+results, the reproduce modules' command line, manifests, and stored results checked against them."""
 
+import hashlib
+import importlib
+import inspect
 import json
+import multiprocessing
+import subprocess
+import sys
+from importlib import metadata
+from pathlib import Path
 
 import joblib
 import numpy as np
 import pandas as pd
 import pytest
 
-from recoglib import rng
-from recoglib.results import assert_matches_stored, load_manifest, load_results, run_parallel, write_results
+from recoglib import results, rng
+from recoglib.results import (
+    NOT_RECORDED,
+    STORED_RESULTS,
+    StoredResult,
+    assert_matches_stored,
+    code_commit,
+    load_manifest,
+    load_results,
+    package_versions,
+    parallel_session,
+    reproduce_modules,
+    run_parallel,
+    upgrade_manifests,
+    write_results,
+)
 
 
 def _seeded_mean(task):
@@ -36,8 +59,8 @@ def test_the_same_sweep_on_a_local_dask_cluster_gives_the_same_numbers():
     assert on_dask == default
 
 
-def test_write_and_load_results_with_manifest(tmp_path, monkeypatch):
-    monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path))
+def test_write_and_load_results_with_manifest(toy_results):
+    tmp_path = toy_results
     df = pd.DataFrame(run_parallel(_seeded_mean, TASKS, n_jobs=1))
     path = write_results("toy_sweep", df, {"n": [10, 100]}, seeds=list(range(4)), elapsed=np.float64(1.25))
     assert path == tmp_path / "toy_sweep.csv"
@@ -52,9 +75,11 @@ def test_write_and_load_results_with_manifest(tmp_path, monkeypatch):
 def test_missing_results_tell_to_run_make_reproduce(tmp_path, monkeypatch):
     monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path))
     with pytest.raises(FileNotFoundError, match="make reproduce"):
-        load_results("never_computed")
+        load_results("cues_rates")
     with pytest.raises(ValueError, match="result name"):
         load_results("../etc")
+    with pytest.raises(FileNotFoundError, match=r"python -m recoglib.v4.reproduce"):
+        load_results("v4_table_8_1")
 
 
 def test_a_stale_stored_row_fails_the_check():
@@ -66,3 +91,199 @@ def test_a_stale_stored_row_fails_the_check():
         assert_matches_stored(live, stored, keys=["seed"], rtol=1e-6)
     with pytest.raises(AssertionError, match="not in the stored"):
         assert_matches_stored(pd.DataFrame({"seed": [7], "value": [1.0], "label": ["a"]}), stored, keys=["seed"])
+
+
+# --- the registry ------------------------------------------------------------------------------
+
+TOY = StoredResult("toy_sweep", "tests.test_results", "02_v4_shape", "a toy sweep of the tests")
+REPRODUCE_MODULES = sorted(f"recoglib.{p.parent.name}.reproduce" for p in Path("recoglib").glob("*/reproduce.py"))
+
+
+@pytest.fixture
+def toy_results(tmp_path, monkeypatch):
+    """An empty results folder in which the registry also knows ``toy_sweep``."""
+    monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path))
+    monkeypatch.setattr(results, "STORED_RESULTS", (*results.STORED_RESULTS, TOY))
+    return tmp_path
+
+
+def test_the_registry_names_every_stored_file_and_every_reproduce_module():
+    names = [e.name for e in STORED_RESULTS]
+    assert len(names) == len(set(names))
+    on_disk = sorted(p.name.removesuffix(".csv") for p in Path("data/results").glob("*.csv"))
+    assert sorted(names) == on_disk
+    assert sorted(reproduce_modules()) == REPRODUCE_MODULES
+    assert all(Path(f"notebooks/{e.chapter}.ipynb").is_file() and e.description for e in STORED_RESULTS)
+    # make reproduce runs the registry's modules, in its order
+    makefile = Path("Makefile").read_text(encoding="utf-8")
+    assert "-m recoglib.results --modules" in makefile and "recoglib.v4.reproduce" not in makefile
+    out = subprocess.run(
+        [sys.executable, "-m", "recoglib.results", "--modules"], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.split() == reproduce_modules()
+
+
+def test_an_unknown_name_is_refused_with_the_known_ones(tmp_path, monkeypatch):
+    monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path))
+    for call in (lambda: load_results("v4_table_81"), lambda: write_results("toy", pd.DataFrame({"a": [1]}), {}, 0, 0)):
+        with pytest.raises(ValueError, match=r"no stored result is named .*knows: v4_table_8_1, v4_slant_readings"):
+            call()
+
+
+# --- one command line for every reproduce module -----------------------------------------------
+
+
+@pytest.mark.parametrize("module", REPRODUCE_MODULES)
+def test_every_reproduce_module_has_the_same_command_line(module, capsys):
+    mod = importlib.import_module(module)
+    args = mod.parser().parse_args([])
+    assert args.jobs == -1 and args.scheduler is None
+    assert mod.parser().parse_args(["--jobs", "3", "--scheduler", "tcp://h:8786"]).jobs == 3
+    with pytest.raises(SystemExit) as ok:
+        mod.main(["--help"])
+    assert ok.value.code == 0
+    text = capsys.readouterr().out
+    assert "--jobs" in text and "--scheduler ADDRESS" in text and "--n-jobs" not in text
+    with pytest.raises(SystemExit) as bad:
+        mod.main(["--jobs", "0"])
+    assert bad.value.code == 2 and "--jobs must be a positive integer or -1" in capsys.readouterr().err
+    assert inspect.signature(mod.main).parameters["argv"].default is None
+    assert inspect.signature(mod.main).return_annotation in ("list[Path]", list[Path])
+    assert "RECOGLIB_JOBS" not in inspect.getsource(mod)
+
+
+def test_a_reproduce_module_gives_the_same_rows_on_a_two_process_dask_cluster(tmp_path, monkeypatch):
+    """Chapter 3's survey, its first four seeded views in two tasks, on joblib and on a LocalCluster."""
+    distributed = pytest.importorskip("distributed")
+    from recoglib.dorsal import reproduce as dorsal
+
+    stored = load_results("dorsal_survey")
+    subset = ["--views", "4", "--chunk", "2"]
+    monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path / "joblib"))
+    default = dorsal.main([*subset, "--jobs", "2"])
+    assert load_manifest("dorsal_survey")["backend"] == "joblib loky (processes)"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path / "dask"))
+        on_dask = dorsal.main([*subset, "--scheduler", cluster.scheduler_address])
+    assert [p.name for p in on_dask] == [p.name for p in default] == ["dorsal_survey.csv", "dorsal_cip.csv"]
+    for a, b in zip(default, on_dask):
+        assert a.read_bytes() == b.read_bytes()
+    meta = load_manifest("dorsal_survey")
+    assert meta["workers"] == 2 and meta["backend"] == f"dask distributed ({cluster.scheduler_address})"
+    live = load_results("dorsal_survey")
+    assert list(live["view"]) == [0, 1, 2, 3]
+    assert_matches_stored(live, stored, keys=["view"])
+
+
+# --- manifests ----------------------------------------------------------------------------------
+
+
+def test_the_manifest_records_commit_workers_backend_and_real_distributions(toy_results):
+    df = pd.DataFrame(run_parallel(_seeded_mean, TASKS, n_jobs=1))
+    with parallel_session(jobs=2) as session:
+        write_results("toy_sweep", df, {}, seeds=None, elapsed=0.5)
+    assert session == {"workers": 2, "backend": "joblib loky (processes)"}
+    meta = load_manifest("toy_sweep")
+    head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
+    assert meta["commit"] in (head, f"{head}-dirty") and meta["commit"] == code_commit()
+    assert (meta["workers"], meta["backend"]) == (2, "joblib loky (processes)")
+    versions = meta["versions"]
+    assert versions["opencv-python-headless"] == metadata.version("opencv-python-headless")
+    assert "opencv-python" not in versions and "not installed" not in versions.values()
+    assert {"numpy", "pybullet", "open3d", "joblib", "distributed", "python", "recoglib"} <= set(versions)
+    assert meta["digest"] == "sha256:" + hashlib.sha256((toy_results / "toy_sweep.csv").read_bytes()).hexdigest()
+    # outside a session the manifest says so
+    write_results("toy_sweep", df, {}, seeds=None, elapsed=0.5)
+    assert load_manifest("toy_sweep")["workers"] == NOT_RECORDED == load_manifest("toy_sweep")["backend"]
+    assert package_versions(["no-such-distribution"])["no-such-distribution"] == "not installed"
+
+
+def test_code_commit_outside_git_and_before_the_first_commit(tmp_path):
+    assert code_commit(tmp_path) == "unknown"
+    if subprocess.run(["git", "init", "-q", str(tmp_path)]).returncode == 0:
+        assert code_commit(tmp_path) == "uncommitted"
+
+
+# --- damaged stored results ---------------------------------------------------------------------
+
+
+@pytest.fixture
+def stored_toy(toy_results):
+    df = pd.DataFrame(run_parallel(_seeded_mean, TASKS, n_jobs=1))
+    return write_results("toy_sweep", df, {}, seeds=None, elapsed=0.0)
+
+
+def test_a_csv_cut_mid_row_is_refused(stored_toy):
+    data = stored_toy.read_bytes()
+    stored_toy.write_bytes(data[: data.rindex(b",") + 3])  # the last row loses its last digits
+    with pytest.raises(ValueError, match=r"toy_sweep.csv do not match toy_sweep.manifest.json: its content digest"):
+        load_results("toy_sweep")
+    stored_toy.write_bytes(data[: data.rindex(b"\n", 0, -1)] + b"\n0,1")  # the last row cut after two cells
+    with pytest.raises(ValueError, match=r"toy_sweep.csv do not match .*digest"):
+        load_results("toy_sweep")
+    stored_toy.write_bytes(data[: data.rindex(b"\n", 0, -1) + 1])  # a whole row gone
+    with pytest.raises(ValueError, match="it has 7 rows, its manifest says 8"):
+        load_results("toy_sweep")
+
+
+def test_a_changed_cell_or_a_missing_column_is_refused(stored_toy):
+    df = pd.read_csv(stored_toy)
+    changed = df.copy()
+    changed.loc[3, "mean"] += 1e-9
+    changed.to_csv(stored_toy, index=False)
+    with pytest.raises(ValueError, match="a cell was changed"):
+        load_results("toy_sweep")
+    df.drop(columns=["n"]).to_csv(stored_toy, index=False)
+    with pytest.raises(ValueError, match=r"columns differ from the manifest's \(missing \['n'\]"):
+        load_results("toy_sweep")
+    df.to_csv(stored_toy, index=False)
+    pd.testing.assert_frame_equal(load_results("toy_sweep"), df)  # the original bytes load again
+
+
+def test_a_missing_or_digestless_manifest_is_refused(stored_toy):
+    manifest = stored_toy.with_name("toy_sweep.manifest.json")
+    meta = json.loads(manifest.read_text())
+    manifest.write_text(json.dumps({k: v for k, v in meta.items() if k != "digest"}))
+    with pytest.raises(ValueError, match="--upgrade-manifests"):
+        load_results("toy_sweep")
+    manifest.unlink()
+    with pytest.raises(FileNotFoundError, match="make reproduce"):
+        load_results("toy_sweep")
+
+
+def test_upgrading_a_manifest_adds_the_digest_and_never_touches_the_csv(stored_toy):
+    manifest = stored_toy.with_name("toy_sweep.manifest.json")
+    meta = json.loads(manifest.read_text())
+    old = {k: v for k, v in meta.items() if k not in ("digest", "commit", "workers", "backend")}
+    manifest.write_text(json.dumps(old))
+    csv = stored_toy.read_bytes()
+    assert upgrade_manifests(["toy_sweep"]) == [manifest]
+    new = json.loads(manifest.read_text())
+    assert new["digest"] == meta["digest"] and new["commit"] == new["workers"] == NOT_RECORDED
+    assert {k: new[k] for k in old} == old and "upgraded" in new and stored_toy.read_bytes() == csv
+    assert upgrade_manifests(["toy_sweep"]) == []  # once
+    load_results("toy_sweep")
+    # a CSV that no longer has its manifest's rows is not blessed
+    manifest.write_text(json.dumps(old))
+    stored_toy.write_bytes(csv[: csv.rindex(b"\n", 0, -1) + 1])
+    with pytest.raises(ValueError, match="cannot upgrade .*it has 7 rows, its manifest says 8"):
+        upgrade_manifests(["toy_sweep"])
+
+
+def test_the_stored_results_match_their_manifests():
+    for entry in STORED_RESULTS:
+        meta = load_manifest(entry.name)
+        assert meta["digest"].startswith("sha256:") and "commit" in meta and "workers" in meta, entry.name
+    load_results("dorsal_cip")
+
+
+def _write_toy(k):
+    df = pd.DataFrame(run_parallel(_seeded_mean, TASKS, n_jobs=1))
+    return write_results("toy_sweep", df, {"writer": "any"}, seeds=None, elapsed=0.0).name
+
+
+def test_thirty_concurrent_writers_of_one_result_all_succeed(toy_results):
+    with multiprocessing.get_context("fork").Pool(30) as pool:
+        assert pool.map(_write_toy, range(30)) == ["toy_sweep.csv"] * 30
+    assert len(load_results("toy_sweep")) == len(TASKS)
+    assert sorted(p.name for p in toy_results.iterdir()) == ["toy_sweep.csv", "toy_sweep.manifest.json"]

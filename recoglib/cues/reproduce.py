@@ -1,5 +1,6 @@
 """The paper-scale run of chapter 8 (Madry et al. 2012, sections IV-B to IV-D):
-``python -m recoglib.cues.reproduce [--jobs N]`` (or ``make reproduce``).
+``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS] [--scenes-only]`` (or ``make reproduce``;
+``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
 
 1. The database: every view of the 140 objects rendered, segmented and described once
    (:func:`recoglib.cues.object_views`, cached on disk).
@@ -25,10 +26,11 @@ from __future__ import annotations
 import argparse
 import time
 from dataclasses import asdict
+from pathlib import Path
 
 import pandas as pd
 
-from recoglib.results import load_results, run_parallel, write_results
+from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, run_parallel, write_results
 
 from .catalogue import load_cue_catalogue
 from .dataset import ViewParams
@@ -43,7 +45,7 @@ from .experiments import (
 from .protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
 from .scenes import SceneParams, natural_scenes
 
-__all__ = ["main", "scenes"]
+__all__ = ["main", "parser", "scenes"]
 
 
 def _repetition(task):
@@ -83,20 +85,24 @@ def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None
     return out
 
 
-def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--jobs", type=int, default=1, help="joblib workers (-1: all cores)")
+def parser() -> argparse.ArgumentParser:
+    """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`) and
+    ``--scenes-only``."""
+    ap = reproduce_parser(__doc__)
     ap.add_argument("--scenes-only", action="store_true", help="only the natural scenes (repetition 0 retrained)")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def _run(args: argparse.Namespace) -> list[Path]:
     params, view_params = ProtocolParams(), ViewParams()
     if args.scenes_only:
         scenes(params)
-        return
+        return [result_paths("cues_scenes")[0]]
     t0 = time.perf_counter()
     db = database(None, view_params, n_jobs=args.jobs)
     seg = segmentation_table(db)
     t_db = time.perf_counter() - t0
-    write_results("cues_segmentation", seg, asdict(view_params), {"views": "zlib.crc32(name/view)"}, t_db)
+    paths = [write_results("cues_segmentation", seg, asdict(view_params), {"views": "zlib.crc32(name/view)"}, t_db)]
     t1 = time.perf_counter()
     out = run_parallel(
         _repetition, [(None, r, params) for r in range(REPETITIONS)], n_jobs=args.jobs, desc="repetitions"
@@ -105,14 +111,22 @@ def main(argv=None) -> None:
     preds = pd.DataFrame([p for _, rep_preds, *_ in out for p in rep_preds])
     elapsed = time.perf_counter() - t1
     seeds = {"protocol": params.seed, "repetitions": list(range(REPETITIONS))}
-    write_results("cues_rates", rows, asdict(params), seeds, elapsed)
-    write_results("cues_predictions", preds, asdict(params), seeds, elapsed)
     counts, vocabularies = out[0][3]
     first = {"protocol": params.seed, "repetitions": [0]}
-    write_results("cues_encodings", counts, asdict(params), first, elapsed)
-    write_results("cues_vocabularies", vocabularies, asdict(params), first, elapsed)
+    paths += [
+        write_results("cues_rates", rows, asdict(params), seeds, elapsed),
+        write_results("cues_predictions", preds, asdict(params), seeds, elapsed),
+        write_results("cues_encodings", counts, asdict(params), first, elapsed),
+        write_results("cues_vocabularies", vocabularies, asdict(params), first, elapsed),
+    ]
     scenes(params, rows, out[0][2])
     print(f"database {t_db:.0f} s, repetitions {elapsed:.0f} s")
+    return [*paths, result_paths("cues_scenes")[0]]
+
+
+def main(argv=None) -> list[Path]:
+    """Build the database, run the repetitions and the scenes, store their tables; returns the CSV paths."""
+    return reproduce(parser(), argv, _run)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,7 @@
-"""Chapter 3's stored results: ``python -m recoglib.dorsal.reproduce`` (also run by ``make reproduce``).
+"""Chapter 3's stored results: ``python -m recoglib.dorsal.reproduce [--jobs N] [--scheduler ADDRESS]``.
+
+Also run by ``make reproduce``; ``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s,
+``--views N`` takes the first N views of the seeded survey only (a check; the chapter needs all).
 
 Writes, each with its manifest (:func:`recoglib.results.write_results`):
 
@@ -26,9 +29,19 @@ import pandas as pd
 
 from recoglib.dorsal.cip import cip_table
 from recoglib.dorsal.survey import load_boxes, run_survey, sample_views
-from recoglib.results import run_parallel, write_results
+from recoglib.results import reproduce, reproduce_parser, run_parallel, write_results
 
-__all__ = ["CIP_NAME", "SURVEY_NAME", "SURVEY_SEED", "SURVEY_VIEWS", "SURVEY_XY", "cip_table", "main", "survey_chunk"]
+__all__ = [
+    "CIP_NAME",
+    "SURVEY_NAME",
+    "SURVEY_SEED",
+    "SURVEY_VIEWS",
+    "SURVEY_XY",
+    "cip_table",
+    "main",
+    "parser",
+    "survey_chunk",
+]
 
 SURVEY_NAME = "dorsal_survey"
 CIP_NAME = "dorsal_cip"
@@ -49,25 +62,36 @@ def survey_chunk(task: tuple[int, pd.DataFrame]) -> pd.DataFrame:
     return out.assign(view=np.arange(start, start + len(out)))
 
 
-def main(argv=None) -> list[Path]:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--jobs", type=int, default=-1, help="joblib workers (-1: all cores)")
-    args = ap.parse_args(argv)
+def parser() -> argparse.ArgumentParser:
+    """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`),
+    ``--views`` and ``--chunk``."""
+    ap = reproduce_parser(__doc__)
+    ap.add_argument("--views", type=int, default=SURVEY_VIEWS, help="the first VIEWS views of the seeded survey")
+    ap.add_argument("--chunk", type=int, default=_CHUNK, help="views per task (each task one rig)")
+    return ap
+
+
+def _run(args: argparse.Namespace) -> list[Path]:
+    if not 1 <= args.views <= SURVEY_VIEWS or args.chunk < 1:
+        raise ValueError(f"--views must be 1 to {SURVEY_VIEWS} and --chunk positive, got {args.views}, {args.chunk}")
     t0 = time.time()
-    views = sample_views(load_boxes(), SURVEY_VIEWS, seed=SURVEY_SEED)
-    chunks = [(s, views.iloc[s : s + _CHUNK].reset_index(drop=True)) for s in range(0, len(views), _CHUNK)]
+    views = sample_views(load_boxes(), SURVEY_VIEWS, seed=SURVEY_SEED).iloc[: args.views]
+    step = args.chunk
+    chunks = [(s, views.iloc[s : s + step].reset_index(drop=True)) for s in range(0, len(views), step)]
     survey = pd.concat(run_parallel(survey_chunk, chunks, n_jobs=args.jobs, desc="survey"), ignore_index=True)
     survey = survey[["view", *[c for c in survey.columns if c != "view"]]]
     elapsed = time.time() - t0
-    params = {"views": SURVEY_VIEWS, "xy": SURVEY_XY, "rig_seed": 0, "chunk": _CHUNK}
+    params = {"views": args.views, "xy": SURVEY_XY, "rig_seed": 0, "chunk": step}
     seeds = {"views": SURVEY_SEED, "capture": "SURVEY_SEED + view"}
-    paths = [
+    return [
         write_results(SURVEY_NAME, survey, params, seeds, elapsed),
         write_results(CIP_NAME, cip_table(), {"aos": "corrected and printed"}, seeds=None, elapsed=0.0),
     ]
-    for path in paths:
-        print(f"wrote {path}")
-    return paths
+
+
+def main(argv=None) -> list[Path]:
+    """Run the survey, store it and the CIP table; returns the CSV paths written."""
+    return reproduce(parser(), argv, _run)
 
 
 if __name__ == "__main__":

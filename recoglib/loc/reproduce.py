@@ -1,4 +1,6 @@
-"""Paper-scale LOC sample set: ``python -m recoglib.loc.reproduce`` (also run by ``make reproduce``).
+"""Paper-scale LOC sample set: ``python -m recoglib.loc.reproduce [--jobs N] [--scheduler ADDRESS] [--fresh]``.
+
+Also run by ``make reproduce``; ``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s.
 
 Takes :data:`~recoglib.loc.stored.SAMPLES_PER_OBJECT` samples of each of the nine objects by the
 protocol of :mod:`recoglib.loc.samples` (every sample a look, a stereo measurement and a
@@ -25,35 +27,40 @@ import pandas as pd
 from recoglib.loc.objects import load_loc_catalogue, loc_catalogue_digest
 from recoglib.loc.samples import SampleProtocol, sample_jobs, take_samples
 from recoglib.loc.stored import RESULTS_NAME, SAMPLES_PER_OBJECT
-from recoglib.results import results_dir, write_results
+from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, write_results
 
-__all__ = ["main", "reusable_rows"]
+__all__ = ["main", "parser", "reusable_rows"]
 
 
 def reusable_rows(params: dict, per_object: int) -> pd.DataFrame | None:
     """The stored rows that a run with ``params`` (protocol and catalogue) can keep: samples below
     ``per_object`` of a stored set with the same protocol and catalogue, read back (pandas reads floats exactly);
     None if there is no stored set or it was taken otherwise."""
-    folder = results_dir()
-    csv, manifest = folder / f"{RESULTS_NAME}.csv", folder / f"{RESULTS_NAME}.manifest.json"
+    csv, manifest = result_paths(RESULTS_NAME)
     if not (csv.is_file() and manifest.is_file()):
         return None
-    old = json.loads(manifest.read_text(encoding="utf-8"))["params"]
+    meta = json.loads(manifest.read_text(encoding="utf-8"))
+    old = meta["params"]
     same = json.loads(json.dumps({k: params[k] for k in ("protocol", "catalogue")})) == {
         k: old.get(k) for k in ("protocol", "catalogue")
     }
     if not same:
         return None
-    rows = pd.read_csv(csv)
+    # a manifest with a digest is checked (a damaged set is refused, not kept); older ones are read as they are
+    rows = load_results(RESULTS_NAME) if "digest" in meta else pd.read_csv(csv)
     return rows[rows["sample"] < int(per_object)]
 
 
-def main(argv=None) -> Path:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--per-object", type=int, default=SAMPLES_PER_OBJECT)
-    ap.add_argument("--jobs", type=int, default=-1, help="joblib workers (-1: all cores)")
+def parser() -> argparse.ArgumentParser:
+    """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`),
+    ``--per-object`` and ``--fresh``."""
+    ap = reproduce_parser(__doc__)
+    ap.add_argument("--per-object", type=int, default=SAMPLES_PER_OBJECT, help="samples of each object")
     ap.add_argument("--fresh", action="store_true", help="simulate every sample, keep no stored row")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def _run(args: argparse.Namespace) -> list[Path]:
     protocol = SampleProtocol()
     objects = load_loc_catalogue()
     params = {
@@ -77,8 +84,13 @@ def main(argv=None) -> Path:
         seeds={"sample": "base_seed + 1000 * number + k", "base_seed": protocol.base_seed},
         elapsed=time.time() - t0,
     )
-    print(f"wrote {path} ({len(df)} samples)")
-    return path
+    print(f"{len(df)} samples")
+    return [path]
+
+
+def main(argv=None) -> list[Path]:
+    """Take the missing samples (all with ``--fresh``) and store the set; returns the CSV path written."""
+    return reproduce(parser(), argv, _run)
 
 
 if __name__ == "__main__":

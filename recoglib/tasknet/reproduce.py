@@ -1,5 +1,7 @@
 """The chapter's paper-scale runs: ``python -m recoglib.tasknet.reproduce [--stage grasps|execution|all]``.
 
+Also run by ``make reproduce``; ``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s.
+
 ``grasps``: executes every grasp of :func:`recoglib.tasknet.database.grasp_jobs` in PyBullet
 (joblib over processes), round-robin over the models and in chunks, and writes
 ``data/results/tasknet_grasps.csv`` with its manifest after every chunk
@@ -22,10 +24,11 @@ import argparse
 import dataclasses
 import json
 import time
+from pathlib import Path
 
 import pandas as pd
 
-from recoglib.results import write_results
+from recoglib.results import reproduce, reproduce_parser, result_paths, write_results
 from recoglib.tasknet.categorise import TaskCategoriserParams, task_categoriser
 from recoglib.tasknet.database import RESULTS_NAME, grasp_jobs, load_grasps, run_grasps
 from recoglib.tasknet.grasps import GraspParams
@@ -45,7 +48,7 @@ def run_params(params: GraspParams, box_params: BoxParams, planned: int) -> dict
     }
 
 
-def build_database(seed: int = 0, n_jobs: int = 2, chunk: int = 56, limit: int | None = None) -> pd.DataFrame:
+def build_database(seed: int = 0, n_jobs: int = -1, chunk: int = 56, limit: int | None = None) -> pd.DataFrame:
     """Execute the grasp database (module docstring, stage ``grasps``) and store it."""
     params, box_params = GraspParams(), BoxParams()
     t0 = time.time()
@@ -70,7 +73,7 @@ def build_database(seed: int = 0, n_jobs: int = 2, chunk: int = 56, limit: int |
     return df
 
 
-def run_execution(n_scenes: int = 24, seed: int = 0, n_jobs: int = 2) -> pd.DataFrame:
+def run_execution(n_scenes: int = 24, seed: int = 0, n_jobs: int = -1) -> pd.DataFrame:
     """Execute the task-aware and task-blind grasps on the seeded scenes (stage ``execution``) and store them."""
     if n_scenes < 1:
         raise ValueError(f"number of scenes must be at least 1, got {n_scenes}")
@@ -98,19 +101,32 @@ def run_execution(n_scenes: int = 24, seed: int = 0, n_jobs: int = 2) -> pd.Data
     return trials
 
 
-def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def parser() -> argparse.ArgumentParser:
+    """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`) and the
+    stages' options."""
+    ap = reproduce_parser(__doc__)
     ap.add_argument("--stage", choices=("grasps", "execution", "all"), default="all")
-    ap.add_argument("--jobs", "--n-jobs", dest="n_jobs", type=int, default=2, help="joblib processes")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--chunk", type=int, default=56, help="grasps per chunk written to the table")
     ap.add_argument("--limit", type=int, default=None, help="execute only the first LIMIT grasps (development)")
     ap.add_argument("--scenes", type=int, default=24, help="seeded scenes of the execution stage")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def _run(args: argparse.Namespace) -> list[Path]:
+    paths = []
     if args.stage in ("grasps", "all"):
-        build_database(args.seed, args.n_jobs, args.chunk, args.limit)
+        build_database(args.seed, args.jobs, args.chunk, args.limit)
+        paths.append(result_paths(RESULTS_NAME)[0])
     if args.stage in ("execution", "all"):
-        run_execution(args.scenes, args.seed, args.n_jobs)
+        run_execution(args.scenes, args.seed, args.jobs)
+        paths.append(result_paths(EXECUTION_NAME)[0])
+    return paths
+
+
+def main(argv=None) -> list[Path]:
+    """Run the stages and store their tables; returns the CSV paths written."""
+    return reproduce(parser(), argv, _run)
 
 
 if __name__ == "__main__":

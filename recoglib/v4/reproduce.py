@@ -1,4 +1,6 @@
-"""Chapter 2's stored results: ``python -m recoglib.v4.reproduce`` (also run by ``make reproduce``).
+"""Chapter 2's stored results: ``python -m recoglib.v4.reproduce [--jobs N] [--scheduler ADDRESS]``.
+
+Also run by ``make reproduce``; the options are :func:`recoglib.results.reproduce_parser`'s.
 
 Rebuilds the thesis's Table 8.1 (section 8.5.2) with the curvedness classifier of eqs. 8.3-8.4
 under every reading of "slant" the chapter tests (:data:`recoglib.v4.SLANT_READINGS`) and with
@@ -24,7 +26,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from recoglib.results import run_parallel, write_results
+from recoglib.results import reproduce, reproduce_parser, run_parallel, write_results
 from recoglib.v4.catalogue import load_v4_catalogue
 from recoglib.v4.classifier import CurvednessClassifier
 from recoglib.v4.experiment import measure_views, rebuild_table_8_1
@@ -38,6 +40,7 @@ __all__ = [
     "STORED_COLUMNS",
     "TABLE_NAME",
     "main",
+    "parser",
     "reading_table",
     "readings_frame",
     "stored_cells",
@@ -59,23 +62,27 @@ def reading_table(task: tuple[str, str]) -> pd.DataFrame:
     return readings_frame({floor: {reading: table}})
 
 
-def main(argv=None) -> list[Path]:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--jobs", type=int, default=-1, help="joblib workers (-1: all cores)")
-    args = ap.parse_args(argv)
+def parser() -> argparse.ArgumentParser:
+    """The command line: :func:`recoglib.results.reproduce_parser`'s ``--jobs`` and ``--scheduler``."""
+    return reproduce_parser(__doc__)
+
+
+def _run(args: argparse.Namespace) -> list[Path]:
     t0 = time.time()
     tasks = [(r, f) for r in SLANT_READINGS for f in FLOORS]
     readings = pd.concat(run_parallel(reading_table, tasks, n_jobs=args.jobs, desc="Table 8.1"), ignore_index=True)
     elapsed = time.time() - t0
     chosen = readings[(readings["reading"] == "elevation") & (readings["floor"] == "floor 0.05")]
     params = {"readings": list(SLANT_READINGS), "floors": FLOORS, "classifier": "CurvednessClassifier"}
-    paths = [
+    return [
         write_results(TABLE_NAME, chosen.drop(columns=["reading", "floor"]), params, seeds=None, elapsed=elapsed),
         write_results(READINGS_NAME, readings, params, seeds=None, elapsed=elapsed),
     ]
-    for path in paths:
-        print(f"wrote {path}")
-    return paths
+
+
+def main(argv=None) -> list[Path]:
+    """Rebuild both tables and store them; returns the CSV paths written."""
+    return reproduce(parser(), argv, _run)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ computed when :func:`glance_table` runs, never typed in:
 - ours from the stored paper-scale results (``data/results``, read by name with
   :func:`recoglib.results.load_results`, so a re-run of ``make reproduce`` moves the page)
   and, where a chapter derives its table from stored samples, by that chapter's package
-  functions on them.
+  functions on them. :attr:`Inputs.read` lists the stored results a table read, and
+  :func:`stored_results` describes them from the registry :data:`recoglib.results.STORED_RESULTS`.
 
 A quantity that is a statement rather than a measure (Fig. 8.3: elongated objects are
 AOS-dominant) is a *claim*, worth 1 when it holds and 0 when it does not, with tolerance 0.
@@ -31,7 +32,7 @@ import pandas as pd
 from recoglib import paper
 from recoglib.evaluation import UNKNOWN
 from recoglib.paths import REPO_DIR
-from recoglib.results import load_manifest, load_results
+from recoglib.results import load_manifest, load_results, stored_result
 
 __all__ = [
     "COMPARISONS",
@@ -42,6 +43,7 @@ __all__ = [
     "chapter_numbers",
     "glance_table",
     "plot_verdicts",
+    "stored_results",
     "style_glance",
     "verdict",
 ]
@@ -92,12 +94,34 @@ class Comparison:
 
 
 class Inputs:
-    """The tables the comparisons read, each loaded (or derived) once, when first needed."""
+    """The tables the comparisons read, each loaded (or derived) once, when first needed.
+
+    Attributes
+    ----------
+    read
+        The names of the stored results read so far, in the order first read.
+    """
+
+    def __init__(self) -> None:
+        self.read: list[str] = []
+
+    def stored(self, name: str) -> pd.DataFrame:
+        """The stored result ``name`` (:func:`recoglib.results.load_results`), noted in :attr:`read`."""
+        if name not in self.read:
+            self.read.append(name)
+        return load_results(name)
+
+    def manifest(self, name: str) -> dict:
+        """The manifest of the stored result ``name`` (:func:`recoglib.results.load_manifest`), noted in
+        :attr:`read`."""
+        if name not in self.read:
+            self.read.append(name)
+        return load_manifest(name)
 
     @functools.cached_property
     def v4_cells(self) -> pd.DataFrame:
         """Our Table 8.1 (``v4_table_8_1``), the cells the thesis prints."""
-        t = load_results("v4_table_8_1")
+        t = self.stored("v4_table_8_1")
         return t[t["in_thesis_table"].astype(bool)]
 
     @functools.cached_property
@@ -110,15 +134,15 @@ class Inputs:
     @functools.cached_property
     def cip(self) -> pd.DataFrame:
         """SOS and AOS of the catalogue boxes (``dorsal_cip``)."""
-        return load_results("dorsal_cip")
+        return self.stored("dorsal_cip")
 
     @functools.cached_property
     def loc_samples(self) -> pd.DataFrame:
         """Chapter 5's samples with all six features and the camera error it fits to Table 8.2
         (its cells 4 and 9: the same grid, the same target, the same seed)."""
-        from recoglib.loc import camera_error_sweep, load_samples, with_camera_error
+        from recoglib.loc import camera_error_sweep, with_camera_error
 
-        samples = load_samples().dropna(subset=["W"]).reset_index(drop=True)
+        samples = self.stored("loc_samples").dropna(subset=["W"]).reset_index(drop=True)
         thesis_c = paper.table("thesis_table_8_2").query("n == 3").set_index("feature_set")["C"]
         target = {k: thesis_c[k] for k in ("SOS, AOS", "D1, D2, D3")}
         sweep = camera_error_sweep(
@@ -145,21 +169,21 @@ class Inputs:
     @functools.cached_property
     def sweep(self) -> pd.DataFrame:
         """Chapter 6's 96-run parameter sweep (``openended_sweep``)."""
-        return load_results("openended_sweep")
+        return self.stored("openended_sweep")
 
     @functools.cached_property
     def cues_setup50(self) -> pd.DataFrame:
         """Chapter 8's rates at Setup-50 (``cues_rates``), mean over repetitions per method."""
         from recoglib.cues.figures import summary
 
-        return summary(load_results("cues_rates"))
+        return summary(self.stored("cues_rates"))
 
     @functools.cached_property
     def cues_scenes(self) -> pd.DataFrame:
         """Chapter 8's natural scenes (``cues_scenes``): the candidates matched to an object, each
         categorised in the view the arm takes when it fixates the candidate (the chapter's result;
         the overview rows are its first look)."""
-        scenes = load_results("cues_scenes")
+        scenes = self.stored("cues_scenes")
         return scenes[scenes["object"].notna() & (scenes["view"] == "fixated")]
 
 
@@ -312,7 +336,7 @@ def _openended_rows() -> list[Comparison]:
         return float(run["F1"].iloc[0])
 
     def known_views(i: Inputs) -> float:
-        counts = load_manifest("openended_sweep")["params"]["view_counts"]
+        counts = i.manifest("openended_sweep")["params"]["view_counts"]
         return float(sum(v for k, v in counts.items() if k != UNKNOWN))
 
     rows += [
@@ -347,7 +371,7 @@ def _openended_rows() -> list[Comparison]:
             "06_open_ended",
             "unknown views in the openended_sweep manifest",
             lambda i: _paper_value("kasaei2015_text_results", "dataset_unknown_views"),
-            lambda i: float(load_manifest("openended_sweep")["params"]["view_counts"][UNKNOWN]),
+            lambda i: float(i.manifest("openended_sweep")["params"]["view_counts"][UNKNOWN]),
         ),
     ]
     return rows
@@ -516,6 +540,27 @@ def glance_table(comparisons=COMPARISONS, inputs: Inputs | None = None) -> pd.Da
             }
         )
     return pd.DataFrame(rows)
+
+
+def stored_results(names) -> pd.DataFrame:
+    """The stored results ``names`` (e.g. :attr:`Inputs.read`) as the registry
+    :data:`recoglib.results.STORED_RESULTS` describes them: one row each with ``result``, the
+    ``module`` that writes it, the ``chapter`` that reads it, its ``rows`` and ``written`` time (from
+    its manifest) and its ``description``. An unknown name raises ``ValueError`` listing the known ones."""
+    rows = []
+    for name in names:
+        entry, meta = stored_result(name), load_manifest(name)
+        rows.append(
+            {
+                "result": entry.name,
+                "module": entry.module,
+                "chapter": entry.chapter,
+                "rows": meta["rows"],
+                "written": meta["written"],
+                "description": entry.description,
+            }
+        )
+    return pd.DataFrame(rows, columns=["result", "module", "chapter", "rows", "written", "description"])
 
 
 def _number(value: float, unit: str) -> str:
