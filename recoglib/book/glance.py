@@ -545,8 +545,8 @@ def glance_table(comparisons=COMPARISONS, inputs: Inputs | None = None) -> pd.Da
 def stored_results(names) -> pd.DataFrame:
     """The stored results ``names`` (e.g. :attr:`Inputs.read`) as the registry
     :data:`recoglib.results.STORED_RESULTS` describes them: one row each with ``result``, the
-    ``module`` that writes it, the ``chapter`` that reads it, its ``rows`` and ``written`` time (from
-    its manifest) and its ``description``. An unknown name raises ``ValueError`` listing the known ones."""
+    ``module`` that writes it, the ``chapter`` that reads it, its ``rows`` (from its manifest) and its
+    ``description``. An unknown name raises ``ValueError`` listing the known ones."""
     rows = []
     for name in names:
         entry, meta = stored_result(name), load_manifest(name)
@@ -556,11 +556,10 @@ def stored_results(names) -> pd.DataFrame:
                 "module": entry.module,
                 "chapter": entry.chapter,
                 "rows": meta["rows"],
-                "written": meta["written"],
                 "description": entry.description,
             }
         )
-    return pd.DataFrame(rows, columns=["result", "module", "chapter", "rows", "written", "description"])
+    return pd.DataFrame(rows, columns=["result", "module", "chapter", "rows", "description"])
 
 
 def _number(value: float, unit: str) -> str:
