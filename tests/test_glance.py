@@ -136,3 +136,18 @@ def test_plot_verdicts_has_one_bar_per_table_and_counts_every_row(table):
     assert labels == [f"{s}: {i}" for s, i in zip(items["source"], items["item"])]
     assert sum(p.get_width() for p in ax.patches) == len(table)
     assert ax.get_xlabel() == "numbers compared"
+
+
+def test_the_fitted_cells_are_counted_apart():
+    """Chapter 5 fits its camera error to two cells of Table 8.2; those rows are marked fitted (their
+    verdict is "fitted", not agree or differ) and no other row is."""
+    fitted = sorted(c.key for c in COMPARISONS if c.fitted)
+    assert fitted == [
+        "thesis_ch8 Table 8.2: C, D1, D2, D3, n = 3",
+        "thesis_ch8 Table 8.2: C, SOS, AOS, n = 3",
+    ]
+    made = [
+        Comparison("thesis_ch8", "Table 8.2", q, "%", 10.0, "05_loc", "a stand-in", lambda i: 70.0, lambda i: 71.0, f)
+        for q, f in (("fitted cell", True), ("predicted cell", False))
+    ]
+    assert glance_table(made, inputs=Inputs())["verdict"].tolist() == ["fitted", "agree"]

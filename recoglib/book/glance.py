@@ -31,6 +31,7 @@ import pandas as pd
 
 from recoglib import paper
 from recoglib.evaluation import UNKNOWN
+from recoglib.loc.evaluation import FITTED_ROWS
 from recoglib.paths import REPO_DIR
 from recoglib.results import load_manifest, load_results, stored_result
 
@@ -75,6 +76,9 @@ class Comparison:
         ``paper(inputs) -> float``: the source's number, from :mod:`recoglib.paper`.
     ours
         ``ours(inputs) -> float``: our number, from the stored results.
+    fitted
+        True when ours was fitted to this very number (chapter 5's camera error is fitted to two
+        cells of Table 8.2): its verdict is ``"fitted"``, counted apart from the predictions.
     """
 
     source: str
@@ -86,6 +90,7 @@ class Comparison:
     how: str
     paper: Callable[..., float]
     ours: Callable[..., float]
+    fitted: bool = False
 
     @property
     def key(self) -> str:
@@ -137,34 +142,28 @@ class Inputs:
         return self.stored("dorsal_cip")
 
     @functools.cached_property
-    def loc_samples(self) -> pd.DataFrame:
+    def loc_fit(self):
         """Chapter 5's samples with all six features and the camera error it fits to Table 8.2
-        (its cells 4 and 9: the same grid, the same target, the same seed)."""
-        from recoglib.loc import camera_error_sweep, with_camera_error
+        (:func:`recoglib.loc.fit_camera_error`: the same grid, target and seeds as the chapter)."""
+        from recoglib.loc import fit_camera_error
 
         samples = self.stored("loc_samples").dropna(subset=["W"]).reset_index(drop=True)
-        thesis_c = paper.table("thesis_table_8_2").query("n == 3").set_index("feature_set")["C"]
-        target = {k: thesis_c[k] for k in ("SOS, AOS", "D1, D2, D3")}
-        sweep = camera_error_sweep(
-            samples,
-            scale_sigmas=(0.0, 0.05, 0.10, 0.15, 0.20),
-            rel_sigmas=(0.02, 0.03, 0.04, 0.05, 0.06),
-            target=target,
-        )
-        best = sweep.loc[sweep["distance"].idxmin()]
-        return with_camera_error(samples, seed=0, rel_sigma=float(best.rel_sigma), scale_sigma=float(best.scale_sigma))
+        camera, _, _ = fit_camera_error(samples)
+        return samples, camera
 
     @functools.cached_property
     def table_8_2(self) -> pd.DataFrame:
-        from recoglib.loc import table_8_2
+        """Table 8.2 as chapter 5 reports it: the mean over the camera error's seeds."""
+        from recoglib.loc import table_8_2_over_seeds
 
-        return table_8_2(self.loc_samples).set_index(["feature_set", "n"])
+        return table_8_2_over_seeds(*self.loc_fit).set_index(["feature_set", "n"])
 
     @functools.cached_property
     def table_8_3(self) -> pd.DataFrame:
-        from recoglib.loc import table_8_3
+        """Table 8.3 as chapter 5 reports it: the mean over the camera error's seeds."""
+        from recoglib.loc import table_8_3_over_seeds
 
-        return table_8_3(self.loc_samples).set_index("feature_set")
+        return table_8_3_over_seeds(*self.loc_fit).set_index("feature_set")
 
     @functools.cached_property
     def sweep(self) -> pd.DataFrame:
@@ -283,9 +282,10 @@ def _loc_rows() -> list[Comparison]:
                 10.0,
                 "05_loc",
                 "correct answers of the linear classifier (eq. 8.5) on loc_samples with chapter 5's fitted "
-                "camera error (recoglib.loc.evaluation.table_8_2)",
+                "camera error, mean over its seeds (recoglib.loc.table_8_2_over_seeds)",
                 lambda i, fs=fs, n=n: float(t82.set_index(["feature_set", "n"]).loc[(fs, n), "C"]),
                 lambda i, fs=fs, n=int(n): float(i.table_8_2.loc[(fs, n), "C"]),
+                fitted=bool(fs in FITTED_ROWS and int(n) == 3),
             )
         )
     t83 = paper.table("thesis_table_8_3").set_index("feature_set")
@@ -299,8 +299,8 @@ def _loc_rows() -> list[Comparison]:
                     "%",
                     10.0,
                     "05_loc",
-                    "correct answers of the classifier on loc_samples with chapter 5's fitted camera error "
-                    "(recoglib.loc.evaluation.table_8_3)",
+                    "correct answers of the classifier on loc_samples with chapter 5's fitted camera error, "
+                    "mean over its seeds (recoglib.loc.table_8_3_over_seeds)",
                     lambda i, clf=clf, fs=fs: float(t83.loc[fs, clf]),
                     lambda i, clf=clf, fs=fs: float(i.table_8_3.loc[fs, clf]),
                 )
@@ -515,8 +515,8 @@ def verdict(paper_value: float, ours_value: float, tolerance: float) -> str:
 
 def glance_table(comparisons=COMPARISONS, inputs: Inputs | None = None) -> pd.DataFrame:
     """Compute every comparison: one row each with ``source``, ``item``, ``quantity``, ``unit``,
-    ``paper``, ``ours``, ``difference`` (ours - paper), ``tolerance``, ``verdict``, ``how`` and
-    ``chapter``."""
+    ``paper``, ``ours``, ``difference`` (ours - paper), ``tolerance``, ``verdict`` (``"agree"``,
+    ``"differ"``, or ``"fitted"`` for a number ours was fitted to), ``how`` and ``chapter``."""
     inputs = inputs if inputs is not None else Inputs()
     keys = [c.key for c in comparisons]
     if len(set(keys)) != len(keys):
@@ -534,7 +534,7 @@ def glance_table(comparisons=COMPARISONS, inputs: Inputs | None = None) -> pd.Da
                 "ours": o,
                 "difference": o - p,
                 "tolerance": c.tolerance,
-                "verdict": verdict(p, o, c.tolerance),
+                "verdict": "fitted" if c.fitted else verdict(p, o, c.tolerance),
                 "how": c.how,
                 "chapter": c.chapter,
             }
@@ -590,7 +590,11 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
             "chapter": [f'<a href="{c}.html">{chapters[c]}</a>' for c in table["chapter"]],
         }
     )
-    colours = {"agree": "background-color: #d9f2d9", "differ": "background-color: #f8d7d3"}  # VERDICT_COLOURS, light
+    colours = {  # VERDICT_COLOURS, light
+        "agree": "background-color: #d9f2d9",
+        "differ": "background-color: #f8d7d3",
+        "fitted": "background-color: #e6e6e6",
+    }
     return (
         shown.style.set_uuid("glance")
         .hide(axis="index")
@@ -610,13 +614,14 @@ def chapter_numbers(toc=None) -> dict[str, int]:
     return {entry["file"].rsplit("/", 1)[-1]: k for k, entry in enumerate(chapters, start=1)}
 
 
-#: Colours of the two verdicts in :func:`plot_verdicts` and :func:`style_glance`.
-VERDICT_COLOURS = {"agree": "#4daf4a", "differ": "#e41a1c"}
+#: Colours of the verdicts in :func:`plot_verdicts` and :func:`style_glance` (``fitted``: a number
+#: ours was fitted to, counted apart from the predictions).
+VERDICT_COLOURS = {"agree": "#4daf4a", "differ": "#e41a1c", "fitted": "#999999"}
 
 
 def plot_verdicts(table: pd.DataFrame, ax=None):
     """Horizontal bars, one per source table or figure (in the table's order): how many of its
-    numbers agree and how many differ. Returns the axes."""
+    numbers agree, how many differ and how many were fitted; each source by its name. Returns the axes."""
     import matplotlib.pyplot as plt
 
     order = list(dict.fromkeys(zip(table["source"], table["item"])))
@@ -624,7 +629,7 @@ def plot_verdicts(table: pd.DataFrame, ax=None):
     counts = counts.reindex(order).reindex(columns=list(VERDICT_COLOURS), fill_value=0)
     if ax is None:
         _, ax = plt.subplots(figsize=(7.5, 0.32 * len(order) + 1.2))
-    labels = [f"{source}: {item}" for source, item in order]
+    labels = [f"{SOURCE_NAMES.get(source, source)}: {item}" for source, item in order]
     left = np.zeros(len(order))
     for name, colour in VERDICT_COLOURS.items():
         ax.barh(labels, counts[name].to_numpy(), left=left, color=colour, label=name)

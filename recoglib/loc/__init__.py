@@ -16,6 +16,8 @@
 from recoglib.loc.classifiers import TABLE_8_3_CLASSIFIERS, make_classifier
 from recoglib.loc.evaluation import (
     CAMERA_ERROR_SEEDS,
+    CAMERA_REL_SIGMAS,
+    CAMERA_SCALE_SIGMAS,
     FITTED_ROWS,
     answer_rates,
     camera_error_sweep,
@@ -28,6 +30,8 @@ from recoglib.loc.evaluation import (
     table_8_2,
     table_8_2_over_seeds,
     table_8_3,
+    table_8_3_over_seeds,
+    thesis_fit_target,
 )
 from recoglib.loc.figures import object_colours, plot_feature_space, plot_rates_over_n, plot_tolerance
 from recoglib.loc.incremental import DynamicN, FixedN, incremental_run, stream_rates
@@ -74,6 +78,8 @@ __all__ = [
     "SampleProtocol",
     "answer_rates",
     "CAMERA_ERROR_SEEDS",
+    "CAMERA_REL_SIGMAS",
+    "CAMERA_SCALE_SIGMAS",
     "FITTED_ROWS",
     "camera_error_sweep",
     "collect_samples",
@@ -101,6 +107,8 @@ __all__ = [
     "stream_rates",
     "table_8_2",
     "table_8_2_over_seeds",
+    "table_8_3_over_seeds",
+    "thesis_fit_target",
     "table_8_3",
     "take_samples",
     "tolerance_answers",

@@ -17,6 +17,7 @@ import pandas as pd
 from sklearn.base import clone
 from sklearn.model_selection import StratifiedKFold
 
+from recoglib import paper
 from recoglib.loc.classifiers import TABLE_8_3_CLASSIFIERS, make_classifier
 from recoglib.loc.linear import UNCERTAIN, LinearToleranceClassifier, tolerance_answers
 from recoglib.loc.samples import FEATURE_SETS, with_camera_error
@@ -24,6 +25,8 @@ from recoglib.loc.samples import FEATURE_SETS, with_camera_error
 __all__ = [
     "answer_rates",
     "CAMERA_ERROR_SEEDS",
+    "CAMERA_REL_SIGMAS",
+    "CAMERA_SCALE_SIGMAS",
     "FITTED_ROWS",
     "camera_error_sweep",
     "confused_pairs",
@@ -34,6 +37,8 @@ __all__ = [
     "rates_over_n",
     "table_8_2",
     "table_8_2_over_seeds",
+    "table_8_3_over_seeds",
+    "thesis_fit_target",
     "table_8_3",
 ]
 
@@ -172,6 +177,12 @@ their correct rates are fits, every other cell of Tables 8.2 and 8.3 a predictio
 CAMERA_ERROR_SEEDS = (0, 1, 2, 3, 4)
 """Seeds of the camera error's draws over which the fit and the tables are averaged."""
 
+CAMERA_SCALE_SIGMAS = (0.0, 0.05, 0.10, 0.15, 0.20, 0.25)
+"""The grid of range (scale) errors the fit tries: up to 25 % of the distance."""
+
+CAMERA_REL_SIGMAS = (0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10)
+"""The grid of per-dimension (corner) errors the fit tries: 2 % to 10 % of each dimension."""
+
 
 def camera_error_sweep(
     samples: pd.DataFrame,
@@ -213,15 +224,29 @@ def camera_error_sweep(
     return pd.DataFrame(rows)
 
 
-def fit_camera_error(samples: pd.DataFrame, target, scale_sigmas, rel_sigmas, seeds=CAMERA_ERROR_SEEDS):
-    """The camera error whose mean correct rates over ``seeds`` come nearest ``target`` (a fit).
+def thesis_fit_target() -> dict[str, float]:
+    """The correct rates the camera error is fitted to: thesis Table 8.2, ``n = 3``, :data:`FITTED_ROWS`."""
+    c = paper.table("thesis_table_8_2").query("n == 3").set_index("feature_set")["C"]
+    return {k: float(c[k]) for k in FITTED_ROWS}
+
+
+def fit_camera_error(
+    samples: pd.DataFrame,
+    target=None,
+    scale_sigmas=CAMERA_SCALE_SIGMAS,
+    rel_sigmas=CAMERA_REL_SIGMAS,
+    seeds=CAMERA_ERROR_SEEDS,
+):
+    """The camera error whose mean correct rates over ``seeds`` come nearest ``target`` (a fit;
+    None: :func:`thesis_fit_target`).
 
     Returns ``(camera, sweep, on_edge)``: ``camera`` the chosen ``{"rel_sigma", "scale_sigma"}``,
     ``sweep`` the table of :func:`camera_error_sweep`, and ``on_edge`` whether the optimum lies
     on the border of the grid (then the grid does not contain the best fit).
     """
     scale_sigmas, rel_sigmas = sorted(float(v) for v in scale_sigmas), sorted(float(v) for v in rel_sigmas)
-    if target is None or set(target) != set(FITTED_ROWS):
+    target = thesis_fit_target() if target is None else target
+    if set(target) != set(FITTED_ROWS):
         raise ValueError(f"target must give the correct rates of {list(FITTED_ROWS)}, got {target!r}")
     sweep = camera_error_sweep(samples, scale_sigmas, rel_sigmas, target=target, seeds=seeds)
     best = sweep.loc[sweep["distance"].idxmin()]
@@ -232,14 +257,33 @@ def fit_camera_error(samples: pd.DataFrame, target, scale_sigmas, rel_sigmas, se
     return camera, sweep, bool(on_edge)
 
 
+def _over_seeds(table, samples, camera, seeds, keys, columns) -> pd.DataFrame:
+    """``table(noisy samples, seed)`` for every seed: the mean of ``columns`` and their standard
+    deviation across the seeds (``"<column> sd"``), one row per ``keys``."""
+    seeds = [int(s) for s in seeds]
+    if len(seeds) < 2:
+        raise ValueError(f"need at least two seeds for a spread, got {seeds}")
+    both = pd.concat([table(with_camera_error(samples, seed=s, **camera), s) for s in seeds], ignore_index=True)
+    grouped = both.groupby(keys, sort=False)[list(columns)]
+    return grouped.mean().join(grouped.std(ddof=1).add_suffix(" sd")).reset_index()
+
+
 def table_8_2_over_seeds(samples: pd.DataFrame, camera, seeds=CAMERA_ERROR_SEEDS, ns=(3.0, 2.0)) -> pd.DataFrame:
     """Table 8.2 (:func:`table_8_2`) for the samples given the camera error ``camera``, once per
-    seed of ``seeds``: the mean of C, W and U over the seeds and their standard deviation
-    (``C sd``, ``W sd``, ``U sd``), and whether the cell's C is fitted (:data:`FITTED_ROWS` at
-    ``n = 3``) or predicted."""
-    tables = [table_8_2(with_camera_error(samples, seed=int(seed), **camera), ns=ns, seed=int(seed)) for seed in seeds]
-    both = pd.concat(tables, ignore_index=True)
-    grouped = both.groupby(["feature_set", "n"], sort=False)[["C", "W", "U"]]
-    out = grouped.mean().join(grouped.std(ddof=1).add_suffix(" sd")).reset_index()
+    seed of ``seeds`` (the error's draws and the folds): the mean of C, W and U over the seeds and
+    their standard deviation (``C sd``, ``W sd``, ``U sd``), and whether the cell's C is fitted
+    (:data:`FITTED_ROWS` at ``n = 3``) or predicted (``C is``)."""
+    out = _over_seeds(
+        lambda s, seed: table_8_2(s, ns=ns, seed=seed), samples, camera, seeds, ["feature_set", "n"], "CWU"
+    )
     out["C is"] = np.where(out["feature_set"].isin(FITTED_ROWS) & (out["n"] == 3), "fitted", "predicted")
     return out
+
+
+def table_8_3_over_seeds(samples: pd.DataFrame, camera, seeds=CAMERA_ERROR_SEEDS) -> pd.DataFrame:
+    """Table 8.3 (:func:`table_8_3`) for the samples given the camera error ``camera``, once per
+    seed of ``seeds``: the mean percent correct of each classifier and its standard deviation
+    across the seeds (``"MLS sd"``, ...); every cell is a prediction."""
+    return _over_seeds(
+        lambda s, seed: table_8_3(s, seed=seed), samples, camera, seeds, ["feature_set"], TABLE_8_3_CLASSIFIERS
+    )
