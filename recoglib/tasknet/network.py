@@ -216,21 +216,25 @@ class NetworkChoice:
 
 def select_network(cases: pd.DataFrame, seed: int = 0, held_shape: int = 3, ess: float = 5.0) -> NetworkChoice:
     """Discretise the database ``cases`` (k-means seeded with ``seed``), compare the candidate
-    structures with the models of shape ``held_shape`` held out, and fit the chosen one on all
-    cases (module docstring)."""
+    structures with the models of shape ``held_shape`` held out (discretiser, structures and
+    tables fitted on the other shapes' cases only), and fit the chosen one on all cases (module
+    docstring)."""
     from recoglib.tasknet.discretise import fit_discretiser
 
     if "shape" not in cases.columns or not (cases["shape"] == held_shape).any():
         raise ValueError(f"no cases of the held-out shape {held_shape} in the database")
+    held = (cases["shape"] == held_shape).to_numpy()
+    # the comparison sees nothing of the held-out shape: its discretiser is fitted on the training
+    # cases only, and the held-out cases are discretised with it
+    train_disc = fit_discretiser(cases[~held], seed=seed)
+    train, test = train_disc.transform(cases[~held]), train_disc.transform(cases[held])
     disc = fit_discretiser(cases, seed=seed)
     data = disc.transform(cases)
-    held = (cases["shape"] == held_shape).to_numpy()
-    train, test = data[~held], data[held]
     structures = {name: learn_structure(train, sc, required=req) for name, (sc, req) in STRUCTURE_METHODS.items()}
     structures["expert"] = EXPERT_EDGES
     rows = {}
     for name, e in structures.items():
-        net_k = fit_network(e, train, disc.state_names, ess)
+        net_k = fit_network(e, train, train_disc.state_names, ess)
         rows[name] = {
             "edges": len(e),
             "task-pos-dir links": set(GRASP_QUESTION_EDGES) <= set(e),
