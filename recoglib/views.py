@@ -74,7 +74,8 @@ from typing import Any
 
 import numpy as np
 
-from recoglib.paths import cache_dir, temporary_sibling
+from recoglib.cache import cached, read_entry, write_entry
+from recoglib.paths import cache_dir
 
 __all__ = [
     "CACHE_VERSION",
@@ -234,6 +235,22 @@ def _uncrop(crop: np.ndarray, origin: np.ndarray, shape) -> np.ndarray:
     r0, c0 = int(origin[0]), int(origin[1])
     out[r0 : r0 + crop.shape[0], c0 : c0 + crop.shape[1]] = crop
     return out
+
+
+def _load_view(path) -> tuple[np.ndarray, str, dict, int | None]:
+    """The image, source, stored arrays and object id of the cached view ``path``."""
+    with np.load(path, allow_pickle=False) as data:
+        rgb = _uncrop(data["crop"], data["origin"], data["shape"])
+        source = str(data["source"])
+        stored = {k: data[k] for k in ("depth", "T_world_cam", "segmentation") if k in data.files}
+        object_id = int(data["object_id"]) if "object_id" in data.files else None
+    return rgb, source, stored, object_id
+
+
+def _load_arm(path) -> tuple[np.ndarray, str]:
+    """The kept joints and the key of the view that first solved them, from ``path``."""
+    with np.load(path, allow_pickle=False) as data:
+        return data["q"], str(data["first_view"])
 
 
 class ViewSource:
@@ -405,30 +422,43 @@ class ViewSource:
         distance = vp.distance if vp.distance is not None else framing_distance(spec)
         key = self.key(spec, vp, yaw_deg, xy=xy, lighting=lighting)
         path = cache_dir(self.cache_name) / f"{key}.npz"
-        if path.is_file():
-            with np.load(path) as data:
-                rgb = _uncrop(data["crop"], data["origin"], data["shape"])
-                source = str(data["source"])
-                stored = {k: data[k] for k in ("depth", "T_world_cam", "segmentation") if k in data.files}
-                object_id = int(data["object_id"]) if "object_id" in data.files else None
+        built = []
+
+        def build(tmp):
+            rgb, image, object_id, source = self._render(spec, vp, distance, yaw_deg, key, xy, lighting)
+            crop, origin = _crop(rgb, self.crop_level)
+            stored = {"T_world_cam": np.asarray(image.T_world_cam, float)}
+            if self.with_depth:
+                stored["depth"] = np.asarray(image.depth, np.float32)
+            if self.with_truth:
+                stored["segmentation"] = np.asarray(image.segmentation, np.int16)
+                stored["object_id"] = np.array(object_id)
+            (np.savez_compressed if self.compress else np.savez)(
+                tmp, crop=crop, origin=origin, shape=np.array(rgb.shape), source=np.array(source), **stored
+            )
+            built.append(True)
+
+        rgb, source, stored, object_id = cached(path, {"view": key}, build, self.sources(spec), load=_load_view)
+        if built:
+            self.rendered += 1
+        else:
             self.from_cache += 1
-            return self._view(spec, vp, distance, source, rgb, stored, object_id)
-        rgb, image, object_id, source = self._render(spec, vp, distance, yaw_deg, key, xy, lighting)
-        crop, origin = _crop(rgb, self.crop_level)
-        stored = {"T_world_cam": np.asarray(image.T_world_cam, float)}
-        if self.with_depth:
-            stored["depth"] = np.asarray(image.depth, np.float32)
-        if self.with_truth:
-            stored["segmentation"] = np.asarray(image.segmentation, np.int16)
-            stored["object_id"] = np.array(object_id)
-        tmp = temporary_sibling(path, ".npz")
-        (np.savez_compressed if self.compress else np.savez)(
-            tmp, crop=crop, origin=origin, shape=np.array(rgb.shape), source=np.array(source), **stored
-        )
-        tmp.replace(path)
-        self.rendered += 1
-        stored.pop("object_id", None)
-        return self._view(spec, vp, distance, source, _uncrop(crop, origin, rgb.shape), stored, object_id)
+        return self._view(spec, vp, distance, source, rgb, stored, object_id)
+
+    def sources(self, spec) -> list:
+        """The cached files a view of ``spec`` is rendered from (its visual OBJ, its collision OBJ if
+        it is a mesh, its texture PNG if it has one): their bytes are part of every view's cache
+        entry (:func:`recoglib.cache.made_from`), so a view rendered from a damaged file is not
+        served once the file is rebuilt."""
+        from recoglib.sim.objects import collision_obj_path, visual_obj_path
+        from recoglib.sim.textures import texture_path
+
+        out = [visual_obj_path(spec)]
+        if spec.shape == "mesh":
+            out.append(collision_obj_path(spec))
+        if spec.texture is not None:
+            out.append(texture_path(spec.texture, self.seed))
+        return out
 
     def _view(self, spec, vp, distance, source, rgb, stored: dict, object_id) -> View:
         truth = self.with_truth and "segmentation" in stored
@@ -459,9 +489,10 @@ class ViewSource:
         memo = content_digest(np.round(T_req, 9), self.seed)
         stored = cache_dir(self.cache_name, "arm") / f"{memo}.npz"
         kept = self._arm_solutions.get(memo) if self.keep_arm_solutions else None
-        if kept is None and self.keep_arm_solutions and stored.is_file():
-            with np.load(stored) as data:
-                kept = self._arm_solutions[memo] = (data["q"], str(data["first_view"]))
+        if kept is None and self.keep_arm_solutions:
+            kept = read_entry(stored, {"arm": memo}, load=_load_arm)
+            if kept is not None:
+                self._arm_solutions[memo] = kept
         q = None if kept is None or kept[1] == key else kept[0]
         if q is not None:
             rig.set_arm(q)
@@ -478,10 +509,9 @@ class ViewSource:
             return False
         if self.keep_arm_solutions and kept is None:
             self._arm_solutions[memo] = (np.asarray(pose.q, dtype=float), key)
-            if not stored.is_file():
-                tmp = temporary_sibling(stored, ".npz")
-                np.savez(tmp, q=self._arm_solutions[memo][0], first_view=np.array(key))
-                tmp.replace(stored)
+            if read_entry(stored, {"arm": memo}) is None:
+                q = self._arm_solutions[memo][0]
+                write_entry(stored, {"arm": memo}, lambda tmp: np.savez(tmp, q=q, first_view=np.array(key)))
         return True
 
     def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, key: str, xy, lighting):

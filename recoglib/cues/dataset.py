@@ -42,7 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from recoglib import rng
-from recoglib.paths import cache_dir, temporary_sibling
+from recoglib.cache import cached
+from recoglib.paths import cache_dir
 
 from .catalogue import CueObject
 from .descriptors import (
@@ -328,13 +329,11 @@ def _save(path: Path, result: dict) -> None:
         arrays[f"{name}/failures"] = np.array(result["fails"][name])
     for q, values in result["quality"].items():
         arrays[f"quality/{q}"] = np.asarray(values)
-    tmp = temporary_sibling(path, ".npz")
-    np.savez_compressed(tmp, **arrays)
-    tmp.replace(path)
+    np.savez_compressed(path, **arrays)
 
 
 def _load(path: Path, obj: CueObject) -> ObjectViews:
-    with np.load(path) as z:
+    with np.load(path, allow_pickle=False) as z:
         descs, fails = {}, {}
         for name in DESCRIPTORS:
             feats = z[f"{name}/features"].astype(np.float32)
@@ -352,6 +351,5 @@ def _load(path: Path, obj: CueObject) -> ObjectViews:
 def object_views(obj: CueObject, params: ViewParams = ViewParams()) -> ObjectViews:
     """The database entry of ``obj``: from the cache, or rendered, segmented and described now."""
     path = cache_dir("cues_views") / f"{obj.name}-{descriptor_key(obj, params)}.npz"
-    if not path.exists():
-        _save(path, _compute(obj, params))
-    return _load(path, obj)
+    build = lambda tmp: _save(tmp, _compute(obj, params))  # noqa: E731
+    return cached(path, {"views": path.name}, build, load=lambda p: _load(p, obj))

@@ -38,10 +38,11 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
+from recoglib.cache import cached
 from recoglib.openended.distances import UNKNOWN, view_distance_matrix
 from recoglib.openended.recogniser import OpenEndedRecogniser
 from recoglib.openended.spin_image import SpinImageParams, describe_view
-from recoglib.paths import cache_dir, temporary_sibling
+from recoglib.paths import cache_dir
 from recoglib.results import load_manifest, load_results, run_parallel
 
 __all__ = [
@@ -106,23 +107,19 @@ def precision_recall_f1(tp: int, fp: int, fn: int) -> tuple[float, float, float]
 def describe_views(views, params: SpinImageParams, cache_key: str | None = None) -> list[np.ndarray]:
     """Spin images of every view (``ObjectView``s: ``points`` and ``viewpoint``); cached on disk
     under ``cache_dir("openended", "descriptors")`` when ``cache_key`` names the view set."""
-    path = None
-    if cache_key is not None:
-        h = hashlib.sha1(json.dumps([cache_key, repr(params), 1]).encode()).hexdigest()[:16]
-        path = cache_dir("openended", "descriptors") / f"{h}.npz"
-        if path.exists():
-            with np.load(path) as z:
-                return np.split(z["images"], z["offsets"][1:-1])
-    out = [describe_view(v.points, params, v.viewpoint).images for v in views]
-    if path is not None:
-        tmp = temporary_sibling(path, ".npz")
-        np.savez(
-            tmp,
-            images=np.concatenate(out),
-            offsets=np.concatenate([[0], np.cumsum([len(a) for a in out])]),
-        )
-        tmp.replace(path)
-    return out
+    if cache_key is None:
+        return [describe_view(v.points, params, v.viewpoint).images for v in views]
+    h = hashlib.sha1(json.dumps([cache_key, repr(params), 1]).encode()).hexdigest()[:16]
+
+    def build(tmp) -> None:
+        out = [describe_view(v.points, params, v.viewpoint).images for v in views]
+        np.savez(tmp, images=np.concatenate(out), offsets=np.concatenate([[0], np.cumsum([len(a) for a in out])]))
+
+    def load(path) -> list[np.ndarray]:
+        with np.load(path, allow_pickle=False) as z:
+            return np.split(z["images"], z["offsets"][1:-1])
+
+    return cached(cache_dir("openended", "descriptors") / f"{h}.npz", {"descriptors": h}, build, load=load)
 
 
 def leave_one_out_predictions(D, labels, threshold: float) -> np.ndarray:

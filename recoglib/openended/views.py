@@ -28,7 +28,8 @@ hand. Here the same is done in the rig:
 
 The views of a plan are cached as one ``.npz`` file under ``cache_dir("openended", "views")``,
 named by a hash of everything that changes them (plans, object specs, camera, segmentation
-parameters, this module's version); a missing file is rebuilt, deterministically.
+parameters, this module's version), a :mod:`recoglib.cache` entry: a missing file is rebuilt,
+deterministically, and so is a damaged one, after a warning naming it.
 """
 
 from __future__ import annotations
@@ -41,10 +42,11 @@ import numpy as np
 import pandas as pd
 
 from recoglib import rng
+from recoglib.cache import cached
 from recoglib.catalogue import Field, load_catalogue
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
-from recoglib.paths import DATA_DIR, cache_dir, temporary_sibling
+from recoglib.paths import DATA_DIR, cache_dir
 from recoglib.progress import progress
 
 __all__ = [
@@ -446,8 +448,27 @@ def render_views(plans: list[ScenePlan], seed: int = 0) -> ViewSet:
             if o.name not in catalogue:
                 raise ValueError(f"scene {p.index}: object {o.name!r} is not in {CATALOGUE.name}")
     key = f"{_key(plans, catalogue)}-{int(seed)}"
-    path = cache_dir("openended", "views") / f"{key}.npz"
-    if path.exists():
+
+    def build(tmp) -> None:
+        views, scores = _render(plans, catalogue, seed)
+        offsets = np.concatenate([[0], np.cumsum([len(v.points) for v in views])])
+        meta = {
+            "views": [
+                {k: getattr(v, k) for k in ("label", "object", "scene", "precision", "recall", "iou")} for v in views
+            ],
+            "scores": [
+                {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in s.items()} for s in scores
+            ],
+        }
+        np.savez_compressed(
+            tmp,
+            points=np.concatenate([v.points for v in views]),
+            offsets=offsets,
+            viewpoints=np.array([v.viewpoint for v in views]),
+            meta=json.dumps(meta),
+        )
+
+    def load(path) -> ViewSet:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["meta"]))
             pts = np.split(z["points"], z["offsets"][1:-1])
@@ -456,24 +477,8 @@ def render_views(plans: list[ScenePlan], seed: int = 0) -> ViewSet:
             ObjectView(points=p, viewpoint=vps[i], **m) for i, (p, m) in enumerate(zip(pts, meta["views"], strict=True))
         )
         return ViewSet(views, tuple(meta["scores"]), key)
-    views, scores = _render(plans, catalogue, seed)
-    offsets = np.concatenate([[0], np.cumsum([len(v.points) for v in views])])
-    meta = {
-        "views": [
-            {k: getattr(v, k) for k in ("label", "object", "scene", "precision", "recall", "iou")} for v in views
-        ],
-        "scores": [{k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in s.items()} for s in scores],
-    }
-    tmp = temporary_sibling(path, ".npz")
-    np.savez_compressed(
-        tmp,
-        points=np.concatenate([v.points for v in views]),
-        offsets=offsets,
-        viewpoints=np.array([v.viewpoint for v in views]),
-        meta=json.dumps(meta),
-    )
-    tmp.replace(path)
-    return ViewSet(tuple(views), tuple(scores), key)
+
+    return cached(cache_dir("openended", "views") / f"{key}.npz", {"views": key}, build, load=load)
 
 
 def restaurant_views(seed: int = 0, n_scenes: int = 100) -> ViewSet:

@@ -47,11 +47,12 @@ import numpy as np
 import pybullet as pb
 
 from recoglib import rng
+from recoglib.cache import cached
 from recoglib.geometry import quaternion_from_matrix
 from recoglib.paths import cache_dir
 from recoglib.sim import shapes as _shapes  # registers the category generators
 from recoglib.sim.generators import GENERATORS, box_mesh, cylinder_mesh, uv_sphere
-from recoglib.sim.mesh import Mesh, atomic_write_bytes
+from recoglib.sim.mesh import Mesh
 from recoglib.sim.textures import TextureSpec, texture_path
 from recoglib.validation import as_vector, non_negative, positive
 
@@ -578,12 +579,17 @@ def _cache_name(spec: ObjectSpec) -> str:
     return f"{stem}_{spec.key()}"
 
 
+def _mesh_entry(spec: ObjectSpec, kind: str, build) -> Path:
+    """The cache entry ``meshes/<name><kind>.obj`` of ``spec``, checked or built
+    (:func:`recoglib.cache.cached`; a mesh file's bytes are in ``spec.key()``)."""
+    name = f"{_cache_name(spec)}{kind}"
+    return cached(cache_dir("meshes") / f"{name}.obj", {"mesh": name}, build)
+
+
 def visual_obj_path(spec: ObjectSpec) -> Path:
-    """The cached visual OBJ of ``spec`` (vertices, uv, normals), written if missing."""
-    path = cache_dir("meshes") / f"{_cache_name(spec)}.obj"
-    if not path.exists():
-        spec.geometry.to_obj(path, name=_cache_name(spec))
-    return path
+    """The cached visual OBJ of ``spec`` (vertices, uv, normals), checked and written if missing or
+    damaged (:mod:`recoglib.cache`)."""
+    return _mesh_entry(spec, "", lambda tmp: spec.geometry.to_obj(tmp, name=_cache_name(spec)))
 
 
 def _hulls_obj_text(hulls: Sequence[Mesh]) -> str:
@@ -600,13 +606,13 @@ def _hulls_obj_text(hulls: Sequence[Mesh]) -> str:
 
 def collision_obj_path(spec: ObjectSpec) -> Path:
     """The cached collision OBJ of a mesh object: one ``o`` group per convex piece (pybullet
-    makes a compound of their convex hulls). Written if missing."""
+    makes a compound of their convex hulls). Checked, and written if missing or damaged
+    (:mod:`recoglib.cache`)."""
     if spec.shape != "mesh":
         raise ValueError(f"only mesh objects have a collision OBJ; {spec.name!r} is a {spec.shape}")
-    path = cache_dir("meshes") / f"{_cache_name(spec)}_collision.obj"
-    if not path.exists():
-        atomic_write_bytes(path, _hulls_obj_text(spec.geometry.hull_meshes()).encode("ascii"))
-    return path
+    return _mesh_entry(
+        spec, "_collision", lambda tmp: tmp.write_bytes(_hulls_obj_text(spec.geometry.hull_meshes()).encode("ascii"))
+    )
 
 
 # ----------------------------------------------------------------------------------------------

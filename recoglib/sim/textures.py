@@ -34,8 +34,8 @@ import cv2
 import numpy as np
 
 from recoglib import rng
+from recoglib.cache import cached
 from recoglib.paths import cache_dir
-from recoglib.sim.mesh import atomic_write_bytes
 
 __all__ = ["KINDS", "TextureSpec", "render_texture", "texture_path"]
 
@@ -300,15 +300,17 @@ def _label(spec: TextureSpec, g: np.random.Generator, cols: np.ndarray, n: int) 
 
 
 def texture_path(spec: TextureSpec, seed: int = 0) -> Path:
-    """The cached PNG of ``spec`` (rendered with ``seed`` when the spec has none), written
-    atomically under ``cache_dir("textures")`` the first time it is asked for."""
+    """The cached PNG of ``spec`` (rendered with ``seed`` when the spec has none), checked and
+    written atomically under ``cache_dir("textures")`` when missing or damaged (:mod:`recoglib.cache`)."""
     if not isinstance(spec, TextureSpec):
         raise ValueError(f"texture_path takes a TextureSpec, got {type(spec).__name__}")
-    path = cache_dir("textures") / f"{spec.kind}_{spec.key(seed)}.png"
-    if not path.exists():
+    name = f"{spec.kind}_{spec.key(seed)}"
+
+    def build(tmp: Path) -> None:
         img = render_texture(spec, seed)
         ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, 6])
         if not ok:  # pragma: no cover - cv2 failure
-            raise RuntimeError(f"could not encode texture {path.name}")
-        atomic_write_bytes(path, buf.tobytes())
-    return path
+            raise RuntimeError(f"could not encode texture {name}.png")
+        tmp.write_bytes(buf.tobytes())
+
+    return cached(cache_dir("textures") / f"{name}.png", {"texture": name}, build)
