@@ -366,9 +366,10 @@ class ViewSource:
 
     # -------------------------------------------------------------- cache key
     def _object_digest(self, spec) -> str:
-        if spec not in self._digests:
-            self._digests[spec] = object_digest(spec, self.seed)
-        return self._digests[spec]
+        memo = (spec, "" if spec.mesh is None else spec.mesh.content())  # an edited mesh file is another object
+        if memo not in self._digests:
+            self._digests[memo] = object_digest(spec, self.seed)
+        return self._digests[memo]
 
     def key(self, spec, vp: Viewpoint, yaw_deg: float = 0.0, *, xy=None, lighting=None) -> str:
         """The cache key of a view: a hash of scene, object content, camera, renderer, pose and seed
