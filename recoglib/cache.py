@@ -28,10 +28,10 @@ process ever reads a half-written one. (A build whose bytes differed between two
 once could leave one's file beside the other's record; the next reader would then warn and build
 it again, never use the pair.)
 
-Digests of source files are memoised for the process by the file's path, size, inode and
-modification time, except for a file modified in the last :data:`RACY_SECONDS` (whose time could
-still be shared with an edit to come, as git treats "racily clean" files), which is hashed again
-on every call. An entry's own bytes are hashed on every read.
+The digests of files read (entries and sources) are memoised for the process by the file's path,
+size, inode and modification and change times, except for a file modified in the last
+:data:`RACY_SECONDS` (whose times could still be shared with an edit to come, as git treats
+"racily clean" files), which is hashed again on every call.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ T = TypeVar("T")
 
 #: Ends the name of an entry's digest record: ``view.npz`` -> ``view.npz.sha256``.
 RECORD_SUFFIX = ".sha256"
-#: A source file modified less than this many seconds ago is hashed afresh on every call.
+#: A file modified less than this many seconds ago is hashed afresh on every call (module docstring).
 RACY_SECONDS = 2.0
 _FORMAT = "recoglib-cache-1"
 #: What a ``load`` function may raise on a damaged file (it is then removed and rebuilt).
@@ -172,8 +172,8 @@ def entry_problem(path: str | os.PathLike, origin: str) -> str | None:
         return f"its digest record {record.name} cannot be read ({type(exc).__name__}: {exc})"
     try:
         actual = path.stat().st_size
-        actual_digest = _sha256_of(path) if actual == size else ""
-    except FileNotFoundError:  # removed meanwhile by another process
+        actual_digest = file_digest(path) if actual == size else ""
+    except (FileNotFoundError, ValueError):  # removed meanwhile by another process
         return "missing"
     if actual != size:
         return f"it holds {actual} bytes where {size} were written (truncated or cut)"

@@ -57,9 +57,16 @@ view is solved afresh, and a view's pixels depend on its key alone.
 
 Not in the key: the object's name (two objects of the same name but different shapes get
 different views), and the source text of the simulator (editing a docstring does not re-render
-every chapter's views; a change to rendering itself should bump :data:`CACHE_VERSION`). A
-missing file is rendered again, so deleting the cache is safe; a run whose views are all
-cached never starts the simulator.
+every chapter's views; a change to rendering itself should bump :data:`CACHE_VERSION`).
+
+**Integrity.** Every view (and every kept arm solution) is a :mod:`recoglib.cache` entry: it is
+written atomically beside the digest of its bytes and of what it was made from, the key and the
+bytes of the cached files the object was rendered from (:meth:`ViewSource.sources`: its visual
+OBJ, its collision OBJ, its texture PNG). A damaged view file, or one rendered from a mesh or
+texture file whose bytes have changed since, is reported by a
+:class:`~recoglib.cache.CacheWarning` naming it and rendered again. A missing file is rendered
+again, so deleting the cache is safe; a run whose views are all cached never starts the
+simulator.
 """
 
 from __future__ import annotations
@@ -331,7 +338,7 @@ class ViewSource:
         self.keep_arm_solutions = bool(keep_arm_solutions)
         self._arm_solutions: dict[str, np.ndarray] = {}
         self._rig = None
-        self._digests: dict[Any, str] = {}
+        self._digests: dict[tuple, Any] = {}
         self.rendered = 0
         self.from_cache = 0
 
@@ -365,11 +372,15 @@ class ViewSource:
         return np.array([x, y, TABLE.top_z + 0.5 * float(spec.extents[2])])
 
     # -------------------------------------------------------------- cache key
-    def _object_digest(self, spec) -> str:
-        memo = (spec, "" if spec.mesh is None else spec.mesh.content())  # an edited mesh file is another object
+    def _object_memo(self, spec, kind: str, compute):
+        """``compute(spec)``, memoised per object content (an edited mesh file is another object)."""
+        memo = (kind, spec, "" if spec.mesh is None else spec.mesh.content())
         if memo not in self._digests:
-            self._digests[memo] = object_digest(spec, self.seed)
+            self._digests[memo] = compute(spec)
         return self._digests[memo]
+
+    def _object_digest(self, spec) -> str:
+        return self._object_memo(spec, "digest", lambda s: object_digest(s, self.seed))
 
     def key(self, spec, vp: Viewpoint, yaw_deg: float = 0.0, *, xy=None, lighting=None) -> str:
         """The cache key of a view: a hash of scene, object content, camera, renderer, pose and seed
@@ -439,7 +450,9 @@ class ViewSource:
             )
             built.append(True)
 
-        rgb, source, stored, object_id = cached(path, {"view": key}, build, self.sources(spec), load=_load_view)
+        rgb, source, stored, object_id = cached(
+            path, {"view": key}, build, self._object_memo(spec, "sources", self.sources), load=_load_view
+        )
         if built:
             self.rendered += 1
         else:
@@ -450,7 +463,8 @@ class ViewSource:
         """The cached files a view of ``spec`` is rendered from (its visual OBJ, its collision OBJ if
         it is a mesh, its texture PNG if it has one): their bytes are part of every view's cache
         entry (:func:`recoglib.cache.made_from`), so a view rendered from a damaged file is not
-        served once the file is rebuilt."""
+        served once the file is rebuilt. Each is checked (and rebuilt if damaged) when this is
+        called, once per object content in :meth:`view`; their digests enter every view's entry."""
         from recoglib.sim.objects import collision_obj_path, visual_obj_path
         from recoglib.sim.textures import texture_path
 
