@@ -18,7 +18,10 @@ to the temporary name ``tmp`` (unique to the process and the call,
 beside it. An entry that is there but **damaged** (its bytes do not match their digest, its record
 cannot be read, it was made from other sources, or the caller's ``load`` cannot read it: a bad zip
 archive, bad JSON, a missing array) is reported by one :class:`CacheWarning` naming the file and
-what was wrong, removed and built again. An entry without its record (one written before this
+what was wrong, removed and built again. What :func:`cached` returns after a build is read from
+the bytes this process built, before they are renamed into place (so a build the caller cannot
+read is never kept, and another process removing or replacing the entry meanwhile does not
+matter). An entry without its record (one written before this
 layer, or one whose writer has not yet renamed its record into place) is simply missing: it is
 built again, silently.
 
@@ -191,7 +194,9 @@ def remove_entry(path: str | os.PathLike) -> None:
     record_path(path).unlink(missing_ok=True)
 
 
-def _write(path: Path, origin: str, build: Callable[[Path], Any]) -> Path:
+def _write(path: Path, origin: str, build: Callable[[Path], Any], load: Callable[[Path], T] | None = None):
+    """Build ``path`` under a temporary name, read it back with ``load`` (if given) and put it and its
+    record in place; ``path``, or what ``load`` read. A build ``load`` cannot read is never put in place."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_sibling(path, path.suffix)
     tmp_record = temporary_sibling(record_path(path))
@@ -199,6 +204,12 @@ def _write(path: Path, origin: str, build: Callable[[Path], Any]) -> Path:
         build(tmp)
         if not tmp.is_file():
             raise RuntimeError(f"the build function of cache entry {path} wrote no file at {tmp}")
+        value = path
+        if load is not None:
+            try:
+                value = load(tmp)
+            except _READ_ERRORS as exc:
+                raise ValueError(f"cache entry {path} cannot be read just after it was built: {exc}") from exc
         meta = {"format": _FORMAT, "size": tmp.stat().st_size, "sha256": _sha256_of(tmp), "made_from": origin}
         tmp_record.write_text(json.dumps(meta, sort_keys=True), encoding="utf-8")
         tmp.replace(path)
@@ -206,7 +217,7 @@ def _write(path: Path, origin: str, build: Callable[[Path], Any]) -> Path:
     finally:
         tmp.unlink(missing_ok=True)
         tmp_record.unlink(missing_ok=True)
-    return path
+    return value
 
 
 def _read(path: Path, origin: str, load: Callable[[Path], T] | None) -> tuple[bool, Path | T | None]:
@@ -300,17 +311,11 @@ def cached(
     ------
     ValueError
         If ``key`` is not plain JSON data or a source file is missing; or if the entry just built
-        cannot be read by ``load`` (the message names the file).
+        cannot be read by ``load`` (the message names the file; it is then not kept).
     """
     path = Path(path)
     origin = made_from(key, sources)
     sound, value = _read(path, origin, load)
     if sound:
         return value
-    _write(path, origin, build)
-    if load is None:
-        return path
-    try:
-        return load(path)
-    except _READ_ERRORS as exc:
-        raise ValueError(f"cache entry {path} cannot be read just after it was built: {exc}") from exc
+    return _write(path, origin, build, load)

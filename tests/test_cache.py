@@ -134,6 +134,7 @@ def test_an_entry_its_loader_cannot_read_is_rebuilt(tmp_path):
     assert not path.exists() and not record_path(path).exists()
     with pytest.raises(ValueError, match=r"r.json cannot be read just after it was built"):
         cached(path, {}, lambda tmp: tmp.write_text("["), load=lambda p: json.loads(p.read_text()))
+    assert list(tmp_path.iterdir()) == []  # an unreadable build is not kept
 
 
 def test_read_entry_and_write_entry(tmp_path):
@@ -385,3 +386,18 @@ def test_open_ended_descriptors_damaged_are_recomputed(cache, monkeypatch):
     for a, b, c in zip(first, again, fresh, strict=True):
         np.testing.assert_array_equal(a, b)
         np.testing.assert_array_equal(a, c)
+
+
+def test_a_truncated_open_ended_view_set_is_rebuilt(cache):
+    from recoglib.openended.views import load_openended_catalogue, render_views, scene_plans
+
+    main = [n for n, e in load_openended_catalogue().items() if e["role"] == "main"]
+    plans = scene_plans(main, 1, 0, n_unknown=0, seed=0)
+    first = render_views(plans)
+    (path,) = (cache / "openended" / "views").glob("*.npz")
+    _truncate(path, 0.9)
+    again = _one_warning(lambda: render_views(plans), path, "truncated")
+    assert again.scores == first.scores and len(again.views) == len(first.views) > 0
+    for a, b in zip(first.views, again.views, strict=True):
+        np.testing.assert_array_equal(a.points, b.points)
+        assert (a.label, a.object, a.precision, a.iou) == (b.label, b.object, b.precision, b.iou)
