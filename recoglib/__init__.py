@@ -41,7 +41,8 @@ Shared parts every chapter uses:
 - :mod:`recoglib.plotting3d` -- interactive 3D point-cloud figures (plotly) for the book and JupyterLab;
 - :mod:`recoglib.widgets` -- live explorers: a figure redrawn as the reader moves a slider;
 - :mod:`recoglib.progress` -- progress bars for long loops, silent under test;
-- :mod:`recoglib.paths` -- data and cache folders.
+- :mod:`recoglib.paths` -- data and cache folders;
+- :mod:`recoglib.cache` -- cache entries written atomically with digests, damaged ones rebuilt.
 """
 
 from __future__ import annotations
