@@ -18,12 +18,13 @@ to the temporary name ``tmp`` (unique to the process and the call,
 beside it. An entry that is there but **damaged** (its bytes do not match their digest, its record
 cannot be read, it was made from other sources, or the caller's ``load`` cannot read it: a bad zip
 archive, bad JSON, a missing array) is reported by one :class:`CacheWarning` naming the file and
-what was wrong, removed and built again. What :func:`cached` returns after a build is read from
-the bytes this process built, before they are renamed into place (so a build the caller cannot
-read is never kept, and another process removing or replacing the entry meanwhile does not
-matter). An entry without its record (one written before this
+what was wrong, removed and built again. An entry without its record (one written before this
 layer, or one whose writer has not yet renamed its record into place) is simply missing: it is
-built again, silently.
+built again, silently. What :func:`cached` returns after a build is read (by ``load``) from the
+bytes this process built, before they are renamed into place, so a build the caller cannot read
+is never kept, and another process removing or replacing the entry meanwhile does not matter.
+A caller that reads and writes an entry at different moments uses :func:`read_entry` and
+:func:`write_entry`, the two halves of :func:`cached`.
 
 Two processes filling one entry at once both build it and both rename their files into place; as
 every entry is a deterministic function of its key, either pair of files is the same, and neither
