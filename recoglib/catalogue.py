@@ -15,7 +15,8 @@ for every catalogue: lengths in metres, mass in kg, density in kg/m^3, colours R
 floats in [0, 1], angles in degrees (fields ending in ``_deg``).** ``shape`` is ``box``
 (``size`` = full x, y, z extents), ``cylinder`` (radius, height), ``sphere`` (radius,) or
 ``mesh`` (``mesh = {generator, params, seed}`` or ``mesh = {file, scale}`` for a user's OBJ/STL
-file, relative to the catalogue); ``texture`` is a table of
+file, relative to the catalogue's folder and inside it: an absolute path or ``..`` needs
+``allow_outside=True``); ``texture`` is a table of
 :class:`recoglib.sim.textures.TextureSpec` fields; ``material`` alone sets the density from
 :data:`recoglib.sim.objects.MATERIALS`.
 
@@ -123,13 +124,16 @@ def read_catalogue_toml(path: str | Path) -> dict:
         raise ValueError(f"catalogue {path} is not UTF-8 text: {exc}") from exc
 
 
-def load_catalogue(path: str | Path, fields: Sequence[Field] | None = None) -> list[CatalogueEntry]:
+def load_catalogue(
+    path: str | Path, fields: Sequence[Field] | None = None, allow_outside: bool = False
+) -> list[CatalogueEntry]:
     """Read a catalogue (module docstring) into entries in file order.
 
     ``fields`` declares the chapter's own keys; with it, a key that is neither an ObjectSpec field
     nor declared raises ``ValueError``. Without it, extra keys are kept unchecked. An empty
     catalogue, a table that is not a table, or a bad field raises ``ValueError`` naming the file,
-    the object and the field.
+    the object and the field. A mesh ``file`` is resolved inside the catalogue's folder; an
+    absolute path or one climbing out with ``..`` raises ``ValueError`` unless ``allow_outside=True``.
     """
     from recoglib.sim.objects import OBJECT_FIELDS, spec_from_dict
 
@@ -155,7 +159,7 @@ def load_catalogue(path: str | Path, fields: Sequence[Field] | None = None) -> l
             own = {f.name: f.read(entry, where) for f in declared.values()}
         rest = {k: v for k, v in entry.items() if k in OBJECT_FIELDS}
         try:
-            spec = spec_from_dict(name, rest, base_dir=p.parent)
+            spec = spec_from_dict(name, rest, base_dir=p.parent, allow_outside=allow_outside)
         except ValueError as exc:
             raise ValueError(f"catalogue {p.name}: {exc}") from exc
         entries.append(CatalogueEntry(name, spec, own))
@@ -164,7 +168,8 @@ def load_catalogue(path: str | Path, fields: Sequence[Field] | None = None) -> l
     return entries
 
 
-def load_specs(path: str | Path, fields: Sequence[Field] = ()) -> dict[str, Any]:
+def load_specs(path: str | Path, fields: Sequence[Field] = (), allow_outside: bool = False) -> dict[str, Any]:
     """``name -> ObjectSpec`` of a catalogue, in file order; keys other than ObjectSpec fields and
-    the declared ``fields`` raise ``ValueError`` (a misspelt ``colour`` is not silently dropped)."""
-    return {e.name: e.spec for e in load_catalogue(path, fields)}
+    the declared ``fields`` raise ``ValueError`` (a misspelt ``colour`` is not silently dropped);
+    ``allow_outside`` as for :func:`load_catalogue`."""
+    return {e.name: e.spec for e in load_catalogue(path, fields, allow_outside)}

@@ -109,9 +109,11 @@ def package_versions(packages: Sequence[str] = _PACKAGES) -> dict[str, str]:
 
 
 def _check_name(name: str) -> str:
+    from recoglib.paths import safe_name  # the one rule for names that become file names
+
     if not isinstance(name, str) or not name or not all(c.isalnum() or c in "_-" for c in name):
         raise ValueError(f"a result name must be letters, digits, '_' or '-', got {name!r}")
-    return name
+    return safe_name(name, what="result name")
 
 
 def _jsonable(value: Any) -> Any:

@@ -74,7 +74,7 @@ from typing import Any
 
 import numpy as np
 
-from recoglib.paths import cache_dir, temporary_sibling
+from recoglib.paths import cache_dir, safe_name, temporary_sibling
 
 __all__ = [
     "CACHE_VERSION",
@@ -255,7 +255,8 @@ class ViewSource:
     xy
         Where every object is placed on the table (m, world frame).
     cache_name
-        The folder under :func:`recoglib.paths.cache_dir`.
+        The folder under :func:`recoglib.paths.cache_dir`: a :func:`recoglib.paths.safe_name`
+        (letters, digits, ``.``, ``_``, ``-``; ``"../x"`` raises ``ValueError``).
     crop_level
         Grey level below which a pixel counts as background in the cached crop; with a
         non-black background use ``crop_level=-1`` (keep the whole image).
@@ -303,7 +304,7 @@ class ViewSource:
         self.camera = camera
         self.background = str(background)
         self.xy = (float(xy[0]), float(xy[1]))
-        self.cache_name = str(cache_name)
+        self.cache_name = safe_name(cache_name, what="cache_name")
         self.crop_level = int(crop_level)
         self.with_depth = bool(with_depth)
         self.max_position_error = float(max_position_error)
@@ -406,7 +407,7 @@ class ViewSource:
         key = self.key(spec, vp, yaw_deg, xy=xy, lighting=lighting)
         path = cache_dir(self.cache_name) / f"{key}.npz"
         if path.is_file():
-            with np.load(path) as data:
+            with np.load(path, allow_pickle=False) as data:
                 rgb = _uncrop(data["crop"], data["origin"], data["shape"])
                 source = str(data["source"])
                 stored = {k: data[k] for k in ("depth", "T_world_cam", "segmentation") if k in data.files}
@@ -460,7 +461,7 @@ class ViewSource:
         stored = cache_dir(self.cache_name, "arm") / f"{memo}.npz"
         kept = self._arm_solutions.get(memo) if self.keep_arm_solutions else None
         if kept is None and self.keep_arm_solutions and stored.is_file():
-            with np.load(stored) as data:
+            with np.load(stored, allow_pickle=False) as data:
                 kept = self._arm_solutions[memo] = (data["q"], str(data["first_view"]))
         q = None if kept is None or kept[1] == key else kept[0]
         if q is not None:

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from recoglib import rng
-from recoglib.paths import cache_dir, temporary_sibling
+from recoglib.paths import cache_dir, safe_name, temporary_sibling
 
 from .catalogue import CueObject
 from .descriptors import (
@@ -334,7 +334,7 @@ def _save(path: Path, result: dict) -> None:
 
 
 def _load(path: Path, obj: CueObject) -> ObjectViews:
-    with np.load(path) as z:
+    with np.load(path, allow_pickle=False) as z:
         descs, fails = {}, {}
         for name in DESCRIPTORS:
             feats = z[f"{name}/features"].astype(np.float32)
@@ -351,7 +351,7 @@ def _load(path: Path, obj: CueObject) -> ObjectViews:
 
 def object_views(obj: CueObject, params: ViewParams = ViewParams()) -> ObjectViews:
     """The database entry of ``obj``: from the cache, or rendered, segmented and described now."""
-    path = cache_dir("cues_views") / f"{obj.name}-{descriptor_key(obj, params)}.npz"
+    path = cache_dir("cues_views") / f"{safe_name(obj.name, what='object name')}-{descriptor_key(obj, params)}.npz"
     if not path.exists():
         _save(path, _compute(obj, params))
     return _load(path, obj)

@@ -111,7 +111,7 @@ def describe_views(views, params: SpinImageParams, cache_key: str | None = None)
         h = hashlib.sha1(json.dumps([cache_key, repr(params), 1]).encode()).hexdigest()[:16]
         path = cache_dir("openended", "descriptors") / f"{h}.npz"
         if path.exists():
-            with np.load(path) as z:
+            with np.load(path, allow_pickle=False) as z:
                 return np.split(z["images"], z["offsets"][1:-1])
     out = [describe_view(v.points, params, v.viewpoint).images for v in views]
     if path is not None:

@@ -48,7 +48,7 @@ import pybullet as pb
 
 from recoglib import rng
 from recoglib.geometry import quaternion_from_matrix
-from recoglib.paths import cache_dir
+from recoglib.paths import cache_dir, inside
 from recoglib.sim import shapes as _shapes  # registers the category generators
 from recoglib.sim.generators import GENERATORS, box_mesh, cylinder_mesh, uv_sphere
 from recoglib.sim.mesh import Mesh, atomic_write_bytes
@@ -764,10 +764,15 @@ _FIELDS = {f.name for f in fields(ObjectSpec)} - {"name"}
 OBJECT_FIELDS = frozenset(_FIELDS | {"name"})
 
 
-def spec_from_dict(name: str, entry: Mapping[str, Any], base_dir: str | Path | None = None) -> ObjectSpec:
+def spec_from_dict(
+    name: str, entry: Mapping[str, Any], base_dir: str | Path | None = None, allow_outside: bool = False
+) -> ObjectSpec:
     """Build an ObjectSpec from a catalogue table; errors name the object and the field.
 
-    ``base_dir`` is where relative mesh file paths (``mesh = {file = ...}``) are looked up.
+    ``base_dir`` (default: the working folder) is the folder a mesh file path (``mesh = {file =
+    ...}``) is relative to; the path is resolved inside it (:func:`recoglib.paths.inside`), and an
+    absolute path or one that climbs out of it with ``..`` raises ``ValueError`` unless
+    ``allow_outside=True``.
     """
     if not isinstance(entry, Mapping):
         raise ValueError(f"object {name!r}: an entry must be a table of fields, got {entry!r}")
@@ -787,9 +792,11 @@ def spec_from_dict(name: str, entry: Mapping[str, Any], base_dir: str | Path | N
                 f"object {name!r}: field 'mesh' has unknown key(s) {sorted(extra)}; a mesh file takes "
                 "'file' and 'scale'"
             )
-        path = Path(base_dir or ".") / str(m["file"])
+        if not isinstance(m["file"], str):
+            raise ValueError(f"object {name!r}: field 'mesh': 'file' must be a path string, got {m['file']!r}")
+        path = inside(base_dir or ".", m["file"], what=f"object {name!r}: mesh file", allow_outside=allow_outside)
         try:
-            kw["mesh"] = MeshSpec("file", {"path": str(path.resolve()), "scale": float(m.get("scale", 1.0))})
+            kw["mesh"] = MeshSpec("file", {"path": str(path), "scale": float(m.get("scale", 1.0))})
         except (ValueError, TypeError) as exc:
             raise ValueError(f"object {name!r}: field 'mesh': {exc}") from exc
     elif "mesh" in kw:
@@ -827,14 +834,14 @@ def spec_from_dict(name: str, entry: Mapping[str, Any], base_dir: str | Path | N
         raise ValueError(f"object {name!r}: field {exc.field!r}: {exc}") from exc
 
 
-def load_catalogue(path: str | Path) -> dict[str, ObjectSpec]:
+def load_catalogue(path: str | Path, allow_outside: bool = False) -> dict[str, ObjectSpec]:
     """Read a TOML catalogue (format: :mod:`recoglib.catalogue`) with ObjectSpec fields only;
     returns name -> spec in file order. A bad entry or an unknown field raises ValueError naming
-    the file, the object and the field. Chapters with fields of their own use
-    :func:`recoglib.catalogue.load_catalogue`."""
+    the file, the object and the field; ``allow_outside`` lets mesh files lie outside the
+    catalogue's folder. Chapters with fields of their own use :func:`recoglib.catalogue.load_catalogue`."""
     from recoglib.catalogue import load_specs
 
-    return load_specs(path)
+    return load_specs(path, allow_outside=allow_outside)
 
 
 # ----------------------------------------------------------------------------------------------
