@@ -21,6 +21,15 @@ open-ended learner meets its categories.
 
 Use ``MemoryStore(path)`` for a file on disk (created when missing) and the default
 ``MemoryStore()`` for a store that lives in memory only.
+
+**Only its own database.** A store marks its file with SQLite's ``PRAGMA application_id``
+(:data:`APPLICATION_ID`) and its schema version with ``PRAGMA user_version``
+(:data:`SCHEMA_VERSION`). ``MemoryStore(path)`` opens an empty database (and marks it), a database
+it marked (whose tables must be exactly the store's), or an unmarked one written by an earlier
+version of recoglib whose tables are exactly the store's (it marks it then); any other SQLite file
+-- another application's, one with other tables, a newer schema -- is refused with ``ValueError``
+before anything is written to it. Records are addressed by integer ids only (``int`` or a numpy
+integer; ``get(1.7)`` and ``get(True)`` raise ``TypeError``).
 """
 
 from __future__ import annotations
@@ -38,7 +47,12 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MemoryRecord", "MemoryStore"]
+__all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "MemoryRecord", "MemoryStore"]
+
+#: ``PRAGMA application_id`` of a recoglib memory store (the ASCII bytes ``"RLms"``).
+APPLICATION_ID = int.from_bytes(b"RLms", "big")
+#: ``PRAGMA user_version`` of the store's schema (a store of an earlier recoglib has 0 and no application id).
+SCHEMA_VERSION = 1
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS records (
@@ -50,6 +64,43 @@ CREATE TABLE IF NOT EXISTS records (
 );
 CREATE INDEX IF NOT EXISTS records_by_label ON records (collection, label);
 """
+
+
+def _schema_of(db: sqlite3.Connection) -> tuple:
+    """What a database holds, exactly: its schema objects with their columns or indexed columns
+    (``sqlite_sequence``, SQLite's own table for ``AUTOINCREMENT``, is left out)."""
+    objects = db.execute(
+        "SELECT type, name, tbl_name FROM sqlite_master WHERE name != 'sqlite_sequence' ORDER BY type, name"
+    ).fetchall()
+    out = []
+    for kind, name, table in objects:
+        if kind == "table":
+            detail = tuple(db.execute("SELECT * FROM pragma_table_info(?)", (name,)).fetchall())
+        elif kind == "index":
+            detail = tuple(db.execute("SELECT * FROM pragma_index_info(?)", (name,)).fetchall())
+        else:
+            detail = ()
+        out.append((kind, name, table, detail))
+    return tuple(out)
+
+
+def _own_schema() -> tuple:
+    db = sqlite3.connect(":memory:")
+    try:
+        db.executescript(_SCHEMA)
+        return _schema_of(db)
+    finally:
+        db.close()
+
+
+_OWN_SCHEMA = _own_schema()
+
+
+def _check_id(value: Any, what: str = "record_id") -> int:
+    """``value`` as an int if it is an integer (``int`` or a numpy integer, not a ``bool``)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{what} must be an integer record id, got {type(value).__name__} {value!r:.40}")
+    return int(value)
 
 
 @dataclass(frozen=True)
@@ -157,12 +208,51 @@ class MemoryStore:
         # what the caller asked for.
         self._db = sqlite3.connect(target, isolation_level=None, check_same_thread=False)
         try:
+            self._check_own(adopt=False)  # before anything is written, the journal mode included
             self._db.execute("PRAGMA journal_mode=WAL" if target != ":memory:" else "PRAGMA journal_mode=MEMORY")
             self._db.execute("PRAGMA synchronous=FULL")
-            self._db.executescript(_SCHEMA)
+            self._db.execute("BEGIN IMMEDIATE")  # another process may be creating the store right now
+            try:
+                self._check_own(adopt=True)
+            except BaseException:
+                self._db.execute("ROLLBACK")
+                raise
+            self._db.execute("COMMIT")
         except sqlite3.DatabaseError as exc:
             self._db.close()
             raise ValueError(f"{target} is not a recoglib memory store (SQLite says: {exc})") from exc
+        except BaseException:
+            self._db.close()
+            raise
+
+    def _check_own(self, adopt: bool) -> None:
+        """Refuse a database that is not a memory store (module docstring); with ``adopt``, create
+        the schema in an empty one and mark it (inside the caller's transaction)."""
+        db = self._db
+        app_id = int(db.execute("PRAGMA application_id").fetchone()[0])
+        version = int(db.execute("PRAGMA user_version").fetchone()[0])
+        schema = _schema_of(db)
+        where = f"{self.path} is not a recoglib memory store"
+        if app_id not in (0, APPLICATION_ID):
+            raise ValueError(
+                f"{where}: its SQLite application_id is {app_id:#010x}, a store's is {APPLICATION_ID:#010x}"
+            )
+        if app_id == APPLICATION_ID and version != SCHEMA_VERSION:
+            raise ValueError(f"{where}: it says schema version {version}, this recoglib reads version {SCHEMA_VERSION}")
+        if app_id == 0 and version != 0:
+            raise ValueError(f"{where}: it has no recoglib application_id and user_version {version}")
+        if schema and schema != _OWN_SCHEMA:
+            names = [f"{kind} {name}" for kind, name, _, _ in schema]
+            raise ValueError(f"{where}: it holds {', '.join(names)}, not exactly the store's records table and index")
+        if not schema and app_id == APPLICATION_ID:
+            raise ValueError(f"{where}: it is marked as one but its records table is missing")
+        if adopt and app_id == 0:  # empty, or a store of an earlier recoglib (no mark, the same schema)
+            if not schema:
+                for statement in _SCHEMA.split(";"):
+                    if statement.strip():
+                        db.execute(statement)
+            db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+            db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
 
     # --- life cycle -----------------------------------------------------------------------
     def close(self) -> None:
@@ -238,10 +328,9 @@ class MemoryStore:
 
     def remove(self, record_id: int) -> None:
         """Delete one record; an id that is not in the store is an error."""
-        if isinstance(record_id, bool) or not isinstance(record_id, (int, np.integer)):
-            raise ValueError(f"record id must be an int, got {record_id!r}")
+        record_id = _check_id(record_id)
         with self.transaction():
-            cur = self._conn().execute("DELETE FROM records WHERE id = ?", (int(record_id),))
+            cur = self._conn().execute("DELETE FROM records WHERE id = ?", (record_id,))
             if cur.rowcount == 0:
                 raise ValueError(f"no record with id {int(record_id)} in this memory store")
 
@@ -266,7 +355,8 @@ class MemoryStore:
         return [MemoryRecord(int(i), c, lab, _decode_array(a), json.loads(m)) for i, c, lab, a, m in rows]
 
     def get(self, record_id: int) -> MemoryRecord:
-        """One record by id."""
+        """One record by id (an integer: ``TypeError`` for a float or a bool)."""
+        record_id = _check_id(record_id)
         with self._lock:
             row = (
                 self._conn()

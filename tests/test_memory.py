@@ -1,7 +1,9 @@
-"""The embedded SQLite memory: round trip, persistence, atomicity, survival of a killed writer."""
+"""The embedded SQLite memory: round trip, persistence, atomicity, survival of a killed writer, only its own
+database, integer ids only."""
 
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import textwrap
@@ -10,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from recoglib.memory import MemoryStore
+from recoglib.memory import _SCHEMA, APPLICATION_ID, SCHEMA_VERSION, MemoryStore, _encode_array
 from recoglib.paths import REPO_DIR
 
 
@@ -122,10 +124,95 @@ def test_closed_store_and_bad_files(tmp_path):
         MemoryStore(junk)
 
 
+@pytest.mark.parametrize("bad", [1.7, 1.0, True, False, np.bool_(True), "1", None, [1], np.float64(1.0)])
+def test_record_ids_are_integers_only(bad):
+    with MemoryStore() as store:
+        store.add("views", "mug", np.zeros(2))
+        for method in (store.get, store.remove):
+            with pytest.raises(TypeError, match="record_id must be an integer record id"):
+                method(bad)
+        assert store.count() == 1
+
+
+def test_numpy_integer_ids_are_fine():
+    with MemoryStore() as store:
+        ids = store.add_many("views", [("mug", np.zeros(2)), ("vase", np.ones(2))])
+        assert store.get(np.int64(ids[1])).label == "vase" and store.get(np.int32(ids[0])).label == "mug"
+        store.remove(np.uint8(ids[0]))
+        assert store.count() == 1
+
+
+def _read(path, sql):
+    db = sqlite3.connect(path)
+    try:
+        return db.execute(sql).fetchall()
+    finally:
+        db.close()
+
+
+def test_a_new_store_is_marked_as_its_own(tmp_path):
+    path = tmp_path / "memory.sqlite"
+    with MemoryStore(path) as store:
+        store.add("views", "mug", np.zeros(2))
+    assert _read(path, "PRAGMA application_id") == [(APPLICATION_ID,)]
+    assert _read(path, "PRAGMA user_version") == [(SCHEMA_VERSION,)]
+    with MemoryStore(path) as store:
+        assert store.count() == 1
+
+
+def test_a_store_of_the_previous_version_still_opens_and_is_marked(tmp_path):
+    path = tmp_path / "old.sqlite"
+    db = sqlite3.connect(path)  # what recoglib wrote before stores were marked: the schema, no application id
+    db.executescript(_SCHEMA)
+    blob = _encode_array(np.eye(2))
+    db.execute("INSERT INTO records (collection, label, array, meta) VALUES ('views', 'mug', ?, '{}')", (blob,))
+    db.commit()
+    db.close()
+    assert _read(path, "PRAGMA application_id") == [(0,)]
+    with MemoryStore(path) as store:
+        assert store.labels("views") == ["mug"]
+        np.testing.assert_array_equal(store.records("views")[0].array, np.eye(2))
+    assert _read(path, "PRAGMA application_id") == [(APPLICATION_ID,)]
+
+
+def _foreign(path, *statements):
+    db = sqlite3.connect(path)
+    for statement in statements:
+        db.execute(statement)
+    db.commit()
+    db.close()
+    return path
+
+
+@pytest.mark.parametrize(
+    "statements, message",
+    [
+        (["CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT)"], "holds table notes"),
+        (["PRAGMA application_id = 1234"], "application_id is 0x000004d2"),
+        (["CREATE TABLE records (id INTEGER PRIMARY KEY, text TEXT)"], "holds table records"),
+        ([s for s in _SCHEMA.split(";") if s.strip()] + ["CREATE TABLE extra (x)"], "table extra"),
+        ([s for s in _SCHEMA.split(";") if s.strip()] + ["PRAGMA user_version = 7"], "user_version 7"),
+        ([f"PRAGMA application_id = {APPLICATION_ID}", "PRAGMA user_version = 1"], "records table is missing"),
+        (
+            [s for s in _SCHEMA.split(";") if s.strip()] + [f"PRAGMA application_id = {APPLICATION_ID}"],
+            "says schema version 0, this recoglib reads version 1",
+        ),
+    ],
+)
+def test_another_applications_database_is_refused_and_left_as_it_was(tmp_path, statements, message):
+    path = _foreign(tmp_path / "other.db", *statements)
+    before = path.read_bytes()
+    schema = _read(path, "SELECT type, name, sql FROM sqlite_master")
+    with pytest.raises(ValueError, match=f"is not a recoglib memory store: .*{message}"):
+        MemoryStore(path)
+    assert _read(path, "SELECT type, name, sql FROM sqlite_master") == schema  # no table added
+    assert path.read_bytes() == before and _read(path, "PRAGMA journal_mode") == [("delete",)]
+
+
 _TEACHER = textwrap.dedent(
     """
     import sys, numpy as np
-    from recoglib.memory import MemoryStore
+    from recoglib.memory import _SCHEMA, APPLICATION_ID, SCHEMA_VERSION, MemoryStore, _encode_array
     store = MemoryStore(sys.argv[1])
     i = 0
     while True:   # teach batches of 5 views for ever, until killed
