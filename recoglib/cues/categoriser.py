@@ -33,7 +33,14 @@ correctly and the share of unknown views rejected (ties: the lowest); without un
 (:func:`recoglib.cues.object_views`): vocabularies on the training objects' views, bags of words
 of every view, and the fit above; the fitted categoriser is cached on disk under
 ``cache_dir("capstone")``, keyed by a hash of the objects' specs, the parameters and the source of
-the code that makes it. :meth:`CueCategoriser.categorise` describes a segmented candidate (RGB
+the code that makes it. The cache holds no code and no pickle: it keeps what the fit is made from
+(each cue's vocabulary centres, the bags of words of every database view, their categories and
+roles) in an ``.npz`` read with ``allow_pickle=False``, beside a JSON file of the key, the format
+and the SHA-256 of the ``.npz``; a cached categoriser is the deterministic fit of those arrays, so
+it predicts bit for bit as the one fitted first. An entry whose JSON or arrays do not check out
+(damaged, another key, a digest that does not match) is reported in a warning naming the file and
+rebuilt; a ``.pkl`` file left by older versions is never opened (a warning says it is removed).
+:meth:`CueCategoriser.categorise` describes a segmented candidate (RGB
 image, mask, points) with the cues and categorises it.
 """
 
@@ -41,8 +48,9 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import io
 import json
-import pickle
+import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -445,19 +453,102 @@ def fit_categoriser(
         "src": _source_digest(),
     }
     key = hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()[:20]
-    path = cache_dir("capstone") / f"categoriser-{key}.pkl"
-    if path.exists():
-        with path.open("rb") as f:
-            return pickle.load(f)
-    model = _fit(groups, list(unknown), params)
-    tmp = temporary_sibling(path)
-    with tmp.open("wb") as f:
-        pickle.dump(model, f)
-    tmp.replace(path)
-    return model
+    stem = cache_dir("capstone") / f"categoriser-{key}"
+    encodings = _load_encodings(stem, key, params)
+    if encodings is None:
+        encodings = _encodings(groups, list(unknown), params)
+        _save_encodings(stem, key, encodings)
+    return _build(params, encodings)
 
 
-def _fit(groups: dict, unknown: list, params: CategoriserParams) -> CueCategoriser:
+#: Version of the cached categoriser's files (``categoriser-<key>.npz`` and ``.json``).
+_CACHE_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class _Encodings:
+    """What a fitted categoriser is made from: one vocabulary per cue, the bags of words ``X`` of
+    the database views, their categories ``y`` and roles."""
+
+    vocabularies: tuple[Vocabulary, ...]
+    X: np.ndarray
+    y: np.ndarray
+    role: np.ndarray
+
+
+def _cache_files(stem: Path) -> tuple[Path, Path]:
+    return stem.with_name(stem.name + ".npz"), stem.with_name(stem.name + ".json")
+
+
+def _save_encodings(stem: Path, key: str, enc: _Encodings) -> None:
+    """Write the ``.npz`` of the encodings, then the JSON naming its digest (both atomically)."""
+    npz, meta = _cache_files(stem)
+    arrays = {"X": enc.X, "y": enc.y.astype(str), "role": enc.role.astype(str)}
+    arrays |= {f"centres_{i}": v.centres for i, v in enumerate(enc.vocabularies)}
+    buffer = io.BytesIO()
+    np.savez(buffer, allow_pickle=False, **arrays)
+    data = buffer.getvalue()
+    info = {
+        "format": _CACHE_FORMAT,
+        "key": key,
+        "levels": [int(v.levels) for v in enc.vocabularies],
+        "npz_sha256": hashlib.sha256(data).hexdigest(),
+    }
+    for path, blob in ((npz, data), (meta, json.dumps(info, sort_keys=True).encode())):
+        tmp = temporary_sibling(path)
+        tmp.write_bytes(blob)
+        tmp.replace(path)
+
+
+def _load_encodings(stem: Path, key: str, params: CategoriserParams) -> _Encodings | None:
+    """The cached encodings of ``stem``, or ``None`` (with a warning naming the file if a file was
+    there but did not check out). Never unpickles anything."""
+    npz, meta = _cache_files(stem)
+    legacy = stem.with_name(stem.name + ".pkl")
+    if legacy.exists():
+        warnings.warn(
+            f"ignoring {legacy}: categorisers are no longer cached as pickles, which are never loaded; removing it",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        legacy.unlink(missing_ok=True)
+    if not npz.exists() and not meta.exists():
+        return None
+    try:
+        return _read_encodings(npz, meta, key, params)
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        warnings.warn(
+            f"cached categoriser {npz} is damaged or not this one ({exc}); rebuilding it", RuntimeWarning, stacklevel=3
+        )
+        return None
+
+
+def _read_encodings(npz: Path, meta: Path, key: str, params: CategoriserParams) -> _Encodings:
+    info = json.loads(meta.read_text(encoding="utf-8"))
+    if not isinstance(info, dict) or info.get("format") != _CACHE_FORMAT or info.get("key") != key:
+        raise ValueError(f"{meta.name} is not format {_CACHE_FORMAT} of key {key}")
+    data = npz.read_bytes()
+    if hashlib.sha256(data).hexdigest() != info.get("npz_sha256"):
+        raise ValueError(f"the SHA-256 of {npz.name} does not match {meta.name}")
+    levels = info.get("levels")
+    if not isinstance(levels, list) or len(levels) != len(params.cues) or not all(type(v) is int for v in levels):
+        raise ValueError(f"{meta.name} must give one pyramid level count per cue ({len(params.cues)})")
+    with np.load(io.BytesIO(data), allow_pickle=False) as z:
+        X, y, role = z["X"], z["y"], z["role"]
+        centres = [z[f"centres_{i}"] for i in range(len(params.cues))]
+    if X.dtype != np.float64 or X.ndim != 2 or y.dtype.kind != "U" or role.dtype.kind != "U":
+        raise ValueError("X must be float64 rows and y, role strings")
+    if y.shape != (len(X),) or role.shape != (len(X),):
+        raise ValueError(f"y and role must have one entry per row of X ({len(X)})")
+    if any(c.dtype != np.float32 or c.ndim != 2 for c in centres):
+        raise ValueError("vocabulary centres must be float32 matrices")
+    vocabs = tuple(Vocabulary(c, lev) for c, lev in zip(centres, levels))
+    return _Encodings(vocabs, X, y.astype(object), role.astype(object))
+
+
+def _encodings(groups: dict, unknown: list, params: CategoriserParams) -> _Encodings:
+    """The vocabularies fitted on the training views and every view's bags of words, with its
+    category (:data:`~recoglib.evaluation.UNKNOWN` for the unknown objects) and role."""
     db = {o.name: object_views(o, params.views) for objs in (*groups.values(), unknown) for o in objs}
     words = dict(params.words)
     vocabs = []
@@ -481,13 +572,20 @@ def _fit(groups: dict, unknown: list, params: CategoriserParams) -> CueCategoris
         X.append(H)
         y += [UNKNOWN if r == "unknown" else o.category] * len(H)
         role += ["val_integration" if r == "unknown" else r] * len(H)
+    return _Encodings(
+        tuple(vocabs), np.vstack(X).astype(np.float64), np.array(y, dtype=object), np.array(role, dtype=object)
+    )
+
+
+def _build(params: CategoriserParams, enc: _Encodings) -> CueCategoriser:
+    """The categoriser fitted on ``enc`` (deterministic: the same arrays give the same model)."""
     model = CueCategoriser(
         cues=tuple(params.cues),
-        vocabularies=tuple(vocabs),
+        vocabularies=enc.vocabularies,
         rule=params.rule,
         C_grid=tuple(params.C_grid),
         weight_step=params.weight_step,
         threshold=params.threshold,
         descriptors=params.views.descriptors,
     )
-    return model.fit(np.vstack(X), np.array(y, dtype=object), role=np.array(role, dtype=object))
+    return model.fit(enc.X, enc.y, role=enc.role)
