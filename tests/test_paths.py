@@ -1,6 +1,7 @@
 """recoglib.paths: the cache folder, the temporary names cached files are written under, and the confinement
 of every file name made from user data (safe names, paths resolved inside their folder)."""
 
+import ast
 import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -134,3 +135,42 @@ def test_catalogue_mesh_files_stay_in_the_catalogue_folder_unless_allowed(tmp_pa
     (inner / "cat.toml").write_text('[part]\nshape = "mesh"\nmesh = { file = 3 }\nmass = 0.05\n')
     with pytest.raises(ValueError, match="'file' must be a path string"):
         load_specs(inner / "cat.toml")
+
+
+def _unsafe_loads(source: str) -> list[str]:
+    """What in ``source`` could load a pickle: an import of a pickling module, ``load``/``loads``
+    of one (``joblib.load``, ``torch.load``; joblib's ``Parallel`` is fine), ``*.read_pickle``, or
+    ``np.load`` without ``allow_pickle=False``."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            found += [f"import {a.name}" for a in node.names if a.name.split(".")[0] in PICKLERS[:6]]
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] in PICKLERS:
+            found += [f"from {node.module} import {a.name}" for a in node.names if a.name in ("load", "loads", "*")]
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+            owner = node.func.value.id if isinstance(node.func.value, ast.Name) else ""
+            if node.func.attr == "read_pickle" or (owner in PICKLERS and node.func.attr in ("load", "loads")):
+                found.append(f"{owner}.{node.func.attr} (line {node.lineno})")
+            elif owner in ("np", "numpy") and node.func.attr == "load":
+                safe = [k for k in node.keywords if k.arg == "allow_pickle" and getattr(k.value, "value", 1) is False]
+                if not safe:
+                    found.append(f"np.load without allow_pickle=False (line {node.lineno})")
+    return found
+
+
+#: Modules that unpickle (the first six only do; joblib and torch have other uses).
+PICKLERS = ("pickle", "cPickle", "dill", "cloudpickle", "shelve", "marshal", "joblib", "torch")
+
+
+def test_the_package_loads_no_pickle():
+    probe = "import pickle\nnp.load(p)\nnp.load(p, allow_pickle=True)\njoblib.load(f)\nfrom torch import load\n"
+    assert sorted(_unsafe_loads(probe + "np.load(p, allow_pickle=False)\njoblib.Parallel(2)\n")) == [
+        "from torch import load",
+        "import pickle",
+        "joblib.load (line 4)",
+        "np.load without allow_pickle=False (line 2)",
+        "np.load without allow_pickle=False (line 3)",
+    ]
+    package = Path(__file__).resolve().parents[1] / "recoglib"
+    found = {str(p.relative_to(package)): _unsafe_loads(p.read_text()) for p in sorted(package.rglob("*.py"))}
+    assert {k: v for k, v in found.items() if v} == {}
