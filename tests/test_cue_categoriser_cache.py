@@ -115,6 +115,10 @@ def test_a_restored_categoriser_predicts_bit_for_bit_as_the_fresh_one(objects, c
     _assert_identical(fresh, restored, X, _candidate(objects))
 
 
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
 def _pickled_npz(payload_object):
     """An ``.npz`` whose array ``X`` is an object array: loading it with pickles allowed runs the payload."""
     buffer = io.BytesIO()
@@ -137,6 +141,7 @@ def test_a_planted_pickle_is_never_loaded_and_the_categoriser_is_rebuilt(objects
     fresh = fit_categoriser(*args, params=PARAMS)
     stem = _stem(capstone)
     npz, meta, legacy = (stem.with_name(stem.name + s) for s in (".npz", ".json", ".pkl"))
+    good = npz.read_bytes()
     marker = tmp_path / "pwned"
     payload = pickle.dumps(_Payload(marker))
     candidate, X = _candidate(objects), _rows(stem)
@@ -149,14 +154,17 @@ def test_a_planted_pickle_is_never_loaded_and_the_categoriser_is_rebuilt(objects
     _assert_identical(fresh, model, X, candidate)
 
     # where the new one is: a pickle in place of the arrays; a pickled object array whose digest the
-    # attacker also wrote into the JSON; a JSON cut short
+    # attacker also wrote into the JSON; a JSON cut short; the arrays cut short, with and without the
+    # digest of the cut file
     meta_good = meta.read_text()
-    pickled_npz = _pickled_npz(_Payload(marker))
-    forged = json.loads(meta_good) | {"npz_sha256": hashlib.sha256(pickled_npz).hexdigest()}
+    pickled_npz, half = _pickled_npz(_Payload(marker)), good[: len(good) // 2]
+    forge = lambda data: json.dumps(json.loads(meta_good) | {"npz_sha256": _sha(data)})  # noqa: E731
     plants = [
         (payload, meta_good, "SHA-256"),
-        (pickled_npz, json.dumps(forged), "allow_pickle=False"),
-        (npz.read_bytes(), meta_good[:20], "line 1"),
+        (pickled_npz, forge(pickled_npz), "allow_pickle=False"),
+        (good, meta_good[:20], "line 1"),
+        (half, meta_good, "SHA-256"),
+        (half, forge(half), "zip"),
     ]
     for data, text, word in plants:
         npz.write_bytes(data)
@@ -167,5 +175,5 @@ def test_a_planted_pickle_is_never_loaded_and_the_categoriser_is_rebuilt(objects
         rebuilt = json.loads(meta.read_text())  # the entry is whole again
         assert rebuilt["key"] == json.loads(meta_good)["key"] and not _needs_pickle(npz)
         assert rebuilt["npz_sha256"] == hashlib.sha256(npz.read_bytes()).hexdigest()
-        np.testing.assert_array_equal(_rows(stem), X)
+        assert npz.read_bytes() == good  # the same arrays give the same bytes
         _assert_identical(fresh, model, X, candidate)

@@ -51,6 +51,7 @@ import hashlib
 import io
 import json
 import warnings
+import zipfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -485,8 +486,11 @@ def _save_encodings(stem: Path, key: str, enc: _Encodings) -> None:
     npz, meta = _cache_files(stem)
     arrays = {"X": enc.X, "y": enc.y.astype(str), "role": enc.role.astype(str)}
     arrays |= {f"centres_{i}": v.centres for i, v in enumerate(enc.vocabularies)}
-    buffer = io.BytesIO()
-    np.savez(buffer, allow_pickle=False, **arrays)
+    buffer = io.BytesIO()  # an npz with fixed time stamps: the same arrays give the same bytes in any process
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as zf:
+        for name, arr in arrays.items():
+            with zf.open(zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0)), "w") as f:
+                np.lib.format.write_array(f, np.asarray(arr), allow_pickle=False)
     data = buffer.getvalue()
     info = {
         "format": _CACHE_FORMAT,
@@ -516,7 +520,7 @@ def _load_encodings(stem: Path, key: str, params: CategoriserParams) -> _Encodin
         return None
     try:
         return _read_encodings(npz, meta, key, params)
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+    except (OSError, EOFError, ValueError, KeyError, TypeError, zipfile.BadZipFile) as exc:
         warnings.warn(
             f"cached categoriser {npz} is damaged or not this one ({exc}); rebuilding it", RuntimeWarning, stacklevel=3
         )
@@ -543,6 +547,8 @@ def _read_encodings(npz: Path, meta: Path, key: str, params: CategoriserParams) 
     if any(c.dtype != np.float32 or c.ndim != 2 for c in centres):
         raise ValueError("vocabulary centres must be float32 matrices")
     vocabs = tuple(Vocabulary(c, lev) for c, lev in zip(centres, levels))
+    if sum(v.length for v in vocabs) != X.shape[1]:
+        raise ValueError(f"the vocabularies encode {sum(v.length for v in vocabs)} columns, X has {X.shape[1]}")
     return _Encodings(vocabs, X, y.astype(object), role.astype(object))
 
 
