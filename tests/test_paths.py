@@ -132,6 +132,17 @@ def test_catalogue_mesh_files_stay_in_the_catalogue_folder_unless_allowed(tmp_pa
         ):
             load_specs(_catalogue(inner, file))
         assert load_specs(_catalogue(inner, file), allow_outside=True)["part"].true_mass == 0.05
+    generator = (
+        '[part]\nshape = "mesh"\nmass = 0.05\n'
+        + 'mesh = {{ generator = "file", params = {{ path = {!r}, scale = 0.001 }} }}\n'
+    )
+    (inner / "cat.toml").write_text(generator.format(str(tmp_path / "outside.obj")))
+    with pytest.raises(ValueError, match="mesh file .* outside"):
+        load_specs(inner / "cat.toml")
+    assert load_specs(inner / "cat.toml", allow_outside=True)["part"].true_mass == 0.05
+    (inner / "cat.toml").write_text(generator.format("meshes/part.obj"))
+    inner_path = str((inner / "meshes" / "part.obj").resolve())
+    assert load_specs(inner / "cat.toml")["part"].mesh.params == (("path", inner_path), ("scale", 0.001))
     (inner / "cat.toml").write_text('[part]\nshape = "mesh"\nmesh = { file = 3 }\nmass = 0.05\n')
     with pytest.raises(ValueError, match="'file' must be a path string"):
         load_specs(inner / "cat.toml")

@@ -770,9 +770,9 @@ def spec_from_dict(
     """Build an ObjectSpec from a catalogue table; errors name the object and the field.
 
     ``base_dir`` (default: the working folder) is the folder a mesh file path (``mesh = {file =
-    ...}``) is relative to; the path is resolved inside it (:func:`recoglib.paths.inside`), and an
-    absolute path or one that climbs out of it with ``..`` raises ``ValueError`` unless
-    ``allow_outside=True``.
+    ...}``, or ``path`` of ``mesh = {generator = "file", params = {...}}``) is relative to; the
+    path is resolved inside it (:func:`recoglib.paths.inside`), and an absolute path or one that
+    climbs out of it with ``..`` raises ``ValueError`` unless ``allow_outside=True``.
     """
     if not isinstance(entry, Mapping):
         raise ValueError(f"object {name!r}: an entry must be a table of fields, got {entry!r}")
@@ -809,8 +809,13 @@ def spec_from_dict(
         extra = set(m) - {"generator", "params", "seed"}
         if extra:
             raise ValueError(f"object {name!r}: field 'mesh' has unknown key(s) {sorted(extra)}")
+        params = m.get("params", {})
+        if m["generator"] == "file" and isinstance(params, Mapping) and isinstance(params.get("path"), str):
+            where = f"object {name!r}: mesh file"  # the same confinement as for mesh = {file = ...}
+            path = inside(base_dir or ".", params["path"], what=where, allow_outside=allow_outside)
+            params = {**params, "path": str(path)}
         try:
-            kw["mesh"] = MeshSpec(m["generator"], m.get("params", {}), m.get("seed", 0))
+            kw["mesh"] = MeshSpec(m["generator"], params, m.get("seed", 0))
         except ValueError as exc:
             raise ValueError(f"object {name!r}: field 'mesh': {exc}") from exc
     if "texture" in kw:
