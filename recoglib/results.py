@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from recoglib.paths import DATA_DIR, REPO_DIR, temporary_sibling
+from recoglib.paths import DATA_DIR, REPO_DIR, safe_name, temporary_sibling
 from recoglib.progress import progress
 from recoglib.validation import plain
 
@@ -230,7 +230,7 @@ def results_dir() -> Path:
 def _check_name(name: str) -> str:
     if not isinstance(name, str) or not name or not all(c.isalnum() or c in "_-" for c in name):
         raise ValueError(f"a result name must be letters, digits, '_' or '-', got {name!r}")
-    return name
+    return safe_name(name, what="result name")  # the one rule for names that become file names
 
 
 def result_paths(name: str) -> tuple[Path, Path]:

@@ -82,7 +82,7 @@ from typing import Any
 import numpy as np
 
 from recoglib.cache import cached, read_entry, write_entry
-from recoglib.paths import cache_dir
+from recoglib.paths import cache_dir, safe_name
 
 __all__ = [
     "CACHE_VERSION",
@@ -279,7 +279,8 @@ class ViewSource:
     xy
         Where every object is placed on the table (m, world frame).
     cache_name
-        The folder under :func:`recoglib.paths.cache_dir`.
+        The folder under :func:`recoglib.paths.cache_dir`: a :func:`recoglib.paths.safe_name`
+        (letters, digits, ``.``, ``_``, ``-``; ``"../x"`` raises ``ValueError``).
     crop_level
         Grey level below which a pixel counts as background in the cached crop; with a
         non-black background use ``crop_level=-1`` (keep the whole image).
@@ -327,7 +328,7 @@ class ViewSource:
         self.camera = camera
         self.background = str(background)
         self.xy = (float(xy[0]), float(xy[1]))
-        self.cache_name = str(cache_name)
+        self.cache_name = safe_name(cache_name, what="cache_name")
         self.crop_level = int(crop_level)
         self.with_depth = bool(with_depth)
         self.max_position_error = float(max_position_error)

@@ -43,7 +43,7 @@ import numpy as np
 
 from recoglib import rng
 from recoglib.cache import cached
-from recoglib.paths import cache_dir
+from recoglib.paths import cache_dir, safe_name
 
 from .catalogue import CueObject
 from .descriptors import (
@@ -350,6 +350,6 @@ def _load(path: Path, obj: CueObject) -> ObjectViews:
 
 def object_views(obj: CueObject, params: ViewParams = ViewParams()) -> ObjectViews:
     """The database entry of ``obj``: from the cache, or rendered, segmented and described now."""
-    path = cache_dir("cues_views") / f"{obj.name}-{descriptor_key(obj, params)}.npz"
+    path = cache_dir("cues_views") / f"{safe_name(obj.name, what='object name')}-{descriptor_key(obj, params)}.npz"
     build = lambda tmp: _save(tmp, _compute(obj, params))  # noqa: E731
     return cached(path, {"views": path.name}, build, load=lambda p: _load(p, obj))
