@@ -31,14 +31,15 @@ object and the field; a file that is not TOML is reported with its line and colu
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-__all__ = ["REQUIRED", "Field", "CatalogueEntry", "read_catalogue_toml", "load_catalogue", "load_specs"]
+from recoglib.sim.objects import OBJECT_FIELDS, catalogue_objects
+
+__all__ = ["REQUIRED", "Field", "CatalogueEntry", "load_catalogue", "load_specs"]
 
 
 class _Required:
@@ -109,20 +110,6 @@ class CatalogueEntry:
         return self.fields[key]
 
 
-def read_catalogue_toml(path: str | Path) -> dict:
-    """Parse a TOML catalogue file into its raw tables; ValueError if it is missing or not TOML
-    (the message names the file, and the line and column of a syntax error)."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"catalogue not found: {path}")
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"catalogue {path} is not valid TOML: {exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"catalogue {path} is not UTF-8 text: {exc}") from exc
-
-
 def load_catalogue(path: str | Path, fields: Sequence[Field] | None = None) -> list[CatalogueEntry]:
     """Read a catalogue (module docstring) into entries in file order.
 
@@ -131,37 +118,23 @@ def load_catalogue(path: str | Path, fields: Sequence[Field] | None = None) -> l
     catalogue, a table that is not a table, or a bad field raises ``ValueError`` naming the file,
     the object and the field.
     """
-    from recoglib.sim.objects import OBJECT_FIELDS, spec_from_dict
-
-    p = Path(path)
-    data = read_catalogue_toml(p)
     declared = {f.name: f for f in (fields or ())}
     clash = set(declared) & OBJECT_FIELDS
     if clash:
         raise ValueError(f"chapter fields {sorted(clash)} clash with ObjectSpec fields")
-    entries: list[CatalogueEntry] = []
-    for name, entry in data.items():
-        where = f"catalogue {p.name}: object {name!r}"
-        if not isinstance(entry, dict):
-            raise ValueError(f"catalogue {p.name}: {name!r} must be a table of fields, got {entry!r}")
-        own = {k: v for k, v in entry.items() if k not in OBJECT_FIELDS}
-        if fields is not None:
-            unknown = set(own) - set(declared)
-            if unknown:
-                raise ValueError(
-                    f"{where}: unknown field(s) {sorted(unknown)}; ObjectSpec fields are "
-                    f"{sorted(OBJECT_FIELDS)} and this catalogue's own are {sorted(declared)}"
-                )
-            own = {f.name: f.read(entry, where) for f in declared.values()}
-        rest = {k: v for k, v in entry.items() if k in OBJECT_FIELDS}
-        try:
-            spec = spec_from_dict(name, rest, base_dir=p.parent)
-        except ValueError as exc:
-            raise ValueError(f"catalogue {p.name}: {exc}") from exc
-        entries.append(CatalogueEntry(name, spec, own))
-    if not entries:
-        raise ValueError(f"catalogue {p.name} has no objects")
-    return entries
+
+    def own_fields(entry: Mapping[str, Any], extra: dict[str, Any], where: str) -> dict[str, Any]:
+        if fields is None:
+            return extra
+        unknown = set(extra) - set(declared)
+        if unknown:
+            raise ValueError(
+                f"{where}: unknown field(s) {sorted(unknown)}; ObjectSpec fields are "
+                f"{sorted(OBJECT_FIELDS)} and this catalogue's own are {sorted(declared)}"
+            )
+        return {f.name: f.read(entry, where) for f in declared.values()}
+
+    return [CatalogueEntry(name, spec, own) for name, spec, own in catalogue_objects(path, own_fields)]
 
 
 def load_specs(path: str | Path, fields: Sequence[Field] = ()) -> dict[str, Any]:

@@ -5,8 +5,8 @@ import pytest
 
 from recoglib.catalogue import load_specs
 from recoglib.sim import ObjectSpec
+from recoglib.sim.generators import box_mesh
 from recoglib.sim.mesh import read_mesh_file
-from recoglib.sim.meshes import box_mesh
 from recoglib.sim.objects import visual_obj_path
 
 

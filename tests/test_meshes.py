@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from recoglib.sim import meshes as M
+from recoglib.sim import generators as G
+from recoglib.sim import mesh as ME
+from recoglib.sim import polygons as P
 from recoglib.sim import shapes as S
 
 
@@ -23,7 +25,7 @@ def rel(a, b):
 
 def test_box_volume_centroid_inertia_exact():
     x, y, z = 0.1, 0.2, 0.3
-    m = M.box_mesh((x, y, z)).translated((0.5, -0.2, 1.0))
+    m = G.box_mesh((x, y, z)).translated((0.5, -0.2, 1.0))
     assert m.volume == pytest.approx(x * y * z, rel=1e-12)
     assert m.area == pytest.approx(2 * (x * y + y * z + x * z), rel=1e-12)
     np.testing.assert_allclose(m.centroid, [0.5, -0.2, 1.0], atol=1e-12)
@@ -37,7 +39,7 @@ def test_box_volume_centroid_inertia_exact():
 
 def test_cylinder_within_one_percent():
     r, h, mass = 0.04, 0.15, 0.7
-    m = M.cylinder_mesh(r, h, segments=64)
+    m = G.cylinder_mesh(r, h, segments=64)
     assert rel(m.volume, math.pi * r * r * h) < 0.01
     inertia = np.diag(m.inertia(mass))
     assert rel(inertia[0], mass * (3 * r * r + h * h) / 12) < 0.01
@@ -46,7 +48,7 @@ def test_cylinder_within_one_percent():
     np.testing.assert_allclose(m.centroid, 0.0, atol=1e-12)
 
 
-@pytest.mark.parametrize("make", [lambda r: M.uv_sphere(r), lambda r: M.ico_sphere(r, 3)])
+@pytest.mark.parametrize("make", [lambda r: G.uv_sphere(r), lambda r: G.ico_sphere(r, 3)])
 def test_spheres_within_one_percent(make):
     r, mass = 0.05, 0.3
     m = make(r)
@@ -59,11 +61,11 @@ def test_rounded_and_chamfered_boxes():
     X, Y, Z, r = 0.1, 0.08, 0.06, 0.012
     a, b, c = X - 2 * r, Y - 2 * r, Z - 2 * r
     exact = a * b * c + 2 * r * (a * b + b * c + c * a) + math.pi * r * r * (a + b + c) + 4 / 3 * math.pi * r**3
-    rb = M.rounded_box((X, Y, Z), r, segments=6)
+    rb = G.rounded_box((X, Y, Z), r, segments=6)
     assert rel(rb.volume, exact) < 0.01
     np.testing.assert_allclose(rb.extents, [X, Y, Z], atol=1e-12)
     ch = 0.01
-    cb = M.chamfered_box((X, Y, Z), ch)
+    cb = G.chamfered_box((X, Y, Z), ch)
     exact_c = X * Y * Z - 2 * ch * ch * ((X - 2 * ch) + (Y - 2 * ch) + (Z - 2 * ch)) - 20 / 3 * ch**3
     assert cb.volume == pytest.approx(exact_c, rel=1e-9)
     assert rb.is_watertight and cb.is_watertight
@@ -71,31 +73,31 @@ def test_rounded_and_chamfered_boxes():
 
 def test_revolve_cone_and_cylinder_analytic():
     r, h = 0.05, 0.12
-    cone = M.revolve([(0.0, 0.0), (r, 0.0), (0.0, h)], segments=256)
+    cone = G.revolve([(0.0, 0.0), (r, 0.0), (0.0, h)], segments=256)
     assert rel(cone.volume, math.pi * r * r * h / 3) < 0.001
     assert cone.centroid[2] == pytest.approx(h / 4, rel=1e-3)
     # the same cone given top to bottom (clockwise) is the same solid
-    cone2 = M.revolve([(0.0, h), (r, 0.0), (0.0, 0.0)], segments=256)
+    cone2 = G.revolve([(0.0, h), (r, 0.0), (0.0, 0.0)], segments=256)
     assert cone2.volume == pytest.approx(cone.volume, rel=1e-12)
-    cyl = M.revolve([(r, 0.0), (r, h)], segments=256)  # caps added at both ends
+    cyl = G.revolve([(r, 0.0), (r, h)], segments=256)  # caps added at both ends
     assert rel(cyl.volume, math.pi * r * r * h) < 0.001
     assert cone.is_watertight and cyl.is_watertight
 
 
 def test_revolve_hollow_cup_and_ring():
     R, t, H = 0.04, 0.004, 0.1
-    cup = M.revolve([(0, 0), (R, 0), (R, H), (R - t, H), (R - t, t), (0, t)], segments=256)
+    cup = G.revolve([(0, 0), (R, 0), (R, H), (R - t, H), (R - t, t), (0, t)], segments=256)
     exact = math.pi * (R * R * H - (R - t) ** 2 * (H - t))
     assert rel(cup.volume, exact) < 0.001
     assert cup.is_watertight
-    torus = M.torus(0.1, 0.02, segments=128, tube_segments=64)
+    torus = G.torus(0.1, 0.02, segments=128, tube_segments=64)
     assert rel(torus.volume, 2 * math.pi**2 * 0.1 * 0.02**2) < 0.01
     assert torus.is_watertight
 
 
 def test_hollow_shell_by_flipped_cavity():
     R, r, mass = 0.05, 0.045, 1.0
-    shell = M.compose([M.ico_sphere(R, 4), M.ico_sphere(r, 4).flipped()])
+    shell = ME.compose([G.ico_sphere(R, 4), G.ico_sphere(r, 4).flipped()])
     assert shell.is_watertight
     assert rel(shell.volume, 4 / 3 * math.pi * (R**3 - r**3)) < 0.01
     I_exact = 0.4 * mass * (R**5 - r**5) / (R**3 - r**3)
@@ -104,8 +106,8 @@ def test_hollow_shell_by_flipped_cavity():
 
 
 def test_inertia_follows_rotation_and_translation():
-    m = M.box_mesh((0.1, 0.2, 0.3))
-    R = M.rotation_matrix((1.0, 2.0, 3.0), 0.7)
+    m = G.box_mesh((0.1, 0.2, 0.3))
+    R = ME.rotation_matrix((1.0, 2.0, 3.0), 0.7)
     T = np.eye(4)
     T[:3, :3] = R
     T[:3, 3] = (1.0, 2.0, 3.0)
@@ -125,13 +127,13 @@ def test_inertia_follows_rotation_and_translation():
 
 
 def test_watertight_detects_holes_and_flips():
-    m = M.cylinder_mesh(0.03, 0.1)
+    m = G.cylinder_mesh(0.03, 0.1)
     assert m.is_watertight
-    holed = M.Mesh(m.vertices, m.faces[1:])
+    holed = ME.Mesh(m.vertices, m.faces[1:])
     assert not holed.is_watertight
     bad = m.faces.copy()
     bad[0] = bad[0][::-1]  # one face wound the wrong way
-    assert not M.Mesh(m.vertices, bad).is_watertight
+    assert not ME.Mesh(m.vertices, bad).is_watertight
     assert m.flipped().volume == pytest.approx(-m.volume)
     with pytest.raises(ValueError, match="no positive volume"):
         m.flipped().inertia(1.0)
@@ -144,23 +146,23 @@ def test_polygon_triangulation_and_convex_pieces():
             for k, a in enumerate(np.linspace(0, 2 * np.pi, 10, endpoint=False))
         ]
     )
-    tris = M.triangulate_polygon(star)
+    tris = P.triangulate_polygon(star)
     assert tris.shape == (8, 3)
-    area = sum(abs(M.polygon_area(star[t])) for t in tris)
-    assert area == pytest.approx(abs(M.polygon_area(star)), rel=1e-12)
-    pieces = M.convex_pieces(star)
+    area = sum(abs(P.polygon_area(star[t])) for t in tris)
+    assert area == pytest.approx(abs(P.polygon_area(star)), rel=1e-12)
+    pieces = P.convex_pieces(star)
     assert 2 <= len(pieces) <= 8
-    assert sum(M.polygon_area(star[q]) for q in pieces) == pytest.approx(abs(M.polygon_area(star)), rel=1e-12)
+    assert sum(P.polygon_area(star[q]) for q in pieces) == pytest.approx(abs(P.polygon_area(star)), rel=1e-12)
     for q in pieces:
-        assert M.polygon_area(star[q]) > 0  # counter-clockwise
+        assert P.polygon_area(star[q]) > 0  # counter-clockwise
         hull = ConvexHull(star[q])
-        assert hull.volume == pytest.approx(M.polygon_area(star[q]), rel=1e-9)  # convex
+        assert hull.volume == pytest.approx(P.polygon_area(star[q]), rel=1e-9)  # convex
 
 
 def test_extrude_nonconvex_volume_and_pieces():
     L = np.array([[0, 0], [0.1, 0], [0.1, 0.03], [0.03, 0.03], [0.03, 0.08], [0, 0.08]])
-    m = M.extrude(L, 0.02)
-    assert m.volume == pytest.approx(abs(M.polygon_area(L)) * 0.02, rel=1e-12)
+    m = G.extrude(L, 0.02)
+    assert m.volume == pytest.approx(abs(P.polygon_area(L)) * 0.02, rel=1e-12)
     assert m.is_watertight
     assert m.hulls is not None and len(m.hulls) == 2
     # the notch of the L is outside every collision piece
@@ -175,7 +177,7 @@ def _inside_hull(points, q):
 
 def test_cup_collision_pieces_keep_the_cavity():
     R, t, H = 0.04, 0.004, 0.1
-    cup = M.revolve([(0, 0), (R, 0), (R, H), (R - t, H), (R - t, t), (0, t)])
+    cup = G.revolve([(0, 0), (R, 0), (R, H), (R - t, H), (R - t, t), (0, t)])
     assert cup.hulls is not None and len(cup.hulls) > 1
     assert not any(_inside_hull(h, np.array([0.0, 0.0, 0.05])) for h in cup.hulls)
     assert any(_inside_hull(h, np.array([R - t / 2, 0.0, 0.05])) for h in cup.hulls)  # in the wall
@@ -189,9 +191,9 @@ def test_cup_collision_pieces_keep_the_cavity():
 
 
 def test_obj_round_trip_and_deterministic_bytes(tmp_path):
-    m = M.compose([M.uv_sphere(0.05), M.box_mesh((0.05, 0.05, 0.05)).translated((0.2, 0, 0))])
+    m = ME.compose([G.uv_sphere(0.05), G.box_mesh((0.05, 0.05, 0.05)).translated((0.2, 0, 0))])
     p1 = m.to_obj(tmp_path / "a.obj", parts=True)
-    back = M.Mesh.from_obj(p1)
+    back = ME.Mesh.from_obj(p1)
     assert back.n_vertices == m.n_vertices
     np.testing.assert_allclose(back.vertices, m.vertices, atol=1e-9)
     np.testing.assert_array_equal(back.faces, m.faces)
@@ -200,7 +202,7 @@ def test_obj_round_trip_and_deterministic_bytes(tmp_path):
     assert back.volume == pytest.approx(m.volume, rel=1e-8)
     p2 = back.to_obj(tmp_path / "b.obj", parts=True)
     assert p1.read_bytes() == p2.read_bytes()
-    again = M.compose([M.uv_sphere(0.05), M.box_mesh((0.05, 0.05, 0.05)).translated((0.2, 0, 0))])
+    again = ME.compose([G.uv_sphere(0.05), G.box_mesh((0.05, 0.05, 0.05)).translated((0.2, 0, 0))])
     assert again.obj_text(parts=True) == m.obj_text(parts=True)
 
 
@@ -228,11 +230,11 @@ def test_obj_reader_triangulates_polygons(tmp_path):
     )
     path = tmp_path / "cube.obj"
     path.write_text(text)
-    cube = M.Mesh.from_obj(path)
+    cube = ME.Mesh.from_obj(path)
     assert cube.n_faces == 12 and cube.volume == pytest.approx(1.0) and cube.is_watertight
     (tmp_path / "bad.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
     with pytest.raises(ValueError, match="out of range"):
-        M.Mesh.from_obj(tmp_path / "bad.obj")
+        ME.Mesh.from_obj(tmp_path / "bad.obj")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -241,27 +243,27 @@ def test_obj_reader_triangulates_polygons(tmp_path):
 
 
 def test_bumpy_and_seamed_balls():
-    a = M.bumpy_sphere(0.05, 0.004, 12, seed=3)
-    b = M.bumpy_sphere(0.05, 0.004, 12, seed=3)
-    c = M.bumpy_sphere(0.05, 0.004, 12, seed=4)
+    a = G.bumpy_sphere(0.05, 0.004, 12, seed=3)
+    b = G.bumpy_sphere(0.05, 0.004, 12, seed=3)
+    c = G.bumpy_sphere(0.05, 0.004, 12, seed=4)
     np.testing.assert_array_equal(a.vertices, b.vertices)
     assert not np.allclose(a.vertices, c.vertices)
     assert a.is_watertight and a.volume > 4 / 3 * math.pi * 0.05**3  # bumps add material
-    dimpled = M.bumpy_sphere(0.05, -0.002, 40, seed=1)
+    dimpled = G.bumpy_sphere(0.05, -0.002, 40, seed=1)
     assert dimpled.volume < 4 / 3 * math.pi * 0.05**3
     for style in ("tennis", "meridians"):
-        s = M.seamed_ball(0.033, 0.0015, 0.004, style=style)
+        s = G.seamed_ball(0.033, 0.0015, 0.004, style=style)
         assert s.is_watertight
         r = np.linalg.norm(s.vertices, axis=1)
         assert r.max() == pytest.approx(0.033, rel=1e-6) and r.min() == pytest.approx(0.033 - 0.0015, rel=1e-3)
 
 
 def test_sweep_handle_and_loft():
-    h = M.handle(0.03, 0.005, 200.0, aspect=1.5)
+    h = G.handle(0.03, 0.005, 200.0, aspect=1.5)
     assert h.is_watertight and h.hulls is not None
     # a straight sweep is a cylinder
     path = np.stack([np.zeros(5), np.zeros(5), np.linspace(0, 0.1, 5)], 1)
-    tube = M.sweep(path, 0.02, segments=128)
+    tube = G.sweep(path, 0.02, segments=128)
     assert rel(tube.volume, math.pi * 0.02**2 * 0.1) < 0.001
     assert tube.is_watertight
 
@@ -271,7 +273,7 @@ CATEGORIES = sorted(S.CATEGORY_RANGES)
 
 @pytest.mark.parametrize("name", CATEGORIES)
 def test_every_category_generator_is_watertight_and_rests_on_z0(name):
-    gen = M.GENERATORS[name]
+    gen = G.GENERATORS[name]
     previous = None
     for seed in range(4):
         m = gen(seed=seed)
@@ -308,24 +310,24 @@ def test_category_overrides_keep_other_draws():
 
 def test_bad_input_raises_with_values():
     with pytest.raises(ValueError, match=r"box size must be three positive extents.*-0.2"):
-        M.box_mesh((0.1, -0.2, 0.3))
+        G.box_mesh((0.1, -0.2, 0.3))
     with pytest.raises(ValueError, match="rounded box radius"):
-        M.rounded_box((0.1, 0.1, 0.1), 0.06)
+        G.rounded_box((0.1, 0.1, 0.1), 0.06)
     with pytest.raises(ValueError, match="only the end points"):
-        M.revolve([(0.0, 0.0), (0.05, 0.0), (0.0, 0.05), (0.05, 0.1)])
+        G.revolve([(0.0, 0.0), (0.05, 0.0), (0.0, 0.05), (0.05, 0.1)])
     with pytest.raises(ValueError, match="radii must be >= 0"):
-        M.revolve([(0.0, 0.0), (-0.05, 0.0), (0.0, 0.1)])
+        G.revolve([(0.0, 0.0), (-0.05, 0.0), (0.0, 0.1)])
     with pytest.raises(ValueError, match="not simple"):
-        M.extrude(np.array([[0, 0], [2, 0], [2, 1], [1, -1], [0, 1]]), 0.1)
+        G.extrude(np.array([[0, 0], [2, 0], [2, 1], [1, -1], [0, 1]]), 0.1)
     with pytest.raises(ValueError, match="must be positive"):
-        M.cylinder_mesh(0.0, 0.1)
+        G.cylinder_mesh(0.0, 0.1)
     with pytest.raises(ValueError, match="invertible"):
-        M.box_mesh((1, 1, 1)).transformed(np.diag([1.0, 0.0, 1.0, 1.0]))
+        G.box_mesh((1, 1, 1)).transformed(np.diag([1.0, 0.0, 1.0, 1.0]))
     with pytest.raises(ValueError, match="finite"):
-        M.Mesh(np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
+        ME.Mesh(np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
     with pytest.raises(ValueError, match="face indices"):
-        M.Mesh(np.zeros((3, 3)), np.array([[0, 1, 3]]))
+        ME.Mesh(np.zeros((3, 3)), np.array([[0, 1, 3]]))
     with pytest.raises(ValueError, match="amplitude"):
-        M.bumpy_sphere(0.05, 0.03, 5)
+        G.bumpy_sphere(0.05, 0.03, 5)
     with pytest.raises(ValueError, match="mass must be positive"):
-        M.box_mesh((1, 1, 1)).inertia(0.0)
+        G.box_mesh((1, 1, 1)).inertia(0.0)

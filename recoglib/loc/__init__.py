@@ -21,6 +21,7 @@ from recoglib.loc.evaluation import (
     cross_val_answers,
     cross_val_deviations,
     feature_matrix,
+    rates_at,
     rates_over_n,
     table_8_2,
     table_8_3,
@@ -48,7 +49,7 @@ from recoglib.loc.stored import (
     load_samples,
     load_samples_manifest,
 )
-from recoglib.loc.widgets import TOLERANCE_GRID, rates_at, tolerance_slider, tolerance_table
+from recoglib.loc.widgets import TOLERANCE_GRID, tolerance_slider, tolerance_table
 
 __all__ = [
     "COLLECTION",

@@ -28,6 +28,7 @@ __all__ = [
     "cross_val_answers",
     "cross_val_deviations",
     "feature_matrix",
+    "rates_at",
     "rates_over_n",
     "table_8_2",
     "table_8_3",
@@ -106,6 +107,17 @@ def rates_over_n(samples: pd.DataFrame, features, ns, folds: int = 5, seed: int 
     dev, classes = cross_val_deviations(X, y, folds, seed)
     rows = [{"n": n, **answer_rates(y, tolerance_answers(dev, classes, n, several))} for n in ns]
     return pd.DataFrame(rows)
+
+
+def rates_at(table: pd.DataFrame, n: float) -> pd.DataFrame:
+    """The rows of :func:`recoglib.loc.widgets.tolerance_table` at tolerance ``n``, one per feature set,
+    rounded to 0.1 %."""
+    if not {"feature_set", "n", "C", "W", "U"} <= set(table.columns):
+        raise ValueError("table must be a tolerance_table (columns feature_set, n, C, W, U)")
+    rows = table[np.isclose(table["n"], float(n))]
+    if rows.empty:
+        raise ValueError(f"n = {float(n)} is not in the table's grid {sorted(set(table['n']))}")
+    return rows.set_index("feature_set")[["C", "W", "U"]].round(1)
 
 
 def table_8_2(

@@ -6,6 +6,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from recoglib.loc.evaluation import rates_at
+
 __all__ = ["object_colours", "plot_feature_space", "plot_rates_over_n", "plot_tolerance"]
 
 
@@ -74,8 +76,6 @@ def plot_tolerance(table: pd.DataFrame, n: float = 3.0, ax=None):
     """Correct, wrong and uncertain answers (%) of eq. 8.5 at tolerance ``n``, grouped bars per
     feature set, from :func:`recoglib.loc.widgets.tolerance_table`; returns the figure (the
     chapter's slider redraws it)."""
-    from recoglib.loc.widgets import rates_at
-
     rows = rates_at(table, n)
     if ax is None:
         _, ax = plt.subplots(figsize=(6.4, 3.4))

@@ -18,9 +18,10 @@ import numpy as np
 import pandas as pd
 
 from recoglib.loc.evaluation import rates_over_n
+from recoglib.loc.figures import plot_tolerance
 from recoglib.loc.samples import FEATURE_SETS
 
-__all__ = ["TOLERANCE_GRID", "rates_at", "tolerance_slider", "tolerance_table"]
+__all__ = ["TOLERANCE_GRID", "tolerance_slider", "tolerance_table"]
 
 TOLERANCE_GRID = tuple(float(n) for n in np.round(np.arange(1.0, 4.01, 0.25), 2))
 """The values of ``n`` the slider offers: 1 to 4 in steps of 0.25 (the thesis's 2 and 3 among them)."""
@@ -38,22 +39,11 @@ def tolerance_table(samples: pd.DataFrame, ns=TOLERANCE_GRID, feature_sets=None,
     return pd.concat(parts, ignore_index=True)[["feature_set", "n", "C", "W", "U"]]
 
 
-def rates_at(table: pd.DataFrame, n: float) -> pd.DataFrame:
-    """The rows of :func:`tolerance_table` at tolerance ``n``, one per feature set, rounded to 0.1 %."""
-    if not {"feature_set", "n", "C", "W", "U"} <= set(table.columns):
-        raise ValueError("table must be a tolerance_table (columns feature_set, n, C, W, U)")
-    rows = table[np.isclose(table["n"], float(n))]
-    if rows.empty:
-        raise ValueError(f"n = {float(n)} is not in the table's grid {sorted(set(table['n']))}")
-    return rows.set_index("feature_set")[["C", "W", "U"]].round(1)
-
-
 def tolerance_slider(table: pd.DataFrame, value: float = 3.0):
     """A :func:`recoglib.widgets.explore` slider over the table's grid of ``n`` (evenly spaced)
     above :func:`recoglib.loc.figures.plot_tolerance` at the chosen ``n``, starting at ``value``."""
     import ipywidgets as widgets
 
-    from recoglib.loc.figures import plot_tolerance
     from recoglib.widgets import explore
 
     grid = np.array(sorted(float(n) for n in set(table["n"])))

@@ -2,7 +2,7 @@
 
 An :class:`ObjectSpec` is a frozen, hashable description: a primitive (``box``, ``cylinder``,
 ``sphere``) with its size, or a ``mesh`` given by a :class:`MeshSpec` (a generator name from
-:data:`recoglib.sim.meshes.GENERATORS`, its parameters and a seed), plus colour or texture,
+:data:`recoglib.sim.generators.GENERATORS`, its parameters and a seed), plus colour or texture,
 mass (or density), friction and labels. Everything else follows from it: volume, mass,
 extents, centre of mass and inertia (closed forms for primitives, the mesh's solid integrals
 otherwise).
@@ -36,8 +36,9 @@ import hashlib
 import itertools
 import json
 import math
+import tomllib
 import zlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
 from functools import lru_cache
 from pathlib import Path
@@ -68,8 +69,10 @@ __all__ = [
     "check_body",
     "collision_obj_path",
     "OBJECT_FIELDS",
+    "catalogue_objects",
     "load_catalogue",
     "object_pose",
+    "read_catalogue_toml",
     "spawn",
     "spawn_on",
     "spec_from_dict",
@@ -827,14 +830,59 @@ def spec_from_dict(name: str, entry: Mapping[str, Any], base_dir: str | Path | N
         raise ValueError(f"object {name!r}: field {exc.field!r}: {exc}") from exc
 
 
+def read_catalogue_toml(path: str | Path) -> dict:
+    """Parse a TOML catalogue file into its raw tables; ValueError if it is missing or not TOML
+    (the message names the file, and the line and column of a syntax error)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"catalogue not found: {path}")
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"catalogue {path} is not valid TOML: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"catalogue {path} is not UTF-8 text: {exc}") from exc
+
+
+def catalogue_objects(
+    path: str | Path, own_fields: Callable[[Mapping[str, Any], dict[str, Any], str], dict] | None = None
+) -> list[tuple[str, ObjectSpec, dict]]:
+    """The objects of a TOML catalogue (format: :mod:`recoglib.catalogue`) in file order, as
+    ``(name, spec, fields)``: the :class:`ObjectSpec` of its ObjectSpec keys, and its other keys.
+
+    ``own_fields(entry, extra, where)`` turns an entry's keys that are not ObjectSpec fields
+    (``extra``) into its chapter fields, raising ``ValueError`` for a bad one (``where`` names the
+    file and the object); None: any such key raises ``ValueError``. An empty catalogue, a table
+    that is not a table, or a bad field raises ``ValueError`` naming the file, the object and the field.
+    """
+    p = Path(path)
+    objects = []
+    for name, entry in read_catalogue_toml(p).items():
+        where = f"catalogue {p.name}: object {name!r}"
+        if not isinstance(entry, dict):
+            raise ValueError(f"catalogue {p.name}: {name!r} must be a table of fields, got {entry!r}")
+        extra = {k: v for k, v in entry.items() if k not in OBJECT_FIELDS}
+        if own_fields is None and extra:
+            raise ValueError(
+                f"{where}: unknown field(s) {sorted(extra)}; ObjectSpec fields are {sorted(OBJECT_FIELDS)}"
+            )
+        own = own_fields(entry, extra, where) if own_fields is not None else {}
+        try:
+            spec = spec_from_dict(name, {k: v for k, v in entry.items() if k in OBJECT_FIELDS}, base_dir=p.parent)
+        except ValueError as exc:
+            raise ValueError(f"catalogue {p.name}: {exc}") from exc
+        objects.append((name, spec, own))
+    if not objects:
+        raise ValueError(f"catalogue {p.name} has no objects")
+    return objects
+
+
 def load_catalogue(path: str | Path) -> dict[str, ObjectSpec]:
     """Read a TOML catalogue (format: :mod:`recoglib.catalogue`) with ObjectSpec fields only;
     returns name -> spec in file order. A bad entry or an unknown field raises ValueError naming
     the file, the object and the field. Chapters with fields of their own use
     :func:`recoglib.catalogue.load_catalogue`."""
-    from recoglib.catalogue import load_specs
-
-    return load_specs(path)
+    return {name: spec for name, spec, _ in catalogue_objects(path)}
 
 
 # ----------------------------------------------------------------------------------------------

@@ -1,6 +1,6 @@
 """Procedural object categories: a seed draws one instance of a bottle, a mug, a fork, a car...
 
-Each generator builds a :class:`~recoglib.sim.meshes.Mesh` from a handful of shape parameters.
+Each generator builds a :class:`~recoglib.sim.mesh.Mesh` from a handful of shape parameters.
 Every parameter has a range (:data:`CATEGORY_RANGES`); a parameter left as ``None`` is drawn
 uniformly from its range with ``recoglib.rng(seed)``, always in the same order, so fixing one
 parameter does not change the others. Instances of a category therefore vary the way real ones
@@ -11,7 +11,7 @@ point at z = 0; revolved bodies have their axis on z. Open containers (mug, bowl
 are solid walls, so their volume is the material's and ``density`` can be the material's.
 Closed containers (bottle, flask, teapot) are hollow: an outer surface plus an inner one with
 reversed winding (:meth:`Mesh.flipped`), so they too weigh what their walls weigh when empty.
-Collision pieces follow the concavities (see :mod:`recoglib.sim.meshes`).
+Collision pieces follow the concavities (see :mod:`recoglib.sim.mesh`).
 
 Two category sets come from the source papers: :data:`RESTAURANT` (Kasaei et al. 2015:
 Bottle, Bowl, Flask, Fork, Knife, Mug, Plate, Spoon, Teapot, Vase) and :data:`HOUSEHOLD`
@@ -30,10 +30,8 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from recoglib import rng
-from recoglib.sim.meshes import (
-    Mesh,
+from recoglib.sim.generators import (
     bumpy_sphere,
-    compose,
     cylinder_mesh,
     extrude,
     loft,
@@ -43,8 +41,8 @@ from recoglib.sim.meshes import (
     seamed_ball,
     sweep,
     uv_sphere,
-    vertex_normals,
 )
+from recoglib.sim.mesh import Mesh, compose, vertex_normals
 
 __all__ = [
     "CATEGORY_RANGES",

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 import recoglib
-from recoglib.sim.meshes import GENERATORS, Mesh, register_generator
+from recoglib.sim.generators import GENERATORS, register_generator
+from recoglib.sim.mesh import Mesh
 from recoglib.sim.objects import MeshSpec, ObjectSpec, category_instance
 
 __all__ = [
