@@ -142,9 +142,11 @@ def test_random_graspable_specs_are_seeded_and_plausible():
 
 # ----------------------------------------------------------------------------------------- outcome
 from recoglib.sim.grasp import (  # noqa: E402
+    DEFAULT_TIMING,
     GraspChecks,
     GraspRefused,
     HoldObservation,
+    WeighTiming,
     check_graspable,
     grasp_outcome,
     grip_capacity,
@@ -193,6 +195,20 @@ def test_grasp_checks_are_parameters():
         GraspChecks(min_fingers=4)
     f = grasp_outcome(HoldObservation(**{**HELD.__dict__, "rise": 0.0}))
     assert f.details == {"rise_m": 0.0, "lift_m": 0.1} and "rose 0 mm of the 100 mm" in f.message
+
+
+def test_weigh_timing_is_a_checked_parameter():
+    assert DEFAULT_TIMING == WeighTiming(settle=1.0, window=0.5, max_settle=2.0)
+    assert WeighTiming(settle=0.0, max_settle=0.0).window == 0.5
+    for bad, name in [
+        ({"settle": -0.1}, "settle"),
+        ({"window": 0.0}, "window"),
+        ({"max_settle": float("nan")}, "max_settle"),
+    ]:
+        with pytest.raises(ValueError, match=name):
+            WeighTiming(**bad)
+    with pytest.raises(ValueError, match="number of seconds"):
+        WeighTiming(window="0.5")
 
 
 def test_planner_refuses_what_the_hand_cannot_take():

@@ -8,7 +8,7 @@ import pytest
 
 from recoglib.sim import ObjectSpec, ReachError, Rig, viewpoint_pose
 from recoglib.sim.ft_sensor import GRAVITY
-from recoglib.sim.grasp import random_graspable_specs
+from recoglib.sim.grasp import WeighTiming, random_graspable_specs
 from recoglib.sim.hand import BH8_282
 from recoglib.sim.kinematics import pose_error, transform
 from recoglib.sim.rig import SLIP_LIMIT, T_FLANGE_PALM
@@ -350,6 +350,10 @@ def test_grasp_input_checks(clean):
     obj = rig.add_object(ObjectSpec("b", "box", (0.06, 0.07, 0.08), mass=0.5), (0.65, 0.0))
     with pytest.raises(ValueError, match="lift must be between"):
         rig.grasp_lift_weigh(obj, lift=1.0)
+    with pytest.raises(ValueError, match="timing must be a WeighTiming"):
+        rig.grasp_lift_weigh(obj, timing=0.5)
+    with pytest.raises(ValueError, match="window >= 2 time steps"):
+        rig.grasp_lift_weigh(obj, timing=WeighTiming(window=rig.dt))
     with pytest.raises(ValueError, match="approach must be None"):
         rig.grasp_lift_weigh(obj, approach="below")
     with pytest.raises(ValueError, match="points upward"):

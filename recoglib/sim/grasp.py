@@ -35,6 +35,7 @@ from recoglib.sim.ft_sensor import GRAVITY
 from recoglib.sim.hand import BH8_282, BarrettHandSpec, CloseResult, finger_points
 
 __all__ = [
+    "DEFAULT_TIMING",
     "GRASP_FAILURES",
     "ForceTrace",
     "GraspChecks",
@@ -51,6 +52,7 @@ __all__ = [
     "ObjectGeometry",
     "TALL_OBJECT",
     "WeighResult",
+    "WeighTiming",
     "estimate_mass",
     "geometry_from_body",
     "DENSITY_RANGE",
@@ -504,6 +506,41 @@ class GraspChecks:
             )
         if self.min_fingers not in (1, 2, 3):
             raise ValueError(f"min_fingers must be 1, 2 or 3, got {self.min_fingers!r}")
+
+
+@dataclass(frozen=True)
+class WeighTiming:
+    """How long a grasp-lift-weigh waits and measures once the object is lifted (seconds;
+    :meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`).
+
+    - ``settle``: time the world runs after the lift before the load is checked for stillness
+      (the swing of the lift dies out).
+    - ``window``: time over which the wrist sensor is averaged for the mass estimate; the rig
+      also asks for at least two of its time steps.
+    - ``max_settle``: up to this much more time until the load hangs still (the force along
+      gravity steady to :data:`recoglib.sim.rig.SETTLED_FORCE_STD` over 0.1 s); 0 measures
+      right after ``settle``.
+
+    The defaults are the weighing of chapters 1, 4 and 5: 1 s to settle, up to 2 s more, a 0.5 s window.
+    """
+
+    settle: float = 1.0
+    window: float = 0.5
+    max_settle: float = 2.0
+
+    def __post_init__(self):
+        for name in ("settle", "window", "max_settle"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+                raise ValueError(f"{name} must be a number of seconds, got {v!r}")
+            if not np.isfinite(v) or v < 0:
+                raise ValueError(f"{name} must be a finite time >= 0 s, got {float(v)}")
+        if self.window <= 0:
+            raise ValueError(f"window must be positive, got {float(self.window)}")
+
+
+DEFAULT_TIMING = WeighTiming()
+"""The timing :meth:`recoglib.sim.rig.Rig.grasp_lift_weigh` uses unless given another."""
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ from recoglib.failures import Failure
 from recoglib.sim.camera import StereoCamera, StereoCapture, look_at_pose
 from recoglib.sim.ft_sensor import GRAVITY, WRIST_FT, ForceTorqueSensor
 from recoglib.sim.grasp import (
+    DEFAULT_TIMING,
     TALL_OBJECT,
     ForceTrace,
     GraspChecks,
@@ -46,6 +47,7 @@ from recoglib.sim.grasp import (
     HoldObservation,
     ObjectGeometry,
     WeighResult,
+    WeighTiming,
     estimate_mass,
     geometry_from_body,
     grasp_outcome,
@@ -909,11 +911,9 @@ class Rig:
         obj,
         approach=None,
         lift: float = 0.10,
-        settle: float = 1.0,
-        window: float = 0.5,
+        timing: WeighTiming = DEFAULT_TIMING,
         place_back: bool = True,
         seed: int = 0,
-        max_settle: float = 2.0,
         checks: GraspChecks = DEFAULT_CHECKS,
         geometry: ObjectGeometry | None = None,
         spread: float | None = None,
@@ -930,10 +930,10 @@ class Rig:
         arm is placed at the pre-grasp pose (10 cm back along the approach) with the hand open;
         after 0.3 s the sensor is tared over 0.25 s; the palm moves straight in (0.6 s), the hand
         closes (TorqueSwitch, until contact), the palm rises ``lift`` m in 1 s, the world settles
-        ``settle`` s, and up to ``max_settle`` s more until the load hangs still (the force along
-        gravity steady to ``SETTLED_FORCE_STD`` over 0.1 s), and the sensor is averaged over
-        ``window`` s. Whether the object was weighed is decided by
-        :func:`~recoglib.sim.grasp.grasp_outcome` with ``checks``. With ``place_back`` a held
+        ``timing.settle`` s, and up to ``timing.max_settle`` s more until the load hangs still (the
+        force along gravity steady to ``SETTLED_FORCE_STD`` over 0.1 s), and the sensor is averaged
+        over ``timing.window`` s (:class:`~recoglib.sim.grasp.WeighTiming`). Whether the object was
+        weighed is decided by :func:`~recoglib.sim.grasp.grasp_outcome` with ``checks``. With ``place_back`` a held
         object is then put down where it was and the hand withdrawn; if nothing came up, the hand
         opens where it is and withdraws.
 
@@ -942,7 +942,9 @@ class Rig:
         then closes on that part); ``spread`` (rad) sets the hand's preshape (None: the planner's
         choice, see :func:`~recoglib.sim.grasp.plan_grasp`).
         """
-        _check_weigh_timing(lift, settle, window, max_settle, self.dt)
+        if not isinstance(timing, WeighTiming):
+            raise ValueError(f"timing must be a WeighTiming, got {type(timing).__name__}")
+        _check_weigh_timing(lift, timing.settle, timing.window, timing.max_settle, self.dt)
         geom, body, true_mass, friction = self._grasp_target(obj)
         if geometry is not None:
             if not isinstance(geometry, ObjectGeometry):
@@ -981,7 +983,7 @@ class Rig:
                 trace=empty,
             )
         trace, closed, mass, mass_se, mean, obs = self._run_grasp(
-            obj, body, plan, paths, lift, settle, window, max_settle, place_back, checks
+            obj, body, plan, paths, lift, timing.settle, timing.window, timing.max_settle, place_back, checks
         )
         failure = _empty_hand(closed) if obs is None else grasp_outcome(obs, checks)
         weighed = failure is None

@@ -54,7 +54,7 @@ from scipy.spatial.transform import Rotation
 
 import recoglib
 from recoglib.sim import Rig
-from recoglib.sim.grasp import ObjectGeometry
+from recoglib.sim.grasp import ObjectGeometry, WeighTiming
 from recoglib.sim.hand import FINGERS
 from recoglib.tasknet.models import GraspModel
 
@@ -62,6 +62,7 @@ __all__ = [
     "FEATURE_COLUMNS",
     "GraspCandidate",
     "GraspParams",
+    "TASK_GRASP_TIMING",
     "execute_grasp",
     "grasp_candidates",
     "object_to_world",
@@ -88,6 +89,13 @@ _FACES = {
 }
 
 
+TASK_GRASP_TIMING = WeighTiming(settle=0.3, window=0.2, max_settle=0.5)
+"""The database grasps' lean weighing timings (s): 0.3 s to settle, up to 0.5 s more, a 0.2 s
+window. The grasp table records whether the object came up and how the hand holds it, not its mass,
+so the rig's longer default (:data:`recoglib.sim.grasp.DEFAULT_TIMING`) would only cost time
+(``benchmarks/bench_tasknet_grasp.py`` times the two)."""
+
+
 @dataclass(frozen=True)
 class GraspParams:
     """Parameters of grasp generation and execution.
@@ -98,9 +106,10 @@ class GraspParams:
     direction, in order; ``min_part``: boxes thinner than this (m) across
     both non-long axes are not grasped; ``split_length``: boxes longer than this (m) across the
     approach are also grasped at their two halves; ``max_per_model``: at most this many
-    candidates per model (a seeded subset); ``settle``, ``window``, ``max_settle``: the rig's
-    settling, measuring and extra settling times (s); ``hand_margin``: distance (m) from a hand
-    link's bounding box within which the object's volume counts as covered (``fvol``).
+    candidates per model (a seeded subset); ``timing``: the rig's settling, measuring and extra
+    settling times (:class:`~recoglib.sim.grasp.WeighTiming`, default :data:`TASK_GRASP_TIMING`);
+    ``hand_margin``: distance (m) from a hand link's bounding box within which the object's volume
+    counts as covered (``fvol``).
     """
 
     xy: tuple[float, float] = (0.6, 0.0)
@@ -110,13 +119,13 @@ class GraspParams:
     min_part: float = 0.008
     split_length: float = 0.1
     max_per_model: int = 36
-    settle: float = 0.3
-    window: float = 0.2
-    max_settle: float = 0.5
+    timing: WeighTiming = TASK_GRASP_TIMING
     hand_margin: float = 0.01
 
     def __post_init__(self):
-        for name in ("min_part", "split_length", "window", "hand_margin"):
+        if not isinstance(self.timing, WeighTiming):
+            raise ValueError(f"timing must be a WeighTiming, got {type(self.timing).__name__}")
+        for name in ("min_part", "split_length", "hand_margin"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {float(getattr(self, name))}")
         if self.max_per_model < 1:
@@ -264,9 +273,7 @@ def execute_grasp(model: GraspModel, cand: GraspCandidate, params: GraspParams =
             approach=approach,
             geometry=part,
             spread=cand.spread,
-            settle=params.settle,
-            window=params.window,
-            max_settle=params.max_settle,
+            timing=params.timing,
             place_back=False,
         )
         if not res.reason.startswith("grasp out of reach") or k == len(azimuths) - 1:

@@ -28,6 +28,7 @@ from recoglib.dorsal import plan_approach
 from recoglib.failures import failure_table
 from recoglib.results import run_parallel
 from recoglib.sim import ObjectSpec, Rig
+from recoglib.sim.grasp import DEFAULT_TIMING, WeighTiming
 from recoglib.views import Viewpoint
 from recoglib.weight.cache import cached_record
 from recoglib.weight.noise import ROBOTIQ_FT300, FTNoiseSpec, sensor_noise
@@ -58,7 +59,13 @@ CANONICAL_VIEWPOINTS = tuple(
 
 @dataclasses.dataclass(frozen=True)
 class Trial:
-    """One grasp-lift-weigh trial (fields as :func:`weigh_trial`'s arguments)."""
+    """One grasp-lift-weigh trial (fields as :func:`weigh_trial`'s arguments).
+
+    ``settle``, ``max_settle`` and ``window`` are the fields of the weighing's
+    :class:`~recoglib.sim.grasp.WeighTiming` (:attr:`timing`), flat here because the chapter
+    sweeps them and the trial's cache key spells them so; their defaults are the rig's
+    (:data:`recoglib.sim.grasp.DEFAULT_TIMING`).
+    """
 
     spec: ObjectSpec
     yaw_deg: float = 20.0
@@ -66,11 +73,16 @@ class Trial:
     noise: FTNoiseSpec = ROBOTIQ_FT300
     planner: str = "measured"
     lift: float = 0.10
-    settle: float = 1.0
-    max_settle: float = 2.0
-    window: float = 0.5
+    settle: float = DEFAULT_TIMING.settle
+    max_settle: float = DEFAULT_TIMING.max_settle
+    window: float = DEFAULT_TIMING.window
     first_view: int = 0
     xy: tuple = PLACE_XY
+
+    @property
+    def timing(self) -> WeighTiming:
+        """The trial's weighing timings, as :meth:`recoglib.sim.rig.Rig.grasp_lift_weigh` takes them."""
+        return WeighTiming(settle=self.settle, window=self.window, max_settle=self.max_settle)
 
 
 def _spec_description(spec: ObjectSpec) -> dict:
@@ -110,12 +122,7 @@ def weigh_once(trial: Trial):
 
 
 def _grasp_kwargs(trial: Trial) -> dict:
-    return {
-        "lift": trial.lift,
-        "settle": trial.settle,
-        "max_settle": trial.max_settle,
-        "window": trial.window,
-    }
+    return {"lift": trial.lift, "timing": trial.timing}
 
 
 def _run(trial: Trial) -> dict:

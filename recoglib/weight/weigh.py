@@ -176,7 +176,7 @@ def weigh_object(rig, obj, target, viewpoints, max_attempts: int = 3, seed: int 
     ``target`` is the world point the camera looks at (where the object stands); ``viewpoints``
     a sequence of :class:`recoglib.views.Viewpoint` (the shared viewpoint of every chapter; one
     without a distance is taken at :data:`LOOK_DISTANCE`), taken in order for the first look and
-    for every retry's new look. ``grasp_kwargs`` go to ``grasp_lift_weigh`` (``lift``, ``settle``, ``window``, ...).
+    for every retry's new look. ``grasp_kwargs`` go to ``grasp_lift_weigh`` (``lift``, ``timing``, ...).
     """
     viewpoints = list(viewpoints)
     if not viewpoints or not all(isinstance(v, Viewpoint) for v in viewpoints):
