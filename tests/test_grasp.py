@@ -207,7 +207,7 @@ def test_weigh_timing_is_a_checked_parameter():
     ]:
         with pytest.raises(ValueError, match=name):
             WeighTiming(**bad)
-    with pytest.raises(ValueError, match="number of seconds"):
+    with pytest.raises(ValueError, match="window must be a number"):
         WeighTiming(window="0.5")
 
 

@@ -33,6 +33,7 @@ import recoglib
 from recoglib.failures import Failure, MeasurementError, register_codes
 from recoglib.sim.ft_sensor import GRAVITY
 from recoglib.sim.hand import BH8_282, BarrettHandSpec, CloseResult, finger_points
+from recoglib.validation import non_negative, positive
 
 __all__ = [
     "DEFAULT_TIMING",
@@ -529,14 +530,9 @@ class WeighTiming:
     max_settle: float = 2.0
 
     def __post_init__(self):
-        for name in ("settle", "window", "max_settle"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
-                raise ValueError(f"{name} must be a number of seconds, got {v!r}")
-            if not np.isfinite(v) or v < 0:
-                raise ValueError(f"{name} must be a finite time >= 0 s, got {float(v)}")
-        if self.window <= 0:
-            raise ValueError(f"window must be positive, got {float(self.window)}")
+        non_negative("settle", self.settle)
+        positive("window", self.window)
+        non_negative("max_settle", self.max_settle)
 
 
 DEFAULT_TIMING = WeighTiming()
