@@ -850,14 +850,11 @@ def _measure_five(mask_left, mask_right, Pl, Pr, prm: StereoBoxParams) -> BoxMea
 
     Every pairing of left and right hypotheses and cyclic shift that puts the five or six common
     corners on their epipolar lines is triangulated, fitted, refined by reprojection and checked
-    against both silhouettes: the projected box must cover the silhouette to within
-    ``max_misfit_px`` on average, which the right hypothesis does and a wrongly labelled one does
-    not. If accepted hypotheses disagree on the dimensions by more than ``agree_tol`` the view is
-    refused as ambiguous.
+    against both silhouettes (:func:`_five_corner_box`): the projected box must cover the
+    silhouette to within ``max_misfit_px`` on average, which the right hypothesis does and a
+    wrongly labelled one does not. If accepted hypotheses disagree on the dimensions by more than
+    ``agree_tol`` the view is refused as ambiguous.
     """
-    epipolar_tol_px, max_residual_mm, max_skew_deg = prm.epipolar_tol_px, prm.max_residual_mm, prm.max_skew_deg
-    max_reprojection_px, max_misfit_px, agree_tol = prm.max_reprojection_px, prm.max_misfit_px, prm.agree_tol
-    pixel_sigma_px, max_rel_sd, linear_gate = prm.pixel_sigma_px, prm.max_rel_sd, prm.linear_gate
     (pts_l, cand_l), (pts_r, cand_r) = _partial_outlines(mask_left, prm), _partial_outlines(mask_right, prm)
     if not cand_l or not cand_r:
         raise BoxMeasurementError("not_three_faces", "no hexagon with at most one shallow corner in both outlines")
@@ -868,70 +865,17 @@ def _measure_five(mask_left, mask_right, Pl, Pr, prm: StereoBoxParams) -> BoxMea
     for cl in cand_l:
         for cr in cand_r:
             for k in range(6):
-                crk = cr[idx[k]]
-                common = np.isfinite(cl[:, 0]) & np.isfinite(crk[:, 0])
-                if common.sum() < 5 or common.all():
-                    continue
-                if _epipolar_distances(F, cl[common], crk[common]).max() > epipolar_tol_px:
-                    continue
-                X = triangulate(Pl, Pr, cl[common], crk[common])
-                if np.any((_homog(X) @ Pl.T)[:, 2] * np.sign(np.linalg.det(Pl[:, :3])) <= 0):
-                    continue
-                S = HEXAGON_SIGNS[common].copy()
-                dims, R, c, rms, skew = fit_box_to_corners(X, S)
-                # a loose gate only: a neighbour of the missing corner is still biased by the
-                # bend here; the refined box is checked below against pixels and silhouettes
-                if rms * 1000 > linear_gate * max_residual_mm or skew > linear_gate * max_skew_deg:
-                    continue
-                if np.linalg.det(R) < 0:  # mirrored labelling: a proper frame, signs to match
-                    R = R.copy()
-                    R[:, 2] *= -1
-                    S[:, 2] *= -1
-                dims, R, c, reproj = refine_box_reprojection(Pl, Pr, cl[common], crk[common], S, dims, R, c)
-                # the side that holds the missing corner was fitted as one line; split it at the
-                # corner the box predicts and re-fit both parts, which moves its two neighbours
-                flip = np.array([1.0, 1.0, S[0, 2] / HEXAGON_SIGNS[common][0, 2]])
-                uv_l = _resplit(pts_l, cl, common, Pl, dims, R, c, flip)
-                uv_r = _resplit(pts_r, crk, common, Pr, dims, R, c, flip)
-                if uv_l is None or uv_r is None:
-                    uv_l, uv_r = cl[common], crk[common]
-                X = triangulate(Pl, Pr, uv_l, uv_r)
-                dims, R, c, reproj, J = refine_box_reprojection(Pl, Pr, uv_l, uv_r, S, dims, R, c, return_jacobian=True)
-                if reproj > max_reprojection_px:
-                    continue
-                # relative standard error of each dimension (the log half-edges are parameters)
-                sigma = max(reproj, pixel_sigma_px)
-                try:
-                    rel_sd = sigma * np.sqrt(np.diag(np.linalg.inv(J.T @ J))[6:9])
-                except np.linalg.LinAlgError:
-                    continue
-                if rel_sd.max() > max_rel_sd:
-                    rejected_sd = max(rejected_sd, rel_sd.max())
-                    continue
-                mis = max(
-                    _silhouette_misfit_px(mask_left, Pl, dims, R, c), _silhouette_misfit_px(mask_right, Pr, dims, R, c)
-                )
-                if mis > max_misfit_px:
-                    continue
-                accepted.append((mis, dims, R, c, rms, skew, reproj, X, uv_l, uv_r, k, rel_sd))
+                box, sd = _five_corner_box(cl, cr[idx[k]], k, (pts_l, pts_r), (mask_left, mask_right), Pl, Pr, F, prm)
+                rejected_sd = max(rejected_sd, sd)
+                if box is not None:
+                    accepted.append(box)
     if not accepted:
-        if rejected_sd > 0:
-            raise BoxMeasurementError(
-                "face_edge_on",
-                f"an outline corner bends too little to be located, and the other corners fix a "
-                f"dimension only to {100 * rejected_sd:.1f} % (limit {100 * max_rel_sd:.1f} %): "
-                "a face is seen nearly edge-on",
-            )
-        raise BoxMeasurementError(
-            "face_edge_on",
-            "an outline corner bends too little to be located, and no box through the other five corners fits "
-            "both silhouettes",
-        )
+        raise _five_corner_refusal(rejected_sd, prm.max_rel_sd)
     accepted.sort(key=lambda a: a[0])
     mis, dims, R, c, rms, skew, reproj, X, uv_l, uv_r, k, rel_sd = accepted[0]
     d0 = np.sort(dims)
     for other in accepted[1:]:
-        if np.abs(np.sort(other[1]) - d0).max() > agree_tol * d0.max():
+        if np.abs(np.sort(other[1]) - d0).max() > prm.agree_tol * d0.max():
             raise BoxMeasurementError(
                 "face_edge_on", "a shallow outline corner leaves two different boxes that fit both silhouettes"
             )
@@ -956,6 +900,81 @@ def _measure_five(mask_left, mask_right, Pl, Pr, prm: StereoBoxParams) -> BoxMea
             "silhouette_misfit_px": mis,
             "relative_sd": rel_sd,
         },
+    )
+
+
+def _five_corner_box(cl, crk, k, points, masks, Pl, Pr, F, prm: StereoBoxParams):
+    """Check one hypothesis of :func:`_measure_five`.
+
+    Left corners ``cl`` against right corners ``crk`` (the right hypothesis shifted by ``k``),
+    with the outline points and silhouettes of both views.
+
+    Returns ``(box, rejected_sd)``: ``box`` is ``(misfit, dims, R, c, rms, skew, reprojection,
+    X, uv_l, uv_r, k, rel_sd)`` if the box through the common corners passes every check, else
+    None; ``rejected_sd`` is the largest relative standard error of a box refused for it (else 0).
+    """
+    (pts_l, pts_r), (mask_left, mask_right) = points, masks
+    common = np.isfinite(cl[:, 0]) & np.isfinite(crk[:, 0])
+    if common.sum() < 5 or common.all():
+        return None, 0.0
+    if _epipolar_distances(F, cl[common], crk[common]).max() > prm.epipolar_tol_px:
+        return None, 0.0
+    X = triangulate(Pl, Pr, cl[common], crk[common])
+    if np.any((_homog(X) @ Pl.T)[:, 2] * np.sign(np.linalg.det(Pl[:, :3])) <= 0):
+        return None, 0.0
+    S = HEXAGON_SIGNS[common].copy()
+    dims, R, c, rms, skew = fit_box_to_corners(X, S)
+    # a loose gate only: a neighbour of the missing corner is still biased by the
+    # bend here; the refined box is checked below against pixels and silhouettes
+    if rms * 1000 > prm.linear_gate * prm.max_residual_mm or skew > prm.linear_gate * prm.max_skew_deg:
+        return None, 0.0
+    if np.linalg.det(R) < 0:  # mirrored labelling: a proper frame, signs to match
+        R = R.copy()
+        R[:, 2] *= -1
+        S[:, 2] *= -1
+    dims, R, c, reproj = refine_box_reprojection(Pl, Pr, cl[common], crk[common], S, dims, R, c)
+    # the side that holds the missing corner was fitted as one line; split it at the
+    # corner the box predicts and re-fit both parts, which moves its two neighbours
+    flip = np.array([1.0, 1.0, S[0, 2] / HEXAGON_SIGNS[common][0, 2]])
+    uv_l = _resplit(pts_l, cl, common, Pl, dims, R, c, flip)
+    uv_r = _resplit(pts_r, crk, common, Pr, dims, R, c, flip)
+    if uv_l is None or uv_r is None:
+        uv_l, uv_r = cl[common], crk[common]
+    X = triangulate(Pl, Pr, uv_l, uv_r)
+    dims, R, c, reproj, J = refine_box_reprojection(Pl, Pr, uv_l, uv_r, S, dims, R, c, return_jacobian=True)
+    if reproj > prm.max_reprojection_px:
+        return None, 0.0
+    # relative standard error of each dimension (the log half-edges are parameters)
+    sigma = max(reproj, prm.pixel_sigma_px)
+    try:
+        rel_sd = sigma * np.sqrt(np.diag(np.linalg.inv(J.T @ J))[6:9])
+    except np.linalg.LinAlgError:
+        return None, 0.0
+    if rel_sd.max() > prm.max_rel_sd:
+        return None, rel_sd.max()
+    mis = max(_silhouette_misfit_px(mask_left, Pl, dims, R, c), _silhouette_misfit_px(mask_right, Pr, dims, R, c))
+    if mis > prm.max_misfit_px:
+        return None, 0.0
+    return (mis, dims, R, c, rms, skew, reproj, X, uv_l, uv_r, k, rel_sd), 0.0
+
+
+def _five_corner_refusal(rejected_sd: float, max_rel_sd: float) -> BoxMeasurementError:
+    """Return the error saying why :func:`_measure_five` accepted no box.
+
+    A dimension too uncertain (``rejected_sd``, the largest relative standard error refused, if
+    any), or no box that fits both silhouettes.
+    """
+    if rejected_sd > 0:
+        return BoxMeasurementError(
+            "face_edge_on",
+            f"an outline corner bends too little to be located, and the other corners fix a "
+            f"dimension only to {100 * rejected_sd:.1f} % (limit {100 * max_rel_sd:.1f} %): "
+            "a face is seen nearly edge-on",
+        )
+    return BoxMeasurementError(
+        "face_edge_on",
+        "an outline corner bends too little to be located, and no box through the other five corners fits "
+        "both silhouettes",
     )
 
 

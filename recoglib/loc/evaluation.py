@@ -110,8 +110,10 @@ def rates_over_n(samples: pd.DataFrame, features, ns, folds: int = 5, seed: int 
 
 
 def rates_at(table: pd.DataFrame, n: float) -> pd.DataFrame:
-    """The rows of :func:`recoglib.loc.widgets.tolerance_table` at tolerance ``n``, one per feature set,
-    rounded to 0.1 %."""
+    """Return the rows of :func:`recoglib.loc.widgets.tolerance_table` at tolerance ``n``.
+
+    One row per feature set, rounded to 0.1 %.
+    """
     if not {"feature_set", "n", "C", "W", "U"} <= set(table.columns):
         raise ValueError("table must be a tolerance_table (columns feature_set, n, C, W, U)")
     rows = table[np.isclose(table["n"], float(n))]

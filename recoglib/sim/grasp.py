@@ -511,8 +511,9 @@ class GraspChecks:
 
 @dataclass(frozen=True)
 class WeighTiming:
-    """How long a grasp-lift-weigh waits and measures once the object is lifted (seconds;
-    :meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`).
+    """How long a grasp-lift-weigh waits and measures once the object is lifted, in seconds.
+
+    The timing of :meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`:
 
     - ``settle``: time the world runs after the lift before the load is checked for stillness
       (the swing of the lift dies out).

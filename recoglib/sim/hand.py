@@ -162,6 +162,21 @@ class CloseResult:
         return all(f.stop == "limit" and not f.in_contact for f in self.fingers.values())
 
 
+def _close_speeds(timeout: float, stall_deg: float, speeds) -> np.ndarray:
+    """Return the per-finger speed scales of :meth:`BarrettHand.close` (default all 1).
+
+    The arguments are checked first; ValueError names the bad one.
+    """
+    if not np.isfinite(timeout) or timeout <= 0:
+        raise ValueError(f"timeout must be positive, got {timeout}")
+    if not np.isfinite(stall_deg) or stall_deg <= 0:
+        raise ValueError(f"stall_deg must be positive, got {stall_deg}")
+    scale = np.ones(3) if speeds is None else np.asarray(speeds, dtype=float)
+    if scale.shape != (3,) or not np.all(np.isfinite(scale)) or np.any(scale <= 0) or np.any(scale > 1):
+        raise ValueError(f"speeds must be three numbers in (0, 1], got {speeds!r}")
+    return scale
+
+
 class BarrettHand:
     """Control of the simulated BH8-282 on a pybullet body.
 
@@ -342,6 +357,45 @@ class BarrettHand:
             self._step()
         return steps * self.dt
 
+    def _close_step(self, f: str, st: dict, pr: float, di: float, inc: float, stall: float, pmax: float, dmax: float):
+        """Run one time step of finger ``f`` closing (:meth:`close`).
+
+        At proximal and distal angles ``pr``, ``di``: advance its targets by ``inc``, or start
+        gripping or stop on a stall (a joint lagging its target by more than ``stall``) or at the
+        limits ``pmax``, ``dmax``. ``st`` is the finger's state (targets ``pt``, ``dt``,
+        ``phase``, ``stalled``, ``stop``).
+        """
+        prox, dist = f"{f}_proximal", f"{f}_distal"
+        if st["phase"] == "coupled":
+            if st["pt"] - pr > stall:
+                st.update(phase="distal", stalled=True, dt=di)
+                self._start_grip(prox, pr)
+                if dist in self._grip:
+                    st["stop"] = "contact"
+                return
+            if st["pt"] >= pmax - 1e-9 and pmax - pr < np.radians(1.0):
+                st.update(phase="distal", dt=di)
+                return
+            st["pt"] = min(st["pt"] + inc, pmax)
+            self._command(prox, st["pt"])
+            if dist not in self._grip:
+                coupled = min(self.spec.coupling_ratio * st["pt"], dmax)
+                if st["dt"] - di > stall:
+                    self._start_grip(dist, di)
+                else:
+                    st["dt"] = coupled
+                    self._command(dist, coupled)
+            return
+        # distal phase: the proximal joint is gripping (or at its limit), the distal closes alone
+        if st["dt"] - di > stall:
+            st["stop"] = "contact"
+            self._start_grip(dist, di)
+        elif st["dt"] >= dmax - 1e-9 and dmax - di < np.radians(1.0):
+            st["stop"] = "contact" if st["stalled"] else "limit"
+        else:
+            st["dt"] = min(st["dt"] + inc, dmax)
+            self._command(dist, st["dt"])
+
     def close(self, timeout: float = 2.5, stall_deg: float = 4.0, speeds=None) -> CloseResult:
         """Close the three fingers until each stalls on contact or reaches its limits (TorqueSwitch).
 
@@ -357,14 +411,8 @@ class BarrettHand:
         fingers to meet the object together (a first finger would otherwise push a light or
         round object away before the others arrive).
         """
-        if not np.isfinite(timeout) or timeout <= 0:
-            raise ValueError(f"timeout must be positive, got {timeout}")
-        if not np.isfinite(stall_deg) or stall_deg <= 0:
-            raise ValueError(f"stall_deg must be positive, got {stall_deg}")
+        scale = _close_speeds(timeout, stall_deg, speeds)
         s = self.spec
-        scale = np.ones(3) if speeds is None else np.asarray(speeds, dtype=float)
-        if scale.shape != (3,) or not np.all(np.isfinite(scale)) or np.any(scale <= 0) or np.any(scale > 1):
-            raise ValueError(f"speeds must be three numbers in (0, 1], got {speeds!r}")
         stall = np.radians(stall_deg)
         incs = dict(zip(FINGERS, s.finger_speed * self.dt * scale))
         pmax, dmax = s.proximal_range[1], s.distal_range[1]
@@ -384,41 +432,10 @@ class BarrettHand:
         for k in range(steps):
             for i, f in enumerate(FINGERS):
                 st = state[f]
-                prox, dist = f"{f}_proximal", f"{f}_distal"
-                pr, di = self._angle(prox), self._angle(dist)
+                pr, di = self._angle(f"{f}_proximal"), self._angle(f"{f}_distal")
                 track[k, 0, i], track[k, 1, i] = pr, di
-                if st["stop"] is not None:
-                    continue
-                inc = incs[f]
-                if st["phase"] == "coupled":
-                    if st["pt"] - pr > stall:
-                        st.update(phase="distal", stalled=True, dt=di)
-                        self._start_grip(prox, pr)
-                        if dist in self._grip:
-                            st["stop"] = "contact"
-                        continue
-                    if st["pt"] >= pmax - 1e-9 and pmax - pr < np.radians(1.0):
-                        st.update(phase="distal", dt=di)
-                        continue
-                    st["pt"] = min(st["pt"] + inc, pmax)
-                    self._command(prox, st["pt"])
-                    if dist not in self._grip:
-                        coupled = min(s.coupling_ratio * st["pt"], dmax)
-                        if st["dt"] - di > stall:
-                            self._start_grip(dist, di)
-                        else:
-                            st["dt"] = coupled
-                            self._command(dist, coupled)
-                    continue
-                # distal phase: the proximal joint is gripping (or at its limit), the distal closes alone
-                if st["dt"] - di > stall:
-                    st["stop"] = "contact"
-                    self._start_grip(dist, di)
-                elif st["dt"] >= dmax - 1e-9 and dmax - di < np.radians(1.0):
-                    st["stop"] = "contact" if st["stalled"] else "limit"
-                else:
-                    st["dt"] = min(st["dt"] + inc, dmax)
-                    self._command(dist, st["dt"])
+                if st["stop"] is None:
+                    self._close_step(f, st, pr, di, incs[f], stall, pmax, dmax)
             if all(state[f]["stop"] is not None for f in FINGERS):
                 elapsed = k * self.dt
                 break

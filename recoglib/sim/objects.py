@@ -847,8 +847,10 @@ def read_catalogue_toml(path: str | Path) -> dict:
 def catalogue_objects(
     path: str | Path, own_fields: Callable[[Mapping[str, Any], dict[str, Any], str], dict] | None = None
 ) -> list[tuple[str, ObjectSpec, dict]]:
-    """The objects of a TOML catalogue (format: :mod:`recoglib.catalogue`) in file order, as
-    ``(name, spec, fields)``: the :class:`ObjectSpec` of its ObjectSpec keys, and its other keys.
+    """Read the objects of a TOML catalogue (format: :mod:`recoglib.catalogue`) in file order.
+
+    Each is ``(name, spec, fields)``: the :class:`ObjectSpec` of its ObjectSpec keys, and its
+    other keys.
 
     ``own_fields(entry, extra, where)`` turns an entry's keys that are not ObjectSpec fields
     (``extra``) into its chapter fields, raising ``ValueError`` for a bad one (``where`` names the

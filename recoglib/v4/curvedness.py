@@ -185,14 +185,11 @@ def _relabel_short(flags: np.ndarray, value: bool, min_len: int) -> np.ndarray:
     return out
 
 
-def curvedness_split(contour: np.ndarray, params: CurvednessParams | None = None, **overrides) -> ContourSplit:
-    """Split a closed contour into straight and curved parts (method in the module docstring).
+def _split_params(params: CurvednessParams | None, overrides: dict) -> CurvednessParams:
+    """Return the parameters of :func:`curvedness_split`.
 
-    ``contour`` is an ``(N, 2)`` array of ``(x, y)`` points of a closed outline (pixel contours
-    from :func:`recoglib.v4.segmentation.outer_contour`, or any sampled curve). ``params`` are the
-    :class:`CurvednessParams` (default: the defaults); keyword ``overrides`` replace single fields
-    (``curvedness_split(c, window=0.05)``). Raises ``ValueError`` for fewer than 8 distinct points,
-    a contour of zero length, or parameters outside their ranges.
+    ``params`` (default: the defaults) with single fields replaced by ``overrides``; ValueError
+    for another type or an unknown field.
     """
     prm = CurvednessParams() if params is None else params
     if not isinstance(prm, CurvednessParams):
@@ -202,6 +199,15 @@ def curvedness_split(contour: np.ndarray, params: CurvednessParams | None = None
         if unknown:
             raise ValueError(f"unknown curvedness parameter(s) {sorted(unknown)}; known: {list(DEFAULT_PARAMETERS)}")
         prm = replace(prm, **overrides)
+    return prm
+
+
+def _distinct_points(contour: np.ndarray) -> np.ndarray:
+    """Return the contour as an ``(N, 2)`` float array with repeated points dropped.
+
+    A closing point equal to the first is among those dropped; ValueError for another shape, NaN
+    or fewer than 8 points.
+    """
     c = np.asarray(contour)
     if c.ndim == 3 and c.shape[1] == 1:
         c = c[:, 0, :]
@@ -210,42 +216,25 @@ def curvedness_split(contour: np.ndarray, params: CurvednessParams | None = None
     c = c.astype(np.float64)
     if not np.all(np.isfinite(c)):
         raise ValueError("contour contains NaN or infinite coordinates")
-    smoothing, corner_smoothing, corner_window = prm.smoothing, prm.corner_smoothing, prm.corner_window
-    window, max_corner_span, min_run, concentration = prm.window, prm.max_corner_span, prm.min_run, prm.concentration
-    angle, min_smoothing_px, kappa = prm.corner_angle_deg, prm.min_smoothing_px, prm.curvature_threshold
-
-    # Drop repeated points (including a closing point equal to the first).
     step = np.roll(c, -1, axis=0) - c
     keep = np.hypot(step[:, 0], step[:, 1]) > 0
     c = c[keep]
     if len(c) < 8:
         raise ValueError(f"contour must have at least 8 distinct points, got {len(c)}")
-    step = np.roll(c, -1, axis=0) - c
-    seg = np.hypot(step[:, 0], step[:, 1])
-    perimeter = float(seg.sum())
+    return c
 
-    # 1. Resample uniformly along the length; light periodic smoothing for corners and lengths.
-    m = max(int(round(perimeter)), 128)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    closed = np.vstack([c, c[:1]])
-    u = np.arange(m) * (perimeter / m)
-    pts = np.column_stack([np.interp(u, s, closed[:, 0]), np.interp(u, s, closed[:, 1])])
-    px_per_sample = perimeter / m
-    sigma_c = max(corner_smoothing * m, min_smoothing_px / px_per_sample)
-    pts = gaussian_filter1d(pts, sigma_c, axis=0, mode="wrap")
 
-    # 2. Tangent direction and turning per point (point i lies between pieces i - 1 and i).
-    d = np.roll(pts, -1, axis=0) - pts
-    lengths = np.hypot(d[:, 0], d[:, 1])
-    if not np.all(lengths > 0):
-        raise ValueError("contour degenerates to repeated points after smoothing; it is too small")
-    heading = np.arctan2(d[:, 1], d[:, 0])
-    turn = np.angle(np.exp(1j * (heading - np.roll(heading, 1))))
+def _find_corners(turn: np.ndarray, sigma_c: float, prm: CurvednessParams) -> tuple[np.ndarray, np.ndarray]:
+    """Find the corners of a turning signal (step 3 of :func:`curvedness_split`).
 
-    # 3. Corners: turning packed between two nearly straight flanks, at growing window sizes.
+    Corners are turning packed between two nearly straight flanks, at growing window sizes, in
+    the turning signal ``turn`` blurred by ``sigma_c`` samples. Returns the sorted corner indices
+    and the turning with each corner's turning replaced by its flanks' mean.
+    """
+    m = turn.size
     blur = int(np.ceil(2.0 * sigma_c))
-    base = max(int(round(corner_window * m)), 4) + 2 * blur
-    widest = max(int(round(max_corner_span * m)) + 2 * blur, base)
+    base = max(int(round(prm.corner_window * m)), 4) + 2 * blur
+    widest = max(int(round(prm.max_corner_span * m)) + 2 * blur, base)
     sizes = sorted({base} | {int(v) for v in np.round(base * np.array([1.5, 2.0, 3.0, 4.0])) if v <= widest})
     idx = np.arange(m)
     excised = turn.copy()
@@ -259,7 +248,11 @@ def curvedness_split(contour: np.ndarray, params: CurvednessParams | None = None
         mag = np.abs(t_c)
         f_max = np.maximum(np.abs(f_left), np.abs(f_right))
         neighbourhood = maximum_filter1d(mag, size=2 * half + 1, mode="wrap")
-        is_corner = (mag >= neighbourhood) & (mag >= np.deg2rad(angle)) & (mag >= concentration * (mag + f_max))
+        is_corner = (
+            (mag >= neighbourhood)
+            & (mag >= np.deg2rad(prm.corner_angle_deg))
+            & (mag >= prm.concentration * (mag + f_max))
+        )
         candidates = np.flatnonzero(is_corner)
         candidates = candidates[np.argsort(-mag[candidates], kind="stable")]
         kept: list[int] = []
@@ -269,36 +262,84 @@ def curvedness_split(contour: np.ndarray, params: CurvednessParams | None = None
         for i in kept:  # a polygon has a handful of corners; the work per corner is vectorised
             excised[np.arange(i - half, i - half + wc) % m] = 0.5 * (f_left[i] + f_right[i]) / flank
         found.extend(kept)
-    corners = np.array(sorted(found), dtype=np.int64)
+    return np.array(sorted(found), dtype=np.int64), excised
+
+
+def _trim_junctions(curved: np.ndarray, smooth_turn: np.ndarray, w: int, kappa: float) -> np.ndarray:
+    """Undo the window's spread at curved/straight junctions (step 5 of :func:`curvedness_split`).
+
+    Each curved run loses, at both ends, the part into which a window of ``w`` samples spread its
+    curvature.
+    """
+    m = curved.size
+    runs = _runs(curved)
+    if len(runs) <= 1:
+        return curved
+    out = curved.copy()
+    for a, b, v in runs:
+        if not v:
+            continue
+        idx = np.arange(a, b) % m
+        k_p = abs(smooth_turn[idx].sum()) * m / (b - a)
+        trim = int(round(0.5 * w * max(0.0, 1.0 - 2.0 * kappa / k_p))) if k_p > 0 else 0
+        trim = min(trim, (b - a) // 4)
+        if trim:
+            out[np.arange(a, a + trim) % m] = False
+            out[np.arange(b - trim, b) % m] = False
+    return out
+
+
+def curvedness_split(contour: np.ndarray, params: CurvednessParams | None = None, **overrides) -> ContourSplit:
+    """Split a closed contour into straight and curved parts (method in the module docstring).
+
+    ``contour`` is an ``(N, 2)`` array of ``(x, y)`` points of a closed outline (pixel contours
+    from :func:`recoglib.v4.segmentation.outer_contour`, or any sampled curve). ``params`` are the
+    :class:`CurvednessParams` (default: the defaults); keyword ``overrides`` replace single fields
+    (``curvedness_split(c, window=0.05)``). Raises ``ValueError`` for fewer than 8 distinct points,
+    a contour of zero length, or parameters outside their ranges.
+    """
+    prm = _split_params(params, overrides)
+    c = _distinct_points(contour)
+    step = np.roll(c, -1, axis=0) - c
+    seg = np.hypot(step[:, 0], step[:, 1])
+    perimeter = float(seg.sum())
+
+    # 1. Resample uniformly along the length; light periodic smoothing for corners and lengths.
+    m = max(int(round(perimeter)), 128)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    closed = np.vstack([c, c[:1]])
+    u = np.arange(m) * (perimeter / m)
+    pts = np.column_stack([np.interp(u, s, closed[:, 0]), np.interp(u, s, closed[:, 1])])
+    px_per_sample = perimeter / m
+    sigma_c = max(prm.corner_smoothing * m, prm.min_smoothing_px / px_per_sample)
+    pts = gaussian_filter1d(pts, sigma_c, axis=0, mode="wrap")
+
+    # 2. Tangent direction and turning per point (point i lies between pieces i - 1 and i).
+    d = np.roll(pts, -1, axis=0) - pts
+    lengths = np.hypot(d[:, 0], d[:, 1])
+    if not np.all(lengths > 0):
+        raise ValueError("contour degenerates to repeated points after smoothing; it is too small")
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.angle(np.exp(1j * (heading - np.roll(heading, 1))))
+
+    # 3. Corners.
+    corners, excised = _find_corners(turn, sigma_c, prm)
 
     # The curvature test works on a more strongly smoothed turning signal (total blur sigma).
-    sigma = max(smoothing * m, sigma_c)
+    sigma = max(prm.smoothing * m, sigma_c)
     extra = np.sqrt(max(sigma**2 - sigma_c**2, 0.0))
     smooth_turn = gaussian_filter1d(excised, extra, mode="wrap") if extra > 0.5 else excised
 
     # 4. Curved points: mean curvature over the window, times the perimeter.
-    w = max(int(round(window * m)), 3)
-    t_w = _cyclic_sum(smooth_turn, idx - w // 2, w)
-    curved = np.abs(t_w) * m / w >= kappa
+    w = max(int(round(prm.window * m)), 3)
+    t_w = _cyclic_sum(smooth_turn, np.arange(m) - w // 2, w)
+    curved = np.abs(t_w) * m / w >= prm.curvature_threshold
 
     # 5. Clean-up of short runs, then the window-spread correction at curved/straight junctions.
-    r = max(int(round(min_run * m)), 1)
+    r = max(int(round(prm.min_run * m)), 1)
     curved = _relabel_short(curved, True, r)
     curved = _relabel_short(curved, False, r)
-    runs = _runs(curved)
-    if len(runs) > 1:
-        out = curved.copy()
-        for a, b, v in runs:
-            if not v:
-                continue
-            idx = np.arange(a, b) % m
-            k_p = abs(smooth_turn[idx].sum()) * m / (b - a)
-            trim = int(round(0.5 * w * max(0.0, 1.0 - 2.0 * kappa / k_p))) if k_p > 0 else 0
-            trim = min(trim, (b - a) // 4)
-            if trim:
-                out[np.arange(a, a + trim) % m] = False
-                out[np.arange(b - trim, b) % m] = False
-        curved = out
+    curved = _trim_junctions(curved, smooth_turn, w, prm.curvature_threshold)
     return ContourSplit(points=pts, curved=curved, lengths=lengths, corners=corners)
 
 
