@@ -6,6 +6,7 @@ import pandas as pd
 import pytest
 
 from recoglib import paper
+from recoglib.book import glance
 from recoglib.book.glance import COMPARISONS, NOT_COMPARED, Comparison, Inputs, glance_table, style_glance, verdict
 
 CHAPTERS = {c.chapter for c in COMPARISONS} | {n[3] for n in NOT_COMPARED}
@@ -22,7 +23,16 @@ def test_the_page_reads_registered_results_and_lists_them_from_the_registry():
 
     inputs = Inputs()
     glance_table(inputs=inputs)
-    expected = ["v4_table_8_1", "dorsal_cip", "loc_samples", "openended_sweep", "cues_rates", "cues_scenes"]
+    expected = [
+        "v4_table_8_1",
+        "dorsal_cip",
+        "loc_samples",
+        "openended_sweep",
+        "cues_rates",
+        "cues_scenes",
+        "cues_segmentation",
+        "tasknet_grasps",
+    ]
     assert inputs.read == expected
     listed = stored_results(inputs.read)
     registry = {e.name: e for e in STORED_RESULTS}
@@ -68,14 +78,20 @@ def test_ours_follows_the_stored_results(table, tmp_path, monkeypatch):
         glance_table(COMPARISONS[:1])
 
 
-def test_verdict_uses_the_stated_tolerance():
-    assert verdict(72.3, 66.1, 10.0) == "agree" and verdict(70.1, 96.6, 10.0) == "differ"
-    assert verdict(2.0, 2.0, 0.0) == "agree" and verdict(1.0, 2.0, 0.0) == "differ"
-    assert verdict(0.1, 0.2, 0.1) == "agree"  # rounding of 0.2 - 0.1 does not tip it
+def test_verdict_follows_one_rule_per_kind_of_number():
+    """Rates within 10 points, F1 within 0.1, ranks and claims equal, counts within 10 % and gains
+    (a difference of two rates) within half of the paper's, with its sign."""
+    assert verdict(72.3, 66.1, "%") == "agree" and verdict(70.1, 96.6, "%") == "differ"
+    assert verdict(2.0, 2.0, "rank") == "agree" and verdict(1.0, 2.0, "rank") == "differ"
+    assert verdict(0.1, 0.2, "F1") == "agree"  # rounding of 0.2 - 0.1 does not tip it
+    assert verdict(333, 341, "views") == "agree" and verdict(1227, 1407, "cases") == "differ"
+    assert verdict(1.7, 5.0, "points") == "differ" and verdict(1.7, 2.5, "points") == "agree"
+    assert verdict(1.7, -0.5, "points") == "differ" and verdict(1.7, 0.0, "points") == "differ"
     with pytest.raises(ValueError, match="both numbers must be finite, got paper nan"):
-        verdict(float("nan"), 1.0, 1.0)
-    with pytest.raises(ValueError, match="tolerance must be non-negative, got -1.0"):
-        verdict(1.0, 1.0, -1.0)
+        verdict(float("nan"), 1.0, "%")
+    with pytest.raises(ValueError, match="unit must be one of"):
+        verdict(1.0, 1.0, "furlongs")
+    assert {c.tolerance for c in COMPARISONS if c.unit == "%"} == {"± 10 points"}
 
 
 def test_keys_are_unique_and_chapters_exist():
@@ -84,11 +100,11 @@ def test_keys_are_unique_and_chapters_exist():
     for chapter in CHAPTERS:
         assert (pd.io.common.Path("notebooks") / f"{chapter}.ipynb").exists(), chapter
     assert {c.source for c in COMPARISONS} == {"thesis_ch8", "kasaei2015", "madry2012"}
-    assert all(c.tolerance >= 0 and c.how for c in COMPARISONS)
+    assert all(c.tolerance and c.how for c in COMPARISONS)
 
 
 def test_repeated_keys_are_refused():
-    row = Comparison("s", "Table 1", "q", "%", 1.0, "02_v4_shape", "how", lambda i: 1.0, lambda i: 1.0)
+    row = Comparison("s", "Table 1", "q", "%", "02_v4_shape", "how", lambda i: 1.0, lambda i: 1.0)
     assert glance_table([row], Inputs())["verdict"].tolist() == ["agree"]
     with pytest.raises(ValueError, match="comparisons repeat keys"):
         glance_table([row, row])
@@ -133,7 +149,7 @@ def test_plot_verdicts_has_one_bar_per_table_and_counts_every_row(table):
     ax = plot_verdicts(table)
     items = table[["source", "item"]].drop_duplicates()
     labels = [t.get_text() for t in ax.get_yticklabels()]
-    assert labels == [f"{s}: {i}" for s, i in zip(items["source"], items["item"])]
+    assert labels == [f"{glance.SOURCE_NAMES[s]}: {i}" for s, i in zip(items["source"], items["item"])]
     assert sum(p.get_width() for p in ax.patches) == len(table)
     assert ax.get_xlabel() == "numbers compared"
 
@@ -147,7 +163,11 @@ def test_the_fitted_cells_are_counted_apart():
         "thesis_ch8 Table 8.2: C, SOS, AOS, n = 3",
     ]
     made = [
-        Comparison("thesis_ch8", "Table 8.2", q, "%", 10.0, "05_loc", "a stand-in", lambda i: 70.0, lambda i: 71.0, f)
-        for q, f in (("fitted cell", True), ("predicted cell", False))
+        Comparison("thesis_ch8", "Table 8.2", q, "%", "05_loc", "a stand-in", lambda i: 70.0, lambda i: 71.0, role=r)
+        for q, r in (("fitted cell", "fitted"), ("predicted cell", "prediction"), ("a setting", "input"))
     ]
-    assert glance_table(made, inputs=Inputs())["verdict"].tolist() == ["fitted", "agree"]
+    assert glance_table(made, inputs=Inputs())["verdict"].tolist() == ["fitted", "agree", "input"]
+    inputs = [c.key for c in COMPARISONS if c.role == "input"]
+    assert inputs == ["kasaei2015 text, section 6.1: unknown-object views in the database"]
+    with pytest.raises(ValueError, match="role must be one of"):
+        Comparison("s", "t", "q", "%", "05_loc", "how", lambda i: 1.0, lambda i: 1.0, role="guess")

@@ -9,7 +9,7 @@ longest prefix in :data:`LAYERS`):
 layer       modules
 =========== ===========================================================================================
 sim         ``recoglib`` (the root: ``rng``), ``recoglib.sim``, ``geometry``, ``numerics``, ``paths``,
-            ``validation``, ``failures``, ``progress``, ``results``, ``paper``, ``catalogue`` (the
+            ``cache``, ``validation``, ``failures``, ``progress``, ``results``, ``paper``, ``catalogue`` (the
             simulation and the toolkit every chapter shares: no chapter's idea in it), and the
             figure toolkit ``plotting``, ``plotting3d``, ``widgets`` (matplotlib, plotly and
             ipywidgets helpers that import nothing of a chapter; the chapters' ``figures`` modules
@@ -21,7 +21,8 @@ learning    ``evaluation``, ``memory``, ``openended``, ``loc``, the rest of ``cu
             vocabularies, encodings, the categoriser and its experiments)
 grasping    ``tasknet``
 capstone    ``capstone``
-book        ``glance`` (the book's results-at-a-glance page: reads every chapter's stored results)
+book        ``book`` (book-level code: the results-at-a-glance page, which reads every chapter's
+            stored results)
 =========== ===========================================================================================
 
 The tests also check that the module import graph (module-level and function-level imports: one in
@@ -59,6 +60,7 @@ LAYERS: dict[str, str] = {
     "recoglib.results": "sim",
     "recoglib.paper": "sim",
     "recoglib.catalogue": "sim",
+    "recoglib.cache": "sim",
     "recoglib.evaluation": "sim",
     "recoglib.plotting": "sim",
     "recoglib.plotting3d": "sim",
@@ -79,7 +81,7 @@ LAYERS: dict[str, str] = {
     "recoglib.cues": "learning",
     "recoglib.tasknet": "grasping",
     "recoglib.capstone": "capstone",
-    "recoglib.glance": "book",
+    "recoglib.book": "book",
 }
 """Module prefix -> layer; the longest matching prefix decides."""
 
@@ -113,7 +115,7 @@ KNOWN_FUNCTION_IMPORTS: dict[str, int] = {
     "recoglib.dorsal.stereo_box": 2,
     "recoglib.dorsal.survey": 1,
     "recoglib.evaluation": 2,
-    "recoglib.glance": 7,
+    "recoglib.book.glance": 7,
     "recoglib.openended.scenario": 9,
     "recoglib.openended.views": 7,
     "recoglib.openended.widgets": 1,

@@ -1,9 +1,10 @@
-"""The book's results at a glance: every number of the three sources the book rebuilds, beside ours.
+"""The book's results at a glance: the numbers of the three sources the book rebuilds, beside ours.
 
 Each :class:`Comparison` names one number of a source -- its bibliography key, the table or
-figure, the quantity -- says how ours is computed, and gives the absolute tolerance within
-which the two count as agreeing, and the chapter that explains the difference. Both sides are
-computed when :func:`glance_table` runs, never typed in:
+figure, the quantity and its unit -- says how ours is computed, what ours is to it (a
+prediction, a fit or an input) and the chapter that explains the difference; whether a
+prediction agrees follows from one rule per kind of number (:data:`TOLERANCE_RULES`). Both
+sides are computed when :func:`glance_table` runs, never typed in:
 
 - the paper's side from its transcribed tables (:mod:`recoglib.paper`, ``data/paper_tables``);
 - ours from the stored paper-scale results (``data/results``, read by name with
@@ -13,11 +14,15 @@ computed when :func:`glance_table` runs, never typed in:
   :func:`stored_results` describes them from the registry :data:`recoglib.results.STORED_RESULTS`.
 
 A quantity that is a statement rather than a measure (Fig. 8.3: elongated objects are
-AOS-dominant) is a *claim*, worth 1 when it holds and 0 when it does not, with tolerance 0.
+AOS-dominant) is a *claim*, worth 1 when it holds and 0 when it does not; agreeing is being equal.
+The numbers of the sources the page does not compare are listed, with the reason, in
+:data:`NOT_COMPARED`.
 
 >>> rows = {c.key: c for c in COMPARISONS}
->>> rows["thesis_ch8 Table 8.2: C, SOS, AOS, n = 3"].tolerance
-10.0
+>>> rows["thesis_ch8 Table 8.2: C, SOS, AOS, D1, n = 3"].tolerance
+'± 10 points'
+>>> rows["thesis_ch8 Table 8.2: C, SOS, AOS, n = 3"].role
+'fitted'
 """
 
 from __future__ import annotations
@@ -52,6 +57,34 @@ __all__ = [
 GOOD = ("correct", "rescued")
 
 
+ROLES = ("prediction", "fitted", "input")
+"""What our number is to the paper's (:class:`Comparison`): only predictions get a verdict."""
+
+TOLERANCE_RULES: dict[str, tuple[str, float]] = {
+    "%": ("absolute", 10.0),
+    "points": ("relative", 0.5),
+    "F1": ("absolute", 0.1),
+    "views": ("relative", 0.1),
+    "cases": ("relative", 0.1),
+    "rank": ("absolute", 0.0),
+    "claim": ("absolute", 0.0),
+}
+"""One rule per kind of number, by unit: ``("absolute", t)``, ours agrees when within ``t`` of
+the paper's number (10 percentage points for a rate, 0.1 for an F1 score, equal for a rank or a
+claim); ``("relative", r)``, when within ``r`` times the paper's number and of its sign (10 % for
+a count of views or cases; half for a gain in points, a difference of two rates)."""
+
+
+def tolerance_text(unit: str) -> str:
+    """:data:`TOLERANCE_RULES`'s rule for ``unit`` in words (``"± 10 %"``, ``"within 10 %"``, ``"equal"``)."""
+    kind, value = TOLERANCE_RULES[unit]
+    if value == 0:
+        return "equal"
+    if kind == "relative":
+        return f"within {100 * value:.0f} % of it"
+    return f"± {value:g} {'points' if unit == '%' else unit}"
+
+
 @dataclass(frozen=True)
 class Comparison:
     """One row of the glance table.
@@ -66,8 +99,6 @@ class Comparison:
         What the number is, in words.
     unit
         Its unit (``%``, ``F1``, ``rank``, ``views``; ``claim`` for a statement, 1 = holds).
-    tolerance
-        Largest absolute difference, in ``unit``, at which ours counts as agreeing (0: equal).
     chapter
         The notebook (name without ``.ipynb``) that rebuilds the number and explains a difference.
     how
@@ -76,21 +107,37 @@ class Comparison:
         ``paper(inputs) -> float``: the source's number, from :mod:`recoglib.paper`.
     ours
         ``ours(inputs) -> float``: our number, from the stored results.
-    fitted
-        True when ours was fitted to this very number (chapter 5's camera error is fitted to two
-        cells of Table 8.2): its verdict is ``"fitted"``, counted apart from the predictions.
+    role
+        ``"prediction"`` (ours is computed without looking at this number: the verdict is agree or
+        differ), ``"fitted"`` (ours was fitted to it: chapter 5's camera error to two cells of
+        Table 8.2) or ``"input"`` (the number is a setting of the experiment, copied from the
+        source); the last two are counted apart, with the role as their verdict.
     """
 
     source: str
     item: str
     quantity: str
     unit: str
-    tolerance: float
     chapter: str
     how: str
     paper: Callable[..., float]
     ours: Callable[..., float]
-    fitted: bool = False
+    role: str = "prediction"
+
+    def __post_init__(self):
+        if self.unit not in TOLERANCE_RULES:
+            raise ValueError(f"unit must be one of {sorted(TOLERANCE_RULES)}, got {self.unit!r}")
+        if self.role not in ROLES:
+            raise ValueError(f"role must be one of {ROLES}, got {self.role!r}")
+
+    @property
+    def fitted(self) -> bool:
+        return self.role == "fitted"
+
+    @property
+    def tolerance(self) -> str:
+        """The rule by which ours agrees with the paper's number (:data:`TOLERANCE_RULES`), in words."""
+        return tolerance_text(self.unit)
 
     @property
     def key(self) -> str:
@@ -178,6 +225,13 @@ class Inputs:
         return summary(self.stored("cues_rates"))
 
     @functools.cached_property
+    def task_cases(self) -> pd.DataFrame:
+        """Chapter 9's database cases (one per grasp and task it suits) from ``tasknet_grasps``."""
+        from recoglib.tasknet import cases
+
+        return cases(self.stored("tasknet_grasps"))
+
+    @functools.cached_property
     def cues_scenes(self) -> pd.DataFrame:
         """Chapter 8's natural scenes (``cues_scenes``): the candidates matched to an object, each
         categorised in the view the arm takes when it fixates the candidate (the chapter's result;
@@ -203,7 +257,6 @@ def _table_8_1_rows() -> list[Comparison]:
                 "Table 8.1",
                 f"views of the {label} answered right",
                 "%",
-                10.0,
                 "02_v4_shape",
                 "share of the cells scored correct or rescued (the 70 % and box/cylinder rules) "
                 "in v4_table_8_1; the thesis's cells scored by the same rules",
@@ -217,7 +270,6 @@ def _table_8_1_rows() -> list[Comparison]:
             "Table 8.1",
             "wrong answers over all 66 cells",
             "%",
-            5.0,
             "02_v4_shape",
             "share of the cells scored wrong in v4_table_8_1",
             lambda i: _share(i.thesis_cells, ("wrong",)),
@@ -238,7 +290,6 @@ def _cip_rows() -> list[Comparison]:
             "Fig. 8.3",
             "flat objects are SOS-dominant (eq. 8.1 above eq. 8.2)",
             "claim",
-            0.0,
             "03_dorsal_cip",
             "every flat catalogue box of dorsal_cip has SOS above the corrected AOS",
             lambda i: 1.0,
@@ -249,7 +300,6 @@ def _cip_rows() -> list[Comparison]:
             "Fig. 8.3",
             "elongated objects are AOS-dominant, eq. 8.2 as printed",
             "claim",
-            0.0,
             "03_dorsal_cip",
             "every elongated catalogue box of dorsal_cip has the printed AOS above SOS",
             lambda i: 1.0,
@@ -260,7 +310,6 @@ def _cip_rows() -> list[Comparison]:
             "Fig. 8.3",
             "elongated objects are AOS-dominant, eq. 8.2 corrected",
             "claim",
-            0.0,
             "03_dorsal_cip",
             "every elongated catalogue box of dorsal_cip has the corrected AOS above SOS",
             lambda i: 1.0,
@@ -279,13 +328,12 @@ def _loc_rows() -> list[Comparison]:
                 "Table 8.2",
                 f"C, {fs}, n = {n}",
                 "%",
-                10.0,
                 "05_loc",
                 "correct answers of the linear classifier (eq. 8.5) on loc_samples with chapter 5's fitted "
                 "camera error, mean over its seeds (recoglib.loc.table_8_2_over_seeds)",
                 lambda i, fs=fs, n=n: float(t82.set_index(["feature_set", "n"]).loc[(fs, n), "C"]),
                 lambda i, fs=fs, n=int(n): float(i.table_8_2.loc[(fs, n), "C"]),
-                fitted=bool(fs in FITTED_ROWS and int(n) == 3),
+                role="fitted" if (fs in FITTED_ROWS and int(n) == 3) else "prediction",
             )
         )
     t83 = paper.table("thesis_table_8_3").set_index("feature_set")
@@ -297,7 +345,6 @@ def _loc_rows() -> list[Comparison]:
                     "Table 8.3",
                     f"{clf}, {fs}",
                     "%",
-                    10.0,
                     "05_loc",
                     "correct answers of the classifier on loc_samples with chapter 5's fitted camera error, "
                     "mean over its seeds (recoglib.loc.table_8_3_over_seeds)",
@@ -318,7 +365,6 @@ def _openended_rows() -> list[Comparison]:
                 "Table 1",
                 f"average F1 at {par} = {value:g}",
                 "F1",
-                0.1,
                 "06_open_ended",
                 "mean F1 of the openended_sweep runs with that parameter value",
                 lambda i, par=par, value=value: float(
@@ -345,7 +391,6 @@ def _openended_rows() -> list[Comparison]:
             "text, section 6.1",
             "F1 of the default configuration",
             "F1",
-            0.1,
             "06_open_ended",
             "F1 of the openended_sweep run at the paper's default VS, IW, SL and CT",
             lambda i: _paper_value("kasaei2015_text_results", "default_f1"),
@@ -356,7 +401,6 @@ def _openended_rows() -> list[Comparison]:
             "text, section 6.1",
             "object views in the database",
             "views",
-            15.0,
             "06_open_ended",
             "views of the ten categories in the openended_sweep manifest",
             lambda i: _paper_value("kasaei2015_text_results", "dataset_object_views"),
@@ -367,11 +411,11 @@ def _openended_rows() -> list[Comparison]:
             "text, section 6.1",
             "unknown-object views in the database",
             "views",
-            0.0,
             "06_open_ended",
             "unknown views in the openended_sweep manifest",
             lambda i: _paper_value("kasaei2015_text_results", "dataset_unknown_views"),
             lambda i: float(i.manifest("openended_sweep")["params"]["view_counts"][UNKNOWN]),
+            role="input",
         ),
     ]
     return rows
@@ -385,7 +429,6 @@ def _cues_rows() -> list[Comparison]:
             "Table II",
             f"{d} rate, Setup-50",
             "%",
-            10.0,
             "08_cue_integration",
             "mean over the repetitions of the descriptor's rate at Setup-50 in cues_rates",
             lambda i, d=d: float(t2.loc[d, "avg_categorization_rate"]),
@@ -405,7 +448,6 @@ def _cues_rows() -> list[Comparison]:
             "section IV-D",
             "opponentSIFT + HoG + FPFH, sum rule, Setup-50",
             "%",
-            10.0,
             "08_cue_integration",
             f"mean rate of {best!r} at Setup-50 in cues_rates",
             lambda i: _paper_value("madry2012_headline", "best_integrated_rate"),
@@ -415,8 +457,7 @@ def _cues_rows() -> list[Comparison]:
             "madry2012",
             "section IV-D",
             "gain of that combination over the best single cue",
-            "%",
-            5.0,
+            "points",
             "08_cue_integration",
             "its rate minus the best single-descriptor rate at Setup-50",
             lambda i: _paper_value("madry2012_headline", "integration_gain_over_best_single"),
@@ -427,7 +468,6 @@ def _cues_rows() -> list[Comparison]:
             "section IV-D-2",
             "categorisation rate in the natural scenes",
             "%",
-            10.0,
             "08_cue_integration",
             "share of the scene candidates matched to an object whose predicted category is right, each seen "
             "fixated (cues_scenes)",
@@ -449,7 +489,6 @@ def _cues_rows() -> list[Comparison]:
                 "Fig. 10a",
                 f"rank of {item} among the four combinations",
                 "rank",
-                0.0,
                 "08_cue_integration",
                 "rank of its sum-rule rate at Setup-50 among the four combinations the text orders",
                 lambda i, rank=rank: float(rank),
@@ -470,7 +509,6 @@ def _cues_rows() -> list[Comparison]:
                 "Fig. 10b",
                 f"rank of the {item} among the linear rules",
                 "rank",
-                0.0,
                 "08_cue_integration",
                 "rank of the rule's mean rate over the eleven cue combinations at Setup-50",
                 lambda i, rank=rank: float(rank),
@@ -481,12 +519,40 @@ def _cues_rows() -> list[Comparison]:
 
 
 #: Every comparison of the glance page, in the book's chapter order.
+def _madry_data_rows() -> list[Comparison]:
+    """The sizes of Madry et al.'s data that the book's own data set out to match."""
+    return [
+        Comparison(
+            "madry2012",
+            "section IV-A",
+            "views segmented well",
+            "%",
+            "08_cue_integration",
+            "share of the database views whose segmentation is not imperfect (cues_segmentation: at most "
+            "20 % of the object missed and 10 % extra)",
+            lambda i: _paper_value("madry2012_text_results", "segmentation_success"),
+            lambda i: 100.0 * (1.0 - float(i.stored("cues_segmentation")["imperfect"].mean())),
+        ),
+        Comparison(
+            "madry2012",
+            "section IV-E",
+            "cases in the grasp database",
+            "cases",
+            "09_task_grasping",
+            "rows of the database cases (one per stable grasp and task it suits) from tasknet_grasps",
+            lambda i: _paper_value("madry2012_text_results", "grasp_db_cases"),
+            lambda i: float(len(i.task_cases)),
+        ),
+    ]
+
+
 COMPARISONS: tuple[Comparison, ...] = (
     *_table_8_1_rows(),
     *_cip_rows(),
     *_loc_rows(),
     *_openended_rows(),
     *_cues_rows(),
+    *_madry_data_rows(),
 )
 
 #: Tables and figures the book rebuilds that have no number to set beside the source's, with
@@ -501,22 +567,40 @@ NOT_COMPARED: tuple[tuple[str, str, str, str], ...] = (
     ),
     ("kasaei2015", "Table 3", "computed live in its chapter, not stored in data/results", "07_simulated_teacher"),
     ("madry2012", "Table I", "the network's variables and states are an input of the model", "09_task_grasping"),
+    (
+        "madry2012",
+        "Fig. 12",
+        "the scene and its categorisation are recomputed live in the chapter from a seeded table, not stored",
+        "09_task_grasping",
+    ),
+    (
+        "madry2012",
+        "Fig. 13",
+        "a figure of the network's answers, with no number printed",
+        "09_task_grasping",
+    ),
 )
 
 
-def verdict(paper_value: float, ours_value: float, tolerance: float) -> str:
-    """``"agree"`` when ``|ours - paper| <= tolerance`` (with a 1e-9 margin for rounding), else ``"differ"``."""
+def verdict(paper_value: float, ours_value: float, unit: str) -> str:
+    """``"agree"`` when ours is within :data:`TOLERANCE_RULES`'s rule for ``unit`` of the paper's
+    number (with a 1e-9 margin for rounding), else ``"differ"``."""
     if not (np.isfinite(paper_value) and np.isfinite(ours_value)):
         raise ValueError(f"both numbers must be finite, got paper {float(paper_value)}, ours {float(ours_value)}")
-    if tolerance < 0:
-        raise ValueError(f"tolerance must be non-negative, got {float(tolerance)}")
-    return "agree" if abs(ours_value - paper_value) <= tolerance + 1e-9 else "differ"
+    if unit not in TOLERANCE_RULES:
+        raise ValueError(f"unit must be one of {sorted(TOLERANCE_RULES)}, got {unit!r}")
+    kind, value = TOLERANCE_RULES[unit]
+    if kind == "relative":
+        same_sign = np.sign(ours_value) == np.sign(paper_value)
+        return "agree" if same_sign and abs(ours_value - paper_value) <= value * abs(paper_value) + 1e-9 else "differ"
+    return "agree" if abs(ours_value - paper_value) <= value + 1e-9 else "differ"
 
 
 def glance_table(comparisons=COMPARISONS, inputs: Inputs | None = None) -> pd.DataFrame:
     """Compute every comparison: one row each with ``source``, ``item``, ``quantity``, ``unit``,
-    ``paper``, ``ours``, ``difference`` (ours - paper), ``tolerance``, ``verdict`` (``"agree"``,
-    ``"differ"``, or ``"fitted"`` for a number ours was fitted to), ``how`` and ``chapter``."""
+    ``paper``, ``ours``, ``difference`` (ours - paper), ``tolerance`` (the rule, in words),
+    ``verdict`` (``"agree"`` or ``"differ"`` for a prediction; ``"fitted"`` or ``"input"`` for a
+    number ours was fitted to or copied from the source), ``how`` and ``chapter``."""
     inputs = inputs if inputs is not None else Inputs()
     keys = [c.key for c in comparisons]
     if len(set(keys)) != len(keys):
@@ -534,7 +618,7 @@ def glance_table(comparisons=COMPARISONS, inputs: Inputs | None = None) -> pd.Da
                 "ours": o,
                 "difference": o - p,
                 "tolerance": c.tolerance,
-                "verdict": "fitted" if c.fitted else verdict(p, o, c.tolerance),
+                "verdict": c.role if c.role != "prediction" else verdict(p, o, c.unit),
                 "how": c.how,
                 "chapter": c.chapter,
             }
@@ -562,10 +646,17 @@ def stored_results(names) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["result", "module", "chapter", "rows", "description"])
 
 
+def _difference(value: float, unit: str) -> str:
+    """The signed difference ours - paper, formatted as :func:`_number` formats the unit."""
+    if unit == "claim":
+        return "same" if value == 0 else "other"
+    return ("+" if value > 0 else "") + _number(value, unit) if value != 0 else "0"
+
+
 def _number(value: float, unit: str) -> str:
     if unit == "claim":
         return "yes" if value == 1.0 else "no"
-    if unit in ("rank", "views"):
+    if unit in ("rank", "views", "cases"):
         return f"{value:.0f}"
     return f"{value:.2f}" if unit == "F1" else f"{value:.1f}"
 
@@ -585,7 +676,8 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
             "quantity": table["quantity"],
             "paper": [_number(v, u) for v, u in zip(table["paper"], table["unit"])],
             "ours": [_number(v, u) for v, u in zip(table["ours"], table["unit"])],
-            "within": ["equal" if t == 0 else f"± {t:g} {u}" for t, u in zip(table["tolerance"], table["unit"])],
+            "ours - paper": [_difference(d, u) for d, u in zip(table["difference"], table["unit"])],
+            "agree when": table["tolerance"],
             "verdict": table["verdict"],
             "chapter": [f'<a href="{c}.html">{chapters[c]}</a>' for c in table["chapter"]],
         }
@@ -594,6 +686,7 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
         "agree": "background-color: #d9f2d9",
         "differ": "background-color: #f8d7d3",
         "fitted": "background-color: #e6e6e6",
+        "input": "background-color: #e6e6e6",
     }
     return (
         shown.style.set_uuid("glance")
@@ -614,9 +707,9 @@ def chapter_numbers(toc=None) -> dict[str, int]:
     return {entry["file"].rsplit("/", 1)[-1]: k for k, entry in enumerate(chapters, start=1)}
 
 
-#: Colours of the verdicts in :func:`plot_verdicts` and :func:`style_glance` (``fitted``: a number
-#: ours was fitted to, counted apart from the predictions).
-VERDICT_COLOURS = {"agree": "#4daf4a", "differ": "#e41a1c", "fitted": "#999999"}
+#: Colours of the verdicts in :func:`plot_verdicts` and :func:`style_glance` (``fitted`` and
+#: ``input``: numbers ours was fitted to or copied from, counted apart from the predictions).
+VERDICT_COLOURS = {"agree": "#4daf4a", "differ": "#e41a1c", "fitted": "#999999", "input": "#cccccc"}
 
 
 def plot_verdicts(table: pd.DataFrame, ax=None):
