@@ -21,13 +21,34 @@ Two kinds of trouble, kept apart everywhere in the package:
 Every module that reports failures registers its codes once with :func:`register_codes`, naming
 the domain and what each code means; :data:`FAILURE_CODES` then lists them all, and
 :func:`failure_table` counts a survey's failures by code (with the meaning beside it), so every
-chapter tabulates its failures the same way. Registered domains:
+chapter tabulates its failures the same way. A code is registered by one domain only, and a module
+that reports the same event reuses that code (the grasp domain's unreachable grasp is the
+kinematics domain's ``out_of_reach``; the open-ended data set's scene without a table is the
+table-top pipeline's ``no_table_plane``). Registered domains:
 
+* ``"kinematics"`` -- :mod:`recoglib.sim.kinematics`: ``out_of_reach``, raised as
+  :class:`~recoglib.sim.kinematics.ReachError` by :meth:`recoglib.sim.Rig.look_at` and the grasp planner;
+* ``"grasp"`` -- :mod:`recoglib.sim.grasp`: grasping and weighing (``not_lifted``, ``slipping``,
+  ``too_wide``, ``too_heavy`` ...; :data:`~recoglib.sim.grasp.GRASP_FAILURES` also lists ``out_of_reach``);
+* ``"tabletop"`` -- :mod:`recoglib.tabletop`: ``no_table_plane``, raised as
+  :class:`~recoglib.tabletop.NoTableError`;
 * ``"v4_segmentation"`` -- :mod:`recoglib.v4.segmentation` (``empty_mask``, ``border_contact``,
   ``contour_too_small``);
 * ``"stereo_box"`` -- :mod:`recoglib.dorsal.stereo_box` (``not_visible``, ``cut_by_border`` ...);
-* ``"grasp"`` -- :mod:`recoglib.sim.grasp`: grasping and weighing (``not_lifted``, ``slipping``,
-  ``too_wide``, ``too_heavy`` ...).
+* ``"weighing"`` -- :mod:`recoglib.weight.weigh`: a viewpoint refused before any image (``unreachable``);
+* ``"openended_segmentation"`` -- :mod:`recoglib.openended.views`: a placed object without a usable
+  view (``hidden_or_out_of_view``, ``no_candidate``, ``merged_candidate``, ``partial_candidate``);
+* ``"cues_segmentation"`` -- :mod:`recoglib.cues.segmentation`: a database view with a table but no
+  object (``no_object``);
+* ``"cues_descriptors"`` -- :mod:`recoglib.cues.descriptors`: a descriptor that could not be computed
+  (``empty_segmentation``, ``no_keypoints``, ``too_few_points``), raised as
+  :class:`~recoglib.cues.descriptors.DescriptorError`;
+* ``"tasknet_scene"`` -- :mod:`recoglib.tasknet.scenes` (``object_not_segmented``);
+* ``"capstone"`` -- :mod:`recoglib.capstone.pipeline`: the capstone's steps (``no_task_object``,
+  ``task_grasp_failed``, ``weighing_failed`` ...).
+
+``tests/test_failures.py`` imports every module of the package and checks that this list names
+every domain of :data:`FAILURE_CODES`.
 """
 
 from __future__ import annotations

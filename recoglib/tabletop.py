@@ -38,8 +38,10 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from recoglib import rng as make_rng
+from recoglib.failures import MeasurementError, register_codes
 
 __all__ = [
+    "TABLETOP_FAILURES",
     "NoTableError",
     "ObjectCandidate",
     "TabletopParams",
@@ -54,11 +56,27 @@ __all__ = [
 ]
 
 
-class NoTableError(ValueError):
-    """No table plane could be found in the cloud (reason code ``"no_table"``): too few points in
-    the region of interest, or no plane with enough inliers. A measurement failure, not bad input."""
+#: Reason codes of a cloud the table-top pipeline cannot segment (see :mod:`recoglib.failures`).
+TABLETOP_FAILURES = register_codes(
+    "tabletop",
+    {
+        "no_table_plane": "no table plane was found in the cloud: too few points in the region of interest, "
+        "no plane of the allowed tilt, or a degenerate outline",
+    },
+)
 
-    code = "no_table"
+
+class NoTableError(MeasurementError):
+    """No table plane could be found in the cloud (reason code ``"no_table_plane"`` of
+    :data:`TABLETOP_FAILURES`): too few points in the region of interest, no plane of the allowed
+    tilt, or a degenerate outline. A measurement failure, not bad input; a
+    :class:`~recoglib.failures.MeasurementError`, so ``err.code`` and ``err.failure`` give the code."""
+
+    domain = "tabletop"
+    code = "no_table_plane"
+
+    def __init__(self, message: str, **details) -> None:
+        super().__init__(self.code, message, **details)
 
 
 def _table_roi() -> tuple[tuple[float, float, float], tuple[float, float, float]]:

@@ -453,6 +453,7 @@ class ViewSource:
         the kept joints."""
         import pybullet
 
+        from recoglib.sim.kinematics import ReachError
         from recoglib.sim.rig import viewpoint_pose
 
         T_req = viewpoint_pose(target, vp.azimuth_deg, vp.elevation_deg, distance, vp.roll_deg)
@@ -472,7 +473,7 @@ class ViewSource:
             rig.set_arm(rig.home)
         try:
             pose = rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, distance, roll_deg=vp.roll_deg, seed=self.seed)
-        except ValueError:
+        except ReachError:
             return False
         if pose.position_error > self.max_position_error or pose.angle_error_deg > self.max_angle_error_deg:
             return False

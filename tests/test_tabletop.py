@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from recoglib.failures import MeasurementError
 from recoglib.tabletop import (
     NoTableError,
     TabletopParams,
@@ -106,7 +107,8 @@ def test_bad_clouds_are_refused(points, message):
 def test_no_table_in_the_region_is_a_measurement_failure():
     with pytest.raises(NoTableError, match="region of interest") as err:
         segment_tabletop(np.full((100, 3), 5.0))
-    assert err.value.code == "no_table"
+    assert err.value.code == "no_table_plane" and err.value.failure.domain == "tabletop"
+    assert isinstance(err.value, MeasurementError) and isinstance(err.value, ValueError)
 
 
 @pytest.mark.parametrize(

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from recoglib.sim.kinematics import ReachError
 from recoglib.v4.classifier import REJECT_LABEL, CurvednessClassifier
 from recoglib.v4.explore import ExplorationPolicy, Observation, Viewpoint, explore
 from recoglib.v4.synthetic import circle_outline, rasterise, rectangle_outline, stadium_outline
@@ -44,7 +45,7 @@ def test_unreachable_and_cut_views_are_skipped():
     def camera(view):
         calls.append(view)
         if len(calls) == 1:
-            raise ValueError("pose out of reach")
+            raise ReachError("pose out of reach")
         if len(calls) == 2:
             img = np.zeros((100, 100), np.uint8)
             img[:, 40:60] = 200  # cut by the border
@@ -53,7 +54,8 @@ def test_unreachable_and_cut_views_are_skipped():
 
     res = explore(camera, _classifier(), Viewpoint(0.0, 40.0))
     assert [s.answer for s in res.steps] == [REJECT_LABEL, REJECT_LABEL, "sphere"]
-    assert "out of reach" in res.steps[0].error and "BorderContactError" in res.steps[1].error
+    assert [s.failure.code for s in res.steps[:2]] == ["out_of_reach", "border_contact"]
+    assert res.steps[0].error == "out_of_reach: pose out of reach" and res.steps[2].failure is None
     assert res.steps[2].source == "free camera" and res.n_moves == 2
 
 
@@ -76,3 +78,16 @@ def test_bad_inputs():
         ExplorationPolicy(elevation_step_deg=0, azimuth_step_deg=0)
     with pytest.raises(ValueError, match="Viewpoint"):
         explore(_cylinder_camera, _classifier(), (0, 40))
+
+
+def test_wrong_input_from_the_observer_propagates():
+    """Only measurement failures are skipped: a camera that returns a wrong image (or raises a
+    plain ValueError) is the caller's mistake and stops the exploration."""
+
+    def broken(view):
+        raise ValueError("azimuth_deg must be finite")
+
+    with pytest.raises(ValueError, match="azimuth_deg must be finite"):
+        explore(broken, _classifier(), Viewpoint(0.0, 40.0))
+    with pytest.raises(ValueError, match=r"image must be \(H, W\)"):
+        explore(lambda v: Observation(np.zeros((4, 4, 4, 4), np.uint8)), _classifier(), Viewpoint(0.0, 40.0))

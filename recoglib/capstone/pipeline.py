@@ -31,7 +31,9 @@
    4 (:func:`recoglib.weight.sensor_noise`, Robotiq FT 300), and the encounter (category,
    dimensions and weight, place) is stored.
 
-Failures carry the reason codes of :data:`CAPSTONE_FAILURES`.
+Failures carry the reason codes of :data:`CAPSTONE_FAILURES`, and a look that cannot be made
+those of the shared steps: ``out_of_reach`` (:data:`recoglib.sim.kinematics.REACH_FAILURES`, the
+arm cannot take the look pose) and ``no_table_plane`` (:data:`recoglib.tabletop.TABLETOP_FAILURES`).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
 from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view
+from recoglib.v4 import SegmentationError
 
 from .robot import RobotKnowledge, silhouette_curvedness
 from .scene import SceneParams
@@ -63,8 +66,6 @@ __all__ = [
 CAPSTONE_FAILURES = register_codes(
     "capstone",
     {
-        "look_unreachable": "the arm cannot take the look pose",
-        "look_no_table": "the table-top pipeline found no table in the view",
         "no_task_object": "no candidate is believed to be of a category that affords the task",
         "spurious_choice": "the chosen candidate is not one of the objects on the table (a spurious cluster)",
         "task_grasp_failed": "the task grasp did not lift and hold the object",
@@ -156,12 +157,12 @@ def look(rig, bodies: dict, pose, knowledge: RobotKnowledge, params: SceneParams
     try:
         rig.look_at(target, az, el, dist, seed=seed)
     except ReachError as exc:
-        return View(tuple(pose), None, None, [], [], Failure("look_unreachable", str(exc)))
+        return View(tuple(pose), None, None, [], [], exc.failure)
     image = rig.capture(seed=seed, right=False).left
     try:
         seg = segment_tabletop(image, TabletopParams(), seed=seed)
     except NoTableError as exc:
-        return View(tuple(pose), image, None, [], [], Failure("look_no_table", str(exc)))
+        return View(tuple(pose), image, None, [], [], exc.failure)
     ids = list(bodies)
     scores = score_segmentation(seg, image, ids)
     pair = {r["candidate"]: r for r in scores if r["candidate"] >= 0}
@@ -173,7 +174,7 @@ def look(rig, bodies: dict, pose, knowledge: RobotKnowledge, params: SceneParams
         try:
             c = silhouette_curvedness(mask)
             shape = str(knowledge.v4.predict([c])[0])
-        except ValueError:
+        except SegmentationError:  # an outline cut by the border or too small: V4 cannot tell
             c, shape = float("nan"), UNKNOWN
         r = pair.get(k)
         body = None if r is None else int(r["body"])

@@ -50,7 +50,6 @@ from .classifiers import (
 from .dataset import (
     DESCRIPTOR_VERSION,
     DESCRIPTORS,
-    FAILURE_REASONS,
     ObjectViews,
     ViewParams,
     database_views,
@@ -64,6 +63,8 @@ from .dataset import (
     view_yaw_deg,
 )
 from .descriptors import (
+    DESCRIPTOR_FAILURES,
+    DescriptorError,
     DescriptorParams,
     LocalDescriptors,
     dense_sift,
@@ -111,6 +112,7 @@ from .protocol import (
 )
 from .scenes import SceneParams, categorise_scene, natural_scenes, render_scene, scene_layout
 from .segmentation import (
+    OBJECT_SEGMENT_FAILURES,
     ObjectSegment,
     SegmentationParams,
     segment_view,
@@ -126,17 +128,19 @@ __all__ = [
     "CueCategoriser",
     "CueObject",
     "DESCRIPTORS",
+    "DESCRIPTOR_FAILURES",
     "DESCRIPTOR_VERSION",
+    "DescriptorError",
     "DescriptorParams",
     "Encodings",
     "EvidenceFusion",
     "EvidenceSVM",
-    "FAILURE_REASONS",
     "INSTANCES",
     "LIVE_OBJECTS",
     "LocalDescriptors",
     "NONLINEAR_KERNELS",
     "N_SCENES",
+    "OBJECT_SEGMENT_FAILURES",
     "ObjectSegment",
     "ObjectViews",
     "ProtocolParams",

@@ -58,7 +58,7 @@ from .bow import Vocabulary
 from .catalogue import CueObject
 from .classifiers import RULES, ChiSquareSVM, EvidenceFusion, confidence, fit_temperature
 from .dataset import DESCRIPTORS, ObjectViews, ViewParams, object_views
-from .descriptors import DescriptorParams, dense_sift, fpfh, hog, opponent_sift
+from .descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
 
 __all__ = [
     "CandidateCategory",
@@ -345,7 +345,7 @@ def candidate_histograms(
             raise ValueError(f"cue must be one of {DESCRIPTORS}, got {cue!r}")
         try:
             local = fpfh(points, viewpoint, descriptors) if cue == "FPFH" else _FUNCS_2D[cue](rgb, mask, descriptors)
-        except ValueError:
+        except DescriptorError:
             local = None
         if local is None or len(local) == 0:
             parts.append(np.zeros(vocab.length))

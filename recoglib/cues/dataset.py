@@ -46,6 +46,7 @@ from recoglib.paths import cache_dir, temporary_sibling
 
 from .catalogue import CueObject
 from .descriptors import (
+    DescriptorError,
     DescriptorParams,
     LocalDescriptors,
     dense_sift,
@@ -58,7 +59,6 @@ from .segmentation import SegmentationParams, segment_view, segmentation_quality
 __all__ = [
     "database_views",
     "DESCRIPTORS",
-    "FAILURE_REASONS",
     "ObjectViews",
     "ViewParams",
     "DESCRIPTOR_VERSION",
@@ -74,13 +74,6 @@ __all__ = [
 
 #: The four descriptors, in the paper's order.
 DESCRIPTORS = ("SIFT", "opponentSIFT", "HoG", "FPFH")
-#: Reason codes of a descriptor that could not be computed for a view.
-FAILURE_REASONS = {
-    "": "computed",
-    "empty_segmentation": "the segmentation found no object (empty mask)",
-    "no_keypoints": "no keypoint (grid point or edge point) inside the mask",
-    "too_few_points": "the cloud has too few points for FPFH",
-}
 _DTYPES = {
     "SIFT": np.uint8,
     "opponentSIFT": np.uint8,
@@ -261,7 +254,8 @@ def descriptor_key(obj: CueObject, params: ViewParams = ViewParams()) -> str:
 @dataclass(frozen=True)
 class ObjectViews:
     """The cached database entry of one object: per descriptor and view the local descriptors,
-    per view the segmentation quality, per view and descriptor a failure code."""
+    per view the segmentation quality, per view and descriptor a failure code (one of
+    :data:`recoglib.cues.descriptors.DESCRIPTOR_FAILURES`, ``""`` for a computed descriptor)."""
 
     obj: CueObject
     descriptors: dict[str, list[LocalDescriptors]]
@@ -296,7 +290,7 @@ def _compute(obj: CueObject, params: ViewParams) -> dict:
             else:
                 values.append(q[name])
         for name in DESCRIPTORS:
-            reason, desc = "", None
+            reason, desc = "", None  # reason: a code of DESCRIPTOR_FAILURES, "" when computed
             try:
                 if seg.empty:
                     reason = "empty_segmentation"
@@ -306,8 +300,8 @@ def _compute(obj: CueObject, params: ViewParams) -> dict:
                     desc = fns[name](img.rgb, seg.mask, params.descriptors)
                     if len(desc) == 0:
                         reason = "no_keypoints"
-            except ValueError:
-                reason = "too_few_points" if name == "FPFH" else "empty_segmentation"
+            except DescriptorError as err:
+                reason = err.code
             fails[name].append(reason)
             data[name].append(desc if not reason else None)
     return {"data": data, "fails": fails, "quality": qual}

@@ -15,6 +15,11 @@ The 2D descriptors come with each keypoint's position in the object patch (in [0
 the spatial pyramid of :mod:`recoglib.cues.bow` needs. Every 2D descriptor sees the same
 *object patch*: the bounding square of the segmentation mask, resized to
 ``DescriptorParams.patch_size`` pixels, with the pixels outside the mask set to black.
+
+A view whose descriptor cannot be computed (an empty mask, too few cloud points for FPFH) raises
+:class:`DescriptorError`, a :class:`~recoglib.failures.MeasurementError` with a code of
+:data:`DESCRIPTOR_FAILURES`; wrong input (an image of the wrong shape or type) raises a plain
+``ValueError``.
 """
 
 from __future__ import annotations
@@ -25,8 +30,12 @@ import cv2
 import numpy as np
 import open3d as o3d
 
+from recoglib.failures import MeasurementError, register_codes
+
 __all__ = [
+    "DESCRIPTOR_FAILURES",
     "DESCRIPTORS_2D",
+    "DescriptorError",
     "DescriptorParams",
     "LocalDescriptors",
     "dense_sift",
@@ -39,6 +48,24 @@ __all__ = [
 
 #: Names of the 2D descriptors (the 3D one is ``"FPFH"``).
 DESCRIPTORS_2D = ("SIFT", "opponentSIFT", "HoG")
+
+#: Reason codes of a descriptor that could not be computed for a view (see :mod:`recoglib.failures`);
+#: the database (:mod:`recoglib.cues.dataset`) stores them per view and descriptor, ``""`` for a
+#: computed one.
+DESCRIPTOR_FAILURES = register_codes(
+    "cues_descriptors",
+    {
+        "empty_segmentation": "the segmentation found no object (empty mask)",
+        "no_keypoints": "no keypoint (grid point or edge point) inside the mask",
+        "too_few_points": "the cloud has too few points for FPFH",
+    },
+)
+
+
+class DescriptorError(MeasurementError):
+    """A descriptor could not be computed from a valid view; ``code`` is one of :data:`DESCRIPTOR_FAILURES`."""
+
+    domain = "cues_descriptors"
 
 
 @dataclass(frozen=True)
@@ -55,7 +82,7 @@ class DescriptorParams:
     outlier_neighbours, outlier_std : statistical outlier removal: neighbours and std ratio.
     normal_radius : radius (m) of the neighbourhood of a normal estimate.
     fpfh_radius : radius (m) of the FPFH neighbourhood (at most 50 neighbours).
-    min_points : fewest cloud points FPFH is computed on (fewer raise ``ValueError``).
+    min_points : fewest cloud points FPFH is computed on (fewer raise :class:`DescriptorError`).
     """
 
     patch_size: int = 96
@@ -125,7 +152,7 @@ def _check_image(rgb, mask) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"mask must have the image's shape {img.shape[:2]}, got {m.shape}")
     m = m.astype(bool)
     if not m.any():
-        raise ValueError("the segmentation mask is empty: no object pixels to describe")
+        raise DescriptorError("empty_segmentation", "the segmentation mask is empty: no object pixels to describe")
     return img, m
 
 
@@ -275,7 +302,9 @@ def filtered_cloud(points, params: DescriptorParams = DescriptorParams()) -> o3d
     if not np.all(np.isfinite(P)):
         raise ValueError("points hold non-finite coordinates")
     if len(P) < params.min_points:
-        raise ValueError(f"FPFH needs at least {params.min_points} points, the cloud has {len(P)}")
+        raise DescriptorError(
+            "too_few_points", f"FPFH needs at least {params.min_points} points, the cloud has {len(P)}", points=len(P)
+        )
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(P)).voxel_down_sample(params.voxel_size)
     if len(pcd.points) <= params.outlier_neighbours:
         return pcd
@@ -287,12 +316,16 @@ def fpfh(points, viewpoint=None, params: DescriptorParams = DescriptorParams()) 
     """FPFH (33-D) on every point of the filtered cloud (Open3D).
 
     Normals are estimated in a ``normal_radius`` ball and turned towards ``viewpoint`` (the camera
-    centre, world frame) when it is given. Raises ``ValueError`` for a cloud with fewer than
-    ``min_points`` points, before or after filtering.
+    centre, world frame) when it is given. Raises :class:`DescriptorError` (``too_few_points``) for a
+    cloud with fewer than ``min_points`` points, before or after filtering.
     """
     pcd = filtered_cloud(points, params)
     if len(pcd.points) < params.min_points:
-        raise ValueError(f"FPFH needs at least {params.min_points} points, {len(pcd.points)} remain after filtering")
+        raise DescriptorError(
+            "too_few_points",
+            f"FPFH needs at least {params.min_points} points, {len(pcd.points)} remain after filtering",
+            points=len(pcd.points),
+        )
     pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=params.normal_radius, max_nn=30))
     if viewpoint is not None:
         pcd.orient_normals_towards_camera_location(np.asarray(viewpoint, dtype=float))

@@ -15,7 +15,7 @@ live (:func:`load_encodings`) and check each of its rows against the stored ones
 cell of the pyramid's finest level), from which :func:`~recoglib.cues.bow.pyramid_histogram`
 rebuilds the histogram bit for bit. In the CSV the counts are sparse, ``"index:count"`` pairs
 over the flattened ``cells x words`` array, separated by spaces; a view whose descriptor failed
-has its failure code (:data:`recoglib.cues.FAILURE_REASONS`) and no counts. A vocabulary's
+has its failure code (:data:`recoglib.cues.DESCRIPTOR_FAILURES`) and no counts. A vocabulary's
 centres are written one word per row, each float32 in its shortest form that reads back to the
 same float32.
 """

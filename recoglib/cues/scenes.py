@@ -25,10 +25,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recoglib import rng
+from recoglib.sim.kinematics import ReachError
 from recoglib.tabletop import TabletopParams
 
 from .catalogue import CueObject
-from .descriptors import DescriptorParams, dense_sift, fpfh, hog, opponent_sift
+from .descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
 from .segmentation import SegmentationParams
 
 __all__ = ["SceneParams", "categorise_scene", "fixated_scene", "natural_scenes", "render_scene", "scene_layout"]
@@ -104,7 +105,7 @@ def _capture(rig, params: SceneParams, seed: int):
     try:
         rig.look_at(centre, 0.0, params.elevation_deg, params.distance, seed=seed)
         return rig.capture(seed=seed, right=False).left
-    except ValueError:
+    except ReachError:
         return rig.free_camera_capture(centre, 0.0, params.elevation_deg, params.distance, seed=seed, right=False).left
 
 
@@ -148,7 +149,7 @@ def _categorise(rgb, mask, points, cam, models, method, descriptors: DescriptorP
         try:
             local = fpfh(points, cam, descriptors) if d == "FPFH" else fns[d](rgb, mask, descriptors)
             h = vocab.encode(local) if len(local) else np.zeros(vocab.length)
-        except ValueError:
+        except DescriptorError:  # an empty mask or too few points: no words, as for a failed database view
             h = np.zeros(vocab.length)
         evidence[d] = models["classifiers"][d].predict_proba(h[None, :])
     E = np.hstack([evidence[c] for c in cues])
@@ -227,7 +228,7 @@ def fixated_scene(layout, models, method, seed: int, params: SceneParams = Scene
                 rig.set_arm(rig.home)
                 rig.look_at(centre, 0.0, views.elevation_deg, distance, seed=seed)
                 image = rig.capture(seed=seed * 100 + k, right=False).left
-            except ValueError:
+            except ReachError:
                 source = "free camera"
                 image = rig.free_camera_capture(
                     centre, 0.0, views.elevation_deg, distance, seed=seed * 100 + k, right=False

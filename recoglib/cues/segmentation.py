@@ -10,6 +10,10 @@ its points the 3D cloud. The pipeline misses what lies within ``min_height`` of 
 objects lose most of themselves) and whatever a gap wider than the cluster tolerance cuts off,
 and takes in whatever touches the object: imperfect segmentations happen, as in the paper.
 :func:`segmentation_quality` scores a mask against the ground truth (for reporting only).
+
+A view without an object gives an empty :class:`ObjectSegment` whose ``failure`` says why, with a
+registered code (:mod:`recoglib.failures`): the table-top pipeline's ``no_table_plane``
+(:data:`recoglib.tabletop.TABLETOP_FAILURES`) or ``no_object`` (:data:`OBJECT_SEGMENT_FAILURES`).
 """
 
 from __future__ import annotations
@@ -18,14 +22,24 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from recoglib.failures import Failure, register_codes
 from recoglib.tabletop import NoTableError, TabletopParams, segment_tabletop
 
 __all__ = [
+    "OBJECT_SEGMENT_FAILURES",
     "ObjectSegment",
     "SegmentationParams",
     "segment_view",
     "segmentation_quality",
 ]
+
+
+#: Reason code of a database view in which the table-top pipeline found a table but no object
+#: (see :mod:`recoglib.failures`); a view without a table has ``no_table_plane`` of
+#: :data:`recoglib.tabletop.TABLETOP_FAILURES`.
+OBJECT_SEGMENT_FAILURES = register_codes(
+    "cues_segmentation", {"no_object": "the table-top pipeline found the table but no object candidate on it"}
+)
 
 
 @dataclass(frozen=True)
@@ -49,17 +63,26 @@ class SegmentationParams:
 @dataclass(frozen=True)
 class ObjectSegment:
     """The segmented object: 2D ``mask`` (H x W bool), its ``points`` (N x 3, world) and ``colours``
-    (N x 3 uint8); empty when nothing was found (``reason`` then says why: ``"no_table"``,
-    ``"no_object"``)."""
+    (N x 3 uint8); empty when nothing was found, ``failure`` then says why (a
+    :class:`~recoglib.failures.Failure` with code ``no_table_plane`` or ``no_object``)."""
 
     mask: np.ndarray
     points: np.ndarray
     colours: np.ndarray
-    reason: str = ""
+    failure: Failure | None = None
 
     @property
     def empty(self) -> bool:
         return not self.mask.any()
+
+    @property
+    def reason(self) -> str:
+        """The failure's code, ``""`` when the object was found."""
+        return "" if self.failure is None else self.failure.code
+
+
+def _nothing(H: int, W: int, failure: Failure) -> ObjectSegment:
+    return ObjectSegment(np.zeros((H, W), bool), np.zeros((0, 3)), np.zeros((0, 3), np.uint8), failure)
 
 
 def segment_view(image, params: SegmentationParams = SegmentationParams(), seed: int = 0) -> ObjectSegment:
@@ -67,20 +90,11 @@ def segment_view(image, params: SegmentationParams = SegmentationParams(), seed:
     H, W = image.shape
     try:
         seg = segment_tabletop(image, params.tabletop, seed=seed)
-    except NoTableError:
-        return ObjectSegment(
-            np.zeros((H, W), bool),
-            np.zeros((0, 3)),
-            np.zeros((0, 3), np.uint8),
-            "no_table",
-        )
+    except NoTableError as err:
+        return _nothing(H, W, err.failure)
     if not seg.objects:
-        return ObjectSegment(
-            np.zeros((H, W), bool),
-            np.zeros((0, 3)),
-            np.zeros((0, 3), np.uint8),
-            "no_object",
-        )
+        table = int(seg.table_mask.sum())
+        return _nothing(H, W, Failure("no_object", f"no candidate above the table ({table} table points)"))
     cam, axis = image.T_world_cam[:3, 3], image.T_world_cam[:3, 2]
     c = np.array([o.centroid for o in seg.objects]) - cam
     off_axis = np.linalg.norm(c - (c @ axis)[:, None] * axis[None, :], axis=1)

@@ -46,6 +46,7 @@ from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
 from recoglib.paths import DATA_DIR, cache_dir, temporary_sibling
 from recoglib.progress import progress
+from recoglib.tabletop import TABLETOP_FAILURES
 
 __all__ = [
     "CATALOGUE",
@@ -93,10 +94,9 @@ DOWNSAMPLE = 0.005
 MIN_VISIBLE_PIXELS = 50
 """Fewest image pixels of a placed object for its segmentation to be judged (below: ``hidden_or_out_of_view``)."""
 
-SEGMENTATION_FAILURES = register_codes(
+SEGMENTATION_FAILURES = TABLETOP_FAILURES + register_codes(
     "openended_segmentation",
     {
-        "no_table_plane": "no table plane was found in the scene (recoglib.tabletop.NoTableError): no view of it",
         "hidden_or_out_of_view": "the object shows fewer than MIN_VISIBLE_PIXELS pixels: hidden by another object "
         "or out of view",
         "no_candidate": "no candidate holds the object's points: it lies below the prism's floor (flat cutlery) "
@@ -107,7 +107,9 @@ SEGMENTATION_FAILURES = register_codes(
         "was cut off or split into other candidates",
     },
 )
-"""Reason codes of a placed object without a usable view (:func:`placement_failure`)."""
+"""Reason codes of a placed object without a usable view (:func:`placement_failure`): the table-top
+pipeline's ``no_table_plane`` (:data:`recoglib.tabletop.TABLETOP_FAILURES`, no view of the scene's
+objects), then this domain's own."""
 
 
 def placement_failure(row: dict) -> Failure | None:

@@ -33,6 +33,7 @@ import recoglib
 from recoglib.failures import Failure, MeasurementError, register_codes
 from recoglib.sim.ft_sensor import GRAVITY
 from recoglib.sim.hand import BH8_282, BarrettHandSpec, CloseResult, finger_points
+from recoglib.sim.kinematics import REACH_FAILURES
 
 __all__ = [
     "GRASP_FAILURES",
@@ -460,11 +461,12 @@ class ForceTrace:
         return self.wrench[:, :3] @ (d / np.linalg.norm(d))
 
 
-#: Reason codes of a grasp-lift-weigh that did not weigh the object (see :mod:`recoglib.failures`).
-GRASP_FAILURES = register_codes(
+#: Reason codes of a grasp-lift-weigh that did not weigh the object (see :mod:`recoglib.failures`):
+#: ``out_of_reach`` of :data:`recoglib.sim.kinematics.REACH_FAILURES` (no grasp pose, or straight
+#: path to it, the arm can take), then the grasp domain's own.
+GRASP_FAILURES = REACH_FAILURES + register_codes(
     "grasp",
     {
-        "out_of_reach": "no grasp pose (or straight path to it) the arm can reach without touching the scene",
         "too_wide": "the object is wider than the BarrettHand can open around it",
         "too_heavy": "the object is heavier than the grip can hold by friction",
         "empty_grasp": "the hand closed without a finger touching the object",

@@ -41,6 +41,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 import recoglib
+from recoglib.failures import MeasurementError, register_codes
 from recoglib.geometry import check_pose as _check_pose
 from recoglib.geometry import pose_error, transform
 
@@ -49,6 +50,7 @@ __all__ = [
     "IKResult",
     "PA10",
     "PA10_JOINT_NAMES",
+    "REACH_FAILURES",
     "ReachError",
     "check_reach",
     "pose_error",
@@ -61,8 +63,27 @@ __all__ = [
 PA10_JOINT_NAMES = ("S1", "S2", "S3", "E1", "E2", "W1", "W2")
 
 
-class ReachError(ValueError):
-    """A pose the arm cannot reach; the message says why (reach distance or joint limits)."""
+#: Reason code of a pose the arm cannot take (see :mod:`recoglib.failures`); the grasp domain
+#: (:data:`recoglib.sim.grasp.GRASP_FAILURES`) reports an unreachable grasp with it too.
+REACH_FAILURES = register_codes(
+    "kinematics",
+    {
+        "out_of_reach": "the arm cannot take the pose, or the straight path to it, within its reach and joint "
+        "limits without touching the scene",
+    },
+)
+
+
+class ReachError(MeasurementError):
+    """A pose the arm cannot reach (reason code ``"out_of_reach"`` of :data:`REACH_FAILURES`); the
+    message says why (reach distance, joint limits or the scene bodies in the way). A measurement
+    failure, not bad input; a :class:`~recoglib.failures.MeasurementError` (so also a ``ValueError``)."""
+
+    domain = "kinematics"
+    code = "out_of_reach"
+
+    def __init__(self, message: str, **details) -> None:
+        super().__init__(self.code, message, **details)
 
 
 @dataclass(frozen=True)

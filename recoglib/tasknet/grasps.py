@@ -269,12 +269,14 @@ def execute_grasp(model: GraspModel, cand: GraspCandidate, params: GraspParams =
             max_settle=params.max_settle,
             place_back=False,
         )
-        if not res.reason.startswith("grasp out of reach") or k == len(azimuths) - 1:
+        if res.failure is None or res.failure.code != "out_of_reach" or k == len(azimuths) - 1:
             break
         rig.close()
     try:
         row["lifted"] = bool(res.lifted)
-        row["reason"] = res.reason.split(":")[0] if res.reason else ""
+        # the stored table's ``reason`` is for people: the failure message's headline (the text before
+        # its first colon); every decision reads the code, ``res.failure.code``
+        row["reason"] = "" if res.failure is None else res.failure.message.split(":")[0]
         T = rig.geometry(obj).T_world_obj
         T_op = np.linalg.inv(T) @ rig.palm_pose()
         q = Rotation.from_matrix(T_op[:3, :3]).as_quat()

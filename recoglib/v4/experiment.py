@@ -27,6 +27,7 @@ import pandas as pd
 
 from recoglib.evaluation import confidence_scores as chain_code_scores
 from recoglib.evaluation import score_summary
+from recoglib.failures import Failure
 from recoglib.progress import progress
 
 from .catalogue import V4Object
@@ -35,7 +36,7 @@ from .classifier import CLASSES, decide
 from .curvedness import curvedness_index
 from .evaluation import LETTERS, OUTCOMES, outcome, outcome_from_percentages, score_views, thesis_mark
 from .explore import ExplorationPolicy, Viewpoint, explore
-from .segmentation import segment
+from .segmentation import ContourTooSmallError, SegmentationError, segment
 from .views import TEST_AZIMUTH_DEG, ViewSource, slant_viewpoints, training_viewpoints
 
 __all__ = [
@@ -61,23 +62,39 @@ N_FEATURE_SAMPLES = 64
 
 @dataclass(frozen=True)
 class Measurement:
-    """What V4 gets from one image: the curvedness index and chain-code features, or an error."""
+    """What V4 gets from one image: the curvedness index and chain-code features, or the
+    ``failure`` (a code of :data:`recoglib.v4.segmentation.SEGMENTATION_FAILURES`) that left none."""
 
     curvedness: float
     features: np.ndarray
     contour: np.ndarray | None
-    error: str
+    failure: Failure | None = None
+
+    @property
+    def error(self) -> str:
+        """``"<code>: <message>"`` of the failure, ``""`` for a measured view."""
+        return "" if self.failure is None else str(self.failure)
 
 
 def measure(rgb: np.ndarray) -> Measurement:
-    """Silhouette, curvedness index and chain-code features of one image; NaNs and the reason on failure."""
+    """Silhouette, curvedness index and chain-code features of one image; NaNs and the failure
+    when the image gives no usable silhouette (:class:`~recoglib.v4.segmentation.SegmentationError`),
+    or an outline with fewer chain-code steps than the ``N_FEATURE_SAMPLES`` of the feature vector
+    (``contour_too_small``). Wrong input (not an image) raises ``ValueError``."""
     try:
         sil = segment(rgb)
-        c = curvedness_index(sil.contour)
-        f = chain_code_features(chain_code(sil.contour), N_FEATURE_SAMPLES)
-    except ValueError as err:
-        return Measurement(np.nan, np.full(2 * N_FEATURE_SAMPLES, np.nan), None, f"{type(err).__name__}: {err}")
-    return Measurement(float(c), f, sil.contour, "")
+        code = chain_code(sil.contour)
+        if len(code) < N_FEATURE_SAMPLES:
+            raise ContourTooSmallError(
+                f"the contour has {len(code)} chain-code steps, fewer than the {N_FEATURE_SAMPLES} samples of "
+                "its feature vector",
+                steps=len(code),
+            )
+    except SegmentationError as err:
+        return Measurement(np.nan, np.full(2 * N_FEATURE_SAMPLES, np.nan), None, err.failure)
+    c = curvedness_index(sil.contour)
+    f = chain_code_features(code, N_FEATURE_SAMPLES)
+    return Measurement(float(c), f, sil.contour)
 
 
 def _viewpoints(obj: V4Object, kind: str) -> list[Viewpoint]:
@@ -95,8 +112,9 @@ def measure_views(source: ViewSource, objects: Sequence[V4Object], kind: str) ->
 
     Returns a table with one row per view -- ``number``, ``label``, ``set``, ``shape_class``,
     ``in_thesis_table``, ``azimuth_deg``, ``slant_deg`` (the elevation), ``source``,
-    ``curvedness``, ``error`` -- and the ``(n_views, 128)`` chain-code feature matrix (NaN rows
-    where the view gave no contour). Shows a progress bar per object when run interactively
+    ``curvedness``, ``failure`` (the reason code of a view without a usable contour, ``""`` for a
+    measured view) -- and the ``(n_views, 128)`` chain-code feature matrix (NaN rows where the view
+    gave no contour). Shows a progress bar per object when run interactively
     (:func:`recoglib.progress.progress`; silenced by ``TQDM_DISABLE=1``, as the harness sets it).
     """
     for obj in objects:
@@ -130,7 +148,7 @@ def measure_viewpoints(
                     "slant_deg": view.viewpoint.elevation_deg,
                     "source": view.source,
                     "curvedness": m.curvedness,
-                    "error": m.error,
+                    "failure": "" if m.failure is None else m.failure.code,
                 }
             )
             feats.append(m.features)

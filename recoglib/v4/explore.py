@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from recoglib.failures import Failure, MeasurementError
 from recoglib.views import Viewpoint
 
 from .chain_code import REJECT_LABEL
@@ -81,14 +82,20 @@ class ExplorationPolicy:
 
 @dataclass(frozen=True)
 class ExplorationStep:
-    """One look: where from, what V4 answered, and why a view failed if it did."""
+    """One look: where from, what V4 answered, and why a view failed if it did (``failure``: a
+    :class:`~recoglib.failures.Failure`, e.g. ``out_of_reach`` or ``border_contact``)."""
 
     viewpoint: Viewpoint
     answer: str
     proba: np.ndarray | None
     curvedness: float | None
     source: str | None
-    error: str | None = None
+    failure: Failure | None = None
+
+    @property
+    def error(self) -> str | None:
+        """``"<code>: <message>"`` of the failure, None for a view that was classified."""
+        return None if self.failure is None else str(self.failure)
 
 
 @dataclass(frozen=True)
@@ -116,10 +123,12 @@ def explore(
 ) -> ExplorationResult:
     """Classify from ``start``; while the answer is ``"unclassified"``, move by ``policy`` and look again.
 
-    ``observe(viewpoint)`` returns an :class:`Observation` (or raises ``ValueError`` if the
-    viewpoint cannot be reached); ``classifier`` is a fitted
-    :class:`~recoglib.v4.classifier.CurvednessClassifier` (anything with ``predict_proba`` and
-    ``predict`` on curvedness indices). Keyword arguments go to
+    ``observe(viewpoint)`` returns an :class:`Observation` (or raises a
+    :class:`~recoglib.failures.MeasurementError`, such as :class:`~recoglib.sim.kinematics.ReachError`,
+    if the viewpoint cannot be reached); such a view, and one whose silhouette is unusable
+    (:class:`~recoglib.v4.segmentation.SegmentationError`), is skipped, while wrong input
+    propagates. ``classifier`` is a fitted :class:`~recoglib.v4.classifier.CurvednessClassifier`
+    (anything with ``predict_proba`` and ``predict`` on curvedness indices). Keyword arguments go to
     :func:`~recoglib.v4.curvedness.curvedness_index`. Stops at the first answer that is not
     ``"unclassified"`` or after ``policy.max_moves`` moves.
     """
@@ -132,8 +141,8 @@ def explore(
             obs = observe(view)
             sil = segment(obs.rgb)
             c = curvedness_index(sil.contour, **curvedness_params)
-        except ValueError as err:  # unreachable pose or unusable silhouette: look elsewhere
-            steps.append(ExplorationStep(view, REJECT_LABEL, None, None, None, f"{type(err).__name__}: {err}"))
+        except MeasurementError as err:  # unreachable pose or unusable silhouette: look elsewhere
+            steps.append(ExplorationStep(view, REJECT_LABEL, None, None, None, err.failure))
             continue
         proba = np.asarray(classifier.predict_proba([c]))[0]
         answer = str(classifier.predict([c])[0])
