@@ -62,3 +62,200 @@ def test_failure_table_counts_by_code():
     assert list(t.index) == ["slipping", "not_visible"] and t.loc["not_visible", "domain"] == "stereo_box"
     with pytest.raises(ValueError, match="unknown failure reason"):
         failure_table(["typo_code"])
+
+
+# --------------------------------------------------------------------------- one convention everywhere
+
+
+def _import_every_module() -> None:
+    import importlib
+    import pkgutil
+
+    import recoglib
+
+    for info in pkgutil.walk_packages(recoglib.__path__, "recoglib."):
+        importlib.import_module(info.name)
+
+
+def test_the_module_docstring_names_every_registered_domain():
+    import recoglib.failures
+
+    _import_every_module()
+    domains = {d for d, _ in FAILURE_CODES.values()}
+    assert len(domains) >= 11
+    missing = sorted(d for d in domains if f'``"{d}"``' not in recoglib.failures.__doc__)
+    assert not missing, f"recoglib/failures.py's docstring does not list the domains {missing}"
+
+
+def test_shared_events_have_one_code_reused_by_the_other_domains():
+    from recoglib.capstone.pipeline import CAPSTONE_FAILURES
+    from recoglib.openended import SEGMENTATION_FAILURES as OPENENDED_FAILURES
+    from recoglib.sim.kinematics import REACH_FAILURES
+    from recoglib.tabletop import TABLETOP_FAILURES
+
+    assert FAILURE_CODES["out_of_reach"][0] == "kinematics" and REACH_FAILURES == ("out_of_reach",)
+    assert GRASP_FAILURES[0] == "out_of_reach" and "out_of_reach" not in codes_of("grasp")
+    assert FAILURE_CODES["no_table_plane"][0] == "tabletop" and TABLETOP_FAILURES == ("no_table_plane",)
+    assert OPENENDED_FAILURES[0] == "no_table_plane" and "no_table_plane" not in codes_of("openended_segmentation")
+    assert not {"look_unreachable", "look_no_table"} & set(CAPSTONE_FAILURES)
+    meanings = [m for _, m in FAILURE_CODES.values()]
+    assert len(meanings) == len(set(meanings)), "two codes share a meaning"
+
+
+def test_reach_error_is_a_coded_measurement_error_and_wrong_poses_are_not():
+    from recoglib.sim.kinematics import ReachError, check_reach
+
+    far = np.eye(4)
+    far[:3, 3] = (3.0, 0.0, 0.5)
+    with pytest.raises(ReachError) as info:
+        check_reach(far)
+    err = info.value
+    assert isinstance(err, MeasurementError) and isinstance(err, ValueError)
+    assert err.code == "out_of_reach" and err.failure.domain == "kinematics" and "beyond the arm" in str(err)
+    with pytest.raises(ValueError) as info:
+        check_reach(np.eye(3))  # not a pose: wrong input, no reason code
+    assert not isinstance(info.value, MeasurementError)
+
+
+class _FakeImage:
+    """The part of a rig CameraImage the table-top pipeline and segment_view read: a 20 x 30 grid."""
+
+    def __init__(self, z: float):
+        from recoglib.sim.scene import TABLE
+
+        H, W = 20, 30
+        x, y = np.meshgrid(np.linspace(0.45, 0.95, W), np.linspace(-0.3, 0.3, H))
+        self.shape = (H, W)
+        self.valid = np.ones((H, W), bool)
+        self._points = np.column_stack([x.ravel(), y.ravel(), np.full(H * W, TABLE.height + z)])
+        self.T_world_cam = np.eye(4)
+
+    def points_world(self):
+        return self._points
+
+    def colours(self):
+        return np.zeros_like(self._points, dtype=np.uint8)
+
+
+def test_cue_segmentation_reports_registered_codes_and_propagates_wrong_input():
+    from recoglib.cues.segmentation import SegmentationParams, segment_view
+
+    bare = segment_view(_FakeImage(z=0.0))  # a table and nothing on it
+    assert bare.empty and bare.failure.code == "no_object" and bare.reason == "no_object"
+    assert bare.failure.domain == "cues_segmentation"
+    nothing = segment_view(_FakeImage(z=5.0))  # every point far above the region of interest
+    assert nothing.empty and nothing.failure.code == "no_table_plane" and nothing.failure.domain == "tabletop"
+    with pytest.raises(ValueError, match="params must be a TabletopParams"):
+        segment_view(_FakeImage(z=0.0), SegmentationParams(tabletop="default"))
+
+
+def test_descriptors_raise_descriptor_errors_for_failures_and_value_errors_for_wrong_input():
+    from recoglib.cues.descriptors import DESCRIPTOR_FAILURES, DescriptorError, dense_sift, fpfh
+
+    assert set(DESCRIPTOR_FAILURES) == {"empty_segmentation", "no_keypoints", "too_few_points"}
+    rgb = np.zeros((40, 40, 3), np.uint8)
+    with pytest.raises(DescriptorError) as info:
+        dense_sift(rgb, np.zeros((40, 40), bool))
+    assert info.value.code == "empty_segmentation"
+    with pytest.raises(DescriptorError) as info:
+        fpfh(np.random.default_rng(0).uniform(size=(5, 3)))
+    assert info.value.code == "too_few_points" and info.value.details == {"points": 5}
+    for call, message in (
+        (lambda: dense_sift(rgb.astype(float), np.ones((40, 40), bool)), "uint8"),
+        (lambda: dense_sift(rgb, np.ones((10, 10), bool)), "mask must have the image's shape"),
+        (lambda: fpfh(np.zeros((50, 2))), "N x 3"),
+    ):
+        with pytest.raises(ValueError, match=message) as info:
+            call()
+        assert not isinstance(info.value, MeasurementError)
+
+
+def _vocabularies(cues):
+    from recoglib.cues.bow import Vocabulary
+
+    dims = {"SIFT": 128, "opponentSIFT": 384, "HoG": 36, "FPFH": 33}
+    return [Vocabulary(np.random.default_rng(1).uniform(size=(4, dims[c])).astype(np.float32)) for c in cues]
+
+
+def test_candidate_histograms_count_only_measurement_failures():
+    from recoglib.cues.categoriser import candidate_histograms
+
+    cues = ("SIFT", "FPFH")
+    rgb = np.zeros((40, 40, 3), np.uint8)
+    mask = np.zeros((40, 40), bool)
+    h, failed = candidate_histograms(rgb, mask, np.zeros((3, 3)), None, cues, _vocabularies(cues))
+    assert failed == cues and not h.any()  # empty mask, three points: both cues fail, as in a database view
+    with pytest.raises(ValueError, match="uint8"):
+        candidate_histograms(rgb.astype(float), mask, np.zeros((3, 3)), None, cues, _vocabularies(cues))
+    with pytest.raises(ValueError, match="N x 3"):
+        candidate_histograms(rgb, mask, np.zeros((40, 2)), None, ("FPFH",), _vocabularies(("FPFH",)))
+
+
+class _FakeRig:
+    """A rig whose arm raises ``error`` at look_at; captures are recorded, not rendered."""
+
+    table_top_z = 0.7
+
+    def __init__(self, error: Exception):
+        self.error, self.calls = error, []
+
+    def look_at(self, *args, **kwargs):
+        raise self.error
+
+    def set_arm(self, q):
+        pass
+
+    home = None
+
+    def free_camera_capture(self, *args, **kwargs):
+        self.calls.append("free camera")
+        return type("Capture", (), {"left": "free camera image"})()
+
+
+def test_scene_capture_falls_back_only_for_an_unreachable_pose():
+    from recoglib.cues.scenes import SceneParams, _capture
+    from recoglib.sim.kinematics import ReachError
+
+    rig = _FakeRig(ReachError("pose out of reach"))
+    assert _capture(rig, SceneParams(), 0) == "free camera image" and rig.calls == ["free camera"]
+    with pytest.raises(ValueError, match="elevation_deg must"):
+        _capture(_FakeRig(ValueError("elevation_deg must lie in [0, 90]")), SceneParams(), 0)
+
+
+def test_view_source_uses_the_free_camera_only_for_an_unreachable_pose(tmp_path, monkeypatch):
+    from recoglib.sim.kinematics import ReachError
+    from recoglib.views import Viewpoint, ViewSource
+
+    monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
+    src = ViewSource()
+    vp = Viewpoint(0.0, 40.0)
+    assert src._arm_view(_FakeRig(ReachError("out of reach")), 0, (0.62, 0.0, 0.8), vp, 0.5, "key") is False
+    with pytest.raises(ValueError, match="behind the robot"):
+        src._arm_view(_FakeRig(ValueError("target is behind the robot")), 0, (0.62, 0.0, 0.8), vp, 0.5, "key")
+
+
+def test_capstone_look_reports_the_shared_reach_code_and_propagates_wrong_input():
+    from recoglib.capstone.pipeline import look
+    from recoglib.sim.kinematics import ReachError
+
+    view = look(_FakeRig(ReachError("pose out of reach: too far")), {}, (0.0, 40.0, 0.6), knowledge=None)
+    assert view.failure.code == "out_of_reach" and view.failure.domain == "kinematics" and view.image is None
+    with pytest.raises(ValueError, match="distance must"):
+        look(_FakeRig(ValueError("distance must be positive")), {}, (0.0, 40.0, -0.6), knowledge=None)
+
+
+def test_v4_measure_reports_segmentation_codes_and_propagates_wrong_input():
+    from recoglib.v4.experiment import N_FEATURE_SAMPLES, measure
+
+    empty = measure(np.zeros((60, 60), np.uint8))
+    assert empty.failure.code == "empty_mask" and np.isnan(empty.curvedness) and empty.error.startswith("empty_mask: ")
+    small = np.zeros((60, 60), np.uint8)
+    small[20:36, 20:36] = 200  # a 16 x 16 square: 60 outline points and 256 pixels pass, 60 steps < 64 samples
+    m = measure(small)
+    assert m.failure.code == "contour_too_small" and m.failure.details == {"steps": 60} and N_FEATURE_SAMPLES == 64
+    big = np.zeros((80, 80), np.uint8)
+    big[20:60, 20:60] = 200
+    ok = measure(big)
+    assert ok.failure is None and ok.error == "" and np.isfinite(ok.curvedness)
+    with pytest.raises(ValueError, match="image must be"):
+        measure(np.zeros((4, 4, 4, 4), np.uint8))
