@@ -22,9 +22,9 @@ Every module that reports failures registers its codes once with :func:`register
 the domain and what each code means; :data:`FAILURE_CODES` then lists them all, and
 :func:`failure_table` counts a survey's failures by code (with the meaning beside it), so every
 chapter tabulates its failures the same way. A code is registered by one domain only, and a module
-that reports the same event reuses that code (the grasp domain's unreachable grasp is the
-kinematics domain's ``out_of_reach``; the open-ended data set's scene without a table is the
-table-top pipeline's ``no_table_plane``). Registered domains:
+that reports the same event reuses that code: an unreachable grasp, look or weighing viewpoint is
+the kinematics domain's ``out_of_reach``, a scene without a table (open-ended data set, capstone,
+cue database) the table-top pipeline's ``no_table_plane``. Registered domains:
 
 * ``"kinematics"`` -- :mod:`recoglib.sim.kinematics`: ``out_of_reach``, raised as
   :class:`~recoglib.sim.kinematics.ReachError` by :meth:`recoglib.sim.Rig.look_at` and the grasp planner;
@@ -35,7 +35,6 @@ table-top pipeline's ``no_table_plane``). Registered domains:
 * ``"v4_segmentation"`` -- :mod:`recoglib.v4.segmentation` (``empty_mask``, ``border_contact``,
   ``contour_too_small``);
 * ``"stereo_box"`` -- :mod:`recoglib.dorsal.stereo_box` (``not_visible``, ``cut_by_border`` ...);
-* ``"weighing"`` -- :mod:`recoglib.weight.weigh`: a viewpoint refused before any image (``unreachable``);
 * ``"openended_segmentation"`` -- :mod:`recoglib.openended.views`: a placed object without a usable
   view (``hidden_or_out_of_view``, ``no_candidate``, ``merged_candidate``, ``partial_candidate``);
 * ``"cues_segmentation"`` -- :mod:`recoglib.cues.segmentation`: a database view with a table but no

@@ -66,3 +66,40 @@ def test_the_lowest_object_height_cuts_thin_lying_objects(tmp_path, monkeypatch,
     assert params.tabletop.min_height == 0.008
     q = segmentation_quality(segment_view(view.camera_image(), params).mask, view.truth, params)
     assert q["imperfect"] == lost and (q["missing"] > 0.2) == lost
+
+
+def _one_view_database(monkeypatch, fpfh):
+    """``_compute`` of a one-view object whose segmentation finds a square, FPFH replaced by ``fpfh``."""
+    from types import SimpleNamespace
+
+    import recoglib.cues.dataset as dataset
+    from recoglib.cues.segmentation import ObjectSegment
+
+    rgb = np.random.default_rng(0).integers(0, 255, size=(60, 60, 3), dtype=np.uint8)
+    mask = np.zeros((60, 60), bool)
+    mask[15:45, 15:45] = True
+    image = SimpleNamespace(rgb=rgb, T_world_cam=np.eye(4))
+    view = SimpleNamespace(camera_image=lambda: image, truth=mask, source="arm")
+    monkeypatch.setattr(dataset, "database_views", lambda obj, params: [view])
+    monkeypatch.setattr(
+        dataset, "segment_view", lambda img, params, seed: ObjectSegment(mask, np.zeros((900, 3)), rgb[mask])
+    )
+    monkeypatch.setattr(dataset, "fpfh", fpfh)
+    return dataset._compute(SimpleNamespace(name="box"), dataset.ViewParams())
+
+
+def test_database_failure_codes_come_from_descriptor_errors_only(monkeypatch):
+    from recoglib.cues.descriptors import DescriptorError
+
+    def too_few(points, viewpoint, params):
+        raise DescriptorError("too_few_points", "FPFH needs at least 30 points, 12 remain after filtering")
+
+    out = _one_view_database(monkeypatch, too_few)
+    assert out["fails"]["FPFH"] == ["too_few_points"] and out["data"]["FPFH"] == [None]
+    assert out["fails"]["SIFT"] == [""] and len(out["data"]["SIFT"][0]) > 0
+
+    def wrong(points, viewpoint, params):
+        raise ValueError("points must be an N x 3 array, got shape (900, 2)")
+
+    with pytest.raises(ValueError, match="N x 3"):  # wrong input is no failure to count
+        _one_view_database(monkeypatch, wrong)

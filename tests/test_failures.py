@@ -82,7 +82,7 @@ def test_the_module_docstring_names_every_registered_domain():
 
     _import_every_module()
     domains = {d for d, _ in FAILURE_CODES.values()}
-    assert len(domains) >= 11
+    assert len(domains) >= 10
     missing = sorted(d for d in domains if f'``"{d}"``' not in recoglib.failures.__doc__)
     assert not missing, f"recoglib/failures.py's docstring does not list the domains {missing}"
 
@@ -92,9 +92,11 @@ def test_shared_events_have_one_code_reused_by_the_other_domains():
     from recoglib.openended import SEGMENTATION_FAILURES as OPENENDED_FAILURES
     from recoglib.sim.kinematics import REACH_FAILURES
     from recoglib.tabletop import TABLETOP_FAILURES
+    from recoglib.weight import VIEW_REFUSALS
 
     assert FAILURE_CODES["out_of_reach"][0] == "kinematics" and REACH_FAILURES == ("out_of_reach",)
     assert GRASP_FAILURES[0] == "out_of_reach" and "out_of_reach" not in codes_of("grasp")
+    assert VIEW_REFUSALS == ("out_of_reach",)
     assert FAILURE_CODES["no_table_plane"][0] == "tabletop" and TABLETOP_FAILURES == ("no_table_plane",)
     assert OPENENDED_FAILURES[0] == "no_table_plane" and "no_table_plane" not in codes_of("openended_segmentation")
     assert not {"look_unreachable", "look_no_table"} & set(CAPSTONE_FAILURES)

@@ -27,9 +27,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recoglib.dorsal import BoxMeasurement, measure_box_stereo, plan_approach
-from recoglib.failures import register_codes
 from recoglib.sim.grasp import GRASP_FAILURES, ObjectGeometry, WeighResult
-from recoglib.sim.kinematics import ReachError
+from recoglib.sim.kinematics import REACH_FAILURES, ReachError
 from recoglib.views import Viewpoint
 
 __all__ = [
@@ -46,15 +45,10 @@ __all__ = [
     "weigh_object",
 ]
 
-VIEW_REFUSALS = register_codes(
-    "weighing",
-    {
-        "unreachable": "the arm cannot take the viewpoint",
-    },
-)
-"""Reason code (registered in :mod:`recoglib.failures`) of a viewpoint refused before any image
-(measurement refusals use the stereo
-codes of :data:`recoglib.dorsal.FAILURE_REASONS`)."""
+VIEW_REFUSALS = REACH_FAILURES
+"""Reason code of a viewpoint refused before any image: the arm cannot take it (``out_of_reach``
+of :data:`recoglib.sim.kinematics.REACH_FAILURES`); measurement refusals use the stereo codes of
+:data:`recoglib.dorsal.FAILURE_REASONS`."""
 
 
 LOOK_DISTANCE = 0.5
@@ -108,8 +102,8 @@ def look_and_measure(rig, obj, target, viewpoints, seed: int = 0):
         try:
             distance = LOOK_DISTANCE if vp.distance is None else vp.distance
             rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, distance, seed=seed)
-        except ReachError:
-            refusals.append((i, "unreachable"))
+        except ReachError as exc:
+            refusals.append((i, exc.code))
             continue
         cap = rig.capture(seed=seed + i)
         m = measure_box_stereo(cap, body_id=obj.body, strict=False)
