@@ -178,6 +178,17 @@ class MeasurementError(ValueError):
     def failure(self) -> Failure:
         return Failure(self.code, self.message, self.details)
 
+    def __reduce__(self):
+        # rebuilt from code, message and details whatever a subclass's __init__ takes, so that the
+        # error survives a copy or a worker process (joblib) unchanged
+        return _rebuild_error, (type(self), self.code, self.message, self.details)
+
+
+def _rebuild_error(cls: type[MeasurementError], code: str, message: str, details: dict) -> MeasurementError:
+    err = cls.__new__(cls)
+    MeasurementError.__init__(err, code, message, **details)
+    return err
+
 
 def failure_table(
     failures: Iterable[Failure | MeasurementError | str | None], *, total: int | None = None

@@ -261,3 +261,21 @@ def test_v4_measure_reports_segmentation_codes_and_propagates_wrong_input():
     assert ok.failure is None and ok.error == "" and np.isfinite(ok.curvedness)
     with pytest.raises(ValueError, match="image must be"):
         measure(np.zeros((4, 4, 4, 4), np.uint8))
+
+
+def test_measurement_errors_survive_a_copy_with_their_code():
+    import copy
+
+    from recoglib.cues.descriptors import DescriptorError
+    from recoglib.sim.kinematics import ReachError
+    from recoglib.tabletop import NoTableError
+
+    for err in (
+        ReachError("pose out of reach", distance_m=1.2),
+        NoTableError("only 2 points lie in the region of interest"),
+        DescriptorError("too_few_points", "FPFH needs at least 30 points", points=4),
+        BoxMeasurementError("not_visible", "nothing there"),
+        MeasurementError("slipping", "moved 6 mm"),
+    ):
+        back = copy.deepcopy(err)
+        assert type(back) is type(err) and back.failure == err.failure and str(back) == str(err)
