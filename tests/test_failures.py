@@ -120,12 +120,12 @@ def test_reach_error_is_a_coded_measurement_error_and_wrong_poses_are_not():
 
 
 class _FakeImage:
-    """The part of a rig CameraImage the table-top pipeline and segment_view read: a 20 x 30 grid."""
+    """The part of a rig CameraImage the table-top pipeline and segment_view read: a 60 x 90 grid."""
 
     def __init__(self, z: float):
         from recoglib.sim.scene import TABLE
 
-        H, W = 20, 30
+        H, W = 60, 90
         x, y = np.meshgrid(np.linspace(0.45, 0.95, W), np.linspace(-0.3, 0.3, H))
         self.shape = (H, W)
         self.valid = np.ones((H, W), bool)
@@ -149,6 +149,11 @@ def test_cue_segmentation_reports_registered_codes_and_propagates_wrong_input():
     assert nothing.empty and nothing.failure.code == "no_table_plane" and nothing.failure.domain == "tabletop"
     with pytest.raises(ValueError, match="params must be a TabletopParams"):
         segment_view(_FakeImage(z=0.0), SegmentationParams(tabletop="default"))
+    found = _FakeImage(z=0.0)
+    x, y = found._points[:, 0], found._points[:, 1]
+    found._points[(x > 0.6) & (x < 0.7) & (abs(y) < 0.1), 2] += 0.05
+    seg = segment_view(found)  # a block 5 cm above the table: the object, no failure
+    assert not seg.empty and seg.failure is None and seg.reason == ""
 
 
 def test_descriptors_raise_descriptor_errors_for_failures_and_value_errors_for_wrong_input():

@@ -100,7 +100,7 @@ def segment_view(image, params: SegmentationParams = SegmentationParams(), seed:
     off_axis = np.linalg.norm(c - (c @ axis)[:, None] * axis[None, :], axis=1)
     k = int(np.argmin(off_axis))
     obj = seg.objects[k]
-    return ObjectSegment(seg.mask(k), obj.points, obj.colours, "")
+    return ObjectSegment(seg.mask(k), obj.points, obj.colours)
 
 
 def segmentation_quality(mask, truth, params: SegmentationParams = SegmentationParams()) -> dict:
