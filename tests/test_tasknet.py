@@ -400,3 +400,53 @@ def test_trial_and_categoriser_inputs_are_checked():
     scene = Scene(0, (), (), (np.zeros((30, 3)),), ((np.zeros(3), 0.1),), np.eye(4), np.zeros((4, 4, 3)))
     with pytest.raises(ValueError, match="1 clouds but 0 masks"):
         scene_confidences(scene, None)
+
+
+class _Stop(Exception):
+    pass
+
+
+def _retries(monkeypatch, failure):
+    """How many rigs ``execute_grasp`` builds for a side candidate when every grasp ends with ``failure``."""
+    from types import SimpleNamespace
+
+    import recoglib.tasknet.grasps as grasps
+
+    rigs = []
+
+    class FakeRig:
+        def __init__(self):
+            rigs.append(self)
+            self.looked = 0
+
+        def add_object(self, spec, xy, yaw=0.0):
+            return "obj"
+
+        def geometry(self, obj):
+            self.looked += 1
+            if self.looked > 1:  # the outcome's features: not this test's business
+                raise _Stop
+            return SimpleNamespace(T_world_obj=np.eye(4))
+
+        def grasp_lift_weigh(self, obj, **kwargs):
+            return SimpleNamespace(failure=failure, lifted=False, reason="" if failure is None else failure.message)
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(grasps, "Rig", FakeRig)
+    model = SimpleNamespace(extents=(0.1, 0.1, 0.2), key="m", category="mug", shape=0, factor=1.0, spec=None)
+    cand = grasps.GraspCandidate(0, "+x", (0.0, 0.0, 0.0), (0.05, 0.05, 0.1), 0.0)
+    with pytest.raises(_Stop):
+        grasps.execute_grasp(model, cand)
+    return len(rigs)
+
+
+def test_execute_grasp_retries_other_azimuths_on_the_reach_code_not_on_the_message(monkeypatch):
+    from recoglib.failures import Failure
+    from recoglib.tasknet.grasps import GraspParams
+
+    n = len(GraspParams().azimuths_deg)
+    assert _retries(monkeypatch, Failure("out_of_reach", "no pose the arm can take")) == n
+    assert _retries(monkeypatch, Failure("not_lifted", "grasp out of reach: a message is no code")) == 1
+    assert _retries(monkeypatch, None) == 1
