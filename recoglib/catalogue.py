@@ -31,12 +31,15 @@ object and the field; a file that is not TOML is reported with its line and colu
 
 from __future__ import annotations
 
+import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
+
+from recoglib.validation import number
 
 __all__ = ["REQUIRED", "Field", "CatalogueEntry", "read_catalogue_toml", "load_catalogue", "load_specs"]
 
@@ -74,6 +77,8 @@ class Field:
     def __post_init__(self) -> None:
         if self.type not in _TYPES:
             raise ValueError(f"field {self.name!r}: type must be one of int, float, str, bool, list, got {self.type!r}")
+        if self.minimum is not None:
+            number(f"field {self.name!r}: minimum", self.minimum)
 
     def read(self, entry: Mapping[str, Any], where: str) -> Any:
         """The field's value in ``entry`` (checked and converted), or its default."""
@@ -89,6 +94,8 @@ class Field:
             raise ValueError(f"{where}: {self.name} must be {_TYPES[self.type]}, got {v!r}")
         if self.choices is not None and v not in self.choices:
             raise ValueError(f"{where}: {self.name} must be one of {list(self.choices)}, got {v!r}")
+        if self.type is float and not math.isfinite(v):
+            raise ValueError(f"{where}: {self.name} must be a finite number, got {v!r}")
         if self.minimum is not None and v < self.minimum:
             raise ValueError(f"{where}: {self.name} must be at least {self.minimum}, got {v!r}")
         return v

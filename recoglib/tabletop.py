@@ -38,6 +38,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from recoglib import rng as make_rng
+from recoglib.validation import count, real
 
 __all__ = [
     "NoTableError",
@@ -71,6 +72,11 @@ def _table_roi() -> tuple[tuple[float, float, float], tuple[float, float, float]
 
 
 _ROI_LOWER, _ROI_UPPER = _table_roi()
+
+
+MAX_PLANE_ITERATIONS = 10_000
+"""Most RANSAC hypotheses :func:`fit_plane_ransac` scores (the paper: 200): each block of 4096 points
+is scored against all of them at once, 4096 x 10,000 distances (330 MB) at this bound."""
 
 
 @dataclass(frozen=True)
@@ -124,17 +130,19 @@ class TabletopParams:
         if not np.all(hi > lo):
             raise ValueError(f"roi_upper must exceed roi_lower on every axis, got {lo.tolist()} and {hi.tolist()}")
         for name in ("voxel_size", "plane_distance", "max_height", "cluster_tolerance"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive length in metres, got {float(value)}")
+            value = real(name, getattr(self, name), unit="m")
+            if value <= 0:
+                raise ValueError(f"{name} must be a positive length in metres, got {value}")
+        real("min_height", self.min_height, unit="m")
         if not 0 <= self.min_height < self.max_height:
             raise ValueError(
                 f"min_height must be in [0, max_height), got {float(self.min_height)} and {float(self.max_height)}"
             )
-        if int(self.plane_iterations) != self.plane_iterations or self.plane_iterations < 1:
-            raise ValueError(f"plane_iterations must be a positive integer, got {self.plane_iterations!r}")
-        if self.max_tilt_deg is not None and not 0 < self.max_tilt_deg <= 90:
-            raise ValueError(f"max_tilt_deg must be in (0, 90] or None, got {self.max_tilt_deg!r}")
+        count("plane_iterations", self.plane_iterations, minimum=1, maximum=MAX_PLANE_ITERATIONS, what="hypotheses")
+        if self.max_tilt_deg is not None:
+            real("max_tilt_deg", self.max_tilt_deg, unit="deg", low=0.0, high=90.0, low_open=True)
+        count("min_cluster_size", self.min_cluster_size, minimum=1, what="voxels")
+        count("max_cluster_size", self.max_cluster_size, minimum=1, what="voxels")
         if not 1 <= self.min_cluster_size <= self.max_cluster_size:
             raise ValueError(
                 "cluster sizes must satisfy 1 <= min_cluster_size <= max_cluster_size, "
@@ -207,6 +215,10 @@ def fit_plane_ransac(
     Raises :class:`NoTableError` when there are fewer than three points or no plane qualifies.
     """
     P = _check_points(points)
+    iterations = count("iterations", iterations, minimum=1, maximum=MAX_PLANE_ITERATIONS, what="hypotheses")
+    distance = real("distance", distance, unit="m", low=0.0, low_open=True)
+    if max_tilt_deg is not None:
+        max_tilt_deg = real("max_tilt_deg", max_tilt_deg, unit="deg", low=0.0, high=90.0, low_open=True)
     if len(P) < 3:
         raise NoTableError(f"a plane needs at least 3 points, got {len(P)}")
     gen = make_rng(seed)

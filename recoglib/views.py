@@ -75,6 +75,7 @@ from typing import Any
 import numpy as np
 
 from recoglib.paths import cache_dir, temporary_sibling
+from recoglib.validation import count
 
 __all__ = [
     "CACHE_VERSION",
@@ -257,8 +258,8 @@ class ViewSource:
     cache_name
         The folder under :func:`recoglib.paths.cache_dir`.
     crop_level
-        Grey level below which a pixel counts as background in the cached crop; with a
-        non-black background use ``crop_level=-1`` (keep the whole image).
+        Grey level (an integer in [-1, 254]) at or below which a pixel counts as background in the
+        cached crop; with a non-black background use ``crop_level=-1`` (keep the whole image).
     with_depth
         Also keep the depth image of every view.
     max_position_error, max_angle_error_deg
@@ -304,7 +305,7 @@ class ViewSource:
         self.background = str(background)
         self.xy = (float(xy[0]), float(xy[1]))
         self.cache_name = str(cache_name)
-        self.crop_level = int(crop_level)
+        self.crop_level = count("crop_level", crop_level, minimum=-1, maximum=254, what="grey levels")
         self.with_depth = bool(with_depth)
         self.max_position_error = float(max_position_error)
         self.max_angle_error_deg = float(max_angle_error_deg)

@@ -69,7 +69,7 @@ def test_sensor_reads_a_hung_mass_within_one_percent(clean, mass, orientation):
 def test_sensor_baseline_validation(rig):
     with pytest.raises(ValueError, match="6 finite numbers"):
         rig.ft.set_baseline([0.0, 1.0])
-    with pytest.raises(ValueError, match="mass must be positive"):
+    with pytest.raises(ValueError, match=r"mass must lie in \(0, 10\] kg"):
         rig.hang_mass(-1.0)
 
 

@@ -25,6 +25,8 @@ import cv2
 import numpy as np
 import open3d as o3d
 
+from recoglib.validation import ArgumentTypeError, as_cloud, as_vector, count, real
+
 __all__ = [
     "DESCRIPTORS_2D",
     "DescriptorParams",
@@ -82,7 +84,8 @@ class DescriptorParams:
             "min_points",
         ):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v <= 0:
+            count(name, v, what="pixels" if name in ("patch_size", "grid_step", "hog_window", "hog_step") else "points")
+            if v <= 0:
                 raise ValueError(f"{name} must be a positive int, got {v!r}")
         if self.hog_window % 8:
             raise ValueError(
@@ -97,8 +100,10 @@ class DescriptorParams:
             "normal_radius",
             "fpfh_radius",
         ):
-            v = float(getattr(self, name))
-            if not (np.isfinite(v) and v > 0):
+            v = real(
+                name, getattr(self, name), unit="m" if name in ("voxel_size", "normal_radius", "fpfh_radius") else ""
+            )
+            if not v > 0:
                 raise ValueError(f"{name} must be positive, got {v}")
 
 
@@ -269,11 +274,9 @@ def hog(rgb, mask, params: DescriptorParams = DescriptorParams()) -> LocalDescri
 def filtered_cloud(points, params: DescriptorParams = DescriptorParams()) -> o3d.geometry.PointCloud:
     """The segmented cloud after a voxel-grid filter and statistical outlier removal (Open3D; the
     paper filters in the other order, which costs the outlier search on every raw point)."""
-    P = np.asarray(points, dtype=float)
-    if P.ndim != 2 or P.shape[1] != 3:
-        raise ValueError(f"points must be an N x 3 array, got shape {P.shape}")
-    if not np.all(np.isfinite(P)):
-        raise ValueError("points hold non-finite coordinates")
+    if not isinstance(params, DescriptorParams):
+        raise ArgumentTypeError(f"params must be a DescriptorParams, got {type(params).__name__}")
+    P = as_cloud(points, "points")  # also refuses a cloud in millimetres
     if len(P) < params.min_points:
         raise ValueError(f"FPFH needs at least {params.min_points} points, the cloud has {len(P)}")
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(P)).voxel_down_sample(params.voxel_size)
@@ -295,7 +298,7 @@ def fpfh(points, viewpoint=None, params: DescriptorParams = DescriptorParams()) 
         raise ValueError(f"FPFH needs at least {params.min_points} points, {len(pcd.points)} remain after filtering")
     pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=params.normal_radius, max_nn=30))
     if viewpoint is not None:
-        pcd.orient_normals_towards_camera_location(np.asarray(viewpoint, dtype=float))
+        pcd.orient_normals_towards_camera_location(as_vector(viewpoint, 3, "viewpoint"))
     feat = o3d.pipelines.registration.compute_fpfh_feature(
         pcd, o3d.geometry.KDTreeSearchParamHybrid(radius=params.fpfh_radius, max_nn=50)
     )

@@ -23,11 +23,20 @@ import numpy as np
 
 from recoglib.memory import MemoryStore
 from recoglib.sim.ft_sensor import GRAVITY
+from recoglib.validation import ArgumentTypeError, label as _label, real
 
-__all__ = ["COLLECTION", "Encounter", "EpisodicMemory", "grip_force"]
+__all__ = ["COLLECTION", "MAX_WEIGHT", "PLACE_RANGE", "Encounter", "EpisodicMemory", "grip_force"]
 
 COLLECTION = "loc_encounters"
 """The store's collection of LOC encounters."""
+
+MAX_WEIGHT = 20.0
+"""Heaviest weight (kg) an encounter may record: twice the arm's payload. More is a unit mistake
+(grams given as kilograms)."""
+
+PLACE_RANGE = 3.0
+"""Largest distance (m) from the robot's base along x or y of a place on the table: the arm reaches
+about 1 m. More is a unit mistake (millimetres given as metres)."""
 
 
 @dataclass(frozen=True)
@@ -42,9 +51,17 @@ class Encounter:
 
 
 def _where(value) -> tuple[float, float]:
-    w = np.asarray(value, dtype=float)
+    try:
+        w = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(f"where must be two finite numbers (x, y in m), got {value!r}") from None
     if w.shape != (2,) or not np.all(np.isfinite(w)):
         raise ValueError(f"where must be two finite numbers (x, y in m), got {value!r}")
+    if np.abs(w).max() > PLACE_RANGE:
+        raise ValueError(
+            f"where must lie within {PLACE_RANGE:g} m of the robot along x and y (a place on the table, in "
+            f"metres), got {tuple(float(v) for v in w)}: millimetres given as metres?"
+        )
     return float(w[0]), float(w[1])
 
 
@@ -76,13 +93,22 @@ class EpisodicMemory:
 
     def remember(self, label: str, features, where, weight: float) -> int:
         """Store an encounter; returns its id."""
-        if not isinstance(label, str) or not label:
-            raise ValueError(f"label must be a non-empty string, got {label!r}")
-        f = np.asarray(features, dtype=float)
+        _label("label", label)
+        try:
+            f = np.asarray(features, dtype=float)
+        except (TypeError, ValueError):
+            raise ArgumentTypeError(
+                f"features must be a non-empty 1-D array of finite numbers, got {features!r}"
+            ) from None
         if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)):
             raise ValueError(f"features must be a non-empty 1-D array of finite numbers, got shape {f.shape}")
-        if not (np.isfinite(weight) and weight > 0):
-            raise ValueError(f"weight must be positive (kg), got {float(weight)}")
+        weight = real("weight", weight, unit="kg")
+        if not weight > 0:
+            raise ValueError(f"weight must be positive (kg), got {weight}")
+        if weight > MAX_WEIGHT:
+            raise ValueError(
+                f"weight must be at most {MAX_WEIGHT:g} kg (a table-top object), got {weight} kg: grams given as kg?"
+            )
         x, y = _where(where)
         self._places.pop(label, None)
         return self.store.add(COLLECTION, label, f, meta={"where": [x, y], "weight": float(weight)})
@@ -98,8 +124,10 @@ class EpisodicMemory:
         collection and label) and kept; the distances to ``where`` are computed at once and only
         the nearest encounter is read back. Of equally near encounters the latest wins.
         """
-        if not (np.isfinite(radius) and radius > 0):
-            raise ValueError(f"radius must be positive (m), got {float(radius)}")
+        _label("label", label)
+        radius = real("radius", radius, unit="m")
+        if not radius > 0:
+            raise ValueError(f"radius must be positive (m), got {radius}")
         p = np.asarray(_where(where))
         ids, places = self._places_of(label)
         if not len(ids):

@@ -48,7 +48,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from recoglib.validation import CLOUD_MAX_EXTENT, as_cloud, count, real
+
 __all__ = [
+    "MAX_IMAGE_WIDTH",
+    "MAX_SPIN_IMAGE_BYTES",
     "SpinImageParams",
     "SpinSupport",
     "ViewDescriptor",
@@ -62,6 +66,12 @@ __all__ = [
 ]
 
 _EPS = 10 * np.finfo(float).eps
+
+MAX_IMAGE_WIDTH = 64
+"""Largest ``image_width`` (IW): a 65 x 129 image, 8385 bins per keypoint (the paper: IW = 8)."""
+
+MAX_SPIN_IMAGE_BYTES = 2**30
+""":func:`spin_images` refuses to allocate more than this (1 GiB) for the images of one call."""
 
 
 @dataclass(frozen=True)
@@ -86,21 +96,17 @@ class SpinImageParams:
 
     def __post_init__(self) -> None:
         for name in ("voxel_size", "support_length"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a positive number of metres, got {v!r}")
-        if (
-            isinstance(self.image_width, bool)
-            or not isinstance(self.image_width, (int, np.integer))
-            or self.image_width < 1
-        ):
-            raise ValueError(f"image_width must be a positive int, got {self.image_width!r}")
-        if not (np.isfinite(self.support_angle) and 0 < self.support_angle <= np.pi):
+            v = real(name, getattr(self, name), unit="m")
+            if not 0 < v <= CLOUD_MAX_EXTENT:
+                raise ValueError(
+                    f"{name} must be a positive number of metres up to {CLOUD_MAX_EXTENT} (the table-top "
+                    f"world), got {v!r}"
+                )
+        count("image_width", self.image_width, minimum=1, maximum=MAX_IMAGE_WIDTH, what="bins")
+        if not 0 < real("support_angle", self.support_angle, unit="rad") <= np.pi:
             raise ValueError(f"support_angle must be in (0, pi] rad, got {float(self.support_angle)}")
         for name in ("normal_neighbours", "min_neighbours"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ValueError(f"{name} must be a positive int, got {v!r}")
+            count(name, getattr(self, name), minimum=1, what="neighbours")
         if self.normal_neighbours < 3:
             raise ValueError(f"normal_neighbours must be at least 3 to fit a plane, got {self.normal_neighbours}")
 
@@ -116,20 +122,12 @@ class ViewDescriptor:
 
 
 def check_cloud(points, what: str = "cloud", min_points: int = 1) -> np.ndarray:
-    """``points`` as a float (N, 3) array, or a ``ValueError`` saying what is wrong with it."""
+    """``points`` as a float (N, 3) array, or a ``ValueError`` saying what is wrong with it
+    (:func:`recoglib.validation.as_cloud`: also a cloud in millimetres, more than
+    :data:`~recoglib.validation.CLOUD_MAX_EXTENT` m across)."""
     if hasattr(points, "points") and not isinstance(points, np.ndarray):  # an Open3D cloud
         points = np.asarray(points.points)
-    a = np.asarray(points, dtype=float)
-    if a.ndim != 2 or a.shape[1] != 3:
-        raise ValueError(f"{what} must be an N x 3 array of points (m), got shape {a.shape}")
-    if len(a) == 0:
-        raise ValueError(f"{what} is empty (0 points)")
-    bad = ~np.isfinite(a).all(axis=1)
-    if bad.any():
-        raise ValueError(f"{what} has {int(bad.sum())} points with NaN or infinite coordinates")
-    if len(a) < min_points:
-        raise ValueError(f"{what} has {len(a)} points; at least {min_points} are needed")
-    return a
+    return as_cloud(points, what, min_points=min_points)
 
 
 def voxel_keypoints(points, voxel_size: float) -> np.ndarray:
@@ -137,7 +135,7 @@ def voxel_keypoints(points, voxel_size: float) -> np.ndarray:
     (m, aligned with the origin), the point nearest the voxel's centre (ties: the lower index).
     Returned in increasing voxel order (lexicographic in x, y, z voxel index)."""
     pts = check_cloud(points)
-    if not (np.isfinite(voxel_size) and voxel_size > 0):
+    if not real("voxel_size", voxel_size, unit="m") > 0:
         raise ValueError(f"voxel_size must be a positive number of metres, got {float(voxel_size)}")
     cell = np.floor(pts / voxel_size).astype(np.int64)
     centre = (cell + 0.5) * voxel_size
@@ -155,10 +153,13 @@ def estimate_normals(points, k: int = 10, viewpoint=(0.0, 0.0, 0.0)) -> np.ndarr
     included), flipped to face ``viewpoint``: ``n`` dot ``viewpoint - x`` >= 0, as PCL's
     ``flipNormalTowardsViewpoint`` does."""
     pts = check_cloud(points, min_points=3)
-    vp = np.asarray(viewpoint, dtype=float)
+    try:
+        vp = np.asarray(viewpoint, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"viewpoint must be 3 finite numbers (m), got {viewpoint!r}") from None
     if vp.shape != (3,) or not np.isfinite(vp).all():
         raise ValueError(f"viewpoint must be 3 finite numbers (m), got {viewpoint!r}")
-    k = int(min(k, len(pts)))
+    k = int(min(count("k", k, minimum=3, what="neighbours"), len(pts)))
     _, idx = cKDTree(pts).query(pts, k=k)
     nb = pts[idx] - pts[idx].mean(axis=1, keepdims=True)
     cov = np.einsum("nki,nkj->nij", nb, nb) / k
@@ -177,7 +178,10 @@ def spin_image_shape(image_width: int) -> tuple[int, int]:
 def _cloud_with_normals(points, normals) -> tuple[np.ndarray, np.ndarray]:
     """The checked cloud and its normals: finite, of the cloud's shape, unit length."""
     pts = check_cloud(points)
-    nrm = np.asarray(normals, dtype=float)
+    try:
+        nrm = np.asarray(normals, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"normals must be a finite array of the cloud's shape {pts.shape}") from None
     if nrm.shape != pts.shape or not np.isfinite(nrm).all():
         raise ValueError(f"normals must be a finite array of the cloud's shape {pts.shape}, got shape {nrm.shape}")
     if not np.allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=1e-5):
@@ -243,6 +247,12 @@ def spin_images(
     )
     iw = params.image_width
     rows, cols = spin_image_shape(iw)
+    need = len(kp) * rows * cols * 8 * 2  # the images and one bincount at a time
+    if need > MAX_SPIN_IMAGE_BYTES:
+        raise ValueError(
+            f"spin images of {len(kp)} keypoints at image_width {iw} need {need / 2**30:.1f} GiB, more than "
+            f"the {MAX_SPIN_IMAGE_BYTES / 2**30:.0f} GiB allowed: fewer keypoints or a smaller image_width"
+        )
     i, _, alpha, beta = _support_pairs(pts, nrm, kp, params)
     bin_size = float(params.support_length) / iw / np.sqrt(2.0)
     a_bin = np.floor(alpha / bin_size).astype(np.int64)

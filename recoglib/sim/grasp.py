@@ -33,6 +33,7 @@ import recoglib
 from recoglib.failures import Failure, MeasurementError, register_codes
 from recoglib.sim.ft_sensor import GRAVITY
 from recoglib.sim.hand import BH8_282, BarrettHandSpec, CloseResult, finger_points
+from recoglib.validation import real
 
 __all__ = [
     "GRASP_FAILURES",
@@ -82,9 +83,18 @@ class ObjectGeometry:
     def __post_init__(self):
         if self.shape not in _SHAPES:
             raise ValueError(f"shape must be one of {_SHAPES}, got {self.shape!r}")
-        e = np.asarray(self.extents, dtype=float)
+        try:
+            e = np.asarray(self.extents, dtype=float)
+            T = np.asarray(self.T_world_obj, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"object extents must be three positive numbers (m) and T_world_obj a 4 x 4 pose, got "
+                f"{self.extents!r}, {self.T_world_obj!r}"
+            ) from None
         if e.shape != (3,) or not np.all(np.isfinite(e)) or np.any(e <= 0):
             raise ValueError(f"object extents must be three positive numbers (m), got {self.extents!r}")
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise ValueError(f"T_world_obj must be a finite 4 x 4 pose (m), got shape {T.shape}")
 
     @property
     def centre(self) -> np.ndarray:
@@ -245,6 +255,12 @@ def check_graspable(
     """Raise :class:`GraspRefused` if the hand cannot take the object: ``too_wide`` when its width
     across ``closing`` exceeds :func:`hand_opening`, ``too_heavy`` when ``mass`` (kg) exceeds
     :func:`grip_capacity` for the object's ``friction`` (either check is skipped when None)."""
+    if not isinstance(geometry, ObjectGeometry):
+        raise ValueError(f"geometry must be an ObjectGeometry, got {type(geometry).__name__}")
+    if mass is not None:
+        mass = real("mass", mass, unit="kg", low=0.0, low_open=True)
+    if friction is not None:
+        friction = real("friction", friction, low=0.0)
     width = 2.0 * geometry.support(closing)
     opening = hand_opening(hand)
     if width > opening:
@@ -398,6 +414,13 @@ def plan_grasp(
     the object's axis or centre) and 0 otherwise (F1 and F2 on one face, F3 on the opposite one;
     from the side, a spread finger would point at the table).
     """
+    if not isinstance(geometry, ObjectGeometry):
+        raise ValueError(f"geometry must be an ObjectGeometry, got {type(geometry).__name__}")
+    table_top_z = real("table_top_z", table_top_z, unit="m", low=-5.0, high=5.0)
+    pregrasp_distance = real("pregrasp_distance", pregrasp_distance, unit="m", low=0.0, high=1.0)
+    table_clearance = real("table_clearance", table_clearance, unit="m", low=0.0, high=0.1)
+    if spread is not None:
+        spread = real("spread", spread, unit="rad")
     a, kind = approach_direction(geometry, approach)
     d = closing_direction(geometry, a, kind)
     check_graspable(geometry, d, mass, friction, hand)
@@ -474,6 +497,7 @@ GRASP_FAILURES = register_codes(
         "leans_on_arm": "the object leans on the arm above the sensor: its weight is not all measured",
         "slipping": "the object moved in the hand during the measurement",
         "one_finger": "the object is held by one finger only",
+        "second_body_lifted": "another body came up with the hand: the sensor weighs both",
         "no_load": "the sensor measured no load",
     },
 )
@@ -515,7 +539,8 @@ class HoldObservation:
     contact while closing. on_table : whether the object still touches the table.
     robot_on_scene : robot links touching the table or floor. arm_links : arm links (above the
     sensor) the object touches. slip : the object's motion relative to the palm over the window
-    (m). mass : the sensor's estimate (kg).
+    (m). mass : the sensor's estimate (kg). others_lifted : names of other bodies of the world
+    that rose with the hand (at least ``min_rise_fraction`` of the lift, off the table).
     """
 
     lift: float
@@ -527,6 +552,7 @@ class HoldObservation:
     arm_links: tuple[str, ...]
     slip: float
     mass: float
+    others_lifted: tuple[str, ...] = ()
 
 
 def grasp_outcome(obs: HoldObservation, checks: GraspChecks = GraspChecks()) -> Failure | None:
@@ -534,7 +560,8 @@ def grasp_outcome(obs: HoldObservation, checks: GraspChecks = GraspChecks()) -> 
 
     The checks, in this order: a finger touched the object (``empty_grasp``); it rose at least
     ``min_rise_fraction`` of the lift (``not_lifted``); it no longer touches the table
-    (``still_on_table``); the robot touches neither table nor floor (``robot_on_scene``); it leans
+    (``still_on_table``); no other body came up with it (``second_body_lifted``: the sensor would
+    weigh both); the robot touches neither table nor floor (``robot_on_scene``); it leans
     on no arm link above the sensor (``leans_on_arm``); it moved less than ``slip_limit`` in the
     hand (``slipping``); at least ``min_fingers`` hold it (``one_finger``); the sensor reads at
     least ``min_load`` (``no_load``). A pure function: no simulator involved.
@@ -550,6 +577,12 @@ def grasp_outcome(obs: HoldObservation, checks: GraspChecks = GraspChecks()) -> 
         )
     if obs.on_table:
         return Failure("still_on_table", "object still touches the table after the lift")
+    if obs.others_lifted:
+        return Failure(
+            "second_body_lifted",
+            f"{', '.join(obs.others_lifted)} came up with the hand: the sensor weighs more than the object",
+            {"others": list(obs.others_lifted)},
+        )
     if obs.robot_on_scene:
         return Failure(
             "robot_on_scene", f"the robot touches the table or floor ({', '.join(obs.robot_on_scene)}) while weighing"

@@ -274,7 +274,42 @@ class Mesh:
         """Signed volume of the enclosed solid in cubic metres (positive for outward winding)."""
         return self._moments[0]
 
+    @functools.cached_property
+    def boundary_edges(self) -> int:
+        """Number of open edges: after welding coincident positions (texture seams), the edges not
+        closed by a face running the other way.
+
+        An edge ``a -> b`` used ``k`` times and ``b -> a`` used ``l`` times leaves ``|k - l|`` open
+        sides; their sum is 0 for every closed, consistently oriented surface, also for meshes
+        joined from several closed parts that touch (:func:`compose`). A mesh with a face
+        missing has the three edges of that hole open (fewer if its neighbours are missing too).
+        """
+        ids = _weld_ids(self.vertices, 1e-9)
+        f = ids[self.faces]
+        src, dst = f.ravel(), np.roll(f, -1, axis=1).ravel()
+        keep = src != dst
+        src, dst = src[keep], dst[keep]
+        lo, hi = np.minimum(src, dst), np.maximum(src, dst)
+        n = int(ids.max()) + 1
+        code = lo * n + hi
+        sign = np.where(src < dst, 1, -1)
+        uniq, inverse = np.unique(code, return_inverse=True)
+        balance = np.bincount(inverse.ravel(), weights=sign, minlength=len(uniq))
+        return int(np.abs(balance).sum())
+
+    def require_closed(self, what: str = "mesh") -> None:
+        """ValueError when the surface is open (:attr:`boundary_edges` > 0): the volume, mass,
+        centre of mass and inertia of an open surface are those of the solid with its holes
+        covered by the origin's cones, not the object's. ``what`` names the mesh in the message."""
+        open_edges = self.boundary_edges
+        if open_edges:
+            raise ValueError(
+                f"{what} is not a closed surface: {open_edges} boundary edges (faces missing), so it "
+                "has no volume, mass or inertia; close its holes (or export it as a closed solid)"
+            )
+
     def _require_volume(self) -> float:
+        self.require_closed()
         vol = self.volume
         if not vol > 0:
             raise ValueError(f"mesh encloses no positive volume (got {vol:.3e} m^3): it is open, flat or inside out")
@@ -629,6 +664,7 @@ def read_mesh_file(path: str | os.PathLike, scale: float = 1.0) -> Mesh:
     else:
         raise ValueError(f"mesh file {p}: unknown type {p.suffix!r}; recoglib reads .obj and .stl files")
     mesh = mesh.scaled(scale) if scale != 1.0 else mesh
+    mesh.require_closed(f"mesh file {p}")
     if not mesh.volume > 0:
         raise ValueError(
             f"mesh file {p} encloses no positive volume ({mesh.volume:.3g} m^3 after scale {scale}): "

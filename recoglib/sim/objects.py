@@ -372,7 +372,8 @@ class ObjectSpec:
             if not isinstance(self.mesh, MeshSpec):
                 raise SpecFieldError("mesh", f"a mesh object needs a MeshSpec, got {self.mesh!r}")
             try:
-                self.mesh.resolve()  # surfaces bad generator parameters now
+                # surfaces bad generator parameters now, and an open surface (no volume or inertia)
+                self.mesh.resolve().require_closed(f"the mesh of {self.name!r}")
             except ValueError as exc:
                 raise SpecFieldError("mesh", str(exc)) from exc
         else:
@@ -385,6 +386,7 @@ class ObjectSpec:
                 or isinstance(self.size, (str, bytes))
                 or np.ndim(self.size) != 1
                 or len(self.size) != arity
+                or any(isinstance(s, (bool, np.bool_, str, bytes)) for s in self.size)
             ):
                 raise SpecFieldError("size", f"size of a {self.shape} must be {what}, got {self.size!r}")
             try:

@@ -55,10 +55,12 @@ from recoglib.sim.hand import BH8_282, FINGERS, BarrettHand
 from recoglib.sim.kinematics import PA10, IKResult, ReachError, check_reach, pose_error, transform
 from recoglib.sim.scene import SKY, TABLE, SceneBodies, TableSpec, build_scene
 from recoglib.sim.urdf import ARM_LINKS, CAMERA_MOUNT, URDF_PATH
-from recoglib.validation import as_point
+from recoglib.validation import as_point, as_vector, real
 
 __all__ = [
+    "HANG_MASS_MAX",
     "HOME_DEG",
+    "PENETRATION_TOLERANCE",
     "SETTLED_FORCE_STD",
     "SLIP_LIMIT",
     "VIEWER_ASPECT",
@@ -97,6 +99,15 @@ VIEWER_VFOV_DEG = 90.0
 
 VIEWER_ASPECT = 1024 / 768
 """Width over height of pybullet's window at its default size (1024 x 768 pixels)."""
+
+HANG_MASS_MAX = 10.0
+"""Heaviest calibration weight (kg) :meth:`Rig.hang_mass` hangs from the palm: the PA10-7C's rated
+payload. A larger mass is a unit mistake (grams given as kilograms)."""
+
+PENETRATION_TOLERANCE = 0.001
+""":meth:`Rig.add_object` refuses an object that would reach deeper than this (m) into a body already
+in the world (another object, the table): touching, and the contact solver's fraction of a
+millimetre, stay allowed."""
 
 VIEWER_MARGIN = 1.1
 """:meth:`Rig.frame_viewer` leaves this factor of room around the framed bodies (1: none)."""
@@ -320,6 +331,16 @@ class Rig:
             p.disconnect(physicsClientId=self.client)
             self._closed = True
 
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` disconnected the rig from its simulation."""
+        return self._closed
+
+    def _require_open(self) -> None:
+        """RuntimeError once the rig is closed (instead of pybullet's "Not connected to physics server")."""
+        if self._closed:
+            raise RuntimeError("the Rig is closed: its simulation was disconnected by close(); make a new Rig")
+
     def __enter__(self) -> Rig:
         return self
 
@@ -401,14 +422,21 @@ class Rig:
 
     # ------------------------------------------------------------------ objects
     def add_object(self, spec, xy, yaw: float = 0.0, seed: int | None = None) -> SceneObject:
-        """Place the object ``spec`` (an :class:`~recoglib.sim.objects.ObjectSpec`) upright on the table at ``xy``."""
+        """Place the object ``spec`` (an :class:`~recoglib.sim.objects.ObjectSpec`) upright on the table at ``xy``.
+
+        ``xy`` (m, world frame) must lie on the table top, ``yaw`` (rad) turns the object about the
+        vertical. An object that would reach more than :data:`PENETRATION_TOLERANCE` into an
+        object already placed (or into the table) raises ValueError naming both and the depth;
+        touching is allowed.
+        """
         from recoglib.sim import objects as _objects
 
-        xy_arr = np.asarray(xy, dtype=float)
-        if xy_arr.shape != (2,) or not np.all(np.isfinite(xy_arr)):
-            raise ValueError(f"xy must be two finite numbers (m), got {xy!r}")
-        if not np.isfinite(yaw):
-            raise ValueError(f"yaw must be finite, got {yaw!r}")
+        self._require_open()
+        try:
+            xy_arr = as_vector(xy, 2, "xy")
+        except ValueError:
+            raise ValueError(f"xy must be two finite numbers (m), got {xy!r}") from None
+        yaw = real("yaw", yaw, unit="rad")
         if not self.table.contains(xy_arr):
             (x0, x1), (y0, y1) = self.table.x_range, self.table.y_range
             raise ValueError(
@@ -418,7 +446,28 @@ class Rig:
         body = _objects.spawn_on(
             self.client, spec, self.table.top_z, tuple(xy_arr), yaw=float(yaw), seed=self.seed if seed is None else seed
         )
-        return self._register(body, spec, getattr(spec, "name", f"body{body}"), yaw)
+        name = getattr(spec, "name", f"body{body}")
+        try:
+            self._check_no_penetration(body, name)
+        except ValueError:
+            p.removeBody(body, physicsClientId=self.client)
+            raise
+        return self._register(body, spec, name, yaw)
+
+    def _check_no_penetration(self, body: int, name: str) -> None:
+        """ValueError when ``body`` reaches deeper than :data:`PENETRATION_TOLERANCE` into another
+        object or the table (pybullet's closest points at zero distance: a negative distance is a
+        penetration depth)."""
+        others = [(o.name, b) for b, o in self.objects.items()] + [("table", self.scene.table)]
+        for other, b in others:
+            pts = p.getClosestPoints(body, b, 0.0, physicsClientId=self.client)
+            depth = -min((pt[8] for pt in pts), default=0.0)
+            if depth > PENETRATION_TOLERANCE:
+                raise ValueError(
+                    f"{name!r} would reach {depth * 1000:.1f} mm into {other!r} (more than the "
+                    f"{PENETRATION_TOLERANCE * 1000:.0f} mm allowed): two bodies cannot share space; "
+                    "place it further apart"
+                )
 
     def _register(self, body: int, spec, name: str, yaw: float) -> SceneObject:
         pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
@@ -538,6 +587,7 @@ class Rig:
 
     def capture(self, seed: int = 0, right: bool = True) -> StereoCapture:
         """Render the stereo pair from the camera on the arm (left camera at :meth:`camera_pose`)."""
+        self._require_open()
         return self.camera.capture(self.client, self.camera_pose(), seed=seed, right=right)
 
     # ------------------------------------------------------------------ inverse kinematics
@@ -670,10 +720,13 @@ class Rig:
         reading is averaged over ``window`` s and the weight is removed again. Returns
         ``(wrench, gravity_in_sensor)``: the mean tared wrench (N, N*m, sensor frame) and the unit
         gravity direction in the sensor frame, so ``wrench[:3] @ gravity / GRAVITY`` is the mass read.
+        A mass outside (0, :data:`HANG_MASS_MAX`] kg (grams given as kilograms) raises ValueError.
         """
-        if not (np.isfinite(mass) and mass > 0):
-            raise ValueError(f"mass must be positive, got {mass!r}")
+        self._require_open()
+        mass = real("mass", mass, unit="kg", low=0.0, high=HANG_MASS_MAX, low_open=True)
         pt = as_point(point, "point")
+        settle = real("settle", settle, unit="s", low=0.0, high=60.0)
+        window = real("window", window, unit="s", low=2 * self.dt, high=60.0)
         self.step(int(round(0.2 / self.dt)))
         tare, _ = self.ft.average(self.step, max(2, int(round(window / self.dt))), raw=True)
         self.ft.set_baseline(tare)
@@ -790,8 +843,23 @@ class Rig:
         point = as_point(obj, "grasp target")
         return ObjectGeometry("sphere", (0.04, 0.04, 0.04), transform(None, point)), None, None, None
 
+    def _heights(self, exclude: int) -> dict[int, float]:
+        """Height (m) of every object's base frame but ``exclude``'s, by body."""
+        return {b: float(self.object_pose(o)[2, 3]) for b, o in self.objects.items() if b != exclude}
+
+    def _others_lifted(self, heights0: dict[int, float], threshold: float) -> tuple[str, ...]:
+        """Names of the objects of ``heights0`` now ``threshold`` (m) higher and off the table."""
+        up = []
+        for b, z0 in heights0.items():
+            if b not in self.objects:
+                continue
+            risen = self.object_pose(self.objects[b])[2, 3] - z0
+            if risen >= threshold and not p.getContactPoints(b, self.scene.table, physicsClientId=self.client):
+                up.append(self.objects[b].name)
+        return tuple(up)
+
     def _hold_observation(
-        self, obj, body: int, lift: float, rise: float, slip: float, mass: float, closed
+        self, obj, body: int, lift: float, rise: float, slip: float, mass: float, closed, others_lifted=()
     ) -> HoldObservation:
         """The contacts and motions that decide a grasp's outcome, read from the simulation."""
         scene_bodies = (self.scene.table, self.scene.floor, self.scene.backdrop)
@@ -819,6 +887,7 @@ class Rig:
             arm_links=tuple(arm_links),
             slip=slip,
             mass=float(mass),
+            others_lifted=tuple(others_lifted),
         )
 
     def _settle_load(self, settle: float, max_settle: float) -> None:
@@ -856,6 +925,7 @@ class Rig:
             tare, _ = self.ft.average(self.step, self._steps(0.25), raw=True)
             self.ft.set_baseline(tare)
             z0 = None if body is None else self.object_pose(obj)[2, 3]
+            heights0 = {} if body is None else self._heights(body)
             phases.append(("approach", self.time - t0))
             self.follow(approach_path, 0.6)
             self.step(self._steps(0.1))
@@ -878,7 +948,8 @@ class Rig:
                 T_po1 = np.linalg.inv(self.palm_pose()) @ self.object_pose(obj)
                 slip = float(np.linalg.norm(T_po1[:3, 3] - T_po0[:3, 3]))
                 rise = float(self.object_pose(obj)[2, 3] - z0)
-                obs = self._hold_observation(obj, body, lift, rise, slip, mass, closed)
+                others = self._others_lifted(heights0, checks.min_rise_fraction * lift)
+                obs = self._hold_observation(obj, body, lift, rise, slip, mass, closed, others)
             if place_back:
                 phases.append(("release", self.time - t0))
                 self._release(
@@ -942,6 +1013,7 @@ class Rig:
         then closes on that part); ``spread`` (rad) sets the hand's preshape (None: the planner's
         choice, see :func:`~recoglib.sim.grasp.plan_grasp`).
         """
+        self._require_open()
         _check_weigh_timing(lift, settle, window, max_settle, self.dt)
         geom, body, true_mass, friction = self._grasp_target(obj)
         if geometry is not None:
