@@ -176,6 +176,7 @@ HELD = HoldObservation(
         ({"slip": 0.006}, "slipping"),
         ({"finger_contacts": 1}, "one_finger"),
         ({"mass": 0.004}, "no_load"),
+        ({"others_lifted": ("box_b",)}, "second_body_lifted"),
     ],
 )
 def test_grasp_outcome_is_a_pure_decision(change, code):

@@ -329,3 +329,22 @@ def test_bad_input_raises_with_values():
         M.bumpy_sphere(0.05, 0.03, 5)
     with pytest.raises(ValueError, match="mass must be positive"):
         M.box_mesh((1, 1, 1)).inertia(0.0)
+
+
+def test_an_open_mesh_has_no_volume_mass_or_inertia(tmp_path):
+    from recoglib.sim.mesh import read_mesh_file
+    from recoglib.sim.objects import ObjectSpec
+
+    closed = M.box_mesh((0.06, 0.06, 0.06))
+    assert closed.boundary_edges == 0
+    holed = M.Mesh(closed.vertices, closed.faces[:-2])
+    assert holed.boundary_edges > 0
+    with pytest.raises(ValueError, match=r"not a closed surface: \d+ boundary edges"):
+        holed.inertia(0.3)
+    with pytest.raises(ValueError, match="boundary edges"):
+        _ = holed.centroid
+    path = holed.to_obj(tmp_path / "holed.obj")
+    with pytest.raises(ValueError, match=r"holed\.obj is not a closed surface"):
+        read_mesh_file(path)
+    with pytest.raises(ValueError, match="boundary edges"):
+        ObjectSpec.from_mesh_file(path, mass=0.3)

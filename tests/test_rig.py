@@ -370,3 +370,44 @@ def test_planner_refuses_a_too_heavy_object_before_the_arm_moves():
         res = rig.grasp_lift_weigh(brick)
         assert not res.lifted and res.failure.code == "too_heavy" and res.plan is None
         assert len(res.trace.time) == 0 and np.allclose(rig.q, q0)
+
+
+# ------------------------------------------------------------------ impossible set-ups (issue 20)
+def test_add_object_refuses_interpenetrating_bodies_and_allows_touching(clean):
+    rig = clean
+    a = rig.add_object(ObjectSpec("box_a", "box", (0.06, 0.08, 0.1), mass=0.4), (0.62, 0.0))
+    b = ObjectSpec("box_b", "box", (0.06, 0.08, 0.1), mass=0.4)
+    with pytest.raises(ValueError, match=r"'box_b' would reach 20\.0 mm into 'box_a'"):
+        rig.add_object(b, (0.62, 0.06))  # 2 cm inside
+    assert list(rig.objects) == [a.body]  # the refused body is gone again
+    touching = rig.add_object(b, (0.62, 0.08))
+    assert touching.body in rig.objects
+
+
+def test_a_second_body_lifted_with_the_grasped_one_is_a_failure(clean):
+    rig = clean
+    a = rig.add_object(ObjectSpec("box_a", "box", (0.05, 0.08, 0.1), mass=0.4), (0.62, 0.0))
+    b = rig.add_object(ObjectSpec("box_b", "box", (0.05, 0.05, 0.05), mass=0.3), (0.62, 0.07))
+    # glued to the grasped box: the hand lifts both
+    cid = p.createConstraint(
+        a.body, -1, b.body, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0.07, -0.025), (0, 0, 0), physicsClientId=rig.client
+    )
+    try:
+        res = rig.grasp_lift_weigh(a)
+    finally:
+        p.removeConstraint(cid, physicsClientId=rig.client)
+    assert not res.lifted and res.mass is None
+    assert res.failure.code == "second_body_lifted" and "box_b" in res.failure.message
+
+
+def test_units_and_a_closed_rig_are_refused(clean):
+    rig = clean
+    with pytest.raises(ValueError, match=r"mass must lie in \(0, 10\] kg, got 1000\.0 kg"):
+        rig.hang_mass(1000.0)  # grams given as kilograms
+    with pytest.raises(TypeError, match=r"yaw must be a real number in radians, got 'a' \(str\)"):
+        rig.add_object(ObjectSpec("b", "box", (0.06, 0.06, 0.06), mass=0.3), (0.62, 0.0), yaw="a")
+    other = Rig()
+    other.close()
+    for call in (other.capture, lambda: other.hang_mass(0.3)):
+        with pytest.raises(RuntimeError, match="the Rig is closed"):
+            call()

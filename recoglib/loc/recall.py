@@ -23,7 +23,8 @@ import numpy as np
 
 from recoglib.memory import MemoryStore
 from recoglib.sim.ft_sensor import GRAVITY
-from recoglib.validation import ArgumentTypeError, label as _label, real
+from recoglib.validation import ArgumentTypeError, real
+from recoglib.validation import label as _label
 
 __all__ = ["COLLECTION", "MAX_WEIGHT", "PLACE_RANGE", "Encounter", "EpisodicMemory", "grip_force"]
 

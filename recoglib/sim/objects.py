@@ -381,10 +381,14 @@ class ObjectSpec:
                 raise SpecFieldError("mesh", f"mesh must be None for a {self.shape!r} object, got {self.mesh!r}")
             arity = _SIZE_ARITY[self.shape]
             what = {"box": "(x, y, z) full extents", "cylinder": "(radius, height)", "sphere": "(radius,)"}[self.shape]
+            try:
+                ndim = np.ndim(self.size)
+            except ValueError:  # a ragged nesting
+                ndim = -1
             if (
                 self.size is None
                 or isinstance(self.size, (str, bytes))
-                or np.ndim(self.size) != 1
+                or ndim != 1
                 or len(self.size) != arity
                 or any(isinstance(s, (bool, np.bool_, str, bytes)) for s in self.size)
             ):
@@ -393,7 +397,9 @@ class ObjectSpec:
                 size = tuple(float(s) for s in self.size)
             except (TypeError, ValueError) as exc:
                 raise SpecFieldError("size", f"size of a {self.shape} must be numbers, got {self.size!r}") from exc
-            if not all(math.isfinite(s) and s > 0 for s in size):
+            if not all(math.isfinite(s) for s in size):
+                raise SpecFieldError("size", f"size of a {self.shape} must be finite numbers (m), got {size}")
+            if not all(s > 0 for s in size):
                 raise SpecFieldError("size", f"{self.shape} dimensions must be positive, got {size}")
             object.__setattr__(self, "size", size)
         _check_plausible(self)

@@ -115,6 +115,8 @@ VIEWER_MARGIN = 1.1
 
 def _check_weigh_timing(lift: float, settle: float, window: float, max_settle: float, dt: float) -> None:
     """ValueError for a lift, settling time or window :meth:`Rig.grasp_lift_weigh` cannot use."""
+    for name, v in (("lift", lift), ("settle", settle), ("window", window), ("max_settle", max_settle)):
+        real(name, v, unit="m" if name == "lift" else "s")
     if not (np.isfinite(lift) and 0.02 <= lift <= 0.3):
         raise ValueError(f"lift must be between 0.02 and 0.3 m, got {float(lift)}")
     if not (np.isfinite(settle) and settle >= 0) or not (np.isfinite(window) and window >= 2 * dt):
@@ -139,14 +141,8 @@ def viewpoint_pose(
     straight down or up) "image up" is the world +x direction (away from the robot).
     """
     t = as_point(target, "target")
-    for name, v in (
-        ("azimuth_deg", azimuth_deg),
-        ("elevation_deg", elevation_deg),
-        ("distance", distance),
-        ("roll_deg", roll_deg),
-    ):
-        if not np.isfinite(v):
-            raise ValueError(f"{name} must be finite, got {v!r}")
+    azimuth_deg, roll_deg = real("azimuth_deg", azimuth_deg, unit="deg"), real("roll_deg", roll_deg, unit="deg")
+    elevation_deg, distance = real("elevation_deg", elevation_deg, unit="deg"), real("distance", distance, unit="m")
     if distance <= 0:
         raise ValueError(f"distance must be positive, got {distance}")
     if not -90.0 <= elevation_deg <= 90.0:
