@@ -102,7 +102,7 @@ def number(name: str, value: Any) -> float:
     A value of another type raises :class:`ArgumentTypeError` (a ``TypeError`` and a ``ValueError``).
     """
     if not _is_real(value):
-        raise ArgumentTypeError(f"{name} must be a real number, got {described(value)}")
+        raise ArgumentTypeError(f"{name} must be a number, got {described(value)}")
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {v}")
