@@ -417,13 +417,16 @@ class Rig:
         return self.scene.table_spec.top_z
 
     # ------------------------------------------------------------------ objects
-    def add_object(self, spec, xy, yaw: float = 0.0, seed: int | None = None) -> SceneObject:
+    def add_object(
+        self, spec, xy, yaw: float = 0.0, seed: int | None = None, *, check_penetration: bool = True
+    ) -> SceneObject:
         """Place the object ``spec`` (an :class:`~recoglib.sim.objects.ObjectSpec`) upright on the table at ``xy``.
 
         ``xy`` (m, world frame) must lie on the table top, ``yaw`` (rad) turns the object about the
         vertical. An object that would reach more than :data:`PENETRATION_TOLERANCE` into an
         object already placed (or into the table) raises ValueError naming both and the depth;
-        touching is allowed.
+        touching is allowed. ``check_penetration=False`` skips that check (the simulation then
+        pushes the bodies apart as it runs): only for reproducing a stored layout that overlaps.
         """
         from recoglib.sim import objects as _objects
 
@@ -443,11 +446,12 @@ class Rig:
             self.client, spec, self.table.top_z, tuple(xy_arr), yaw=float(yaw), seed=self.seed if seed is None else seed
         )
         name = getattr(spec, "name", f"body{body}")
-        try:
-            self._check_no_penetration(body, name)
-        except ValueError:
-            p.removeBody(body, physicsClientId=self.client)
-            raise
+        if check_penetration:
+            try:
+                self._check_no_penetration(body, name)
+            except ValueError:
+                p.removeBody(body, physicsClientId=self.client)
+                raise
         return self._register(body, spec, name, yaw)
 
     def _check_no_penetration(self, body: int, name: str) -> None:

@@ -108,7 +108,9 @@ def task_scene(seed: int, params: SceneParams = SceneParams()) -> Scene:
     models = tuple(grasp_model(c, int(k), params.factor) for c, k in zip(cats, shapes))
     with Rig() as rig:
         for m, xy in zip(models, cells):
-            rig.add_object(m.spec, xy)
+            # the cells are closer than two long objects: a screwdriver may stand up to 2 cm inside its
+            # neighbour, which the simulation pushes out (issue 20); kept as it is for the stored results
+            rig.add_object(m.spec, xy, check_penetration=False)
         rig.settle(0.3)
         az, el, dist = params.view
         cap = rig.free_camera_capture((*params.target, rig.table_top_z), az, el, dist, seed=seed, right=False)
