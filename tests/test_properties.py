@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -283,6 +283,7 @@ def memory():
 
 @FEW
 @given(scalars)
+@example(0.35)
 def test_remember_weight(memory, w):
     refused_or_valid("weight", lambda: memory.remember("mug", [1.0, 2.0], (0.6, 0.0), w), lambda r: isinstance(r, int))
 
@@ -315,6 +316,7 @@ def rig():
 
 @settings(max_examples=12, deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
 @given(scalars)
+@example(0.3)
 def test_hang_mass(rig, m):
     def valid(result):
         wrench, g = result
@@ -325,6 +327,7 @@ def test_hang_mass(rig, m):
 
 @FEW
 @given(scalars)
+@example(0.5)
 def test_add_object_yaw(rig, yaw):
     box = ObjectSpec("box", "box", (0.06, 0.08, 0.1), mass=0.4)
 
