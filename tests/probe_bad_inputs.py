@@ -87,6 +87,7 @@ def cases(rig: Rig, closed: Rig, tmp: Path):
         add(f"Rig.add_object(xy={v!r})", "xy", lambda v=v: rig.add_object(box, v))
     for dy in (0.0, 0.02, 0.05):
         add(f"Rig.add_object: a box {dy} m from another", ("box", "mm into"), lambda dy=dy: _overlap(rig, box, dy))
+    add("grasp_lift_weigh of a box glued to another", "second_body_lifted", lambda: _glued(rig))
     add("Rig.capture() after close()", "Rig is closed", lambda: closed.capture())
     add("Rig.hang_mass() after close()", "Rig is closed", lambda: closed.hang_mass(0.3))
     add("Rig.add_object() after close()", "Rig is closed", lambda: closed.add_object(box, (0.62, 0.0)))
@@ -249,6 +250,23 @@ def _overlap(rig: Rig, spec: ObjectSpec, dy: float):
     rig.add_object(ObjectSpec("box_b", "box", (0.06, 0.08, 0.1), mass=0.4), (0.62, dy))
 
 
+def _glued(rig: Rig):
+    """Weigh a 0.4 kg box glued to a 0.3 kg one: the result must carry ``second_body_lifted``."""
+    import pybullet as p
+
+    rig.reset()
+    a = rig.add_object(ObjectSpec("box_a", "box", (0.05, 0.08, 0.1), mass=0.4), (0.62, 0.0))
+    b = rig.add_object(ObjectSpec("box_b", "box", (0.05, 0.05, 0.05), mass=0.3), (0.62, 0.07))
+    cid = p.createConstraint(
+        a.body, -1, b.body, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0.07, -0.025), (0, 0, 0), physicsClientId=rig.client
+    )
+    try:
+        return rig.grasp_lift_weigh(a)
+    finally:
+        p.removeConstraint(cid, physicsClientId=rig.client)
+        rig.reset()
+
+
 def _open_mesh_spec(tmp: Path, n_missing: int):
     path = tmp / f"open_{n_missing}.obj"
     _cube(n_missing).to_obj(path)
@@ -267,6 +285,9 @@ def classify(names, fn) -> tuple[str, str]:
         return "unhelpful", f"{type(exc).__name__}: {message}"
     except Exception as exc:  # noqa: BLE001 -- what the probe counts
         return "unhelpful", f"{type(exc).__name__}: {exc}"
+    failure = getattr(result, "failure", None)
+    if failure is not None and failure.code in names:  # a registered failure code is the clear answer
+        return "clear", f"failure {failure.code}: {failure.message}"
     return "silent", f"returned {type(result).__name__}"
 
 
