@@ -62,7 +62,12 @@ class SceneParams:
 
 
 def scene_layout(objects: list[CueObject], seed: int, params: SceneParams = SceneParams()):
-    """``[(object, (x, y), yaw_rad), ...]``: 10-15 of ``objects`` placed without overlap (seeded)."""
+    """``[(object, (x, y), yaw_rad), ...]``: 10-15 of ``objects`` placed without overlap (seeded).
+
+    The footprint circles are centred on the objects' frames, not on their footprints, so an
+    off-centre object (a tube, a root vegetable) may stand a centimetre inside its neighbour (5 of
+    the first 30 seeds); the scenes are placed with ``check_penetration=False`` and kept so for the
+    stored results (issue 20)."""
     g = rng(seed)
     n = int(g.integers(params.n_objects[0], params.n_objects[1] + 1))
     order = g.permutation(len(objects))
@@ -113,7 +118,7 @@ def render_scene(layout, seed: int, params: SceneParams = SceneParams()):
     from recoglib.sim import Rig
 
     with Rig(camera=_scene_camera(params, seed), background="lab") as rig:
-        bodies = {rig.add_object(o.spec, xy, yaw=yaw).body: o for o, xy, yaw in layout}
+        bodies = {rig.add_object(o.spec, xy, yaw=yaw, check_penetration=False).body: o for o, xy, yaw in layout}
         image = _capture(rig, params, seed)
     return image, bodies
 
@@ -213,7 +218,7 @@ def fixated_scene(layout, models, method, seed: int, params: SceneParams = Scene
     fov_half = np.arctan(0.5 * views.image_height / close_cam.intrinsics.fy)
     out = []
     with Rig(camera=_scene_camera(params, seed), background="lab") as rig:
-        bodies = {rig.add_object(o.spec, xy, yaw=yaw).body: o for o, xy, yaw in layout}
+        bodies = {rig.add_object(o.spec, xy, yaw=yaw, check_penetration=False).body: o for o, xy, yaw in layout}
         overview = _capture(rig, params, seed)
         seg = segment_tabletop(overview, params.tabletop, seed=seed)
         rig.camera = close_cam
