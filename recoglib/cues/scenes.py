@@ -66,8 +66,8 @@ def scene_layout(objects: list[CueObject], seed: int, params: SceneParams = Scen
 
     The footprint circles are centred on the objects' frames, not on their footprints, so an
     off-centre object (a tube, a root vegetable) may stand a centimetre inside its neighbour (5 of
-    the first 30 seeds); the scenes are placed with ``check_penetration=False`` and kept so for the
-    stored results (issue 20)."""
+    30 seeds drawn from the whole catalogue); the scenes are placed with ``check_penetration=False``
+    and kept so for the stored results (issue 20)."""
     g = rng(seed)
     n = int(g.integers(params.n_objects[0], params.n_objects[1] + 1))
     order = g.permutation(len(objects))

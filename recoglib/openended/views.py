@@ -317,7 +317,11 @@ def _capture(rig, plan: ScenePlan, catalogue: dict, seed: int):
     from recoglib.tabletop import NoTableError, score_segmentation, segment_tabletop
 
     z = rig.table_top_z
-    placed = [(o, rig.add_object(catalogue[o.name]["spec"], o.xy, yaw=o.yaw)) for o in plan.objects]
+    # the plans' places let a plate or an unknown stand up to 11 mm inside a neighbour in 10 of the
+    # 160 scenes of the two data sets (issue 20); kept as they are for the stored results
+    placed = [
+        (o, rig.add_object(catalogue[o.name]["spec"], o.xy, yaw=o.yaw, check_penetration=False)) for o in plan.objects
+    ]
     rig.settle(0.5)
     try:
         vp = rig.look_at(
