@@ -12,6 +12,7 @@ from recoglib.sim import generators as G
 from recoglib.sim import mesh as ME
 from recoglib.sim import polygons as P
 from recoglib.sim import shapes as S
+from recoglib.sim.objects import ObjectSpec
 
 
 def rel(a, b):
@@ -331,3 +332,19 @@ def test_bad_input_raises_with_values():
         G.bumpy_sphere(0.05, 0.03, 5)
     with pytest.raises(ValueError, match="mass must be positive"):
         G.box_mesh((1, 1, 1)).inertia(0.0)
+
+
+def test_an_open_mesh_has_no_volume_mass_or_inertia(tmp_path):
+    closed = G.box_mesh((0.06, 0.06, 0.06))
+    assert closed.boundary_edges == 0
+    holed = ME.Mesh(closed.vertices, closed.faces[:-2])
+    assert holed.boundary_edges > 0
+    with pytest.raises(ValueError, match=r"not a closed surface: \d+ boundary edges"):
+        holed.inertia(0.3)
+    with pytest.raises(ValueError, match="boundary edges"):
+        _ = holed.centroid
+    path = holed.to_obj(tmp_path / "holed.obj")
+    with pytest.raises(ValueError, match=r"holed\.obj is not a closed surface"):
+        ME.read_mesh_file(path)
+    with pytest.raises(ValueError, match="boundary edges"):
+        ObjectSpec.from_mesh_file(path, mass=0.3)

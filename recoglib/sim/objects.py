@@ -376,7 +376,8 @@ class ObjectSpec:
             if not isinstance(self.mesh, MeshSpec):
                 raise SpecFieldError("mesh", f"a mesh object needs a MeshSpec, got {self.mesh!r}")
             try:
-                self.mesh.resolve()  # surfaces bad generator parameters now
+                # surfaces bad generator parameters now, and an open surface (no volume or inertia)
+                self.mesh.resolve().require_closed(f"the mesh of {self.name!r}")
             except ValueError as exc:
                 raise SpecFieldError("mesh", str(exc)) from exc
         else:
@@ -384,18 +385,25 @@ class ObjectSpec:
                 raise SpecFieldError("mesh", f"mesh must be None for a {self.shape!r} object, got {self.mesh!r}")
             arity = _SIZE_ARITY[self.shape]
             what = {"box": "(x, y, z) full extents", "cylinder": "(radius, height)", "sphere": "(radius,)"}[self.shape]
+            try:
+                ndim = np.ndim(self.size)
+            except ValueError:  # a ragged nesting
+                ndim = -1
             if (
                 self.size is None
                 or isinstance(self.size, (str, bytes))
-                or np.ndim(self.size) != 1
+                or ndim != 1
                 or len(self.size) != arity
+                or any(isinstance(s, (bool, np.bool_, str, bytes)) for s in self.size)
             ):
                 raise SpecFieldError("size", f"size of a {self.shape} must be {what}, got {self.size!r}")
             try:
                 size = tuple(float(s) for s in self.size)
             except (TypeError, ValueError) as exc:
                 raise SpecFieldError("size", f"size of a {self.shape} must be numbers, got {self.size!r}") from exc
-            if not all(math.isfinite(s) and s > 0 for s in size):
+            if not all(math.isfinite(s) for s in size):
+                raise SpecFieldError("size", f"size of a {self.shape} must be finite numbers (m), got {size}")
+            if not all(s > 0 for s in size):
                 raise SpecFieldError("size", f"{self.shape} dimensions must be positive, got {size}")
             object.__setattr__(self, "size", size)
         _check_plausible(self)
