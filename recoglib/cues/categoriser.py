@@ -106,6 +106,22 @@ class CandidateCategory:
         return self.label == UNKNOWN
 
 
+def _row_roles(role, y, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's role (``"all"`` for every row when ``role`` is None) and whether its category is
+    :data:`~recoglib.evaluation.UNKNOWN`; ValueError for a role not in :data:`ROLES`, a length that
+    is not one per row, or an unknown row that is not a ``"val_integration"`` row."""
+    roles = np.full(n, "all", dtype=object) if role is None else np.asarray(role, dtype=object)
+    if roles.shape != (n,):
+        raise ValueError(f"role must name one role per row of X ({n}), got shape {roles.shape}")
+    bad = sorted(set(roles.tolist()) - set(ROLES) - ({"all"} if role is None else set()))
+    if bad:
+        raise ValueError(f"roles must be among {ROLES}, got {bad}")
+    unknown = np.array([str(v) == UNKNOWN for v in y])
+    if (unknown & (roles != "val_integration") & (roles != "all")).any() or (role is None and unknown.any()):
+        raise ValueError(f"{UNKNOWN!r} rows (categories never taught) can only be 'val_integration' rows")
+    return roles, unknown
+
+
 class CueCategoriser(ClassifierMixin, BaseEstimator):
     """Integrated 2D-3D categoriser: single-cue chi-square SVMs (eq. 1's evidences) fused by eq. 2,
     with a reject option (module docstring).
@@ -185,16 +201,7 @@ class CueCategoriser(ClassifierMixin, BaseEstimator):
             raise ValueError(
                 f"threshold must be a finite number >= 0 (a log-support margin), got {float(self.threshold)}"
             )
-        n = len(X)
-        roles = np.full(n, "all", dtype=object) if role is None else np.asarray(role, dtype=object)
-        if roles.shape != (n,):
-            raise ValueError(f"role must name one role per row of X ({n}), got shape {roles.shape}")
-        bad = sorted(set(roles.tolist()) - set(ROLES) - ({"all"} if role is None else set()))
-        if bad:
-            raise ValueError(f"roles must be among {ROLES}, got {bad}")
-        unknown = np.array([str(v) == UNKNOWN for v in y])
-        if (unknown & (roles != "val_integration") & (roles != "all")).any() or (role is None and unknown.any()):
-            raise ValueError(f"{UNKNOWN!r} rows (categories never taught) can only be 'val_integration' rows")
+        roles, unknown = _row_roles(role, y, len(X))
 
         def rows(name):
             sel = ((roles == name) | (roles == "all")) & ~unknown

@@ -187,20 +187,25 @@ class Mesh:
             raise ValueError(f"mesh face indices must lie in [0, {len(v) - 1}], got range [{f.min()}, {f.max()}]")
         object.__setattr__(self, "vertices", _readonly(v))
         object.__setattr__(self, "faces", _readonly(f))
+        self._check_attributes(len(v), len(f))
+
+    def _check_attributes(self, n_vertices: int, n_faces: int) -> None:
+        """The optional per-vertex (uv, normals), per-face (parts) and collision (hulls) arrays:
+        shapes and finiteness checked, stored read-only."""
         if self.uv is not None:
             uv = np.asarray(self.uv, dtype=np.float64)
-            if uv.shape != (len(v), 2) or not np.all(np.isfinite(uv)):
-                raise ValueError(f"mesh uv must be a finite ({len(v)}, 2) array, got shape {uv.shape}")
+            if uv.shape != (n_vertices, 2) or not np.all(np.isfinite(uv)):
+                raise ValueError(f"mesh uv must be a finite ({n_vertices}, 2) array, got shape {uv.shape}")
             object.__setattr__(self, "uv", _readonly(uv))
         if self.normals is not None:
             n = np.asarray(self.normals, dtype=np.float64)
-            if n.shape != (len(v), 3) or not np.all(np.isfinite(n)):
-                raise ValueError(f"mesh normals must be a finite ({len(v)}, 3) array, got shape {n.shape}")
+            if n.shape != (n_vertices, 3) or not np.all(np.isfinite(n)):
+                raise ValueError(f"mesh normals must be a finite ({n_vertices}, 3) array, got shape {n.shape}")
             object.__setattr__(self, "normals", _readonly(_normalize_rows(n)))
         if self.parts is not None:
             p = np.asarray(self.parts)
-            if p.shape != (len(f),) or not np.issubdtype(p.dtype, np.integer) or p.min() < 0:
-                raise ValueError(f"mesh parts must be ({len(f)},) non-negative ints, got shape {p.shape}")
+            if p.shape != (n_faces,) or not np.issubdtype(p.dtype, np.integer) or p.min() < 0:
+                raise ValueError(f"mesh parts must be ({n_faces},) non-negative ints, got shape {p.shape}")
             object.__setattr__(self, "parts", _readonly(p.astype(np.int64)))
         if self.hulls is not None:
             hulls = []

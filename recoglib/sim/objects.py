@@ -369,44 +369,63 @@ class ObjectSpec:
         if self.shape not in SHAPES:
             raise SpecFieldError("shape", f"shape must be one of {list(SHAPES)}, got {self.shape!r}")
         if self.shape == "mesh":
-            if self.size is not None:
-                raise SpecFieldError(
-                    "size", f"size must be None for a mesh object (its size comes from the mesh), got {self.size!r}"
-                )
-            if not isinstance(self.mesh, MeshSpec):
-                raise SpecFieldError("mesh", f"a mesh object needs a MeshSpec, got {self.mesh!r}")
-            try:
-                # surfaces bad generator parameters now, and an open surface (no volume or inertia)
-                self.mesh.resolve().require_closed(f"the mesh of {self.name!r}")
-            except ValueError as exc:
-                raise SpecFieldError("mesh", str(exc)) from exc
+            self._check_mesh()
         else:
-            if self.mesh is not None:
-                raise SpecFieldError("mesh", f"mesh must be None for a {self.shape!r} object, got {self.mesh!r}")
-            arity = _SIZE_ARITY[self.shape]
-            what = {"box": "(x, y, z) full extents", "cylinder": "(radius, height)", "sphere": "(radius,)"}[self.shape]
-            try:
-                ndim = np.ndim(self.size)
-            except ValueError:  # a ragged nesting
-                ndim = -1
-            if (
-                self.size is None
-                or isinstance(self.size, (str, bytes))
-                or ndim != 1
-                or len(self.size) != arity
-                or any(isinstance(s, (bool, np.bool_, str, bytes)) for s in self.size)
-            ):
-                raise SpecFieldError("size", f"size of a {self.shape} must be {what}, got {self.size!r}")
-            try:
-                size = tuple(float(s) for s in self.size)
-            except (TypeError, ValueError) as exc:
-                raise SpecFieldError("size", f"size of a {self.shape} must be numbers, got {self.size!r}") from exc
-            if not all(math.isfinite(s) for s in size):
-                raise SpecFieldError("size", f"size of a {self.shape} must be finite numbers (m), got {size}")
-            if not all(s > 0 for s in size):
-                raise SpecFieldError("size", f"{self.shape} dimensions must be positive, got {size}")
-            object.__setattr__(self, "size", size)
+            self._check_primitive_size()
         _check_plausible(self)
+        self._check_color()
+        self._check_physics()
+        if self.texture is not None and not isinstance(self.texture, TextureSpec):
+            raise SpecFieldError("texture", f"texture must be a TextureSpec or None, got {self.texture!r}")
+        for label in ("category", "material"):
+            value = getattr(self, label)
+            if value is not None and (not isinstance(value, str) or not value):
+                raise SpecFieldError(label, f"{label} must be a non-empty string or None, got {value!r}")
+
+    def _check_mesh(self) -> None:
+        """A mesh object: no size, a MeshSpec whose generator runs and whose surface is closed."""
+        if self.size is not None:
+            raise SpecFieldError(
+                "size", f"size must be None for a mesh object (its size comes from the mesh), got {self.size!r}"
+            )
+        if not isinstance(self.mesh, MeshSpec):
+            raise SpecFieldError("mesh", f"a mesh object needs a MeshSpec, got {self.mesh!r}")
+        try:
+            # surfaces bad generator parameters now, and an open surface (no volume or inertia)
+            self.mesh.resolve().require_closed(f"the mesh of {self.name!r}")
+        except ValueError as exc:
+            raise SpecFieldError("mesh", str(exc)) from exc
+
+    def _check_primitive_size(self) -> None:
+        """A primitive: no mesh, and its size the right number of finite positive metres (stored as floats)."""
+        if self.mesh is not None:
+            raise SpecFieldError("mesh", f"mesh must be None for a {self.shape!r} object, got {self.mesh!r}")
+        arity = _SIZE_ARITY[self.shape]
+        what = {"box": "(x, y, z) full extents", "cylinder": "(radius, height)", "sphere": "(radius,)"}[self.shape]
+        try:
+            ndim = np.ndim(self.size)
+        except ValueError:  # a ragged nesting
+            ndim = -1
+        if (
+            self.size is None
+            or isinstance(self.size, (str, bytes))
+            or ndim != 1
+            or len(self.size) != arity
+            or any(isinstance(s, (bool, np.bool_, str, bytes)) for s in self.size)
+        ):
+            raise SpecFieldError("size", f"size of a {self.shape} must be {what}, got {self.size!r}")
+        try:
+            size = tuple(float(s) for s in self.size)
+        except (TypeError, ValueError) as exc:
+            raise SpecFieldError("size", f"size of a {self.shape} must be numbers, got {self.size!r}") from exc
+        if not all(math.isfinite(s) for s in size):
+            raise SpecFieldError("size", f"size of a {self.shape} must be finite numbers (m), got {size}")
+        if not all(s > 0 for s in size):
+            raise SpecFieldError("size", f"{self.shape} dimensions must be positive, got {size}")
+        object.__setattr__(self, "size", size)
+
+    def _check_color(self) -> None:
+        """RGBA (or RGB, made opaque) floats in [0, 1]."""
         try:
             col = tuple(float(c) for c in self.color)
         except (TypeError, ValueError) as exc:
@@ -416,6 +435,9 @@ class ObjectSpec:
         if len(col) != 4 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in col):
             raise SpecFieldError("color", f"color must be RGBA floats in [0, 1], got {self.color!r}")
         object.__setattr__(self, "color", col)
+
+    def _check_physics(self) -> None:
+        """Mass, density, the three frictions and the restitution, stored as plain floats."""
         if self.mass is not None:
             object.__setattr__(self, "mass", _positive_float("mass", self.mass))
         object.__setattr__(self, "density", _positive_float("density", self.density))
@@ -427,12 +449,6 @@ class ObjectSpec:
         if rest > 1:
             raise SpecFieldError("restitution", f"restitution must be in [0, 1], got {self.restitution!r}")
         object.__setattr__(self, "restitution", rest)
-        if self.texture is not None and not isinstance(self.texture, TextureSpec):
-            raise SpecFieldError("texture", f"texture must be a TextureSpec or None, got {self.texture!r}")
-        for label in ("category", "material"):
-            value = getattr(self, label)
-            if value is not None and (not isinstance(value, str) or not value):
-                raise SpecFieldError(label, f"{label} must be a non-empty string or None, got {value!r}")
 
     # -- geometry ----------------------------------------------------------------------------
 
@@ -781,6 +797,43 @@ _FIELDS = {f.name for f in fields(ObjectSpec)} - {"name"}
 OBJECT_FIELDS = frozenset(_FIELDS | {"name"})
 
 
+def _mesh_from_dict(name: str, m, base_dir, allow_outside: bool) -> MeshSpec:
+    """The :class:`MeshSpec` of a catalogue entry's ``mesh`` table (:func:`spec_from_dict`): a mesh
+    file (``file``, ``scale``) resolved inside ``base_dir``, or a generator (``generator``,
+    ``params``, ``seed``), whose ``file`` generator's ``path`` is confined the same way."""
+    if isinstance(m, Mapping) and "file" in m:
+        extra = set(m) - {"file", "scale"}
+        if extra:
+            raise ValueError(
+                f"object {name!r}: field 'mesh' has unknown key(s) {sorted(extra)}; a mesh file takes "
+                "'file' and 'scale'"
+            )
+        if not isinstance(m["file"], str):
+            raise ValueError(f"object {name!r}: field 'mesh': 'file' must be a path string, got {m['file']!r}")
+        path = inside(base_dir or ".", m["file"], what=f"object {name!r}: mesh file", allow_outside=allow_outside)
+        try:
+            return MeshSpec("file", {"path": str(path), "scale": float(m.get("scale", 1.0))})
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"object {name!r}: field 'mesh': {exc}") from exc
+    if not isinstance(m, Mapping) or "generator" not in m:
+        raise ValueError(
+            f"object {name!r}: field 'mesh' must be a table with 'generator' (and 'params', 'seed') "
+            "or with 'file' (and 'scale')"
+        )
+    extra = set(m) - {"generator", "params", "seed"}
+    if extra:
+        raise ValueError(f"object {name!r}: field 'mesh' has unknown key(s) {sorted(extra)}")
+    params = m.get("params", {})
+    if m["generator"] == "file" and isinstance(params, Mapping) and isinstance(params.get("path"), str):
+        where = f"object {name!r}: mesh file"  # the same confinement as for mesh = {file = ...}
+        path = inside(base_dir or ".", params["path"], what=where, allow_outside=allow_outside)
+        params = {**params, "path": str(path)}
+    try:
+        return MeshSpec(m["generator"], params, m.get("seed", 0))
+    except ValueError as exc:
+        raise ValueError(f"object {name!r}: field 'mesh': {exc}") from exc
+
+
 def spec_from_dict(
     name: str, entry: Mapping[str, Any], base_dir: str | Path | None = None, allow_outside: bool = False
 ) -> ObjectSpec:
@@ -801,40 +854,8 @@ def spec_from_dict(
     if "shape" not in entry:
         raise ValueError(f"object {name!r}: field 'shape' is missing (one of {list(SHAPES)})")
     kw: dict[str, Any] = {k: v for k, v in entry.items() if k != "name"}
-    if "mesh" in kw and isinstance(kw["mesh"], Mapping) and "file" in kw["mesh"]:
-        m = kw["mesh"]
-        extra = set(m) - {"file", "scale"}
-        if extra:
-            raise ValueError(
-                f"object {name!r}: field 'mesh' has unknown key(s) {sorted(extra)}; a mesh file takes "
-                "'file' and 'scale'"
-            )
-        if not isinstance(m["file"], str):
-            raise ValueError(f"object {name!r}: field 'mesh': 'file' must be a path string, got {m['file']!r}")
-        path = inside(base_dir or ".", m["file"], what=f"object {name!r}: mesh file", allow_outside=allow_outside)
-        try:
-            kw["mesh"] = MeshSpec("file", {"path": str(path), "scale": float(m.get("scale", 1.0))})
-        except (ValueError, TypeError) as exc:
-            raise ValueError(f"object {name!r}: field 'mesh': {exc}") from exc
-    elif "mesh" in kw:
-        m = kw["mesh"]
-        if not isinstance(m, Mapping) or "generator" not in m:
-            raise ValueError(
-                f"object {name!r}: field 'mesh' must be a table with 'generator' (and 'params', 'seed') "
-                "or with 'file' (and 'scale')"
-            )
-        extra = set(m) - {"generator", "params", "seed"}
-        if extra:
-            raise ValueError(f"object {name!r}: field 'mesh' has unknown key(s) {sorted(extra)}")
-        params = m.get("params", {})
-        if m["generator"] == "file" and isinstance(params, Mapping) and isinstance(params.get("path"), str):
-            where = f"object {name!r}: mesh file"  # the same confinement as for mesh = {file = ...}
-            path = inside(base_dir or ".", params["path"], what=where, allow_outside=allow_outside)
-            params = {**params, "path": str(path)}
-        try:
-            kw["mesh"] = MeshSpec(m["generator"], params, m.get("seed", 0))
-        except ValueError as exc:
-            raise ValueError(f"object {name!r}: field 'mesh': {exc}") from exc
+    if "mesh" in kw:
+        kw["mesh"] = _mesh_from_dict(name, kw["mesh"], base_dir, allow_outside)
     if "texture" in kw:
         try:
             kw["texture"] = TextureSpec.from_dict(kw["texture"])
