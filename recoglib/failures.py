@@ -149,7 +149,7 @@ class Failure:
         return FAILURE_CODES[self.code][1]
 
     def error(self) -> MeasurementError:
-        """This failure as an exception to raise."""
+        """The failure as an exception to raise."""
         return MeasurementError(self.code, self.message, **dict(self.details))
 
     def __str__(self) -> str:

@@ -444,7 +444,7 @@ class Lighting:
         return d / np.linalg.norm(d)
 
     def fixed_for(self, T_world_cam: np.ndarray) -> Lighting:
-        """This light with its direction resolved for ``T_world_cam`` (one light for a stereo pair)."""
+        """The light with its direction resolved for ``T_world_cam`` (one light for a stereo pair)."""
         return Lighting(
             tuple(self.world_direction(T_world_cam)),
             self.colour,
