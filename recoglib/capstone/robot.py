@@ -12,13 +12,11 @@ sources built, trained once.
   the silhouettes of the categoriser's training objects of the three primitive shapes (ball:
   sphere, box: box, toilet roll: cylinder), each seen from the two look poses of the capstone's
   camera (the simulator's mask gives the silhouette, as the black background does in chapter 2);
-- the task network of chapter 9 (:mod:`recoglib.tasknet`): discretiser and parameters fitted on
-  the stored grasp database ``data/results/tasknet_grasps.csv``, on the hand-drawn structure
-  (:data:`recoglib.tasknet.network.EXPERT_EDGES`: task -> category, grasp position and approach;
-  category -> position; approach -> position). This is not the network chapter 9 selects
-  (:func:`recoglib.tasknet.select_network`: hill climbing with the links of
-  :data:`recoglib.tasknet.network.GRASP_QUESTION_EDGES` kept), and it lacks the category ->
-  approach link of those.
+- the task network of chapter 9 (:mod:`recoglib.tasknet`), the one that chapter selects
+  (:func:`recoglib.tasknet.selected_network`: the structure of
+  :data:`recoglib.tasknet.SELECTED_STRUCTURE`, hill climbing with BDeu and the links of
+  :data:`recoglib.tasknet.network.GRASP_QUESTION_EDGES` kept), discretiser, structure and
+  parameters learnt on the stored grasp database ``data/results/tasknet_grasps.csv``.
 """
 
 from __future__ import annotations
@@ -105,7 +103,7 @@ def _scene_validation(categoriser: CueCategoriser, params: SceneParams) -> tuple
 def robot_knowledge(params: SceneParams | None = None) -> RobotKnowledge:
     """Train (or load from the caches) everything the robot knows (module docstring)."""
     params = params or SceneParams()
-    from recoglib.tasknet import EXPERT_EDGES, cases, fit_discretiser, fit_network, load_grasps
+    from recoglib.tasknet import cases, load_grasps, selected_network
 
     roles = training_objects(params)
     categoriser = fit_categoriser(roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
@@ -115,6 +113,5 @@ def robot_knowledge(params: SceneParams | None = None) -> RobotKnowledge:
     v4 = CurvednessClassifier().fit(X, y)
     grasps, _ = load_grasps()
     db = cases(grasps)
-    disc = fit_discretiser(db, seed=0)
-    net = fit_network(EXPERT_EDGES, disc.transform(db), disc.state_names)
+    net, disc = selected_network(db, seed=0)
     return RobotKnowledge(categoriser, v4, net, disc, grasps)

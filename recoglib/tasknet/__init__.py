@@ -71,6 +71,7 @@ from .models import (
 from .network import (
     EXPERT_EDGES,
     GRASP_QUESTION_EDGES,
+    SELECTED_STRUCTURE,
     STRUCTURE_METHODS,
     NetworkChoice,
     TaskNetwork,
@@ -78,6 +79,7 @@ from .network import (
     learn_structure,
     log_likelihood,
     select_network,
+    selected_network,
     structure_score,
 )
 from .scenes import (
@@ -131,6 +133,7 @@ __all__ = [
     "SHAPES_PER_CATEGORY",
     "SIZE_FACTORS",
     "STATES",
+    "SELECTED_STRUCTURE",
     "STRUCTURE_METHODS",
     "Scene",
     "SceneParams",
@@ -171,6 +174,7 @@ __all__ = [
     "scene_confidences",
     "scene_trials",
     "select_network",
+    "selected_network",
     "size_confidence",
     "structure_score",
     "surface_samples",

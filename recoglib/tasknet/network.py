@@ -38,6 +38,7 @@ with warnings.catch_warnings():
 __all__ = [
     "EXPERT_EDGES",
     "GRASP_QUESTION_EDGES",
+    "SELECTED_STRUCTURE",
     "STRUCTURE_METHODS",
     "NetworkChoice",
     "TaskNetwork",
@@ -45,6 +46,7 @@ __all__ = [
     "learn_structure",
     "log_likelihood",
     "select_network",
+    "selected_network",
     "structure_score",
 ]
 
@@ -196,6 +198,11 @@ STRUCTURE_METHODS: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
 }
 """The learnt candidate structures: name -> (score, edges the search must keep)."""
 
+SELECTED_STRUCTURE = "hill climbing, BDeu, grasp edges kept"
+"""The structure :func:`select_network` chooses on the grasp database (chapter 9 asserts it), so
+that other chapters can learn the same network without rerunning the comparison
+(:func:`selected_network`)."""
+
 
 @dataclass(frozen=True)
 class NetworkChoice:
@@ -256,3 +263,17 @@ def select_network(cases: pd.DataFrame, seed: int = 0, held_shape: int = 3, ess:
         edges = learn_structure(data, score, required=req)
     net = fit_network(edges, data, disc.state_names, ess)
     return NetworkChoice(disc, data, structures, comparison, chosen, edges, net)
+
+
+def selected_network(cases: pd.DataFrame, seed: int = 0, ess: float = 5.0) -> tuple[TaskNetwork, object]:
+    """Chapter 9's network without its comparison: the database ``cases`` discretised (k-means
+    seeded with ``seed``), the structure of :data:`SELECTED_STRUCTURE` learnt on all of them and
+    its tables fitted, exactly as :func:`select_network` does for its chosen candidate. Returns
+    ``(net, discretiser)``."""
+    from recoglib.tasknet.discretise import fit_discretiser
+
+    disc = fit_discretiser(cases, seed=seed)
+    data = disc.transform(cases)
+    score, required = STRUCTURE_METHODS[SELECTED_STRUCTURE]
+    edges = learn_structure(data, score, required=required)
+    return fit_network(edges, data, disc.state_names, ess), disc
