@@ -32,6 +32,76 @@ def test_confusion_table_and_accuracy():
     assert list(t.columns) == ["box", "cylinder", "unclassified"]
     assert t.loc["box", "unclassified"] == 1 and t.loc["cylinder", "box"] == 1
     assert E.accuracy(truth, answers) == pytest.approx(100 / 3)
+    assert list(E.confusion_table(truth, ["box", "box", "box"], labels=["box", "cylinder"], reject=False).columns) == [
+        "box",
+        "cylinder",
+    ]
+    pct = E.confusion_table(["a", "a", "b", "b"], ["a", "b", "b", "b"], labels=["a", "b"], reject=False, percent=True)
+    assert pct.loc["a"].tolist() == [50.0, 50.0] and pct.loc["b"].tolist() == [0.0, 100.0]
+    with pytest.raises(ValueError, match="reject=False"):
+        E.confusion_table(truth, answers, labels=["box", "cylinder"], reject=False)
+    with pytest.raises(ValueError, match="every true label and answer"):
+        E.confusion_table(truth, ["box", "box", "sphere"], labels=["box", "cylinder"])
+    with pytest.raises(ValueError, match="equal length"):
+        E.accuracy(["a"], ["a", "b"])
+
+
+def test_answer_rates_split_correct_wrong_rejected():
+    assert E.answer_rates(["a", "b", "c", "d"], ["a", "zzz", E.UNKNOWN, "d"]) == {"C": 50.0, "W": 25.0, "U": 25.0}
+    with pytest.raises(ValueError, match="equal non-empty"):
+        E.answer_rates([], [])
+
+
+def test_each_branch_of_algorithm_1():
+    U = E.UNKNOWN
+    cases = [
+        ((U, U), (0, 0, 0)),  # continue
+        (("mug", "mug"), (1, 0, 0)),  # TP
+        ((U, "mug"), (0, 1, 0)),  # FP
+        (("mug", U), (0, 0, 1)),  # FN
+        (("mug", "vase"), (0, 1, 1)),  # FP and FN
+    ]
+    for (tc, pc), counts in cases:
+        assert E.open_set_counts([tc], [pc]) == counts
+    tc, pc = zip(*[c[0] for c in cases], strict=True)
+    assert E.open_set_counts(list(tc) * 2, list(pc) * 2) == (2, 4, 4)
+    with pytest.raises(ValueError, match="equal length"):
+        E.open_set_counts(["a"], ["a", "b"])
+
+
+def test_precision_recall_f1_and_reject_scores():
+    p, r, f = E.precision_recall_f1(6, 2, 4)
+    assert (p, r) == (0.75, 0.6) and f == pytest.approx(2 * 0.75 * 0.6 / 1.35)
+    assert E.precision_recall_f1(0, 0, 0) == (0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="non-negative"):
+        E.precision_recall_f1(-1, 0, 0)
+    s = E.reject_scores(["a", "a", "b", E.UNKNOWN], ["a", E.UNKNOWN, "a", E.UNKNOWN])
+    assert (s["TP"], s["FP"], s["FN"], s["unknown answers"]) == (1, 1, 2, 2)
+    assert (s["precision"], s["recall"]) == (0.5, 1 / 3) and s["F1"] == pytest.approx(0.4)
+
+
+def test_class_scores_one_against_the_rest():
+    t = E.class_scores(["a", "a", "b", "b", E.UNKNOWN], ["a", "b", "b", E.UNKNOWN, "a"])
+    assert list(t.index) == ["a", "b"]
+    assert t.loc["a", ["TP", "FP", "FN", "support"]].tolist() == [1, 1, 1, 2]
+    assert t.loc["b", ["TP", "FP", "FN"]].tolist() == [1, 1, 1] and t.loc["b", "F1"] == pytest.approx(0.5)
+
+
+def test_threshold_rule_and_sweep():
+    nearest = np.array(["a", "b", "a"], dtype=object)
+    nd = np.array([0.5, 1.5, np.nan])
+    assert E.threshold_rule(nearest, nd, 1.0).tolist() == ["a", E.UNKNOWN, "a"]  # NaN: no scale, never unknown
+    assert E.threshold_rule(nearest, nd, 1.5).tolist() == ["a", "b", "a"]  # at most CT: the category
+    sweep = E.threshold_sweep(["a", "b", "b"], nearest, nd, [1.0, 2.0])
+    assert sweep.columns.tolist() == ["CT", "TP", "FP", "FN", "precision", "recall", "F1", "unknown answers"]
+    assert sweep[["TP", "FP", "FN", "unknown answers"]].to_numpy().tolist() == [[1, 1, 2, 1], [2, 1, 1, 0]]
+    for bad in (0.0, -1.0, np.inf, np.nan, "one"):
+        with pytest.raises(ValueError, match="classification threshold must be a positive number"):
+            E.threshold_rule(nearest, nd, bad)
+    with pytest.raises(ValueError, match="one shape"):
+        E.threshold_rule(nearest, nd[:2], 1.0)
+    with pytest.raises(ValueError, match="thresholds is empty"):
+        E.threshold_sweep(["a", "b", "b"], nearest, nd, [])
 
 
 def test_one_loader_with_chapter_fields(tmp_path):

@@ -1,38 +1,13 @@
-"""Algorithm 1 counting, precision/recall/F1, vectorised leave-one-out and the sweep (Kasaei et al. 2015, 6.1)."""
+"""Vectorised leave-one-out, unseen objects and the sweep (Kasaei et al. 2015, 6.1); Algorithm 1's counting
+and scores are recoglib.evaluation's (tests/test_evaluation_catalogue.py)."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from recoglib.openended import UNKNOWN, OpenEndedRecogniser, view_distance_matrix
-from recoglib.openended.evaluation import (
-    algorithm1_counts,
-    leave_one_out_predictions,
-    precision_recall_f1,
-    table_1,
-)
-
-
-def test_each_branch_of_algorithm_1():
-    cases = [
-        ((UNKNOWN, UNKNOWN), (0, 0, 0)),  # continue
-        (("mug", "mug"), (1, 0, 0)),  # TP
-        ((UNKNOWN, "mug"), (0, 1, 0)),  # FP
-        (("mug", UNKNOWN), (0, 0, 1)),  # FN
-        (("mug", "vase"), (0, 1, 1)),  # FP and FN
-    ]
-    for (tc, pc), counts in cases:
-        assert algorithm1_counts([tc], [pc]) == counts
-    tc, pc = zip(*[c[0] for c in cases], strict=True)
-    assert algorithm1_counts(list(tc) * 2, list(pc) * 2) == (2, 4, 4)
-
-
-def test_precision_recall_f1():
-    p, r, f = precision_recall_f1(6, 2, 4)
-    assert (p, r) == (0.75, 0.6) and f == pytest.approx(2 * 0.75 * 0.6 / 1.35)
-    assert precision_recall_f1(0, 0, 0) == (0.0, 0.0, 0.0)
-    with pytest.raises(ValueError, match="non-negative"):
-        precision_recall_f1(-1, 0, 0)
+from recoglib.evaluation import open_set_counts, reject_scores
+from recoglib.openended import UNKNOWN, OpenEndedRecogniser, holdout_predictions, holdout_scores, view_distance_matrix
+from recoglib.openended.evaluation import leave_one_out_predictions, table_1
 
 
 def _database(seed=0):
@@ -65,8 +40,24 @@ def test_far_unknowns_are_rejected_and_counted_right():
     views, labels = _database(0)
     pred = leave_one_out_predictions(view_distance_matrix(views), labels, 1.0)
     assert (pred[labels == UNKNOWN] == UNKNOWN).all()
-    tp, _fp, fn = algorithm1_counts(labels, pred)
+    tp, _fp, fn = open_set_counts(labels, pred)
     assert tp + fn == int((labels != UNKNOWN).sum())
+
+
+def test_holdout_scores_are_the_scores_of_the_holdout_predictions():
+    views, labels = _database(0)
+    known = labels != UNKNOWN
+    train = [v for v, k in zip(views, known) if k][::2]
+    train_labels = labels[known][::2]
+    memories = {"half": (train, train_labels), "all": ([v for v, k in zip(views, known) if k], labels[known])}
+    t = holdout_scores(memories, views, labels, (0.5, 1.0))
+    assert list(t.columns) == ["memory", "views in memory", "CT", "precision", "recall", "F1", "unknown answers"]
+    assert t["memory"].tolist() == ["half", "half", "all", "all"] and t["views in memory"].iloc[0] == len(train)
+    want = reject_scores(labels, holdout_predictions(train, train_labels, views, 1.0))
+    row = t.iloc[1]
+    assert (row.precision, row.recall, row.F1, row["unknown answers"]) == tuple(
+        want[k] for k in ("precision", "recall", "F1", "unknown answers")
+    )
 
 
 def test_table_1_averages_f1_per_parameter_value():
@@ -85,8 +76,6 @@ def test_table_1_averages_f1_per_parameter_value():
 
 
 def test_bad_inputs():
-    with pytest.raises(ValueError, match="one length"):
-        algorithm1_counts(["a"], ["a", "b"])
     with pytest.raises(ValueError, match="no categorised view"):
         leave_one_out_predictions(np.zeros((2, 2)), [UNKNOWN, UNKNOWN], 1.0)
     with pytest.raises(ValueError, match="must be 2 x 2"):

@@ -7,13 +7,11 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
+from recoglib.evaluation import open_set_counts, threshold_rule, threshold_sweep
 from recoglib.openended import (
     UNKNOWN,
-    algorithm1_counts,
-    ct_decisions,
     ct_explorer,
     ct_figure,
-    ct_scores,
     leave_one_out_nearest,
     leave_one_out_predictions,
     plot_ct_decisions,
@@ -34,17 +32,17 @@ def test_decisions_at_any_ct_equal_algorithm1_predictions(database):
     D, labels = database
     nearest, nd = leave_one_out_nearest(D, labels)
     for ct in (0.3, 0.75, 1.0, 2.0, 10.0):
-        assert list(ct_decisions(nearest, nd, labels, ct)) == list(leave_one_out_predictions(D, labels, ct))
-    scores = ct_scores(nearest, nd, labels, (0.75, 1.0, 10.0))
+        assert list(threshold_rule(nearest, nd, ct)) == list(leave_one_out_predictions(D, labels, ct))
+    scores = threshold_sweep(labels, nearest, nd, (0.75, 1.0, 10.0))
     for _, row in scores.iterrows():
-        tp, fp, fn = algorithm1_counts(labels, leave_one_out_predictions(D, labels, row.CT))
+        tp, fp, fn = open_set_counts(labels, leave_one_out_predictions(D, labels, row.CT))
         assert (row.TP, row.FP, row.FN) == (tp, fp, fn)
     assert scores["unknown answers"].is_monotonic_decreasing
     assert scores.iloc[-1]["unknown answers"] == 0  # CT 10 accepts everything here
 
 
 def test_undefined_distance_is_never_unknown():
-    assert list(ct_decisions(["a", "b"], [np.nan, 3.0], ["a", "b"], 1.0)) == ["a", UNKNOWN]
+    assert list(threshold_rule(["a", "b"], [np.nan, 3.0], 1.0)) == ["a", UNKNOWN]
 
 
 def test_explorer_redraws_when_the_slider_moves(database):
@@ -55,7 +53,7 @@ def test_explorer_redraws_when_the_slider_moves(database):
     first = ex.image.value
     ex.set(threshold=0.5)
     assert ex.values == {"threshold": 0.5} and ex.image.value != first and ex.message.value == ""
-    row = ct_scores(nearest, nd, labels, [0.5]).iloc[0]
+    row = threshold_sweep(labels, nearest, nd, [0.5]).iloc[0]
     fig = ct_figure(nearest, nd, labels, 0.5)
     assert f"F1 {row.F1:.3f}" in fig.axes[0].get_title()
     ax = plot_ct_decisions(nearest, nd, labels, 0.5)
@@ -64,8 +62,8 @@ def test_explorer_redraws_when_the_slider_moves(database):
 
 def test_bad_input():
     with pytest.raises(ValueError, match="of one length"):
-        ct_decisions(["a"], [0.5, 1.0], ["a"], 1.0)
+        plot_ct_decisions(["a"], [0.5, 1.0], ["a"], 1.0)
     with pytest.raises(ValueError, match="positive number"):
-        ct_decisions(["a"], [0.5], ["a"], 0.0)
+        plot_ct_decisions(["a"], [0.5], ["a"], 0.0)
     with pytest.raises(ValueError, match="low <= value <= high"):
         ct_explorer(["a"], [0.5], ["a"], value=3.0)

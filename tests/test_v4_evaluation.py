@@ -5,12 +5,12 @@ import pandas as pd
 import pytest
 
 from recoglib import paper
+from recoglib.evaluation import outcome_counts
 from recoglib.v4.classifier import REJECT_LABEL, CurvednessClassifier
 from recoglib.v4.evaluation import (
     OUTCOMES,
     format_table,
     outcome,
-    outcome_counts,
     outcome_from_percentages,
     score_views,
     thesis_mark,
@@ -80,7 +80,7 @@ def test_score_views_and_counts():
     assert s["answer"].tolist() == ["box", "cylinder", REJECT_LABEL]
     assert s["outcome"].tolist() == ["correct", "rescued", "unclassified"]
     assert np.allclose(s[["B", "C", "S"]].iloc[:2].sum(axis=1), 100.0)
-    counts = outcome_counts(s)
+    counts = outcome_counts(s, "set", OUTCOMES)
     assert counts.loc["train", "total"] == 2 and counts.loc["test", "unclassified"] == 1
     with pytest.raises(ValueError, match="curvedness"):
         score_views(pd.DataFrame({"shape_class": ["box"]}), None)

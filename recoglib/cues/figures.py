@@ -9,6 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from recoglib.evaluation import confusion_table
+
 from .catalogue import CATEGORIES
 from .dataset import DESCRIPTORS
 
@@ -57,13 +59,13 @@ def plot_rate_vs_unknown(rates: pd.DataFrame, methods=DESCRIPTORS, ax=None, labe
 
 
 def confusion_matrix(predictions: pd.DataFrame, method: str, categories=CATEGORIES) -> pd.DataFrame:
-    """Row-normalised confusion matrix (%) of ``method`` over all repetitions (rows: true category)."""
+    """Row-normalised confusion matrix (%) of ``method`` over all repetitions (rows: true category,
+    columns: predicted category; :func:`recoglib.evaluation.confusion_table` with ``percent=True``)."""
     p = predictions[predictions["method"] == method]
     if p.empty:
         raise ValueError(f"no predictions of method {method!r}")
     cats = [c for c in categories if c in set(p["true"])]
-    cm = pd.crosstab(p["true"], p["predicted"]).reindex(index=cats, columns=cats, fill_value=0)
-    return 100.0 * cm.div(cm.sum(axis=1), axis=0)
+    return confusion_table(p["true"], p["predicted"], labels=cats, reject=False, percent=True)
 
 
 def plot_confusions(predictions: pd.DataFrame, methods, titles=None, categories=CATEGORIES):

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recoglib import rng
+from recoglib.evaluation import accuracy
 
 from .bow import Vocabulary
 from .catalogue import CATEGORIES, CueObject
@@ -336,7 +337,7 @@ def _row(rep, setup, method, kind, cues, rule, pred, truth, weights) -> dict:
         "kind": kind,
         "cues": "+".join(cues),
         "rule": rule,
-        "rate": round(100.0 * float(np.mean(pred == truth)), 4),
+        "rate": round(accuracy(truth, pred), 4),
         "n_test": len(truth),
         "weights": "" if weights is None else " ".join(f"{w:.1f}" for w in weights),
     }

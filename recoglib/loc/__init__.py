@@ -6,16 +6,17 @@
   (``python -m recoglib.loc.reproduce`` writes it: :mod:`recoglib.loc.reproduce`).
 - :mod:`recoglib.loc.linear` -- the linear classifier of eq. 8.5 with Welford learning.
 - :mod:`recoglib.loc.classifiers` -- MLS, NM and ND (Table 8.3) as scikit-learn models.
-- :mod:`recoglib.loc.evaluation` -- correct / wrong / uncertain rates, cross-validation, Tables 8.2-8.3.
+- :mod:`recoglib.loc.evaluation` -- cross-validation, Tables 8.2-8.3; the correct / wrong / uncertain
+  rates are :func:`recoglib.evaluation.answer_rates`, exported here too as ``answer_rates``.
 - :mod:`recoglib.loc.incremental` -- learning while recognising; fixed and dynamic tolerance n.
 - :mod:`recoglib.loc.recall` -- the episodic memory of individual objects (on recoglib.memory).
 - :mod:`recoglib.loc.figures` -- the samples in feature space (Fig. 8.6), the rates against n.
 - :mod:`recoglib.loc.widgets` -- the slider over the tolerance n of eq. 8.5.
 """
 
+from recoglib.evaluation import answer_rates  # the shared C / W / U rates, under the name chapter 5 calls
 from recoglib.loc.classifiers import TABLE_8_3_CLASSIFIERS, make_classifier
 from recoglib.loc.evaluation import (
-    answer_rates,
     camera_error_sweep,
     confused_pairs,
     cross_val_answers,

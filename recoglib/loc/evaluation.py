@@ -6,8 +6,10 @@ on the training folds and answers every held-out sample once. The thesis compute
 means and deviations "on a training set including samples of all available objects" without
 saying how samples were split; cross-validation uses every sample for testing exactly once.
 
-:func:`answer_rates` turns answers into the C / W / U percentages of Table 8.2: correct (the
-right object), wrong (another object) and uncertain (the reject answer).
+:func:`recoglib.evaluation.answer_rates` turns answers into the C / W / U percentages of Table 8.2:
+correct (the right object), wrong (another object) and uncertain (the reject answer, ``UNCERTAIN``,
+the project's :data:`recoglib.evaluation.UNKNOWN`); Table 8.3's percent correct is
+:func:`recoglib.evaluation.accuracy`.
 """
 
 from __future__ import annotations
@@ -17,12 +19,12 @@ import pandas as pd
 from sklearn.base import clone
 from sklearn.model_selection import StratifiedKFold
 
+from recoglib.evaluation import accuracy, answer_rates
 from recoglib.loc.classifiers import TABLE_8_3_CLASSIFIERS, make_classifier
 from recoglib.loc.linear import UNCERTAIN, LinearToleranceClassifier, tolerance_answers
 from recoglib.loc.samples import FEATURE_SETS, with_camera_error
 
 __all__ = [
-    "answer_rates",
     "camera_error_sweep",
     "confused_pairs",
     "cross_val_answers",
@@ -44,22 +46,6 @@ def feature_matrix(samples: pd.DataFrame, features) -> tuple[np.ndarray, np.ndar
     if not ok.any():
         raise ValueError("no sample has all of the features " + ", ".join(features))
     return samples.loc[ok, features].to_numpy(float), samples.loc[ok, "object"].to_numpy(str)
-
-
-def answer_rates(y_true, y_pred, reject_label=UNCERTAIN) -> dict:
-    """Percentages ``C`` (correct), ``W`` (wrong) and ``U`` (uncertain) of the answers."""
-    y_true, y_pred = np.asarray(y_true), np.asarray(y_pred)
-    if y_true.shape != y_pred.shape or y_true.ndim != 1 or y_true.size == 0:
-        raise ValueError(
-            f"y_true and y_pred must be two equal non-empty 1-D arrays, got {y_true.shape}, {y_pred.shape}"
-        )
-    unc = y_pred == reject_label
-    cor = (y_pred == y_true) & ~unc
-    return {
-        "C": float(100.0 * cor.mean()),
-        "W": float(100.0 * (~cor & ~unc).mean()),
-        "U": float(100.0 * unc.mean()),
-    }
 
 
 def cross_val_answers(estimator, X, y, folds: int = 5, seed: int = 0) -> np.ndarray:
@@ -139,7 +125,7 @@ def table_8_3(samples: pd.DataFrame, folds: int = 5, seed: int = 0) -> pd.DataFr
         row = {"feature_set": name}
         for clf in TABLE_8_3_CLASSIFIERS:
             pred = cross_val_answers(make_classifier(clf), X, y, folds, seed)
-            row[clf] = 100.0 * float(np.mean(pred == y))
+            row[clf] = accuracy(y, pred)
         rows.append(row)
     return pd.DataFrame(rows)
 

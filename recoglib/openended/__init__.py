@@ -5,8 +5,8 @@
 - :mod:`recoglib.openended.recogniser` -- the perceptual memory (SQLite), conceptualiser and recogniser.
 - :mod:`recoglib.openended.views` -- the restaurant catalogue, table-top scenes, segmented and cached
   views, and the segmentation's failures by reason code.
-- :mod:`recoglib.openended.evaluation` -- Algorithm 1 (leave-one-out), precision/recall/F1, the 96-run
-  sweep and its stored results.
+- :mod:`recoglib.openended.evaluation` -- Algorithm 1 (leave-one-out), the 96-run sweep and its stored
+  results, unseen objects (the counts and scores themselves: :mod:`recoglib.evaluation`).
 - :mod:`recoglib.openended.teacher` -- the simulated teacher of Algorithm 2 and the Table 3 measures.
 - :mod:`recoglib.openended.scenario` -- the interactive session of section 6.2 replayed in the rig.
 - :mod:`recoglib.openended.plots` -- the chapters' figures (success curves, session frames, distances).
@@ -29,15 +29,14 @@ from recoglib.openended.distances import (
 from recoglib.openended.evaluation import (
     SWEEP_GRID,
     SWEEP_NAME,
-    algorithm1_counts,
     best_run,
     describe_views,
     evaluate_setting,
     holdout_predictions,
+    holdout_scores,
     leave_one_out_nearest,
     leave_one_out_predictions,
     load_sweep,
-    precision_recall_f1,
     sweep,
     table_1,
 )
@@ -97,7 +96,7 @@ from recoglib.openended.views import (
     segmentation_summary,
     select_dataset,
 )
-from recoglib.openended.widgets import ct_decisions, ct_explorer, ct_figure, ct_scores, plot_ct_decisions
+from recoglib.openended.widgets import ct_explorer, ct_figure, plot_ct_decisions
 
 __all__ = [
     "CATALOGUE",
@@ -123,19 +122,17 @@ __all__ = [
     "TeachingRun",
     "ViewDescriptor",
     "ViewSet",
-    "algorithm1_counts",
     "best_run",
     "classify",
-    "ct_decisions",
     "ct_explorer",
     "ct_figure",
-    "ct_scores",
     "describe_view",
     "describe_views",
     "estimate_normals",
     "evaluate_setting",
     "harder_views",
     "holdout_predictions",
+    "holdout_scores",
     "intra_category_distance",
     "leave_one_out_nearest",
     "leave_one_out_predictions",
@@ -149,7 +146,6 @@ __all__ = [
     "plot_teaching_run",
     "placement_failure",
     "pointing_target",
-    "precision_recall_f1",
     "probe_objects",
     "render_views",
     "replay_session",

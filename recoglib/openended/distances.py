@@ -32,7 +32,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from recoglib.evaluation import UNKNOWN  # the project's reject label
+from recoglib.evaluation import UNKNOWN, check_threshold, threshold_rule  # the project's reject label and eq. 7
 
 __all__ = [
     "UNKNOWN",
@@ -173,9 +173,10 @@ def normalised_distance(ocd, icd) -> np.ndarray:
 def classify(ocd, icd, categories, threshold: float = 1.0):
     """Eq. 7 for one target (``ocd`` 1-D) or many (targets x categories): the category of smallest
     ND, or :data:`UNKNOWN` when that ND exceeds ``threshold``; with no ICD defined at all, the
-    nearest category by OCD (single-instance rule). Returns (labels, ND)."""
-    if not (np.isfinite(threshold) and threshold > 0):
-        raise ValueError(f"classification threshold must be a positive number, got {float(threshold)}")
+    nearest category by OCD (single-instance rule). Returns (labels, ND).
+
+    The decision itself is :func:`recoglib.evaluation.threshold_rule` on the smallest ND."""
+    check_threshold(threshold)
     categories = list(categories)
     ocd = np.asarray(ocd, dtype=float)
     one = ocd.ndim == 1
@@ -183,12 +184,10 @@ def classify(ocd, icd, categories, threshold: float = 1.0):
     icd = fill_single_instance(icd)
     if np.isnan(icd).all():
         nd = np.full_like(ocd2, np.nan)
-        labels = np.array([categories[k] for k in ocd2.argmin(axis=1)], dtype=object)
+        best = ocd2.argmin(axis=1)
     else:
         nd = normalised_distance(ocd2, icd)
         best = nd.argmin(axis=1)
-        labels = np.array(
-            [UNKNOWN if nd[r, k] > threshold else categories[k] for r, k in enumerate(best)],
-            dtype=object,
-        )
+    nearest = np.array([categories[k] for k in best], dtype=object)
+    labels = threshold_rule(nearest, nd[np.arange(len(best)), best], threshold)
     return (labels[0], nd[0]) if one else (labels, nd)

@@ -2,30 +2,28 @@
 (Kasaei et al. 2015, section 6.1).
 
 **Algorithm 1.** Every object candidate O of the database is taken out in turn, predicted with
-the rest as memory, and put back. With TC its true category and PC the prediction, the counts are
-
-- TC = PC = unknown: nothing counted;
-- TC = PC (a category): TP + 1;
-- TC unknown, PC a category: FP + 1;
-- TC a category, PC unknown: FN + 1;
-- TC and PC different categories: FP + 1 and FN + 1;
-
-and precision = TP / (TP + FP), recall = TP / (TP + FN), F1 their harmonic mean
-(:func:`algorithm1_counts`, :func:`precision_recall_f1`). Views labelled unknown are candidates
+the rest as memory, and put back; TP, FP and FN are counted from its true category and the
+prediction as :func:`recoglib.evaluation.open_set_counts` counts them, and precision, recall and F1
+follow (:func:`recoglib.evaluation.reject_scores`). Views labelled unknown are candidates
 to predict but are never taught: the memory holds only categorised views.
 
 **Vectorised leave-one-out** (:func:`leave_one_out_predictions`). From the matrix of view
 distances D between all views (eq. 3, one blocked computation), leaving view i out needs no new
 distance: its OCD to a category is the minimum of row i over that category's other views, and the
 ICD of its own category without it is (S - row_i - column_i) / ((m - 1)(m - 2)) with S the sum of
-the category's off-diagonal distances and m its size. The single-instance rule and eq. 7 are those
-of :mod:`recoglib.openended.distances`; a test checks the result against a recogniser taught all
-views but one.
+the category's off-diagonal distances and m its size. The single-instance rule is that of
+:mod:`recoglib.openended.distances`, eq. 7 :func:`recoglib.evaluation.threshold_rule`; a test
+checks the result against a recogniser taught all views but one. Since eq. 7 compares one number
+per view with CT, the scores at every CT of a descriptor setting follow from one leave-one-out
+pass (:func:`recoglib.evaluation.threshold_sweep`).
 
 **The sweep** (:func:`sweep`). 4 voxel sizes x 2 image widths x 4 support lengths x 3
 classification thresholds = 96 runs. Spin images and D depend only on (VS, IW, SL), so the 32
 descriptor settings are computed once each, in parallel through joblib, and the three thresholds
 are applied to the same D. :func:`table_1` averages F1 over the runs sharing a parameter value.
+
+**Unseen objects** (:func:`holdout_scores`): the test views' objects are in no memory; each
+memory is taught once per CT and scored on them (:func:`holdout_predictions`).
 """
 
 from __future__ import annotations
@@ -38,7 +36,8 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from recoglib.openended.distances import UNKNOWN, view_distance_matrix
+from recoglib.evaluation import UNKNOWN, reject_scores, threshold_rule, threshold_sweep
+from recoglib.openended.distances import view_distance_matrix
 from recoglib.openended.recogniser import OpenEndedRecogniser
 from recoglib.openended.spin_image import SpinImageParams, describe_view
 from recoglib.paths import cache_dir, temporary_sibling
@@ -46,16 +45,15 @@ from recoglib.results import load_manifest, load_results, run_parallel
 
 __all__ = [
     "SWEEP_GRID",
-    "algorithm1_counts",
     "best_run",
     "describe_views",
     "evaluate_setting",
     "SWEEP_NAME",
     "holdout_predictions",
+    "holdout_scores",
     "leave_one_out_nearest",
     "leave_one_out_predictions",
     "load_sweep",
-    "precision_recall_f1",
     "sweep",
     "table_1",
 ]
@@ -75,32 +73,6 @@ SWEEP_NAME = "openended_sweep"
 def load_sweep() -> tuple[pd.DataFrame, dict]:
     """The stored sweep and its manifest (``FileNotFoundError`` saying to run ``make reproduce`` if missing)."""
     return load_results(SWEEP_NAME), load_manifest(SWEEP_NAME)
-
-
-def algorithm1_counts(true_labels, predicted_labels) -> tuple[int, int, int]:
-    """(TP, FP, FN) counted exactly as Algorithm 1 (module docstring); the reject label is
-    ``UNKNOWN`` of :mod:`recoglib.evaluation`."""
-    tc = np.asarray(true_labels, dtype=object)
-    pc = np.asarray(predicted_labels, dtype=object)
-    if tc.shape != pc.shape or tc.ndim != 1:
-        raise ValueError(f"true and predicted labels must be 1-D and of one length, got {tc.shape} and {pc.shape}")
-    t_unk, p_unk = tc == UNKNOWN, pc == UNKNOWN
-    same = tc == pc
-    tp = int(np.count_nonzero(same & ~t_unk))
-    fp = int(np.count_nonzero(t_unk & ~p_unk) + np.count_nonzero(~t_unk & ~p_unk & ~same))
-    fn = int(np.count_nonzero(~t_unk & p_unk) + np.count_nonzero(~t_unk & ~p_unk & ~same))
-    return tp, fp, fn
-
-
-def precision_recall_f1(tp: int, fp: int, fn: int) -> tuple[float, float, float]:
-    """Precision, recall and F1 from the counts (0 where a denominator is 0)."""
-    for name, v in (("tp", tp), ("fp", fp), ("fn", fn)):
-        if v < 0:
-            raise ValueError(f"{name} must be a non-negative count, got {v}")
-    p = tp / (tp + fp) if tp + fp else 0.0
-    r = tp / (tp + fn) if tp + fn else 0.0
-    f = 2 * p * r / (p + r) if p + r else 0.0
-    return float(p), float(r), float(f)
 
 
 def describe_views(views, params: SpinImageParams, cache_key: str | None = None) -> list[np.ndarray]:
@@ -126,11 +98,10 @@ def describe_views(views, params: SpinImageParams, cache_key: str | None = None)
 
 
 def leave_one_out_predictions(D, labels, threshold: float) -> np.ndarray:
-    """Prediction (eq. 7) for each view with all the other categorised views as memory (module docstring)."""
-    if not (np.isfinite(threshold) and threshold > 0):
-        raise ValueError(f"classification threshold must be a positive number, got {float(threshold)}")
+    """Prediction (eq. 7, :func:`recoglib.evaluation.threshold_rule`) for each view with all the
+    other categorised views as memory (module docstring)."""
     names, best_nd = leave_one_out_nearest(D, labels)
-    return np.where(~np.isnan(best_nd) & (best_nd > threshold), UNKNOWN, names).astype(object)
+    return threshold_rule(names, best_nd, threshold)
 
 
 def leave_one_out_nearest(D, labels) -> tuple[np.ndarray, np.ndarray]:
@@ -190,6 +161,40 @@ def holdout_predictions(train, train_labels, test, threshold: float) -> np.ndarr
     return np.asarray(rec.predict(list(test)), dtype=object)
 
 
+def holdout_scores(memories, test, test_labels, thresholds: Sequence[float]) -> pd.DataFrame:
+    """Precision, recall, F1 and the unknown answers (Algorithm 1's counts) of the ``test`` views
+    for each memory and CT (:func:`holdout_predictions`).
+
+    Parameters
+    ----------
+    memories
+        Memory name -> ``(views, labels)``: the categorised views taught, and their categories.
+    test, test_labels
+        The views to predict and their true categories (:data:`UNKNOWN` for unknown objects).
+    thresholds
+        The classification thresholds CT.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per memory and CT: ``memory``, ``views in memory``, ``CT``, ``precision``,
+        ``recall``, ``F1``, ``unknown answers``.
+    """
+    rows = []
+    for name, (views, labels) in memories.items():
+        for ct in thresholds:
+            scores = reject_scores(test_labels, holdout_predictions(views, labels, test, ct))
+            rows.append(
+                {
+                    "memory": name,
+                    "views in memory": len(views),
+                    "CT": ct,
+                    **{k: scores[k] for k in ("precision", "recall", "F1", "unknown answers")},
+                }
+            )
+    return pd.DataFrame(rows)
+
+
 def evaluate_setting(
     views,
     labels,
@@ -203,27 +208,21 @@ def evaluate_setting(
     params = SpinImageParams(voxel_size=VS, image_width=IW, support_length=SL)
     desc = describe_views(views, params, cache_key)
     D = view_distance_matrix(desc)
-    rows = []
-    for ct in thresholds:
-        pred = leave_one_out_predictions(D, labels, ct)
-        tp, fp, fn = algorithm1_counts(labels, pred)
-        p, r, f = precision_recall_f1(tp, fp, fn)
-        rows.append(
-            {
-                "VS": VS,
-                "IW": IW,
-                "SL": SL,
-                "CT": float(ct),
-                "TP": tp,
-                "FP": fp,
-                "FN": fn,
-                "precision": round(p, 6),
-                "recall": round(r, 6),
-                "F1": round(f, 6),
-                "keypoints_per_view": round(float(np.mean([len(d) for d in desc])), 3),
-            }
-        )
-    return rows
+    nearest, nd = leave_one_out_nearest(D, labels)
+    scores = threshold_sweep(labels, nearest, nd, thresholds)
+    keypoints = round(float(np.mean([len(d) for d in desc])), 3)
+    return [
+        {
+            "VS": VS,
+            "IW": IW,
+            "SL": SL,
+            "CT": row["CT"],
+            **{k: int(row[k]) for k in ("TP", "FP", "FN")},
+            **{k: round(float(row[k]), 6) for k in ("precision", "recall", "F1")},
+            "keypoints_per_view": keypoints,
+        }
+        for row in scores.to_dict("records")
+    ]
 
 
 def _setting_task(task: tuple) -> list[dict]:

@@ -5,7 +5,8 @@ categories in memory. So once the leave-one-out nearest category and its normali
 known for every view (:func:`recoglib.openended.evaluation.leave_one_out_nearest`), the decisions,
 and Algorithm 1's counts, follow at any CT without a new distance:
 
-- :func:`ct_scores` -- TP, FP, FN, precision, recall, F1 and the unknown answers at several CT;
+- :func:`recoglib.evaluation.threshold_sweep` -- TP, FP, FN, precision, recall, F1 and the
+  unknown answers at several CT (the decisions: :func:`recoglib.evaluation.threshold_rule`);
 - :func:`plot_ct_decisions` -- every view's normalised distance against CT, coloured by what
   eq. 7 decides (right category, wrong category, unknown) and by what the view is;
 - :func:`ct_figure` -- that figure at one CT, its title giving precision, recall and F1;
@@ -19,11 +20,10 @@ from functools import partial
 
 import matplotlib.pyplot as plt
 import numpy as np
-import pandas as pd
 
-from recoglib.evaluation import UNKNOWN
+from recoglib.evaluation import UNKNOWN, threshold_rule, threshold_sweep
 
-__all__ = ["ct_decisions", "ct_explorer", "ct_figure", "ct_scores", "plot_ct_decisions"]
+__all__ = ["ct_explorer", "ct_figure", "plot_ct_decisions"]
 
 
 def _check(nearest, nd, labels) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -37,45 +37,12 @@ def _check(nearest, nd, labels) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return nearest, nd, labels
 
 
-def ct_decisions(nearest, nd, labels, threshold: float) -> np.ndarray:
-    """Eq. 7 for every view: its ``nearest`` category where its normalised distance ``nd`` is at
-    most ``threshold`` (or undefined, NaN), :data:`UNKNOWN` elsewhere."""
-    nearest, nd, _ = _check(nearest, nd, labels)
-    if not (np.isfinite(threshold) and threshold > 0):
-        raise ValueError(f"classification threshold must be a positive number, got {float(threshold)}")
-    return np.where(~np.isnan(nd) & (nd > threshold), UNKNOWN, nearest).astype(object)
-
-
-def ct_scores(nearest, nd, labels, thresholds) -> pd.DataFrame:
-    """Algorithm 1's counts, precision, recall, F1 and the number of unknown answers at each CT."""
-    from recoglib.openended.evaluation import algorithm1_counts, precision_recall_f1
-
-    rows = []
-    for ct in thresholds:
-        pred = ct_decisions(nearest, nd, labels, float(ct))
-        tp, fp, fn = algorithm1_counts(np.asarray(labels, dtype=object), pred)
-        p, r, f = precision_recall_f1(tp, fp, fn)
-        rows.append(
-            {
-                "CT": float(ct),
-                "TP": tp,
-                "FP": fp,
-                "FN": fn,
-                "precision": p,
-                "recall": r,
-                "F1": f,
-                "unknown answers": int((pred == UNKNOWN).sum()),
-            }
-        )
-    return pd.DataFrame(rows)
-
-
 def plot_ct_decisions(nearest, nd, labels, threshold: float, ax: plt.Axes | None = None) -> plt.Axes:
     """Every view's smallest normalised distance (views sorted by it; unknown objects below the
     axis as crosses), coloured by eq. 7's decision at ``threshold``: green a right category, red a
     wrong one or a category for an unknown object, grey unknown; CT is the dashed line."""
     nearest, nd, labels = _check(nearest, nd, labels)
-    pred = ct_decisions(nearest, nd, labels, threshold)
+    pred = threshold_rule(nearest, nd, threshold)
     if ax is None:
         _, ax = plt.subplots(figsize=(9, 3.2))
     order = np.argsort(np.nan_to_num(nd, nan=0.0), kind="stable")
@@ -102,7 +69,8 @@ def plot_ct_decisions(nearest, nd, labels, threshold: float, ax: plt.Axes | None
 def ct_figure(nearest, nd, labels, threshold: float = 1.0) -> plt.Figure:
     """:func:`plot_ct_decisions` at ``threshold`` in a figure of its own, its title giving
     precision, recall and F1 (Algorithm 1's counts) at that CT."""
-    row = ct_scores(nearest, nd, labels, [threshold]).iloc[0]
+    nearest, nd, labels = _check(nearest, nd, labels)
+    row = threshold_sweep(labels, nearest, nd, [threshold]).iloc[0]
     fig, ax = plt.subplots(figsize=(9, 3.2))
     plot_ct_decisions(nearest, nd, labels, threshold, ax=ax)
     ax.set_title(

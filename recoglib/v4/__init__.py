@@ -31,15 +31,13 @@ from .chain_code import (
 )
 from .classifier import CLASSES, CurvednessClassifier, decide, membership, percentages
 from .curvedness import DEFAULT_PARAMETERS, ContourSplit, CurvednessParams, curvedness_index, curvedness_split
-from .evaluation import OUTCOMES, outcome_counts, score_views
+from .evaluation import OUTCOMES, score_views
 from .experiment import (
-    chain_code_scores,
     count_comparison,
     explore_unclassified,
     measure_viewpoints,
     measure_views,
     rebuild_table_8_1,
-    score_summary,
     thesis_outcomes,
 )
 from .explore import ExplorationPolicy, ExplorationResult, ExplorationStep, Observation, Viewpoint, explore
@@ -123,7 +121,6 @@ __all__ = [
     "cell_agreement",
     "chain_code",
     "chain_code_features",
-    "chain_code_scores",
     "contour_from_chain_code",
     "count_comparison",
     "decide",
@@ -133,7 +130,6 @@ __all__ = [
     "measure_viewpoints",
     "measure_views",
     "membership",
-    "outcome_counts",
     "outcomes_by_class",
     "outer_contour",
     "percentages",
@@ -150,7 +146,6 @@ __all__ = [
     "rebuild_all",
     "readings_frame",
     "rebuild_table_8_1",
-    "score_summary",
     "score_views",
     "segment",
     "silhouette",

@@ -13,7 +13,8 @@ The thesis marks its Table 8.1 cells the same way in print: misclassified cells 
 (our ``"wrong"``), uncertain ones -- no single class at 70 % -- underlined (our ``"rescued"``
 and ``"unclassified"``). :func:`thesis_mark` maps outcomes to those marks, and
 :func:`outcome_from_percentages` applies the rules to any row of percentages, the thesis's
-printed ones included, so both tables are scored by one rule.
+printed ones included, so both tables are scored by one rule. Counts of outcomes per group are
+:func:`recoglib.evaluation.outcome_counts` with ``OUTCOMES``.
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ import numpy as np
 import pandas as pd
 
 from recoglib.evaluation import REJECT_LABEL
-from recoglib.evaluation import outcome_counts as _outcome_counts
 
 from .classifier import CLASSES, decide
 
@@ -35,7 +35,6 @@ __all__ = [
     "outcome_from_percentages",
     "thesis_mark",
     "score_views",
-    "outcome_counts",
     "format_table",
 ]
 
@@ -117,11 +116,6 @@ def score_views(rows: pd.DataFrame, classifier) -> pd.DataFrame:
     out["outcome"] = outcomes
     out["mark"] = [thesis_mark(o) for o in outcomes]
     return out
-
-
-def outcome_counts(df: pd.DataFrame, by: str = "set") -> pd.DataFrame:
-    """Number of views per ``by`` value and outcome (columns in :data:`OUTCOMES` order, plus total)."""
-    return _outcome_counts(df, by, OUTCOMES)
 
 
 def format_table(df: pd.DataFrame, slants: Sequence[float] = (0.0, 30.0, 60.0, 90.0), label: str = "label") -> str:

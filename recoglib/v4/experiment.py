@@ -13,8 +13,8 @@ The chapter calls these functions; each is a short composition of the V4 modules
 * :func:`thesis_outcomes` -- the thesis's own printed percentages scored by the same rules;
 * :func:`explore_unclassified` -- the exploratory-movement loop from every unclassified view.
 
-``chain_code_scores`` and ``score_summary`` are :func:`recoglib.evaluation.confidence_scores`
-and :func:`recoglib.evaluation.score_summary`, re-exported under the chapter's names.
+The chain code's scores are those of every chapter: :func:`recoglib.evaluation.confidence_scores`
+and :func:`recoglib.evaluation.score_summary`.
 """
 
 from __future__ import annotations
@@ -25,8 +25,6 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from recoglib.evaluation import confidence_scores as chain_code_scores
-from recoglib.evaluation import score_summary
 from recoglib.progress import progress
 
 from .catalogue import V4Object
@@ -42,14 +40,12 @@ __all__ = [
     "N_FEATURE_SAMPLES",
     "SWEEP_ELEVATIONS_DEG",
     "Measurement",
-    "chain_code_scores",
     "count_comparison",
     "explore_unclassified",
     "measure",
     "measure_viewpoints",
     "measure_views",
     "rebuild_table_8_1",
-    "score_summary",
     "thesis_outcomes",
 ]
 

@@ -39,6 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from recoglib.evaluation import outcome_counts
+
 from .catalogue import V4Object
 from .evaluation import OUTCOMES
 from .experiment import measure_viewpoints, rebuild_table_8_1
@@ -207,9 +209,7 @@ def outcomes_by_class(tables: Mapping[str, pd.DataFrame], objects: str = "thesis
     parts = {}
     for name, table in tables.items():
         t = table[table["in_thesis_table"]] if objects == "thesis" else table
-        counts = pd.crosstab(t["shape"], t["outcome"]).reindex(columns=list(OUTCOMES), fill_value=0)
-        counts.columns.name = None
-        parts[name] = counts
+        parts[name] = outcome_counts(t, "shape", OUTCOMES).drop(columns="total")
     return pd.concat(parts, names=["classifier", "class"])
 
 
