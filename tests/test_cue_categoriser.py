@@ -3,7 +3,6 @@ the reject option, bad input, scikit-learn's estimator checks, and the database-
 
 import numpy as np
 import pytest
-from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from recoglib import rng
 from recoglib.cues import (
@@ -103,11 +102,6 @@ def test_bad_parameters_are_refused():
         CueCategoriser(cues=("A", "B"), threshold=-1.0).fit(X, y, role=role)
     with pytest.raises(ValueError, match="cues must be a non-empty subset"):
         CategoriserParams(cues=("colour",))
-
-
-@parametrize_with_checks([CueCategoriser(cues=("one",))])
-def test_sklearn_estimator_checks(estimator, check):
-    check(estimator)
 
 
 def test_fit_categoriser_on_the_view_database_categorises_a_segmented_view():

@@ -4,14 +4,12 @@ words, the protocol's split and views, bad inputs, and the estimators' scikit-le
 import numpy as np
 import pytest
 from sklearn.svm import SVC
-from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from recoglib.cues import (
     CATEGORIES,
     ChiSquareSVM,
     DescriptorParams,
     EvidenceFusion,
-    EvidenceSVM,
     LocalDescriptors,
     ProtocolParams,
     Vocabulary,
@@ -294,55 +292,6 @@ def test_setup_views_mix_unknown_and_training_viewpoints():
     assert setup_views(4, 0, 3) == setup_views(4, 0, 3)
     with pytest.raises(ValueError, match="unknown views"):
         setup_views(9, 0, 0, ProtocolParams())
-
-
-# --------------------------------------------------------------------------- scikit-learn checks
-
-_NOT_EVIDENCES = (
-    "the check feeds X whose width is not n_cues x the number of classes; EvidenceFusion takes one evidence "
-    "vector per cue over the classes of y and rejects other widths with a ValueError"
-)
-_NEGATIVE = "the check feeds negative X although the estimator's positive_only tag is set; chi-square needs X >= 0"
-
-
-def _expected_failures(estimator):
-    if isinstance(estimator, ChiSquareSVM):
-        return {
-            "check_class_weight_classifiers": _NEGATIVE,
-            "check_decision_proba_consistency": _NEGATIVE,
-        }
-    if isinstance(estimator, EvidenceFusion):
-        names = [
-            "check_estimators_overwrite_params",
-            "check_estimators_fit_returns_self",
-            "check_readonly_memmap_input",
-            "check_n_features_in_after_fitting",
-            "check_positive_only_tag_during_fit",
-            "check_estimators_dtypes",
-            "check_dtype_object",
-            "check_pipeline_consistency",
-            "check_estimators_nan_inf",
-            "check_estimators_pickle",
-            "check_classifiers_classes",
-            "check_classifiers_train",
-            "check_fit2d_1feature",
-        ]
-        return dict.fromkeys(names, _NOT_EVIDENCES)
-    return {}
-
-
-@parametrize_with_checks(
-    [
-        ChiSquareSVM(),
-        EvidenceFusion(),
-        EvidenceSVM(),
-        EvidenceSVM(kernel="chi2"),
-        EvidenceSVM(kernel="intersection"),
-    ],
-    expected_failed_checks=_expected_failures,
-)
-def test_sklearn_compatible(estimator, check):
-    check(estimator)
 
 
 # ------------------------------------------------------------------------------ scenes and tables

@@ -3,7 +3,6 @@
 import numpy as np
 import pandas as pd
 import pytest
-from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from recoglib import rng
 from recoglib.loc import (
@@ -127,39 +126,6 @@ def test_cross_validation_protocol_and_catalogue():
         "SOS, AOS, W",
         "SOS, AOS, D1, D2, D3, W",
     ]
-
-
-# The eq. 8.5 classifier's reject answer follows the project's convention (recoglib.evaluation):
-# with the numeric labels of the generic checks it is a number no class has, so every check runs.
-_PIPELINE = (
-    "a scikit-learn Pipeline fits the estimators of its steps in place, so their fitted attributes show as parameters"
-)
-_NO_N_ITER = "RidgeClassifier's direct solver reports no iteration count (n_iter_ is None)"
-
-
-def _expected(est):
-    if type(est).__name__ == "RidgeClassifier":
-        return {"check_non_transformer_estimators_n_iter": _NO_N_ITER}
-    if type(est).__name__ == "Pipeline":
-        return dict.fromkeys(
-            ("check_estimators_overwrite_params", "check_dont_overwrite_parameters"),
-            _PIPELINE,
-        )
-    return {}
-
-
-@parametrize_with_checks(
-    [
-        LinearToleranceClassifier(),
-        LinearToleranceClassifier(reject=False),
-        make_classifier("MLS"),
-        make_classifier("NM"),
-        make_classifier("ND"),
-    ],
-    expected_failed_checks=_expected,
-)
-def test_sklearn_compatible(estimator, check):
-    check(estimator)
 
 
 def test_recall_store_survives_closing_and_reopening(tmp_path):

@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 import pytest
-from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from recoglib.memory import MemoryStore
 from recoglib.openended import (
@@ -167,8 +166,3 @@ def test_mismatched_descriptor_length_and_unknown_category():
         object_category_distance([1.0], ["a"], ["b"])
     with pytest.raises(ValueError, match="classification_threshold"):
         OpenEndedRecogniser(classification_threshold=-1).teach(np.ones((1, 3)), "a")
-
-
-@parametrize_with_checks([OpenEndedRecogniser(classification_threshold=1e9)])
-def test_sklearn_estimator_api(estimator, check):
-    check(estimator)

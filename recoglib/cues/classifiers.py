@@ -244,13 +244,13 @@ class EvidenceFusion(ClassifierMixin, BaseEstimator):
         return tags
 
     def _evidences(self, X) -> np.ndarray:
+        _non_negative(X, "EvidenceFusion")  # before the width: negative data is refused as such
         M = len(self.classes_)
         if X.shape[1] != self.n_cues * M:
             raise ValueError(
                 f"X must hold {self.n_cues} evidence vectors over {M} categories ({self.n_cues * M} "
-                f"columns), got {X.shape[1]} columns"
+                f"columns), got {X.shape[1]} feature(s)"
             )
-        _non_negative(X, "EvidenceFusion")
         E = X.reshape(len(X), self.n_cues, M)
         s = E.sum(axis=2, keepdims=True)
         return np.divide(E, s, out=np.full_like(E, 1.0 / M), where=s > 0)
