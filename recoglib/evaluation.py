@@ -222,8 +222,13 @@ def confusion_table(
     return 100.0 * out.div(out.sum(axis=1), axis=0) if percent else out
 
 
-def accuracy(truth: Sequence[str], answers: Sequence[str]) -> float:
-    """Share (%) of answers equal to the truth; a reject counts as not correct."""
+def accuracy(truth: Sequence[str], answers: Sequence[str], empty: float | None = None) -> float:
+    """Share (%) of answers equal to the truth; a reject (or a missing answer) counts as not correct.
+
+    No samples at all raise ``ValueError``, unless ``empty`` gives the value to return then
+    (``np.nan`` for a rate over a subset that may be empty)."""
+    if empty is not None and len(truth) == 0 and len(answers) == 0:
+        return float(empty)
     t, a = _pair(truth, answers)
     return float(100.0 * np.mean(t == a))
 

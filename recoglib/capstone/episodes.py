@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib import rng
+from recoglib.evaluation import accuracy
 
 from .pipeline import PipelineParams, RequestOutcome, View, look, resolve_unknowns, serve_request
 from .robot import SHAPE_OF, RobotKnowledge, robot_knowledge
@@ -208,8 +209,8 @@ def summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
             "objects on the tables": len(v1),
             "segmentation recall %": 100 * objects["found"].mean(),
             "segmentation mean IoU": objects["iou"].mean(),
-            "taught objects categorised right %": 100 * (taught["predicted"] == taught["category"]).mean(),
-            "taught objects, best category right %": 100 * (taught["best"] == taught["category"]).mean(),
+            "taught objects categorised right %": accuracy(taught["category"], taught["predicted"], empty=np.nan),
+            "taught objects, best category right %": accuracy(taught["category"], taught["best"], empty=np.nan),
             "taught objects rejected %": 100 * taught["rejected"].mean(),
             "untaught objects detected (first look) %": 100 * unk1["rejected"].mean(),
             "untaught objects learnt (first look)": int((unk1["source"] == "teacher").sum()),
@@ -222,7 +223,7 @@ def summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
                 ).sum()
             )
             / max(1, int((unk1["source"] == "teacher").sum())),
-            "V4 shape right %": 100 * (shaped["shape"] == shaped["shape_truth"]).mean(),
+            "V4 shape right %": accuracy(shaped["shape_truth"], shaped["shape"], empty=np.nan),
             "task object affords the task %": 100 * requests["affords"].mean(),
             "task grasp lifted %": 100 * requests["lifted"].mean(),
             "task successful %": 100 * requests["task_success"].mean(),
