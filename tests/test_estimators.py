@@ -16,7 +16,7 @@ too, as configured.
 
 **Small data.** No recoglib estimator renders views in ``fit`` or ``predict``: every one takes feature arrays
 (curvedness indices, chain-code histograms, spin images, bag-of-words histograms, evidences, weights), so the
-checks' own small arrays are the input and no check is skipped for time (all of them take about 25 s on one core).
+checks' own small arrays are the input and no check is skipped for time (all of them: about 35 s of CPU on one core).
 A future estimator that renders would get a small view source through its entry in :data:`CHECK_PARAMS`, never a
 skip.
 """
