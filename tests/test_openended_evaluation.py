@@ -94,3 +94,25 @@ def test_holdout_predictions_match_the_recogniser():
     for v, lab in zip(train, train_labels, strict=True):
         r.teach(v, lab)
     assert pred.tolist() == [r.recognise(v).label for v in views]
+
+
+def test_the_default_is_chosen_by_the_per_parameter_averages():
+    """Section 6.1's rule: each parameter at its best average F1 (Table 1), then that run -- which
+    need not be the best run of the sweep."""
+    from recoglib.openended import default_by_averages
+
+    rows = []
+    for vs in (0.02, 0.04):
+        for ct in (0.5, 1.0):
+            rows.append({"VS": vs, "IW": 8, "SL": 0.1, "CT": ct, "F1": 0.1})
+    runs = pd.DataFrame(rows)
+    runs.loc[(runs.VS == 0.02) & (runs.CT == 0.5), "F1"] = 0.9  # the best run
+    runs.loc[(runs.VS == 0.04) & (runs.CT == 1.0), "F1"] = 0.8
+    runs.loc[(runs.VS == 0.04) & (runs.CT == 0.5), "F1"] = 0.6
+    runs.loc[(runs.VS == 0.02) & (runs.CT == 1.0), "F1"] = 0.7
+    # VS averages: 0.02 -> 0.8, 0.04 -> 0.7; CT averages: 0.5 -> 0.75, 1.0 -> 0.75 (tie: the first)
+    chosen = default_by_averages(runs)
+    assert (chosen.VS, chosen.CT, chosen.F1) == (0.02, 0.5, 0.9)
+    runs.loc[(runs.VS == 0.02) & (runs.CT == 1.0), "F1"] = 0.85  # now CT 1.0 averages higher
+    chosen = default_by_averages(runs)
+    assert (chosen.VS, chosen.CT, chosen.F1) == (0.02, 1.0, 0.85)

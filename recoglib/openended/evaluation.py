@@ -47,6 +47,7 @@ from recoglib.results import load_manifest, load_results, run_parallel
 __all__ = [
     "SWEEP_GRID",
     "best_run",
+    "default_by_averages",
     "describe_views",
     "evaluate_setting",
     "SWEEP_NAME",
@@ -255,3 +256,17 @@ def table_1(results: pd.DataFrame) -> pd.DataFrame:
 def best_run(results: pd.DataFrame) -> pd.Series:
     """The run of highest F1 (the first in grid order among ties)."""
     return results.loc[results["F1"].idxmax()]
+
+
+def default_by_averages(results: pd.DataFrame) -> pd.Series:
+    """The run the paper's rule selects as the default configuration (section 6.1): each of VS,
+    IW, SL and CT at the value with the best average F1 in Table 1 (:func:`table_1`), then the run
+    of the sweep with those four values. Ties go to the first value in the grid's order."""
+    t1 = table_1(results)
+    chosen = {par: float(g.loc[g["average_f1"].idxmax(), "value"]) for par, g in t1.groupby("parameter", sort=False)}
+    run = results
+    for par, value in chosen.items():
+        run = run[np.isclose(run[par].astype(float), value)]
+    if len(run) != 1:
+        raise ValueError(f"the sweep has {len(run)} runs at the selected setting {chosen}, expected 1")
+    return run.iloc[0]
