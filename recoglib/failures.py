@@ -176,6 +176,7 @@ class MeasurementError(ValueError):
 
     @property
     def failure(self) -> Failure:
+        """The error as a :class:`Failure` value (its ``code``, ``message`` and ``details``)."""
         return Failure(self.code, self.message, self.details)
 
     def __reduce__(self):

@@ -351,6 +351,7 @@ class ObjectCandidate:
 
     @property
     def n_points(self) -> int:
+        """Number of points of the candidate."""
         return len(self.points)
 
     def to_open3d(self):
@@ -382,10 +383,12 @@ class TabletopSegmentation:
 
     @property
     def table_mask(self) -> np.ndarray:
+        """Per input point, whether it lies on the table (label ``-2``)."""
         return self.labels == -2
 
     @property
     def pixel_labels(self) -> np.ndarray:
+        """``labels`` as an (H, W) map of the image, -1 where it has no depth; ValueError for a bare cloud."""
         if self.valid_mask is None:
             raise ValueError("pixel_labels needs a segmentation of a CameraImage, not of a bare cloud")
         out = np.full(self.valid_mask.shape, -1, dtype=np.int64)

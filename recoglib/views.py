@@ -355,6 +355,7 @@ class ViewSource:
         return self._rig
 
     def close(self) -> None:
+        """Disconnect the rig if one was started (a later :attr:`rig` starts a new one)."""
         if self._rig is not None:
             self._rig.close()
             self._rig = None

@@ -105,6 +105,7 @@ class TableScene:
 
     @property
     def categories(self) -> tuple[str, ...]:
+        """The objects' categories, in the order of ``objects``."""
         return tuple(o.category for o in self.objects)
 
 

@@ -116,10 +116,12 @@ class Vocabulary:
 
     @property
     def n_words(self) -> int:
+        """Number of visual words: the rows of ``centres``."""
         return int(self.centres.shape[0])
 
     @property
     def length(self) -> int:
+        """Length of an encoded view's histogram: :func:`pyramid_length` of ``n_words`` and ``levels``."""
         return pyramid_length(self.n_words, self.levels)
 
     @classmethod

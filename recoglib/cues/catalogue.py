@@ -61,6 +61,7 @@ class CueObject:
 
     @property
     def name(self) -> str:
+        """The object's name (its spec's ``name``)."""
         return self.spec.name
 
 

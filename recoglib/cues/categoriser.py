@@ -103,6 +103,7 @@ class CandidateCategory:
 
     @property
     def rejected(self) -> bool:
+        """True when the answer is :data:`~recoglib.evaluation.UNKNOWN` (confidence below the threshold)."""
         return self.label == UNKNOWN
 
 

@@ -134,6 +134,8 @@ class ChiSquareSVM(ClassifierMixin, BaseEstimator):
         return tags
 
     def fit(self, X, y):
+        """Fit one binary SVM per category on the exponential chi-square kernel of the histograms ``X``
+        and keep eq. 1's terms: each hyperplane's ``||w_j||`` and mean training distance. Returns ``self``."""
         X, y = validate_data(self, X, y, dtype=float)
         check_classification_targets(y)
         _non_negative(X, "ChiSquareSVM")
@@ -188,6 +190,7 @@ class ChiSquareSVM(ClassifierMixin, BaseEstimator):
         return softmax(self.D(X) / self.temperature, axis=1)
 
     def predict(self, X) -> np.ndarray:
+        """The category of largest ``D_j(x)`` (eq. 1) for each row of ``X``, one of ``classes_``."""
         D = self.D(X)
         return self.classes_[np.argmax(D, axis=1)]
 
@@ -256,6 +259,8 @@ class EvidenceFusion(ClassifierMixin, BaseEstimator):
         return np.divide(E, s, out=np.full_like(E, 1.0 / M), where=s > 0)
 
     def fit(self, X, y):
+        """Fix eq. 2's weights: ``weights`` normalised, or the simplex grid point that gets the most
+        rows of ``X`` right (ties: the mean support of the true category). Returns ``self``."""
         X, y = validate_data(self, X, y, dtype=float)
         check_classification_targets(y)
         if self.rule not in RULES:
@@ -293,6 +298,7 @@ class EvidenceFusion(ClassifierMixin, BaseEstimator):
         return _supports(self._evidences(X), self.weights_, self.rule)
 
     def predict(self, X) -> np.ndarray:
+        """The category of largest eq. 2 support for each row of ``X``, one of ``classes_``."""
         S = self.predict_proba(X)
         return self.classes_[np.argmax(S, axis=1)]
 
@@ -327,6 +333,8 @@ class EvidenceSVM(ClassifierMixin, BaseEstimator):
         return histogram_intersection_kernel(A, B)
 
     def fit(self, X, y):
+        """Fit a one-against-rest ``SVC`` on the ``kernel`` Gram matrix of the evidences ``X`` (``gamma_``
+        as in the class docstring). Returns ``self``."""
         X, y = validate_data(self, X, y, dtype=float)
         check_classification_targets(y)
         if self.kernel not in NONLINEAR_KERNELS:
@@ -350,6 +358,7 @@ class EvidenceSVM(ClassifierMixin, BaseEstimator):
         return self
 
     def decision_function(self, X):
+        """The SVM's one-against-rest decision values for the rows of ``X`` (n x M; (n,) for two classes)."""
         check_is_fitted(self)
         X = validate_data(self, X, dtype=float, reset=False)
         if self.kernel != "rbf":
@@ -357,6 +366,7 @@ class EvidenceSVM(ClassifierMixin, BaseEstimator):
         return self.svm_.decision_function(self._gram(X, self.X_fit_))
 
     def predict(self, X):
+        """The SVM's category for each row of ``X``, one of ``classes_``."""
         check_is_fitted(self)
         X = validate_data(self, X, dtype=float, reset=False)
         if self.kernel != "rbf":

@@ -264,6 +264,7 @@ class ObjectViews:
     quality: dict[str, np.ndarray]
 
     def view(self, descriptor: str, k: int) -> LocalDescriptors:
+        """The local descriptors of kind ``descriptor`` of view ``k``."""
         return self.descriptors[descriptor][k]
 
 

@@ -1,5 +1,5 @@
 """The four visual descriptors of the single-cue systems (chapter 8, Madry et al. 2012, sections
-III-B and IV-C), each computed by the library made for it:
+III-B and IV-C), each computed by the library made for it.
 
 - **SIFT** (appearance): OpenCV's SIFT descriptor (``cv2.SIFT_create().compute``) on keypoints
   of a dense grid over the segmented object, grey image.
@@ -256,7 +256,7 @@ def dense_sift(rgb, mask, params: DescriptorParams = DescriptorParams()) -> Loca
 
 
 def opponent_sift(rgb, mask, params: DescriptorParams = DescriptorParams()) -> LocalDescriptors:
-    """opponentSIFT (384-D): SIFT on O1, O2 and O3 at the dense grid keypoints, concatenated."""
+    """The opponentSIFT descriptor (384-D): SIFT on O1, O2 and O3 at the dense grid keypoints, concatenated."""
     patch, pmask = object_patch(rgb, mask, params.patch_size)
     kps = _grid_keypoints(pmask, params.grid_step, params.sift_size)
     if not kps:

@@ -73,6 +73,7 @@ class ObjectSegment:
 
     @property
     def empty(self) -> bool:
+        """True when the mask holds no pixel (nothing was segmented)."""
         return not self.mask.any()
 
     @property

@@ -196,10 +196,12 @@ class BoxMeasurementError(MeasurementError):
 
     @property
     def reason(self) -> str:
+        """The failure code, one of :data:`FAILURE_REASONS` (the same as ``code``)."""
         return self.code
 
     @property
     def detail(self) -> str:
+        """The failure in words (the same as ``message``)."""
         return self.message
 
     def __str__(self) -> str:
@@ -232,14 +234,17 @@ class BoxMeasurement:
 
     @property
     def D1(self) -> float:
+        """The largest principal dimension (mm); only when ``ok``."""
         return float(self.dims_mm[0])
 
     @property
     def D2(self) -> float:
+        """The middle principal dimension (mm); only when ``ok``."""
         return float(self.dims_mm[1])
 
     @property
     def D3(self) -> float:
+        """The smallest principal dimension (mm); only when ``ok``."""
         return float(self.dims_mm[2])
 
     def relative_errors(self, true_dims_mm) -> np.ndarray:

@@ -51,6 +51,7 @@ class BoxItem:
 
     @property
     def size_m(self) -> tuple[float, float, float]:
+        """``size_mm`` in metres."""
         return tuple(v / 1000.0 for v in self.size_mm)
 
     @property

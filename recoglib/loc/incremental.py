@@ -40,10 +40,12 @@ class FixedN:
             raise ValueError(f"n must be positive, got {float(self.n)}")
 
     def __call__(self, classified: int) -> float:
+        """The tolerance ``n`` of eq. 8.5 after ``classified`` samples: always ``n``."""
         return float(self.n)
 
     @property
     def name(self) -> str:
+        """A label for tables and plots, e.g. ``"n = 3"``."""
         return f"n = {self.n:g}"
 
 
@@ -66,11 +68,14 @@ class DynamicN:
             raise ValueError(f"full_at must be at least 1, got {self.full_at}")
 
     def __call__(self, classified: int) -> float:
+        """The tolerance ``n`` of eq. 8.5 after ``classified`` samples: linear from ``start`` to ``end``,
+        which it keeps from ``full_at`` on."""
         f = min(1.0, max(0, int(classified)) / int(self.full_at))
         return float(self.start + f * (self.end - self.start))
 
     @property
     def name(self) -> str:
+        """A label for tables and plots, e.g. ``"dynamic n = 2 -> 3.5"``."""
         return f"dynamic n = {self.start:g} -> {self.end:g}"
 
 

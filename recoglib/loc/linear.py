@@ -178,7 +178,7 @@ class LinearToleranceClassifier(ClassifierMixin, BaseEstimator):
         return z.max(axis=2)
 
     def matches(self, X, n: float | None = None) -> np.ndarray:
-        """Boolean (n_samples, n_classes): does each sample fall in each object's band (eq. 8.5)?"""
+        """Boolean (n_samples, n_classes): whether each sample falls in each object's band (eq. 8.5)."""
         n = self.n if n is None else n
         if not (np.isfinite(n) and n > 0):
             raise ValueError(f"n must be positive, got {float(n)}")

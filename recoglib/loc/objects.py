@@ -39,6 +39,7 @@ class LocObject:
 
     @property
     def name(self) -> str:
+        """The object's name (its spec's ``name``)."""
         return self.spec.name
 
     @property

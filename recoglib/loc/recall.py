@@ -138,6 +138,7 @@ class EpisodicMemory:
         return self._encounter(self.store.get(int(ids[last]))) if d[last] <= float(radius) else None
 
     def close(self) -> None:
+        """Close the memory's store."""
         self.store.close()
 
     def __enter__(self):

@@ -139,6 +139,8 @@ class OpenEndedRecogniser(ClassifierMixin, BaseEstimator):
 
     @property
     def classes_(self) -> np.ndarray:
+        """The known categories as an array: sorted as at the last :meth:`fit` if none came since, else in
+        teaching order; AttributeError before anything is taught."""
         cats = self.categories
         if not cats:
             raise AttributeError("classes_: nothing has been taught")

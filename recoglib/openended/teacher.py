@@ -84,6 +84,7 @@ class TeachingRun:
 
     @property
     def iterations(self) -> int:
+        """Number of question/correction iterations run."""
         return len(self.asked)
 
     def measures(self) -> dict:

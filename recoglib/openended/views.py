@@ -210,6 +210,7 @@ class ViewSet:
 
     @property
     def labels(self) -> np.ndarray:
+        """The label of each view (an object array; ``""`` for a fragment)."""
         return np.array([v.label for v in self.views], dtype=object)
 
     @property

@@ -372,6 +372,7 @@ class SensorNoise:
 
     @property
     def is_zero(self) -> bool:
+        """True when every noise term is zero (no noise is added)."""
         return self.depth_std_m == 0.0 and self.pixel_std == 0.0 and self.depth_quantisation_m == 0.0
 
     def apply(self, rgb: np.ndarray, depth: np.ndarray, near: float, far: float, seed) -> tuple[np.ndarray, np.ndarray]:
@@ -506,6 +507,7 @@ class CameraImage:
 
     @property
     def shape(self) -> tuple[int, int]:
+        """``(height, width)`` of the images, from ``intrinsics``."""
         return self.intrinsics.shape
 
     @property

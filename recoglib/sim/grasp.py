@@ -101,6 +101,7 @@ class ObjectGeometry:
 
     @property
     def centre(self) -> np.ndarray:
+        """The object's centre in the world (m), a copy of the pose's translation."""
         return self.T_world_obj[:3, 3].copy()
 
     def support(self, direction) -> float:
@@ -118,6 +119,7 @@ class ObjectGeometry:
 
     @property
     def top_z(self) -> float:
+        """World z of the object's top (m): its centre's z plus its :meth:`support` along +z."""
         return float(self.centre[2] + self.support((0.0, 0.0, 1.0)))
 
     def contains(self, points_world, inflate: float = 0.0) -> np.ndarray:
@@ -482,6 +484,7 @@ class ForceTrace:
     phases: tuple[tuple[str, float], ...]
 
     def force_along(self, direction) -> np.ndarray:
+        """The tared force along the unit vector of ``direction`` (sensor frame) at each sample (N)."""
         d = np.asarray(direction, dtype=float)
         return self.wrench[:, :3] @ (d / np.linalg.norm(d))
 

@@ -106,6 +106,7 @@ class BarrettHandSpec:
 
     @property
     def finger_mass(self) -> float:
+        """Mass of one finger (kg): its knuckle, proximal and distal links."""
         return self.knuckle_mass + self.proximal_mass + self.distal_mass
 
     @property
@@ -154,6 +155,7 @@ class CloseResult:
 
     @property
     def fingers_in_contact(self) -> int:
+        """Number of fingers (0 to 3) in contact when the closing stopped."""
         return sum(f.in_contact for f in self.fingers.values())
 
     @property

@@ -103,6 +103,7 @@ class IKResult:
 
     @property
     def angle_error_deg(self) -> float:
+        """``angle_error`` in degrees."""
         return float(np.degrees(self.angle_error))
 
 
@@ -164,6 +165,7 @@ class DHChain:
             )
 
     def clip(self, q) -> np.ndarray:
+        """``q`` (rad) clipped into the joint limits ``[lower, upper]``."""
         return np.clip(q, self.lower, self.upper)
 
     def random_configurations(self, count: int, seed=0, margin: float = 0.0) -> np.ndarray:

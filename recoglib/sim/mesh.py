@@ -220,10 +220,12 @@ class Mesh:
 
     @property
     def n_vertices(self) -> int:
+        """Number of vertices."""
         return len(self.vertices)
 
     @property
     def n_faces(self) -> int:
+        """Number of triangles."""
         return len(self.faces)
 
     @property

@@ -196,6 +196,7 @@ class MeshSpec:
 
     @property
     def takes_seed(self) -> bool:
+        """Whether the generator takes a seed (only then does ``seed`` change the mesh and :meth:`key`)."""
         return bool(getattr(GENERATORS[self.generator], "takes_seed", False))
 
     def content(self) -> str:
@@ -221,6 +222,7 @@ class MeshSpec:
         return _resolve(self, self.content())
 
     def to_dict(self) -> dict:
+        """The recipe as a plain dict: ``generator``, and ``params`` and ``seed`` when set."""
         d: dict[str, Any] = {"generator": self.generator}
         if self.params:
             d["params"] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.params}

@@ -412,6 +412,7 @@ class Rig:
 
     @property
     def table(self) -> TableSpec:
+        """The table's :class:`TableSpec` (where it stands, its size and height)."""
         return self.scene.table_spec
 
     @property
@@ -479,6 +480,7 @@ class Rig:
         return obj
 
     def remove_object(self, obj: SceneObject) -> None:
+        """Remove ``obj`` from the simulation and from ``objects``; ValueError if it is not in this world."""
         self._require(obj)
         p.removeBody(obj.body, physicsClientId=self.client)
         del self.objects[obj.body]
@@ -579,9 +581,11 @@ class Rig:
         return transform(np.asarray(p.getMatrixFromQuaternion(orn)).reshape(3, 3), pos)
 
     def flange_pose(self) -> np.ndarray:
+        """World pose (4x4) of the flange: the wrist force-torque sensor's frame, link ``"ft_sensor"``."""
         return self.link_pose("ft_sensor")
 
     def palm_pose(self) -> np.ndarray:
+        """World pose (4x4) of the hand's ``"palm"`` link frame."""
         return self.link_pose("palm")
 
     def camera_pose(self) -> np.ndarray:

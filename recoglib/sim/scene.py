@@ -61,14 +61,17 @@ class TableSpec:
 
     @property
     def top_z(self) -> float:
+        """World z of the table top (m): its ``height``."""
         return float(self.height)
 
     @property
     def x_range(self) -> tuple[float, float]:
+        """``(min, max)`` world x of the top (m)."""
         return (self.centre[0] - self.size[0] / 2, self.centre[0] + self.size[0] / 2)
 
     @property
     def y_range(self) -> tuple[float, float]:
+        """``(min, max)`` world y of the top (m)."""
         return (self.centre[1] - self.size[1] / 2, self.centre[1] + self.size[1] / 2)
 
     def contains(self, xy, margin: float = 0.0) -> bool:

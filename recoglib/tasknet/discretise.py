@@ -48,6 +48,7 @@ class Discretiser:
 
     @property
     def state_names(self) -> dict[str, list]:
+        """The states of every network variable: task and category names, cluster indices of the features."""
         names = {"task": list(TASKS), "obcl": list(CATEGORIES)}
         names.update({f: list(range(len(c))) for f, c in self.centres.items()})
         return names

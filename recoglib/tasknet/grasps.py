@@ -153,6 +153,7 @@ class GraspCandidate:
 
     @property
     def label(self) -> str:
+        """A short name: box, face, centre (m, object x and y), spread (deg) and, from the side, elevation (deg)."""
         tilt = "" if self.face == "top" else f"/e{self.elevation_deg:.0f}"
         at = f"{self.centre[0]:+.3f},{self.centre[1]:+.3f}"
         return f"b{self.box}{self.face}@{at}/s{np.degrees(self.spread):.0f}{tilt}"

@@ -98,17 +98,21 @@ class Box:
 
     @property
     def centre(self) -> np.ndarray:
+        """Centre of the box (m, object frame)."""
         return (np.asarray(self.lo) + np.asarray(self.hi)) / 2
 
     @property
     def extents(self) -> np.ndarray:
+        """Size of the box along x, y and z (m)."""
         return np.asarray(self.hi) - np.asarray(self.lo)
 
     @property
     def volume(self) -> float:
+        """Volume of the box (m^3)."""
         return float(np.prod(self.extents))
 
     def contains(self, points, inflate: float = 0.0) -> np.ndarray:
+        """Per point of ``points`` (..., 3), whether it is in the box grown by ``inflate`` (m) on every side."""
         pts = np.asarray(points, dtype=float)
         return np.all((pts >= np.asarray(self.lo) - inflate) & (pts <= np.asarray(self.hi) + inflate), axis=-1)
 
@@ -184,6 +188,7 @@ class GraspModel:
 
     @property
     def key(self) -> str:
+        """The model's name ``<category>_<shape>_<size>``: size ``small``/``large``, or ``x<factor>`` otherwise."""
         size = {SIZE_FACTORS[0]: "small", SIZE_FACTORS[1]: "large"}.get(self.factor, f"x{self.factor:g}")
         return f"{self.category}_{self.shape}_{size}"
 

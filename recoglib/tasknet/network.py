@@ -148,6 +148,7 @@ class TaskNetwork:
 
     @property
     def edges(self) -> tuple[tuple[str, str], ...]:
+        """The network's (parent, child) edges, sorted."""
         return tuple(sorted(self.model.edges()))
 
 

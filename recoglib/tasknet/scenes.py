@@ -74,6 +74,7 @@ class Scene:
 
     @property
     def categories(self) -> list[str]:
+        """The models' categories, in the order of ``models``."""
         return [m.category for m in self.models]
 
 

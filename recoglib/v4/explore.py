@@ -106,6 +106,7 @@ class ExplorationResult:
 
     @property
     def answer(self) -> str:
+        """What V4 answered at the last look."""
         return self.steps[-1].answer
 
     @property

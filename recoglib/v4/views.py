@@ -92,6 +92,7 @@ class View:
 
     @property
     def observation(self) -> Observation:
+        """The image as an :class:`~recoglib.v4.explore.Observation` (``rgb`` and ``source``)."""
         return Observation(self.rgb, self.source)
 
 
@@ -140,9 +141,11 @@ class ViewSource:
 
     @property
     def rig(self):
+        """The wrapped source's rig, started on first use."""
         return self.source.rig
 
     def close(self) -> None:
+        """Close the wrapped source (and its rig, if one was started)."""
         self.source.close()
 
     def __enter__(self) -> ViewSource:
@@ -161,6 +164,7 @@ class ViewSource:
         return View(obj.number, vp, v.distance, v.source, v.rgb)
 
     def views(self, obj: V4Object, viewpoints: Iterable[Viewpoint]) -> list[View]:
+        """The :meth:`view` of ``obj`` from each of ``viewpoints``, in order."""
         return [self.view(obj, vp) for vp in viewpoints]
 
     def observer(self, obj: V4Object) -> Callable[[Viewpoint], Observation]:

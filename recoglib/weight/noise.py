@@ -134,6 +134,8 @@ class NoisyForceTorqueSensor(ForceTorqueSensor):
         self._held = np.zeros(6)
 
     def read_raw(self) -> np.ndarray:
+        """The noisy wrench (N, N m; sensor frame, without tare): the true one plus Gaussian noise of
+        ``spec.sigma``, rounded to ``spec.step``, held for one sample period of ``spec.rate_hz``."""
         tick = int(np.floor(self.clock() * self.spec.rate_hz + 1e-9))
         if tick != self._tick:
             true = super().read_raw()

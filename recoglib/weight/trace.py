@@ -47,6 +47,7 @@ class TraceAnalysis:
     still_at: float | None
 
     def window(self, phase: str) -> tuple[float, float]:
+        """``(start, end)`` (s) of ``phase``; ValueError naming the phases for an unknown one."""
         if phase not in self.windows:
             raise ValueError(f"no phase {phase!r} in this trace; phases: {list(self.windows)}")
         return self.windows[phase]

@@ -251,14 +251,17 @@ class WeighOutcome:
 
     @property
     def ok(self) -> bool:
+        """True when a grasp lifted the object (it was weighed)."""
         return self.result is not None and self.result.lifted
 
     @property
     def mass(self) -> float | None:
+        """The estimated mass (kg), None when the object was not weighed."""
         return self.result.mass if self.ok else None
 
     @property
     def code(self) -> str | None:
+        """None when weighed, else the last grasp's failure code, else the last refusal's, else ``"not_visible"``."""
         if self.ok:
             return None
         if self.attempts:
