@@ -132,6 +132,7 @@ class Comparison:
 
     @property
     def fitted(self) -> bool:
+        """Whether ours was fitted to this number (``role == "fitted"``)."""
         return self.role == "fitted"
 
     @property
@@ -375,11 +376,9 @@ def _openended_rows() -> list[Comparison]:
         )
 
     def default_f1(i: Inputs) -> float:
-        text = paper.table("kasaei2015_text_results").set_index("quantity")["value"]
-        run = i.sweep
-        for par in ("VS", "IW", "SL", "CT"):
-            run = run[np.isclose(run[par], float(text[f"default_{par}"]))]
-        return float(run["F1"].iloc[0])
+        from recoglib.openended import default_by_averages
+
+        return float(default_by_averages(i.sweep)["F1"])
 
     def known_views(i: Inputs) -> float:
         counts = i.manifest("openended_sweep")["params"]["view_counts"]
@@ -392,7 +391,8 @@ def _openended_rows() -> list[Comparison]:
             "F1 of the default configuration",
             "F1",
             "06_open_ended",
-            "F1 of the openended_sweep run at the paper's default VS, IW, SL and CT",
+            "F1 of the openended_sweep run that the paper's rule selects as default (each parameter at its "
+            "best average F1 of Table 1; recoglib.openended.default_by_averages)",
             lambda i: _paper_value("kasaei2015_text_results", "default_f1"),
             default_f1,
         ),
