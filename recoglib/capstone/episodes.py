@@ -25,11 +25,10 @@ import numpy as np
 import pandas as pd
 
 from recoglib import rng
+from recoglib.capstone.pipeline import PipelineParams, RequestOutcome, View, look, resolve_unknowns, serve_request
+from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge
+from recoglib.capstone.scene import SceneParams, TableScene, make_scene, scene_rig
 from recoglib.evaluation import accuracy
-
-from .pipeline import PipelineParams, RequestOutcome, View, look, resolve_unknowns, serve_request
-from .robot import SHAPE_OF, RobotKnowledge, robot_knowledge
-from .scene import SceneParams, TableScene, make_scene, scene_rig
 
 __all__ = ["LIVE_SEEDS", "SEEDS", "Episode", "episode_tables", "run_episode", "run_episodes", "second_task", "summary"]
 

@@ -42,14 +42,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness
+from recoglib.capstone.scene import SceneParams
 from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
 from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view
 from recoglib.v4 import SegmentationError
-
-from .robot import RobotKnowledge, silhouette_curvedness
-from .scene import SceneParams
 
 __all__ = [
     "CAPSTONE_FAILURES",

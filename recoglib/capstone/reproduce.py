@@ -17,11 +17,10 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
+from recoglib.capstone.episodes import SEEDS, run_episodes
+from recoglib.capstone.pipeline import PipelineParams
+from recoglib.capstone.scene import SceneParams
 from recoglib.results import reproduce, reproduce_parser, write_results
-
-from .episodes import SEEDS, run_episodes
-from .pipeline import PipelineParams
-from .scene import SceneParams
 
 __all__ = ["main", "parser"]
 

@@ -26,10 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from recoglib.capstone.scene import SceneParams, TableScene, scene_rig, training_objects, validation_scenes
 from recoglib.cues import CueCategoriser, fit_categoriser
 from recoglib.v4 import CurvednessClassifier, curvedness_index, outer_contour
-
-from .scene import SceneParams, TableScene, scene_rig, training_objects, validation_scenes
 
 __all__ = ["SHAPE_OF", "RobotKnowledge", "robot_knowledge", "silhouette_curvedness"]
 

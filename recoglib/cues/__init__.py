@@ -20,8 +20,8 @@ not imported here).
 
 from __future__ import annotations
 
-from .bow import Vocabulary, bag_of_words, pyramid_histogram, pyramid_length, word_counts
-from .catalogue import (
+from recoglib.cues.bow import Vocabulary, bag_of_words, pyramid_histogram, pyramid_length, word_counts
+from recoglib.cues.catalogue import (
     CATALOGUE_PATH,
     CATEGORIES,
     INSTANCES,
@@ -29,14 +29,14 @@ from .catalogue import (
     load_cue_catalogue,
     write_catalogue,
 )
-from .categoriser import (
+from recoglib.cues.categoriser import (
     CandidateCategory,
     CategoriserParams,
     CueCategoriser,
     candidate_histograms,
     fit_categoriser,
 )
-from .classifiers import (
+from recoglib.cues.classifiers import (
     NONLINEAR_KERNELS,
     RULES,
     ChiSquareSVM,
@@ -47,7 +47,7 @@ from .classifiers import (
     hyperplane_norm,
     simplex_grid,
 )
-from .dataset import (
+from recoglib.cues.dataset import (
     DESCRIPTOR_VERSION,
     DESCRIPTORS,
     ObjectViews,
@@ -62,7 +62,7 @@ from .dataset import (
     view_segmentation,
     view_yaw_deg,
 )
-from .descriptors import (
+from recoglib.cues.descriptors import (
     DESCRIPTOR_FAILURES,
     DescriptorError,
     DescriptorParams,
@@ -74,8 +74,8 @@ from .descriptors import (
     opponent_channels,
     opponent_sift,
 )
-from .encodings import Encodings, encode_database, encodings_from_tables, encodings_tables, load_encodings
-from .experiments import (
+from recoglib.cues.encodings import Encodings, encode_database, encodings_from_tables, encodings_tables, load_encodings
+from recoglib.cues.experiments import (
     LIVE_OBJECTS,
     N_SCENES,
     REPETITIONS,
@@ -86,7 +86,7 @@ from .experiments import (
     live_segmentation,
     segmentation_table,
 )
-from .figures import (
+from recoglib.cues.figures import (
     confusion_matrix,
     mask_overlay,
     plot_confusions,
@@ -94,12 +94,8 @@ from .figures import (
     plot_rate_vs_unknown,
     summary,
 )
-from .kernels import (
-    chi_square_distance,
-    chi_square_kernel,
-    histogram_intersection_kernel,
-)
-from .protocol import (
+from recoglib.cues.kernels import chi_square_distance, chi_square_kernel, histogram_intersection_kernel
+from recoglib.cues.protocol import (
     ProtocolParams,
     Split,
     classify_repetition,
@@ -110,8 +106,8 @@ from .protocol import (
     setup_views,
     split_objects,
 )
-from .scenes import SceneParams, categorise_scene, natural_scenes, render_scene, scene_layout
-from .segmentation import (
+from recoglib.cues.scenes import SceneParams, categorise_scene, natural_scenes, render_scene, scene_layout
+from recoglib.cues.segmentation import (
     OBJECT_SEGMENT_FAILURES,
     ObjectSegment,
     SegmentationParams,

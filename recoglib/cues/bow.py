@@ -19,8 +19,7 @@ import numpy as np
 from sklearn.cluster import MiniBatchKMeans
 
 from recoglib import rng
-
-from .descriptors import LocalDescriptors
+from recoglib.cues.descriptors import LocalDescriptors
 
 __all__ = ["Vocabulary", "bag_of_words", "pyramid_histogram", "pyramid_length", "word_counts"]
 

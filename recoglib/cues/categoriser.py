@@ -60,14 +60,13 @@ from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from recoglib.cues.bow import Vocabulary
+from recoglib.cues.catalogue import CueObject
+from recoglib.cues.classifiers import RULES, ChiSquareSVM, EvidenceFusion, confidence, fit_temperature
+from recoglib.cues.dataset import DESCRIPTORS, ObjectViews, ViewParams, object_views
+from recoglib.cues.descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
 from recoglib.evaluation import UNKNOWN, reject_label_for
 from recoglib.paths import cache_dir, temporary_sibling
-
-from .bow import Vocabulary
-from .catalogue import CueObject
-from .classifiers import RULES, ChiSquareSVM, EvidenceFusion, confidence, fit_temperature
-from .dataset import DESCRIPTORS, ObjectViews, ViewParams, object_views
-from .descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
 
 __all__ = [
     "CandidateCategory",

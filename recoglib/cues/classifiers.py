@@ -40,11 +40,7 @@ from sklearn.svm import SVC
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from .kernels import (
-    chi_square_distance,
-    chi_square_kernel,
-    histogram_intersection_kernel,
-)
+from recoglib.cues.kernels import chi_square_distance, chi_square_kernel, histogram_intersection_kernel
 
 __all__ = [
     "NONLINEAR_KERNELS",

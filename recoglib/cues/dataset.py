@@ -43,10 +43,8 @@ import numpy as np
 
 from recoglib import rng
 from recoglib.cache import cached
-from recoglib.paths import cache_dir, safe_name
-
-from .catalogue import CueObject
-from .descriptors import (
+from recoglib.cues.catalogue import CueObject
+from recoglib.cues.descriptors import (
     DescriptorError,
     DescriptorParams,
     LocalDescriptors,
@@ -55,7 +53,8 @@ from .descriptors import (
     hog,
     opponent_sift,
 )
-from .segmentation import SegmentationParams, segment_view, segmentation_quality
+from recoglib.cues.segmentation import SegmentationParams, segment_view, segmentation_quality
+from recoglib.paths import cache_dir, safe_name
 
 __all__ = [
     "database_views",

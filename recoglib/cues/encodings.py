@@ -27,8 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .bow import Vocabulary, pyramid_histogram
-from .catalogue import CueObject
+from recoglib.cues.bow import Vocabulary, pyramid_histogram
+from recoglib.cues.catalogue import CueObject
 
 __all__ = ["Encodings", "encode_database", "encodings_from_tables", "encodings_tables", "load_encodings"]
 
@@ -163,9 +163,8 @@ def encodings_from_tables(counts: pd.DataFrame, vocabularies: pd.DataFrame, obje
 def load_encodings(objects=None) -> Encodings:
     """The stored first stage of repetition 0 (``cues_encodings`` and ``cues_vocabularies`` in
     ``data/results``, written by ``python -m recoglib.cues.reproduce``)."""
+    from recoglib.cues.catalogue import load_cue_catalogue
     from recoglib.results import load_results
-
-    from .catalogue import load_cue_catalogue
 
     objects = load_cue_catalogue() if objects is None else objects
     return encodings_from_tables(load_results("cues_encodings"), load_results("cues_vocabularies"), objects)

@@ -17,12 +17,11 @@ from __future__ import annotations
 
 import pandas as pd
 
+from recoglib.cues.catalogue import load_cue_catalogue
+from recoglib.cues.dataset import DESCRIPTORS, ViewParams, object_views
+from recoglib.cues.encodings import Encodings, encode_database, encodings_tables
+from recoglib.cues.protocol import ProtocolParams, classify_repetition
 from recoglib.results import run_parallel
-
-from .catalogue import load_cue_catalogue
-from .dataset import DESCRIPTORS, ViewParams, object_views
-from .encodings import Encodings, encode_database, encodings_tables
-from .protocol import ProtocolParams, classify_repetition
 
 __all__ = [
     "LIVE_OBJECTS",

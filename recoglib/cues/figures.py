@@ -9,10 +9,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from recoglib.cues.catalogue import CATEGORIES
+from recoglib.cues.dataset import DESCRIPTORS
 from recoglib.evaluation import confusion_table
-
-from .catalogue import CATEGORIES
-from .dataset import DESCRIPTORS
 
 __all__ = [
     "confusion_matrix",

@@ -36,11 +36,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recoglib import rng
-from recoglib.evaluation import accuracy
-
-from .bow import Vocabulary
-from .catalogue import CATEGORIES, CueObject
-from .classifiers import (
+from recoglib.cues.bow import Vocabulary
+from recoglib.cues.catalogue import CATEGORIES, CueObject
+from recoglib.cues.classifiers import (
     NONLINEAR_KERNELS,
     RULES,
     ChiSquareSVM,
@@ -48,8 +46,9 @@ from .classifiers import (
     EvidenceSVM,
     fit_temperature,
 )
-from .dataset import DESCRIPTORS, ObjectViews
-from .encodings import Encodings, encode_database
+from recoglib.cues.dataset import DESCRIPTORS, ObjectViews
+from recoglib.cues.encodings import Encodings, encode_database
+from recoglib.evaluation import accuracy
 
 __all__ = [
     "ProtocolParams",

@@ -30,20 +30,13 @@ from pathlib import Path
 
 import pandas as pd
 
+from recoglib.cues.catalogue import load_cue_catalogue
+from recoglib.cues.dataset import ViewParams
+from recoglib.cues.encodings import encodings_tables
+from recoglib.cues.experiments import N_SCENES, REPETITIONS, best_integration, database, segmentation_table
+from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
+from recoglib.cues.scenes import SceneParams, natural_scenes
 from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, run_parallel, write_results
-
-from .catalogue import load_cue_catalogue
-from .dataset import ViewParams
-from .encodings import encodings_tables
-from .experiments import (
-    N_SCENES,
-    REPETITIONS,
-    best_integration,
-    database,
-    segmentation_table,
-)
-from .protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
-from .scenes import SceneParams, natural_scenes
 
 __all__ = ["main", "parser", "scenes"]
 

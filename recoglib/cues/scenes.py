@@ -25,12 +25,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recoglib import rng
+from recoglib.cues.catalogue import CueObject
+from recoglib.cues.descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
+from recoglib.cues.segmentation import SegmentationParams
 from recoglib.sim.kinematics import ReachError
 from recoglib.tabletop import TabletopParams
-
-from .catalogue import CueObject
-from .descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
-from .segmentation import SegmentationParams
 
 __all__ = ["SceneParams", "categorise_scene", "fixated_scene", "natural_scenes", "render_scene", "scene_layout"]
 
@@ -89,10 +88,9 @@ def scene_layout(objects: list[CueObject], seed: int, params: SceneParams = Scen
 def _scene_camera(params: SceneParams, seed: int):
     """The overview camera: the rig's head at ``image_width x image_height`` with the database's
     depth and pixel noise and the scene's seeded light."""
+    from recoglib.cues.dataset import ViewParams, random_lighting
     from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
     from recoglib.sim.scene import SKY
-
-    from .dataset import ViewParams, random_lighting
 
     views = ViewParams()
     intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
@@ -143,7 +141,7 @@ def _truth_row(image, mask, bodies) -> dict:
 def _categorise(rgb, mask, points, cam, models, method, descriptors: DescriptorParams) -> dict:
     """Describe one candidate with the four descriptors and categorise it with ``method``: the
     prediction, each single cue's own answer and the integrated support of every category."""
-    from .dataset import DESCRIPTORS
+    from recoglib.cues.dataset import DESCRIPTORS
 
     fns = {"SIFT": dense_sift, "opponentSIFT": opponent_sift, "HoG": hog}
     cues, _ = method
@@ -207,11 +205,10 @@ def fixated_scene(layout, models, method, seed: int, params: SceneParams = Scene
     view is (:func:`recoglib.cues.segment_view`, the candidate nearest the optical axis) and
     categorised. Rows as :func:`categorise_scene`'s, plus ``source`` (``"arm"`` or ``"free
     camera"``, the rule of :mod:`recoglib.views` for a view the arm cannot reach)."""
+    from recoglib.cues.dataset import ViewParams, _view_source, random_lighting
+    from recoglib.cues.segmentation import segment_view
     from recoglib.sim import Rig
     from recoglib.tabletop import segment_tabletop
-
-    from .dataset import ViewParams, _view_source, random_lighting
-    from .segmentation import segment_view
 
     views = ViewParams() if views is None else views
     light = random_lighting(seed)

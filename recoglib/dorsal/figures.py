@@ -15,8 +15,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.ticker import MaxNLocator
 
-from .cip import activation_spread, aos_activation, cip_activations
-from .synthetic import BOX_SIGNS, box_corners
+from recoglib.dorsal.cip import activation_spread, aos_activation, cip_activations
+from recoglib.dorsal.synthetic import BOX_SIGNS, box_corners
 
 __all__ = [
     "box_edge_points",

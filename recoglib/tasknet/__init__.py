@@ -21,26 +21,11 @@ The chapter imports everything it uses from ``recoglib.tasknet``.
 
 from __future__ import annotations
 
-from .categorise import TaskCategoriserParams, scene_confidences, task_categoriser
-from .database import (
-    RESULTS_NAME,
-    grasp_jobs,
-    live_check,
-    load_grasps,
-    run_grasps,
-)
-from .discretise import (
-    STATES,
-    Discretiser,
-    fit_discretiser,
-)
-from .figures import (
-    draw_boxes,
-    draw_grasp_map_views,
-    draw_network,
-    draw_scene_maps,
-)
-from .grasps import (
+from recoglib.tasknet.categorise import TaskCategoriserParams, scene_confidences, task_categoriser
+from recoglib.tasknet.database import RESULTS_NAME, grasp_jobs, live_check, load_grasps, run_grasps
+from recoglib.tasknet.discretise import STATES, Discretiser, fit_discretiser
+from recoglib.tasknet.figures import draw_boxes, draw_grasp_map_views, draw_network, draw_scene_maps
+from recoglib.tasknet.grasps import (
     FEATURE_COLUMNS,
     GraspCandidate,
     GraspParams,
@@ -49,14 +34,8 @@ from .grasps import (
     object_to_world,
     world_to_object,
 )
-from .labels import (
-    AFFORDS,
-    TASKS,
-    cases,
-    task_labels,
-    task_rules,
-)
-from .models import (
+from recoglib.tasknet.labels import AFFORDS, TASKS, cases, task_labels, task_rules
+from recoglib.tasknet.models import (
     CATEGORIES,
     SHAPES_PER_CATEGORY,
     SIZE_FACTORS,
@@ -68,7 +47,7 @@ from .models import (
     grasp_model,
     surface_samples,
 )
-from .network import (
+from recoglib.tasknet.network import (
     EXPERT_EDGES,
     GRASP_QUESTION_EDGES,
     SELECTED_STRUCTURE,
@@ -82,15 +61,8 @@ from .network import (
     selected_network,
     structure_score,
 )
-from .scenes import (
-    SCENE_FAILURES,
-    SCENE_SHAPES,
-    Scene,
-    SceneParams,
-    object_clouds,
-    task_scene,
-)
-from .taskgrasp import (
+from recoglib.tasknet.scenes import SCENE_FAILURES, SCENE_SHAPES, Scene, SceneParams, object_clouds, task_scene
+from recoglib.tasknet.taskgrasp import (
     EXECUTION_NAME,
     TRIAL_KEYS,
     choose_grasp,
@@ -101,7 +73,7 @@ from .taskgrasp import (
     task_success,
     transfer_candidates,
 )
-from .transfer import (
+from recoglib.tasknet.transfer import (
     GraspMap,
     ellipsoid_points,
     filter_cloud,

@@ -19,9 +19,9 @@ leaves open: what "slant" means, the deviation floor), :mod:`~recoglib.v4.figure
 under ``make reproduce``); the chapter imports all of it from ``recoglib.v4``.
 """
 
-from .catalogue import FIELDS as CATALOGUE_FIELDS
-from .catalogue import V4Object, load_v4_catalogue
-from .chain_code import (
+from recoglib.v4.catalogue import FIELDS as CATALOGUE_FIELDS
+from recoglib.v4.catalogue import V4Object, load_v4_catalogue
+from recoglib.v4.chain_code import (
     FREEMAN_STEPS,
     REJECT_LABEL,
     ChainCodeClassifier,
@@ -29,10 +29,16 @@ from .chain_code import (
     chain_code_features,
     contour_from_chain_code,
 )
-from .classifier import CLASSES, CurvednessClassifier, decide, membership, percentages
-from .curvedness import DEFAULT_PARAMETERS, ContourSplit, CurvednessParams, curvedness_index, curvedness_split
-from .evaluation import OUTCOMES, score_views
-from .experiment import (
+from recoglib.v4.classifier import CLASSES, CurvednessClassifier, decide, membership, percentages
+from recoglib.v4.curvedness import (
+    DEFAULT_PARAMETERS,
+    ContourSplit,
+    CurvednessParams,
+    curvedness_index,
+    curvedness_split,
+)
+from recoglib.v4.evaluation import OUTCOMES, score_views
+from recoglib.v4.experiment import (
     count_comparison,
     explore_unclassified,
     measure_viewpoints,
@@ -40,8 +46,8 @@ from .experiment import (
     rebuild_table_8_1,
     thesis_outcomes,
 )
-from .explore import ExplorationPolicy, ExplorationResult, ExplorationStep, Observation, Viewpoint, explore
-from .figures import (
+from recoglib.v4.explore import ExplorationPolicy, ExplorationResult, ExplorationStep, Observation, Viewpoint, explore
+from recoglib.v4.figures import (
     plot_agreement,
     plot_confidence,
     plot_curvedness_histograms,
@@ -55,7 +61,7 @@ from .figures import (
     table_frame,
     thumbnail,
 )
-from .protocol import (
+from recoglib.v4.protocol import (
     SLANT_READINGS,
     SlantReading,
     agreement_summary,
@@ -65,7 +71,7 @@ from .protocol import (
     outcomes_by_class,
     rebuild_all,
 )
-from .segmentation import (
+from recoglib.v4.segmentation import (
     SEGMENTATION_FAILURES,
     BorderContactError,
     ContourTooSmallError,
@@ -77,9 +83,9 @@ from .segmentation import (
     segment,
     silhouette,
 )
-from .stored import readings_frame, stored_cells
-from .synthetic import validation_table
-from .views import TEST_AZIMUTH_DEG, TEST_SLANTS_DEG, View, ViewSource, slant_viewpoints, training_viewpoints
+from recoglib.v4.stored import readings_frame, stored_cells
+from recoglib.v4.synthetic import validation_table
+from recoglib.v4.views import TEST_AZIMUTH_DEG, TEST_SLANTS_DEG, View, ViewSource, slant_viewpoints, training_viewpoints
 
 __all__ = [
     "CLASSES",

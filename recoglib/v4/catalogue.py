@@ -29,8 +29,7 @@ from recoglib.catalogue import Field, load_catalogue
 from recoglib.paths import DATA_DIR
 from recoglib.sim.generators import GENERATORS, loft, register_generator
 from recoglib.sim.mesh import Mesh
-
-from .classifier import CLASSES
+from recoglib.v4.classifier import CLASSES
 
 __all__ = ["DEFAULT_CATALOGUE", "FIELDS", "V4Object", "load_v4_catalogue", "catalogue_digest", "half_cylinder"]
 

@@ -25,8 +25,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib.evaluation import REJECT_LABEL
-
-from .classifier import CLASSES, decide
+from recoglib.v4.classifier import CLASSES, decide
 
 __all__ = [
     "OUTCOMES",

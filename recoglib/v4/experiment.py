@@ -27,15 +27,14 @@ import pandas as pd
 
 from recoglib.failures import Failure
 from recoglib.progress import progress
-
-from .catalogue import V4Object
-from .chain_code import chain_code, chain_code_features
-from .classifier import CLASSES, decide
-from .curvedness import curvedness_index
-from .evaluation import LETTERS, OUTCOMES, outcome, outcome_from_percentages, score_views, thesis_mark
-from .explore import ExplorationPolicy, Viewpoint, explore
-from .segmentation import ContourTooSmallError, SegmentationError, segment
-from .views import TEST_AZIMUTH_DEG, ViewSource, slant_viewpoints, training_viewpoints
+from recoglib.v4.catalogue import V4Object
+from recoglib.v4.chain_code import chain_code, chain_code_features
+from recoglib.v4.classifier import CLASSES, decide
+from recoglib.v4.curvedness import curvedness_index
+from recoglib.v4.evaluation import LETTERS, OUTCOMES, outcome, outcome_from_percentages, score_views, thesis_mark
+from recoglib.v4.explore import ExplorationPolicy, Viewpoint, explore
+from recoglib.v4.segmentation import ContourTooSmallError, SegmentationError, segment
+from recoglib.v4.views import TEST_AZIMUTH_DEG, ViewSource, slant_viewpoints, training_viewpoints
 
 __all__ = [
     "N_FEATURE_SAMPLES",

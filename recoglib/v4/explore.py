@@ -29,11 +29,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recoglib.failures import Failure, MeasurementError
+from recoglib.v4.chain_code import REJECT_LABEL
+from recoglib.v4.curvedness import curvedness_index
+from recoglib.v4.segmentation import segment
 from recoglib.views import Viewpoint
-
-from .chain_code import REJECT_LABEL
-from .curvedness import curvedness_index
-from .segmentation import segment
 
 __all__ = ["Viewpoint", "Observation", "ExplorationPolicy", "ExplorationStep", "ExplorationResult", "explore"]
 

@@ -18,12 +18,11 @@ from matplotlib.ticker import MaxNLocator
 
 from recoglib import rng
 from recoglib.plotting import CLASS_COLORS, plot_grouped_bars  # noqa: F401  (re-exported for the chapter)
-
-from .classifier import CLASSES, decide
-from .curvedness import ContourSplit, curvedness_split
-from .explore import Viewpoint
-from .segmentation import segment
-from .views import TEST_AZIMUTH_DEG
+from recoglib.v4.classifier import CLASSES, decide
+from recoglib.v4.curvedness import ContourSplit, curvedness_split
+from recoglib.v4.explore import Viewpoint
+from recoglib.v4.segmentation import segment
+from recoglib.v4.views import TEST_AZIMUTH_DEG
 
 __all__ = [
     "OUTCOME_SYMBOL",

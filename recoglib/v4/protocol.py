@@ -40,12 +40,11 @@ import numpy as np
 import pandas as pd
 
 from recoglib.evaluation import outcome_counts
-
-from .catalogue import V4Object
-from .evaluation import OUTCOMES
-from .experiment import measure_viewpoints, rebuild_table_8_1
-from .explore import Viewpoint
-from .views import TEST_AZIMUTH_DEG, TEST_SLANTS_DEG, ViewSource
+from recoglib.v4.catalogue import V4Object
+from recoglib.v4.evaluation import OUTCOMES
+from recoglib.v4.experiment import measure_viewpoints, rebuild_table_8_1
+from recoglib.v4.explore import Viewpoint
+from recoglib.v4.views import TEST_AZIMUTH_DEG, TEST_SLANTS_DEG, ViewSource
 
 __all__ = [
     "SLANT_READINGS",

@@ -106,8 +106,8 @@ def validation_table(scales=(60, 120, 240), angles=(0.0, 0.5, 1.2), **params):
     """
     import pandas as pd
 
-    from .curvedness import curvedness_split
-    from .segmentation import segment
+    from recoglib.v4.curvedness import curvedness_split
+    from recoglib.v4.segmentation import segment
 
     rows = []
     for scale in scales:

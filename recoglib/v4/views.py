@@ -44,10 +44,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from recoglib import views as _views
+from recoglib.v4.catalogue import V4Object
+from recoglib.v4.explore import Observation
 from recoglib.views import Viewpoint, framing_distance
-
-from .catalogue import V4Object
-from .explore import Observation
 
 __all__ = [
     "TRAINING_AZIMUTHS_DEG",
