@@ -380,9 +380,7 @@ def package_versions(packages: Sequence[str] | None = None) -> dict[str, str]:
         requirements = REPO_DIR / "requirements.txt"
         packages = _requirement_names(requirements) if requirements.is_file() else []
     out = {"python": platform.python_version()}
-    import recoglib
-
-    out["recoglib"] = recoglib.__version__
+    out["recoglib"] = metadata.version("recoglib")
     for name in packages:
         try:
             out[name] = metadata.version(name)

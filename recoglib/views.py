@@ -83,6 +83,12 @@ import numpy as np
 
 from recoglib.cache import cached, read_entry, write_entry
 from recoglib.paths import cache_dir, safe_name
+from recoglib.sim.camera import CameraImage, Lighting, SensorNoise, StereoCamera
+from recoglib.sim.kinematics import ReachError
+from recoglib.sim.objects import ObjectSpec, collision_obj_path, visual_obj_path
+from recoglib.sim.rig import Rig, viewpoint_pose
+from recoglib.sim.scene import TABLE
+from recoglib.sim.textures import texture_path
 from recoglib.validation import count
 
 __all__ = [
@@ -160,8 +166,6 @@ class View:
     def camera_image(self):
         """The view as a :class:`~recoglib.sim.camera.CameraImage` (colour, depth, truth segmentation,
         pose, intrinsics), what the table-top pipeline takes; the link index is unknown (-1)."""
-        from recoglib.sim.camera import CameraImage
-
         if self.depth is None or self.segmentation is None or self.T_world_cam is None:
             raise ValueError("camera_image needs a view rendered with with_depth and with_truth")
         cam = self.camera
@@ -213,8 +217,6 @@ def content_digest(*parts: Any) -> str:
 def object_digest(spec, seed: int = 0) -> str:
     """Hash of what an object looks like and how it behaves on the table: its spec without the name,
     its visual mesh's arrays and its texture image's bytes (so an edited mesh or texture counts)."""
-    from recoglib.sim.textures import texture_path
-
     mesh = spec.geometry
     h = hashlib.sha256()
     h.update(json.dumps(_plain_data(spec.to_dict()), sort_keys=True).encode())
@@ -317,7 +319,6 @@ class ViewSource:
         compress: bool = True,
         keep_arm_solutions: bool = False,
     ):
-        from recoglib.sim.camera import SensorNoise, StereoCamera
 
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"seed must be a non-negative int, got {seed!r}")
@@ -349,8 +350,6 @@ class ViewSource:
     def rig(self):
         """The rig, started on first use (a fully cached run never starts it)."""
         if self._rig is None:
-            from recoglib.sim.rig import Rig
-
             self._rig = Rig(gui=False, seed=self.seed, background=self.background, camera=self.camera)
         return self._rig
 
@@ -369,8 +368,6 @@ class ViewSource:
     def target(self, spec, xy=None) -> np.ndarray:
         """The point the camera looks at: the centre of the object's bounding box as it stands
         (at ``xy``, default :attr:`xy`)."""
-        from recoglib.sim.scene import TABLE
-
         x, y = self.xy if xy is None else (float(xy[0]), float(xy[1]))
         return np.array([x, y, TABLE.top_z + 0.5 * float(spec.extents[2])])
 
@@ -388,10 +385,6 @@ class ViewSource:
     def key(self, spec, vp: Viewpoint, yaw_deg: float = 0.0, *, xy=None, lighting=None) -> str:
         """The cache key of a view: a hash of scene, object content, camera, renderer, pose and seed
         (``xy`` and ``lighting`` as in :meth:`view`)."""
-        import pybullet
-
-        from recoglib.sim.scene import TABLE
-
         distance = vp.distance if vp.distance is not None else framing_distance(spec)
         extra = {}
         if lighting is not None:
@@ -406,7 +399,7 @@ class ViewSource:
                 "scene": {"table": TABLE, "background": self.background, "xy": place, "yaw_deg": float(yaw_deg)},
                 "object": self._object_digest(spec),
                 "camera": self.camera,
-                "renderer": {"pybullet": pybullet.getAPIVersion(), "engine": "tiny_renderer"},
+                "renderer": {"pybullet": _pybullet().getAPIVersion(), "engine": "tiny_renderer"},
                 "pose": {
                     "viewpoint": vp.with_distance(distance),
                     "target": self.target(spec, xy),
@@ -425,9 +418,6 @@ class ViewSource:
 
         ``xy`` (m, world) places this object elsewhere than :attr:`xy`; ``lighting`` (a
         :class:`~recoglib.sim.camera.Lighting`) lights this view instead of the camera's light."""
-        from recoglib.sim.camera import Lighting
-        from recoglib.sim.objects import ObjectSpec
-
         if not isinstance(vp, Viewpoint):
             raise ValueError(f"vp must be a Viewpoint, got {vp!r}")
         if not isinstance(spec, ObjectSpec):
@@ -468,9 +458,6 @@ class ViewSource:
         entry (:func:`recoglib.cache.made_from`), so a view rendered from a damaged file is not
         served once the file is rebuilt. Each is checked (and rebuilt if damaged) when this is
         called, once per object content in :meth:`view`; their digests enter every view's entry."""
-        from recoglib.sim.objects import collision_obj_path, visual_obj_path
-        from recoglib.sim.textures import texture_path
-
         out = [visual_obj_path(spec)]
         if spec.shape == "mesh":
             out.append(collision_obj_path(spec))
@@ -499,11 +486,6 @@ class ViewSource:
         solved a pose is solved afresh again whenever it is rendered (so that two processes
         rendering that view at once give the same pixels); every other view of the pose uses
         the kept joints."""
-        import pybullet
-
-        from recoglib.sim.kinematics import ReachError
-        from recoglib.sim.rig import viewpoint_pose
-
         T_req = viewpoint_pose(target, vp.azimuth_deg, vp.elevation_deg, distance, vp.roll_deg)
         memo = content_digest(np.round(T_req, 9), self.seed)
         stored = cache_dir(self.cache_name, "arm") / f"{memo}.npz"
@@ -516,7 +498,7 @@ class ViewSource:
         if q is not None:
             rig.set_arm(q)
             rig.step(24)  # as look_at settles
-            near = pybullet.getClosestPoints(rig.robot, body, self.collision_margin, physicsClientId=rig.client)
+            near = _pybullet().getClosestPoints(rig.robot, body, self.collision_margin, physicsClientId=rig.client)
             if not near:
                 return True
             rig.set_arm(rig.home)
@@ -567,3 +549,10 @@ class ViewSource:
     def views(self, spec, viewpoints: Iterable[Viewpoint], yaw_deg: float = 0.0, **kwargs) -> list[View]:
         """:meth:`view` for each viewpoint (keyword arguments as in :meth:`view`)."""
         return [self.view(spec, vp, yaw_deg, **kwargs) for vp in viewpoints]
+
+
+def _pybullet():
+    """pybullet, imported after :mod:`recoglib.sim` (imported above), which silences its banner."""
+    import pybullet
+
+    return pybullet

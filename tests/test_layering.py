@@ -92,6 +92,7 @@ DEFERRED_OK = frozenset(
         "ipywidgets",
         "plotly",
         "pybullet_data",
+        "pybullet",  # imported after recoglib.sim, which sends its build banner to /dev/null
         "IPython",
         "open3d",
         # recoglib's own wrappers of those: importing them imports the heavy package
@@ -115,27 +116,21 @@ KNOWN_FUNCTION_IMPORTS: dict[str, int] = {
     "recoglib.dorsal.stereo_box": 2,
     "recoglib.dorsal.survey": 1,
     "recoglib.evaluation": 2,
-    "recoglib.book.glance": 7,
     "recoglib.openended.scenario": 9,
     "recoglib.openended.views": 7,
-    "recoglib.openended.widgets": 1,
     "recoglib.results": 2,
-    "recoglib.sim": 2,
     "recoglib.sim.camera": 1,
     "recoglib.sim.grasp": 2,
-    "recoglib.sim.instructor": 4,
     "recoglib.sim.rig": 2,
     "recoglib.tabletop": 1,
     "recoglib.tasknet.categorise": 1,
     "recoglib.tasknet.discretise": 1,
     "recoglib.tasknet.figures": 3,
-    "recoglib.tasknet.grasps": 3,
-    "recoglib.tasknet.network": 1,
+    "recoglib.tasknet.grasps": 1,
     "recoglib.tasknet.scenes": 1,
     "recoglib.tasknet.taskgrasp": 2,
     "recoglib.tasknet.transfer": 1,
     "recoglib.v4.synthetic": 3,
-    "recoglib.views": 11,
 }
 """Module -> number of function-level imports outside :data:`DEFERRED_OK` found when the rule was
 introduced (issue 19); they are to be moved to module level (or the dependency made a deferred one)

@@ -31,14 +31,21 @@ import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+import yaml
 
 from recoglib import paper
+from recoglib.cues.figures import summary
 from recoglib.evaluation import UNKNOWN
+from recoglib.loc import fit_camera_error, table_8_2_over_seeds, table_8_3_over_seeds
 from recoglib.loc.evaluation import FITTED_ROWS
+from recoglib.openended import default_by_averages
 from recoglib.paths import REPO_DIR
 from recoglib.results import load_manifest, load_results, stored_result
+from recoglib.tasknet import cases
+from recoglib.v4.experiment import thesis_outcomes
 
 __all__ = [
     "COMPARISONS",
@@ -180,8 +187,6 @@ class Inputs:
     @functools.cached_property
     def thesis_cells(self) -> pd.DataFrame:
         """The thesis's Table 8.1 with outcomes by the chapter's rules (``v4.thesis_outcomes``)."""
-        from recoglib.v4.experiment import thesis_outcomes
-
         return thesis_outcomes(paper.table("thesis_table_8_1"))
 
     @functools.cached_property
@@ -193,8 +198,6 @@ class Inputs:
     def loc_fit(self):
         """Chapter 5's samples with all six features and the camera error it fits to Table 8.2
         (:func:`recoglib.loc.fit_camera_error`: the same grid, target and seeds as the chapter)."""
-        from recoglib.loc import fit_camera_error
-
         samples = self.stored("loc_samples").dropna(subset=["W"]).reset_index(drop=True)
         camera, _, _ = fit_camera_error(samples)
         return samples, camera
@@ -202,15 +205,11 @@ class Inputs:
     @functools.cached_property
     def table_8_2(self) -> pd.DataFrame:
         """Table 8.2 as chapter 5 reports it: the mean over the camera error's seeds."""
-        from recoglib.loc import table_8_2_over_seeds
-
         return table_8_2_over_seeds(*self.loc_fit).set_index(["feature_set", "n"])
 
     @functools.cached_property
     def table_8_3(self) -> pd.DataFrame:
         """Table 8.3 as chapter 5 reports it: the mean over the camera error's seeds."""
-        from recoglib.loc import table_8_3_over_seeds
-
         return table_8_3_over_seeds(*self.loc_fit).set_index("feature_set")
 
     @functools.cached_property
@@ -221,15 +220,11 @@ class Inputs:
     @functools.cached_property
     def cues_setup50(self) -> pd.DataFrame:
         """Chapter 8's rates at Setup-50 (``cues_rates``), mean over repetitions per method."""
-        from recoglib.cues.figures import summary
-
         return summary(self.stored("cues_rates"))
 
     @functools.cached_property
     def task_cases(self) -> pd.DataFrame:
         """Chapter 9's database cases (one per grasp and task it suits) from ``tasknet_grasps``."""
-        from recoglib.tasknet import cases
-
         return cases(self.stored("tasknet_grasps"))
 
     @functools.cached_property
@@ -376,7 +371,6 @@ def _openended_rows() -> list[Comparison]:
         )
 
     def default_f1(i: Inputs) -> float:
-        from recoglib.openended import default_by_averages
 
         return float(default_by_averages(i.sweep)["F1"])
 
@@ -698,8 +692,6 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
 
 def chapter_numbers(toc=None) -> dict[str, int]:
     """Notebook name -> chapter number, in the order of the book's ``Chapters`` part (``_toc.yml``)."""
-    import yaml
-
     path = toc if toc is not None else REPO_DIR / "_toc.yml"
     with open(path, encoding="utf-8") as f:
         parts = yaml.safe_load(f)["parts"]
@@ -715,8 +707,6 @@ VERDICT_COLOURS = {"agree": "#4daf4a", "differ": "#e41a1c", "fitted": "#999999",
 def plot_verdicts(table: pd.DataFrame, ax=None):
     """Horizontal bars, one per source table or figure (in the table's order): how many of its
     numbers agree, how many differ and how many were fitted; each source by its name. Returns the axes."""
-    import matplotlib.pyplot as plt
-
     order = list(dict.fromkeys(zip(table["source"], table["item"])))
     counts = table.groupby(["source", "item"])["verdict"].value_counts().unstack(fill_value=0)
     counts = counts.reindex(order).reindex(columns=list(VERDICT_COLOURS), fill_value=0)

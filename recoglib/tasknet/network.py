@@ -28,6 +28,8 @@ from pgmpy.models import DiscreteBayesianNetwork
 from pgmpy.parameter_estimator import DiscreteBayesianEstimator
 from pgmpy.structure_score import BIC, BDeu
 
+from recoglib.tasknet.discretise import fit_discretiser
+
 with warnings.catch_warnings():
     # pgmpy 1.1.2's inference package imports its own deprecated pgmpy.estimators module
     warnings.filterwarnings(
@@ -227,8 +229,6 @@ def select_network(cases: pd.DataFrame, seed: int = 0, held_shape: int = 3, ess:
     structures with the models of shape ``held_shape`` held out (discretiser, structures and
     tables fitted on the other shapes' cases only), and fit the chosen one on all cases (module
     docstring)."""
-    from recoglib.tasknet.discretise import fit_discretiser
-
     if "shape" not in cases.columns or not (cases["shape"] == held_shape).any():
         raise ValueError(f"no cases of the held-out shape {held_shape} in the database")
     held = (cases["shape"] == held_shape).to_numpy()
@@ -271,8 +271,6 @@ def selected_network(cases: pd.DataFrame, seed: int = 0, ess: float = 5.0) -> tu
     seeded with ``seed``), the structure of :data:`SELECTED_STRUCTURE` learnt on all of them and
     its tables fitted, exactly as :func:`select_network` does for its chosen candidate. Returns
     ``(net, discretiser)``."""
-    from recoglib.tasknet.discretise import fit_discretiser
-
     disc = fit_discretiser(cases, seed=seed)
     data = disc.transform(cases)
     score, required = STRUCTURE_METHODS[SELECTED_STRUCTURE]
