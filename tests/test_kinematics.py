@@ -13,6 +13,7 @@ from recoglib.sim.kinematics import (
     check_reach,
     pose_error,
     reach_limits,
+    rotation_vectors,
     shoulder_position,
     transform,
     wrist_centre,
@@ -192,3 +193,30 @@ def test_bad_input():
         DHChain([0], [0], [0], [1.0], [0.0], ["J"])
     with pytest.raises(ValueError, match="count"):
         PA10.random_configurations(0)
+
+
+def test_rotation_vectors_are_scipys_floats():
+    from scipy.spatial.transform import Rotation
+
+    g = np.random.default_rng(0)
+    R = Rotation.random(2000, random_state=1).as_matrix()
+    small = Rotation.from_rotvec(g.normal(0, 1e-4, (2000, 3))).as_matrix()
+    # the IK loop's kind of input, R_d @ T^T near the identity; and arbitrary rotations
+    for M in (R @ small @ np.swapaxes(R, 1, 2), R, np.eye(3)[None]):
+        assert np.array_equal(rotation_vectors(M), Rotation.from_matrix(M).as_rotvec())
+    # not orthogonal: scipy orthogonalises first, and so the same answer
+    skewed = R[:5] * np.array([1.0, 1.0 + 1e-6, 1.0])
+    assert np.array_equal(rotation_vectors(skewed), Rotation.from_matrix(skewed).as_rotvec())
+    with pytest.raises(ValueError, match="determinant"):
+        rotation_vectors(-R[:3])
+    with pytest.raises(ValueError, match=r"R must be a stack of 3 x 3 matrices"):
+        rotation_vectors(R[0])
+
+
+def test_jacobian_cross_products_are_numpys():
+    q = PA10.random_configurations(50, seed=2)
+    F = PA10.frames(q)
+    z, o, p_tool = F[:, :-1, :3, 2], F[:, :-1, :3, 3], F[:, -1, :3, 3]
+    J = PA10.jacobian(q)
+    assert np.array_equal(J[:, :3], np.cross(z, p_tool[:, None, :] - o).transpose(0, 2, 1))
+    assert np.array_equal(J[:, 3:], z.transpose(0, 2, 1))

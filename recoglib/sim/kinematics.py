@@ -53,6 +53,7 @@ __all__ = [
     "check_reach",
     "pose_error",
     "reach_limits",
+    "rotation_vectors",
     "shoulder_position",
     "wrist_centre",
     "transform",
@@ -83,6 +84,40 @@ class IKResult:
     @property
     def angle_error_deg(self) -> float:
         return float(np.degrees(self.angle_error))
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``np.cross(u, v)`` of 3-vectors along the last axis, without its axis bookkeeping (same floats)."""
+    u0, u1, u2 = u[..., 0], u[..., 1], u[..., 2]
+    v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0], axis=-1)
+
+
+_EYE3 = np.eye(3)
+try:  # scipy's compiled conversions, behind Rotation.from_matrix and as_rotvec (scipy 1.17)
+    from scipy.spatial.transform._rotation_cy import _from_matrix_orthogonal, as_rotvec
+except ImportError:  # another scipy: the public route
+    _from_matrix_orthogonal = as_rotvec = None
+
+
+def rotation_vectors(R: np.ndarray) -> np.ndarray:
+    """Rotation vectors of a stack of rotation matrices ``R`` (N, 3, 3): ``Rotation.from_matrix(R).as_rotvec()``.
+
+    Markley's quaternion from a rotation matrix (F. L. Markley, "Unit quaternion from rotation
+    matrix", J. Guid. Control Dyn. 31(2), 2008), then ``v = theta n``, computed by scipy's own
+    compiled code without the per-call checks and wrapping of ``Rotation`` (the IK loop converts 14
+    matrices 300 times a solve, and the checks cost seven times the conversion). The check kept is
+    scipy's: a matrix not orthogonal to ``1e-12`` (``isclose(R R^T, I, atol=1e-12)``) or with a
+    determinant <= 0 sends the whole stack through ``Rotation`` (which orthogonalises, or raises),
+    so the floats are scipy's in every case (tests/test_kinematics.py compares them).
+    """
+    m = np.asarray(R, dtype=float)
+    if m.ndim != 3 or m.shape[1:] != (3, 3):
+        raise ValueError(f"R must be a stack of 3 x 3 matrices, shape (N, 3, 3), got shape {m.shape}")
+    orthogonal = np.all(np.abs(m @ np.swapaxes(m, 1, 2) - _EYE3) <= 1e-12 + 1e-5 * _EYE3)
+    if as_rotvec is None or not orthogonal or not np.all(np.linalg.det(m) > 0):
+        return Rotation.from_matrix(m).as_rotvec()
+    return np.asarray(as_rotvec(_from_matrix_orthogonal(m)))
 
 
 class DHChain:
@@ -156,6 +191,10 @@ class DHChain:
     def link_transforms(self, q) -> np.ndarray:
         """The n DH link transforms ``A_i`` (frame i-1 to frame i), shape ``(N, n, 4, 4)``."""
         qb, _ = self.as_batch(q)
+        return self._link_transforms(qb)
+
+    def _link_transforms(self, qb: np.ndarray) -> np.ndarray:
+        # ``qb`` checked by the caller: an (N, n) float array
         th = qb + self.theta_offset
         ct, st = np.cos(th), np.sin(th)
         ca, sa = np.cos(self.alpha), np.sin(self.alpha)
@@ -178,12 +217,17 @@ class DHChain:
     def frames(self, q) -> np.ndarray:
         """DH frames 0..n in the base frame: ``(n+1, 4, 4)`` for one configuration, else ``(N, n+1, 4, 4)``."""
         qb, single = self.as_batch(q)
-        A = self.link_transforms(qb)
+        F = self._frames(qb)
+        return F[0] if single else F
+
+    def _frames(self, qb: np.ndarray) -> np.ndarray:
+        # ``qb`` checked by the caller (the IK loop calls this 300 times a solve without re-checking).
+        A = self._link_transforms(qb)
         F = np.empty((qb.shape[0], self.n + 1, 4, 4))
         F[:, 0] = np.eye(4)
         for i in range(self.n):
             F[:, i + 1] = F[:, i] @ A[:, i]
-        return F[0] if single else F
+        return F
 
     def forward(self, q, tool=None) -> np.ndarray:
         """Pose of the tool (``T_flange_tool``, identity = the last DH frame) in the base frame."""
@@ -205,7 +249,7 @@ class DHChain:
     def _jacobian_from_frames(F, p_tool):
         z = F[:, :-1, :3, 2]  # joint i turns about z_{i-1}
         o = F[:, :-1, :3, 3]
-        Jv = np.cross(z, p_tool[:, None, :] - o)
+        Jv = _cross(z, p_tool[:, None, :] - o)
         return np.concatenate([Jv, z], axis=2).transpose(0, 2, 1)
 
     # ------------------------------------------------------------------ inverse kinematics
@@ -249,10 +293,10 @@ class DHChain:
         eye6 = np.eye(6)
         active = np.ones(len(q), dtype=bool)
         for _ in range(max_iterations):
-            F = self.frames(q)
+            F = self._frames(q)
             T = F[:, -1] @ tool_T
             e_p = p_d - T[:, :3, 3]
-            e_w = Rotation.from_matrix(R_d @ np.swapaxes(T[:, :3, :3], 1, 2)).as_rotvec()
+            e_w = rotation_vectors(R_d @ np.swapaxes(T[:, :3, :3], 1, 2))
             done = (np.linalg.norm(e_p, axis=1) < position_tolerance) & (np.linalg.norm(e_w, axis=1) < angle_tolerance)
             active &= ~done
             if not active.any():
