@@ -36,33 +36,28 @@ help:
 	@echo "make format   fix what ruff can fix and format recoglib, tests, benchmarks, notebooks"
 
 # --- set-up -------------------------------------------------------------------------------
+# What is missing is installed with one `apt-get update` and one `apt-get install` (each update
+# costs tens of seconds on a clean machine); nothing is fetched when all three are there.
 sysdeps:
-	@if ! /sbin/ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0'; then \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
-	    echo "Installing libusb-1.0-0 (needed by open3d) with apt-get"; \
-	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libusb-1.0-0 >/dev/null; \
-	  else \
-	    echo "open3d needs the system library libusb-1.0: install it (Debian/Ubuntu: sudo apt-get install libusb-1.0-0) and rerun"; \
-	    exit 1; \
-	  fi; \
-	fi
-	@if ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null; then \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
-	    echo "Installing chromium (the browser test of the built book) with apt-get"; \
-	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
-	  else \
-	    echo "note: chromium is missing, so tests/test_browser.py will be skipped (Debian/Ubuntu: sudo apt-get install chromium)"; \
-	  fi; \
-	fi
-	@if ! command -v npm >/dev/null; then \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
-	    echo "Installing npm (fetches the book's pinned MathJax) with apt-get"; \
-	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq npm >/dev/null; \
-	  else \
-	    echo "the book needs npm to install its MathJax (Debian/Ubuntu: sudo apt-get install npm); install it and rerun"; \
-	    exit 1; \
-	  fi; \
-	fi
+	@missing=""; \
+	/sbin/ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0' || missing="$$missing libusb-1.0-0"; \
+	command -v chromium >/dev/null || command -v chromium-browser >/dev/null || missing="$$missing chromium"; \
+	command -v npm >/dev/null || missing="$$missing npm"; \
+	if [ -z "$$missing" ]; then exit 0; fi; \
+	if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  echo "Installing$$missing with apt-get (libusb-1.0-0: needed by open3d; chromium: the browser test of the built book; npm: fetches the book's pinned MathJax)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	  exit $$?; \
+	fi; \
+	case "$$missing" in *chromium*) \
+	  echo "note: chromium is missing, so tests/test_browser.py will be skipped (Debian/Ubuntu: sudo apt-get install chromium)";; \
+	esac; \
+	case "$$missing" in *libusb*) \
+	  echo "open3d needs the system library libusb-1.0: install it (Debian/Ubuntu: sudo apt-get install libusb-1.0-0) and rerun"; exit 1;; \
+	esac; \
+	case "$$missing" in *npm*) \
+	  echo "the book needs npm to install its MathJax (Debian/Ubuntu: sudo apt-get install npm); install it and rerun"; exit 1;; \
+	esac
 
 # The book serves its own MathJax 3 (formulas render without network): the npm package, pinned,
 # installed under vendor/npm (git-ignored) and copied into the HTML by _config.yml
@@ -75,15 +70,19 @@ $(MATHJAX_STAMP):
 
 bookdeps: sysdeps $(MATHJAX_STAMP)
 
+# pip pinned (not upgraded to whatever is newest on every change of requirements.txt), and no
+# byte-compiling of all 200 installed distributions at install time (4.5 times the install time
+# for plotly, scipy, matplotlib and pandas): Python compiles what is imported, once, on first use.
+PIP_VERSION := 26.3.1
 $(STAMP): requirements.txt pyproject.toml
 	@py=$$(command -v python3.11 || command -v python3); \
 	if ! $$py -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; then \
 	  echo "recoglib needs Python 3.11 (found: $$($$py --version 2>&1)); install it and rerun"; exit 1; \
 	fi; \
 	[ -x $(BIN)/python ] || $$py -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -r requirements.txt
-	$(BIN)/python -m pip install --quiet --no-deps -e .
+	$(BIN)/python -m pip --version | grep -q '^pip $(PIP_VERSION) ' || $(BIN)/python -m pip install --quiet pip==$(PIP_VERSION)
+	$(BIN)/python -m pip install --quiet --no-compile -r requirements.txt
+	$(BIN)/python -m pip install --quiet --no-compile --no-deps -e .
 	@touch $(STAMP)
 
 setup: sysdeps $(STAMP)
@@ -94,7 +93,7 @@ book: setup bookdeps
 	@echo "The book: file://$(CURDIR)/_build/html/index.html"
 
 test: setup bookdeps
-	$(RUN_ENV) $(BIN)/python -m pytest -n 2 --dist loadfile
+	$(RUN_ENV) $(BIN)/python -m pytest -n 2 --dist loadfile --no-loadscope-reorder
 
 # --- working on the book ---------------------------------------------------------------------
 execute: setup

@@ -27,3 +27,30 @@ from recoglib.numerics import pinned_environment  # noqa: E402
 
 for var, value in pinned_environment().items():
     os.environ.setdefault(var, value)
+
+# Under `pytest -n 2 --dist loadfile --no-loadscope-reorder` (`make test`) xdist hands out whole files
+# in collection order, each worker taking the next when it is done; the run ends when the last file
+# does. So the longest files start first: the notebooks, longest first (the chapter times of
+# benchmarks/bench_chapters.py, and the browser test's build and page loads), then everything
+# else in collection order (unit test files of seconds each). Renaming a notebook needs its entry
+# here renamed too; a file not listed just runs later.
+LONGEST_FIRST = (
+    "notebooks/02_v4_shape.ipynb",
+    "notebooks/10_capstone.ipynb",
+    "notebooks/03_dorsal_cip.ipynb",
+    "notebooks/09_task_grasping.ipynb",
+    "notebooks/08_cue_integration.ipynb",
+    "notebooks/06_open_ended.ipynb",
+    "notebooks/07_simulated_teacher.ipynb",
+    "notebooks/04_weight.ipynb",
+    "tests/test_browser.py",
+    "notebooks/05_loc.ipynb",
+    "notebooks/01_rig.ipynb",
+    "notebooks/results_at_a_glance.ipynb",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Run the files of LONGEST_FIRST first, in that order; a file's own tests keep their order."""
+    rank = {path: i for i, path in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::", 1)[0], len(rank)))
