@@ -24,7 +24,7 @@ RUN_ENV := TQDM_DISABLE=1 PYTHONHASHSEED=0 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREAD
 # manifest through recoglib.results); a chapter with paper-scale runs adds its module here.
 REPRODUCE := recoglib.v4.reproduce recoglib.dorsal.reproduce recoglib.loc.reproduce recoglib.openended.reproduce recoglib.cues.reproduce recoglib.tasknet.reproduce recoglib.capstone.reproduce
 
-.PHONY: help setup sysdeps bookdeps book test execute lab bench reproduce format clean
+.PHONY: help setup sysdeps bookdeps book test execute lab bench bench-chapters reproduce format clean
 
 help:
 	@echo "make book     build the HTML book (sets up .venv and the book's MathJax first)"
@@ -32,6 +32,7 @@ help:
 	@echo "make execute  re-execute every notebook in place (refresh stored outputs)"
 	@echo "make lab      JupyterLab on the notebooks"
 	@echo "make bench    run the benchmarks (side-by-side timings and their ratios)"
+	@echo "make bench-chapters  time every chapter from an empty cache on one core (~20-25 min)"
 	@echo "make reproduce  the paper-scale runs (REPRODUCE modules) into data/results/"
 	@echo "make format   fix what ruff can fix and format recoglib, tests, benchmarks, notebooks"
 
@@ -106,8 +107,13 @@ execute: setup
 lab: setup
 	$(PIN_ENV) $(BIN)/jupyter lab notebooks/
 
+# bench_chapters.py (every chapter from an empty cache, ~20-25 min) is run on its own: make bench-chapters.
 bench: setup
-	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python "$$b" || exit 1; done
+	@for b in $(filter-out benchmarks/bench_chapters.py,$(wildcard benchmarks/bench_*.py)); do \
+	  echo "== $$b"; $(BIN)/python "$$b" || exit 1; done
+
+bench-chapters: setup
+	$(RUN_ENV) $(BIN)/python benchmarks/bench_chapters.py
 
 reproduce: setup
 	@for m in $(REPRODUCE); do \
