@@ -36,13 +36,15 @@ for var, value in pinned_environment().items():
 # here renamed too; a file not listed just runs later.
 LONGEST_FIRST = (
     "notebooks/02_v4_shape.ipynb",
-    "notebooks/10_capstone.ipynb",
+    "notebooks/04_weight.ipynb",
     "notebooks/03_dorsal_cip.ipynb",
+    # chapter 10 renders and describes chapter 8's object views (the shared cache), so chapter 8,
+    # started after it, finds them cached
+    "notebooks/10_capstone.ipynb",
+    "notebooks/06_open_ended.ipynb",
     "notebooks/09_task_grasping.ipynb",
     "notebooks/08_cue_integration.ipynb",
-    "notebooks/06_open_ended.ipynb",
     "notebooks/07_simulated_teacher.ipynb",
-    "notebooks/04_weight.ipynb",
     "tests/test_browser.py",
     "notebooks/05_loc.ipynb",
     "notebooks/01_rig.ipynb",
