@@ -2,7 +2,9 @@
 
 The book is built (stored notebook outputs, as `make book` does) into its own folder,
 ``_build/browser`` (so this test never races another build of ``_build/html``), served on a free
-port of 127.0.0.1, and each page is opened at desktop and at phone width. A page fails on
+port of 127.0.0.1, and each page is opened once at desktop and once at phone width in one
+Chromium session, every check below running on those two loads (:func:`inspect_book`). A page
+fails on
 
 * a missing or broken image, or any resource the server does not have (HTTP status >= 400);
 * a request that leaves the machine (the book must work without network);
@@ -23,7 +25,8 @@ its entry in the reference list, which lists exactly the cited works (no "n.d.",
 project). A screenshot of each chapter's first screen is saved under ``_build/browser/screenshots``.
 ``test_checks_catch_broken_pages`` runs the same checks on the fixture pages of
 ``tests/fixtures/browser`` and shows that they fail on a broken image, on raw TeX, and on a
-widget output and an undrawn 3D figure.
+widget output and an undrawn 3D figure, and that the sidebar check fails on a page without
+a chapter list.
 
 Needs Debian's ``chromium`` (installed by ``make sysdeps`` when run as root) and the MathJax that
 ``make bookdeps`` installs; the browser tests are skipped, saying which is missing, without
@@ -41,6 +44,7 @@ import shutil
 import subprocess
 import sys
 import threading
+from dataclasses import dataclass, field
 from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
@@ -66,6 +70,9 @@ CHROMIUM_FLAGS = [
 DESKTOP = {"width": 1280, "height": 900}
 PHONE = {"width": 390, "height": 844}
 LOCAL_HOST = "127.0.0.1"
+# How long a page may take to load (ms): a chapter with its figures, plotly.js and MathJax takes seconds,
+# and more on a machine busy with the notebooks `make test` runs beside it.
+LOAD_TIMEOUT_MS = 120_000
 # Requests every browser makes on its own, not the page's.
 BROWSER_OWN_PATHS = {"/favicon.ico"}
 
@@ -280,27 +287,29 @@ def _open(browser, url: str, viewport: dict):
     page.on("response", on_response)
     page.on("console", on_console)
     page.on("pageerror", lambda error: problems.append(f"script error: {error}"))
-    page.goto(url, wait_until="load")
+    page.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
     return page, problems
 
 
-def check_page(
-    browser,
+def inspect_page(
+    page,
+    events: list[str],
     url: str,
     base_url: str,
     root: Path,
     expected_figures: int | None = None,
     screenshot: Path | None = None,
 ) -> list[str]:
-    """Everything wrong with the page at ``url`` (served from ``root``), at desktop width."""
-    page, problems = _open(browser, url, DESKTOP)
-    try:
-        if screenshot is not None:
-            page.screenshot(path=str(screenshot))
-        seen = page.evaluate(_INSPECT_JS)
-        page.wait_for_timeout(100)  # let late console messages arrive
-    finally:
-        page.close()
+    """Everything wrong with a page loaded at desktop width from ``url`` (served from ``root``).
+
+    ``events`` is the list the page's own events append to (:func:`_open`); what it holds after the
+    inspection is reported with the rest.
+    """
+    if screenshot is not None:
+        page.screenshot(path=str(screenshot))
+    seen = page.evaluate(_INSPECT_JS)
+    page.wait_for_timeout(100)  # let late console messages arrive
+    problems = list(events)
     problems += [f"missing image: {src}" for src in seen["broken"]]
     problems += [f"raw TeX (not typeset): {tex}" for tex in seen["rawMath"] + seen["rawText"]]
     problems += [f"output wider than the column: {w}" for w in seen["wide"]]
@@ -318,39 +327,122 @@ def check_page(
     return problems
 
 
-def sidebar_problems(browser, url: str) -> list[str]:
-    """The primary sidebar button: collapses the chapter list on a desktop, opens it on a phone."""
+def check_page(browser, url: str, base_url: str, root: Path, **options) -> list[str]:
+    """Everything wrong with the page at ``url`` (served from ``root``), at desktop width, on a page of its own.
+
+    ``options``: :func:`inspect_page`'s ``expected_figures`` and ``screenshot``.
+    """
+    page, events = _open(browser, url, DESKTOP)
+    try:
+        return inspect_page(page, events, url, base_url, root, **options)
+    finally:
+        page.close()
+
+
+# (viewport name, viewport, whether the chapter list is to be shown after a click on its button)
+SIDEBAR_VIEWPORTS = (("desktop", DESKTOP, False), ("phone", PHONE, True))
+# How long the sidebar may take to slide after the click (ms), and how often it is looked at meanwhile.
+SIDEBAR_SLIDE_MS, SIDEBAR_POLL_MS = 2000, 50
+
+
+def sidebar_before_click(page, name: str, want_visible: bool) -> list[str]:
+    """What is wrong with a freshly loaded page before its sidebar button is clicked.
+
+    The page must be no wider than the screen (no sideways scrolling), and the chapter list in the
+    state the click is to change (shown on a desktop, hidden on a phone).
+    """
     problems = []
-    for name, viewport, want_visible in (
-        ("desktop", DESKTOP, False),
-        ("phone", PHONE, True),
-    ):
+    page_width, screen_width = page.evaluate("[document.documentElement.scrollWidth, window.innerWidth]")
+    if page_width > screen_width + 1:
+        problems.append(f"{name}: the page is {page_width} px wide on a {screen_width} px screen")
+    sidebar = page.locator("#pst-primary-sidebar")
+    before = sidebar.is_visible() and (sidebar.bounding_box() or {"x": -1})["x"] >= 0
+    if before == want_visible:
+        problems.append(f"{name}: the chapter list is {'already shown' if before else 'hidden'} before the click")
+    return problems
+
+
+def _chapter_list_shown(page) -> bool:
+    nav = page.locator("#pst-primary-sidebar-modal[open] nav, #pst-primary-sidebar nav").first
+    box = nav.bounding_box() if nav.count() else None
+    return bool(box) and nav.is_visible() and box["x"] >= 0 and box["width"] > 50
+
+
+def sidebar_click(page, name: str, want_visible: bool) -> list[str]:
+    """Click the primary sidebar button: it must collapse the chapter list on a desktop, open it on a phone.
+
+    The list is looked at every ``SIDEBAR_POLL_MS`` until it is in the wanted state, for at most
+    ``SIDEBAR_SLIDE_MS`` (the sidebar slides).
+    """
+    buttons = page.locator(".primary-toggle:visible")
+    if buttons.count() == 0:
+        return [f"{name}: no visible button to toggle the chapter list"]
+    buttons.first.click()
+    for _ in range(SIDEBAR_SLIDE_MS // SIDEBAR_POLL_MS):
+        page.wait_for_timeout(SIDEBAR_POLL_MS)
+        if _chapter_list_shown(page) == want_visible:
+            return []
+    return [f"{name}: the button did not {'open' if want_visible else 'collapse'} the chapter list"]
+
+
+def sidebar_problems(browser, url: str) -> list[str]:
+    """The primary sidebar button at desktop and at phone width, each on a page of its own."""
+    problems = []
+    for name, viewport, want_visible in SIDEBAR_VIEWPORTS:
         page, events = _open(browser, url, viewport)
         try:
-            page_width, screen_width = page.evaluate("[document.documentElement.scrollWidth, window.innerWidth]")
-            if page_width > screen_width + 1:
-                problems.append(f"{name}: the page is {page_width} px wide on a {screen_width} px screen")
-            sidebar = page.locator("#pst-primary-sidebar")
-            before = sidebar.is_visible() and (sidebar.bounding_box() or {"x": -1})["x"] >= 0
-            if before == want_visible:
-                problems.append(
-                    f"{name}: the chapter list is {'already shown' if before else 'hidden'} before the click"
-                )
-            buttons = page.locator(".primary-toggle:visible")
-            if buttons.count() == 0:
-                problems.append(f"{name}: no visible button to toggle the chapter list")
-                continue
-            buttons.first.click()
-            page.wait_for_timeout(600)  # the sidebar slides
-            nav = page.locator("#pst-primary-sidebar-modal[open] nav, #pst-primary-sidebar nav").first
-            box = nav.bounding_box() if nav.count() else None
-            after = bool(box) and nav.is_visible() and box["x"] >= 0 and box["width"] > 50
-            if after != want_visible:
-                problems.append(f"{name}: the button did not {'open' if want_visible else 'collapse'} the chapter list")
+            problems += sidebar_before_click(page, name, want_visible) + sidebar_click(page, name, want_visible)
         finally:
             page.close()
         problems += [f"{name}: {e}" for e in events]
     return problems
+
+
+@dataclass
+class BookReport:
+    """What the book's pages showed, each page loaded once per viewport.
+
+    ``renders``: a page's problems at desktop width (:func:`inspect_page`); ``sidebars``: its sidebar
+    button's at desktop and phone width (:func:`sidebar_before_click`, :func:`sidebar_click`, with
+    the page events from the click on); pages without problems are left out of both.
+    """
+
+    pages: list[str]
+    chapters: list[str]
+    renders: dict[str, list[str]] = field(default_factory=dict)
+    sidebars: dict[str, list[str]] = field(default_factory=dict)
+
+
+def inspect_book(browser, html: Path) -> BookReport:
+    """Load every page of the built book at ``html`` once at desktop and once at phone width and check it.
+
+    At desktop width the page is measured for the sidebar first (before anything changes it), then
+    screenshotted (chapters) and inspected (:func:`inspect_page`), and its sidebar button clicked
+    last, since collapsing the chapter list widens the column the outputs are measured against. At
+    phone width only the sidebar is checked.
+    """
+    pages = book_pages(html)
+    report = BookReport(pages, [p for p in pages if notebook_figures(p) is not None])
+    with serve(html) as base:
+        for rel in pages:
+            url, sidebar = base + rel, []
+            shot = SCREENSHOTS / (Path(rel).stem + ".png") if rel in report.chapters else None
+            for name, viewport, want_visible in SIDEBAR_VIEWPORTS:
+                page, events = _open(browser, url, viewport)
+                try:
+                    sidebar += sidebar_before_click(page, name, want_visible)
+                    if name == "desktop":
+                        render = inspect_page(page, events, url, base, html, notebook_figures(rel), shot)
+                        if render:
+                            report.renders[rel] = render
+                        del events[:]  # reported with the render; what follows belongs to the click
+                    sidebar += sidebar_click(page, name, want_visible)
+                finally:
+                    page.close()
+                sidebar += [f"{name}: {e}" for e in events]
+            if sidebar:
+                report.sidebars[rel] = sidebar
+    return report
 
 
 def notebook_figures(html_page: str) -> int | None:
@@ -375,6 +467,7 @@ def test_checks_catch_broken_pages(browser):
         broken = check_page(browser, base + "broken_image.html", base, FIXTURES, expected_figures=1)
         raw = check_page(browser, base + "raw_tex.html", base, FIXTURES)
         live = check_page(browser, base + "live_only.html", base, FIXTURES)
+        no_sidebar = sidebar_problems(browser, base + "good.html")
     assert good == []
     assert any(p.startswith("missing image: no_such_figure.png") for p in broken), broken
     assert any(p.startswith("HTTP 404") and "no_such_figure.png" in p for p in broken), broken
@@ -382,6 +475,12 @@ def test_checks_catch_broken_pages(browser):
     assert sum(p.startswith("raw TeX") for p in raw) == 2, raw
     assert "1 of 1 interactive 3D figures not drawn by plotly.js" in live, live
     assert any(p.startswith("1 widget output(s) shown, which need a kernel") for p in live), live
+    # the fixture pages have no chapter list and no button for it
+    assert no_sidebar == [
+        "desktop: the chapter list is hidden before the click",
+        "desktop: no visible button to toggle the chapter list",
+        "phone: no visible button to toggle the chapter list",
+    ], no_sidebar
     assert broken_links(
         base + "good.html",
         ["missing.html", "good.html#nowhere", "#top", "https://example.org/"],
@@ -393,48 +492,8 @@ def test_checks_catch_broken_pages(browser):
     ]
 
 
-@needs_browser
-def test_every_page_renders(browser, book):
-    pages = book_pages(book)
-    chapters = [p for p in pages if notebook_figures(p) is not None]
-    assert "book/intro.html" in pages and "book/bibliography.html" in pages and len(chapters) >= 3, pages
-    assert redirect_target(book / "index.html") == "book/intro.html"
-    report = {}
-    with serve(book) as base:
-        for rel in pages:
-            shot = SCREENSHOTS / (Path(rel).stem + ".png") if rel in chapters else None
-            problems = check_page(browser, base + rel, base, book, notebook_figures(rel), shot)
-            if problems:
-                report[rel] = problems
-    assert not report, f"{len(report)} of {len(pages)} pages have problems:\n" + "\n".join(
-        f"{rel}:\n  " + "\n  ".join(problems) for rel, problems in report.items()
-    )
-    assert all((SCREENSHOTS / (Path(rel).stem + ".png")).stat().st_size > 0 for rel in chapters)
-
-
-@needs_browser
-def test_sidebar_buttons_work(browser, book):
-    report = {}
-    with serve(book) as base:
-        for rel in book_pages(book):
-            problems = sidebar_problems(browser, base + rel)
-            if problems:
-                report[rel] = problems
-    assert not report, "\n".join(f"{rel}: {problems}" for rel, problems in report.items())
-
-
-@needs_browser
-def test_search_finds_a_word_of_the_book(browser, book):
-    with serve(book) as base:
-        page, problems = _open(browser, base + "search.html?q=curvedness", DESKTOP)
-        try:
-            page.wait_for_selector("#search-results li", timeout=20_000)
-            hits = page.locator("#search-results li").count()
-        finally:
-            page.close()
-    assert hits >= 1 and problems == [], (hits, problems)
-
-
+# The citations come first: they need the build but not the browser, so the build shows as this test's
+# set-up in --durations and the page loads as the next one's.
 def _plain(text: str) -> str:
     """A citation label without brackets, commas and repeated spaces, for comparison."""
     return " ".join(re.sub(r"[()\[\],]", "", text).split())
@@ -451,7 +510,10 @@ def test_citations_match_the_reference_list(book):
     assert len(entries) >= 10
     cited, mismatched = set(), []
     for rel in book_pages(book):
-        soup = BeautifulSoup((book / rel).read_text(encoding="utf-8"), "html.parser")
+        text = (book / rel).read_text(encoding="utf-8")
+        if "bibliography.html#" not in text:
+            continue  # no citation on the page (the selector below would find none): not parsed
+        soup = BeautifulSoup(text, "html.parser")
         for link in soup.select('a[href*="bibliography.html#"]'):
             target = link["href"].rsplit("#", 1)[1]
             cited.add(target)
@@ -466,3 +528,37 @@ def test_citations_match_the_reference_list(book):
     assert set(entries) == cited, f"listed but never cited: {sorted(entries[i][0] for i in set(entries) - cited)}"
     for _label, text in entries.values():
         assert not re.search(r"n\.d\.|not checked|not verified|inferred|not established", text), text
+
+
+@pytest.fixture(scope="module")
+def book_report(browser, book) -> BookReport:
+    return inspect_book(browser, book)
+
+
+@needs_browser
+def test_every_page_renders(book, book_report):
+    pages, chapters, report = book_report.pages, book_report.chapters, book_report.renders
+    assert "book/intro.html" in pages and "book/bibliography.html" in pages and len(chapters) >= 3, pages
+    assert redirect_target(book / "index.html") == "book/intro.html"
+    assert not report, f"{len(report)} of {len(pages)} pages have problems:\n" + "\n".join(
+        f"{rel}:\n  " + "\n  ".join(problems) for rel, problems in report.items()
+    )
+    assert all((SCREENSHOTS / (Path(rel).stem + ".png")).stat().st_size > 0 for rel in chapters)
+
+
+@needs_browser
+def test_sidebar_buttons_work(book_report):
+    report = book_report.sidebars
+    assert not report, "\n".join(f"{rel}: {problems}" for rel, problems in report.items())
+
+
+@needs_browser
+def test_search_finds_a_word_of_the_book(browser, book):
+    with serve(book) as base:
+        page, problems = _open(browser, base + "search.html?q=curvedness", DESKTOP)
+        try:
+            page.wait_for_selector("#search-results li", timeout=20_000)
+            hits = page.locator("#search-results li").count()
+        finally:
+            page.close()
+    assert hits >= 1 and problems == [], (hits, problems)
