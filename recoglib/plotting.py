@@ -138,3 +138,23 @@ def plot_grouped_bars(
         ax.set_title(title)
     ax.legend(loc="lower left")
     return ax
+
+
+def table_for_reader(table: pd.DataFrame | pd.Series, missing: str = "–") -> pd.DataFrame | pd.Series:
+    """A copy of ``table`` as a chapter shows it: every missing value (NaN, None, ``pd.NA``, NaT)
+    written as ``missing`` (a dash unless a word says more), and whole-number float columns shown
+    as integers. Compute with the original; show this one."""
+    if not isinstance(table, (pd.DataFrame, pd.Series)):
+        raise TypeError(f"table must be a pandas DataFrame or Series, got {type(table).__name__}")
+    if not isinstance(missing, str):
+        raise TypeError(f"missing must be a string, got {type(missing).__name__}")
+    frame = table.to_frame() if isinstance(table, pd.Series) else table
+    out = {}
+    for name, col in frame.items():
+        values = col.dropna()
+        if pd.api.types.is_float_dtype(col) and len(values) and np.all(np.equal(np.mod(values, 1), 0)):
+            col = col.astype("Int64")
+        out[name] = col.astype(object).where(col.notna(), missing)
+    shown = pd.DataFrame(out, index=frame.index)
+    shown.columns = frame.columns
+    return shown.iloc[:, 0].rename(table.name) if isinstance(table, pd.Series) else shown

@@ -17,6 +17,9 @@ fails on
 * a widget output (:mod:`recoglib.widgets`) shown in the book, where it needs a kernel (its cell
   must be tagged ``remove-output``, with a static figure beside it; CONTRIBUTING.md);
 * a test marker (``# NBVAL_...``) shown in a cell;
+* a name in an API summary table broken inside itself (it must wrap only between names);
+* the build machine's own folder (the checkout's absolute path) shown anywhere in a page;
+* a missing value (``NaN``, ``<NA>``, ``None``) in a cell of a table a notebook shows;
 * primary sidebar buttons that do nothing: at desktop width the button collapses the chapter
   list, at phone width it opens it; and a page wider than the screen (sideways scrolling).
 
@@ -24,9 +27,10 @@ The search page finds a word of the book, and every citation in the text carries
 its entry in the reference list, which lists exactly the cited works (no "n.d.", no notes to the
 project). A screenshot of each chapter's first screen is saved under ``_build/browser/screenshots``.
 ``test_checks_catch_broken_pages`` runs the same checks on the fixture pages of
-``tests/fixtures/browser`` and shows that they fail on a broken image, on raw TeX, and on a
-widget output and an undrawn 3D figure, and that the sidebar check fails on a page without
-a chapter list.
+``tests/fixtures/browser`` and shows that they fail on a broken image, on raw TeX, on a
+widget output and an undrawn 3D figure, and on a summary-table name broken inside itself, the
+build's own folder printed in a page and a NaN cell in a shown table; and that the sidebar check
+fails on a page without a chapter list.
 
 Needs Debian's ``chromium`` (installed by ``make sysdeps`` when run as root) and the MathJax that
 ``make bookdeps`` installs; the browser tests are skipped, saying which is missing, without
@@ -214,7 +218,7 @@ def broken_links(page_url: str, hrefs: list[str], base_url: str, root: Path) -> 
 # Run in the page once it has loaded: opens collapsed cells, makes lazy images load, waits for them and MathJax,
 # then reports what a reader would see as broken.
 _INSPECT_JS = r"""
-async () => {
+async (buildPath) => {
   document.querySelectorAll("details").forEach((d) => { d.open = true; });  // hidden solutions too
   const images = [...document.images];
   images.forEach((img) => { img.loading = "eager"; });
@@ -255,7 +259,15 @@ async () => {
   const hrefs = [...document.querySelectorAll("a[href]")].map((a) => a.getAttribute("href"));
   const markers = [...document.querySelectorAll(".cell_input, .cell_output")]
     .map((el) => (el.textContent.match(/NBVAL_[A-Z_]+/) || [null])[0]).filter((m) => m);
-  return {broken, rawMath, rawText, wide, figures, hrefs, markers, undrawn, plots: plots.length, widgets};
+  // a name in an API summary table is one word: it must not wrap inside itself
+  const brokenNames = [...document.querySelectorAll("table.autosummary td:first-child code")]
+    .filter((el) => el.getClientRects().length > 1)  // an inline box wrapped over lines has a rect per line
+    .map((el) => el.textContent.trim());
+  const leaks = buildPath && document.body.innerText.includes(buildPath) ? [buildPath] : [];
+  const missingCells = [...document.querySelectorAll(".cell_output table td, .output table td")]
+    .map((td) => td.textContent.trim()).filter((t) => ["NaN", "nan", "<NA>", "None", "NaT"].includes(t));
+  return {broken, rawMath, rawText, wide, figures, hrefs, markers, undrawn, plots: plots.length, widgets,
+          brokenNames, leaks, missingCells};
 }
 """
 
@@ -299,6 +311,7 @@ def inspect_page(
     root: Path,
     expected_figures: int | None = None,
     screenshot: Path | None = None,
+    build_path: str = str(ROOT),
 ) -> list[str]:
     """Everything wrong with a page loaded at desktop width from ``url`` (served from ``root``).
 
@@ -307,13 +320,16 @@ def inspect_page(
     """
     if screenshot is not None:
         page.screenshot(path=str(screenshot))
-    seen = page.evaluate(_INSPECT_JS)
+    seen = page.evaluate(_INSPECT_JS, build_path)
     page.wait_for_timeout(100)  # let late console messages arrive
     problems = list(events)
     problems += [f"missing image: {src}" for src in seen["broken"]]
     problems += [f"raw TeX (not typeset): {tex}" for tex in seen["rawMath"] + seen["rawText"]]
     problems += [f"output wider than the column: {w}" for w in seen["wide"]]
     problems += [f"test marker shown to readers: {m}" for m in seen["markers"]]
+    problems += [f"name broken inside itself in a summary table: {n}" for n in seen["brokenNames"]]
+    problems += [f"the build's own folder shown to readers: {path}" for path in seen["leaks"]]
+    problems += [f"a missing value shown in a table cell: {v!r}" for v in seen["missingCells"]]
     problems += broken_links(url, seen["hrefs"], base_url, root)
     if seen["undrawn"]:
         problems.append(f"{seen['undrawn']} of {seen['plots']} interactive 3D figures not drawn by plotly.js")
@@ -467,6 +483,7 @@ def test_checks_catch_broken_pages(browser):
         broken = check_page(browser, base + "broken_image.html", base, FIXTURES, expected_figures=1)
         raw = check_page(browser, base + "raw_tex.html", base, FIXTURES)
         live = check_page(browser, base + "live_only.html", base, FIXTURES)
+        tables = check_page(browser, base + "bad_tables.html", base, FIXTURES, build_path="/home/builder/checkout")
         no_sidebar = sidebar_problems(browser, base + "good.html")
     assert good == []
     assert any(p.startswith("missing image: no_such_figure.png") for p in broken), broken
@@ -475,6 +492,11 @@ def test_checks_catch_broken_pages(browser):
     assert sum(p.startswith("raw TeX") for p in raw) == 2, raw
     assert "1 of 1 interactive 3D figures not drawn by plotly.js" in live, live
     assert any(p.startswith("1 widget output(s) shown, which need a kernel") for p in live), live
+    assert tables == [
+        "name broken inside itself in a summary table: DEFAULT_PARAMETERS_OF_A_CHAPTER",
+        "the build's own folder shown to readers: /home/builder/checkout",
+        "a missing value shown in a table cell: 'NaN'",
+    ], tables
     # the fixture pages have no chapter list and no button for it
     assert no_sidebar == [
         "desktop: the chapter list is hidden before the click",
