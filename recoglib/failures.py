@@ -42,6 +42,8 @@ cue database) the table-top pipeline's ``no_table_plane``. Registered domains:
 * ``"cues_descriptors"`` -- :mod:`recoglib.cues.descriptors`: a descriptor that could not be computed
   (``empty_segmentation``, ``no_keypoints``, ``too_few_points``), raised as
   :class:`~recoglib.cues.descriptors.DescriptorError`;
+* ``"weighing"`` -- :mod:`recoglib.weight.weigh`: a lift whose reading is refused as a weight
+  (``load_not_hanging``: the force read leans off gravity);
 * ``"tasknet_scene"`` -- :mod:`recoglib.tasknet.scenes` (``object_not_segmented``);
 * ``"capstone"`` -- :mod:`recoglib.capstone.pipeline`: the capstone's steps (``no_task_object``,
   ``task_grasp_failed``, ``weighing_failed`` ...).

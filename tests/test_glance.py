@@ -46,7 +46,7 @@ def test_the_page_reads_registered_results_and_lists_them_from_the_registry():
 def test_every_row_has_both_numbers_and_a_verdict(table):
     assert len(table) == len(COMPARISONS) and table["quantity"].notna().all()
     assert np.isfinite(table[["paper", "ours", "difference"]].to_numpy()).all()
-    assert set(table["verdict"]) == {"agree", "differ"}
+    assert set(table["verdict"]) == {"agree", "differ", "fitted", "input"}
     np.testing.assert_allclose(table["difference"], table["ours"] - table["paper"])
     claims = table[table["unit"] == "claim"]
     assert set(claims["paper"]) | set(claims["ours"]) <= {0.0, 1.0}

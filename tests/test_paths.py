@@ -11,7 +11,7 @@ import pytest
 
 from recoglib.catalogue import load_specs
 from recoglib.paths import MAX_NAME_LENGTH, cache_dir, inside, safe_name, temporary_sibling
-from recoglib.sim.meshes import box_mesh
+from recoglib.sim.generators import box_mesh
 
 
 def test_temporary_sibling_is_unique_beside_the_target(tmp_path):

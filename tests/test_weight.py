@@ -226,6 +226,9 @@ def test_still_force_spread_follows_the_noise():
             spread = ft.still_force_spread(0.1)  # 10 readings at 100 Hz
             assert spread == pytest.approx(0.1 * np.sqrt(16.918978 / 9), rel=1e-6)
             draws = np.random.default_rng(0).standard_normal((20000, 10)) * 0.1
-            assert np.mean(draws.std(axis=1) < spread) == pytest.approx(0.95, abs=0.01)
+            # the bound is on the sample standard deviation (ddof 1); the rig's np.std (ddof 0) is a
+            # little smaller, so it passes still windows slightly more often than 95 %
+            assert np.mean(draws.std(axis=1, ddof=1) < spread) == pytest.approx(0.95, abs=0.01)
+            assert np.mean(draws.std(axis=1) < spread) > 0.95
         with pytest.raises(ValueError, match="seconds"):
             rig.ft.still_force_spread(0.0)

@@ -83,12 +83,13 @@ a count of views or cases; half for a gain in points, a difference of two rates)
 
 
 def tolerance_text(unit: str) -> str:
-    """:data:`TOLERANCE_RULES`'s rule for ``unit`` in words (``"± 10 %"``, ``"within 10 %"``, ``"equal"``)."""
+    """:data:`TOLERANCE_RULES`'s rule for ``unit`` in words (``"± 10 points"``, ``"± 10 %"`` of the
+    paper's number, ``"equal"``)."""
     kind, value = TOLERANCE_RULES[unit]
     if value == 0:
         return "equal"
     if kind == "relative":
-        return f"within {100 * value:.0f} % of it"
+        return f"± {100 * value:.0f} %"
     return f"± {value:g} {'points' if unit == '%' else unit}"
 
 
@@ -670,7 +671,7 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
             "quantity": table["quantity"],
             "paper": [_number(v, u) for v, u in zip(table["paper"], table["unit"])],
             "ours": [_number(v, u) for v, u in zip(table["ours"], table["unit"])],
-            "ours - paper": [_difference(d, u) for d, u in zip(table["difference"], table["unit"])],
+            "diff.": [_difference(d, u) for d, u in zip(table["difference"], table["unit"])],
             "agree when": table["tolerance"],
             "verdict": table["verdict"],
             "chapter": [f'<a href="{c}.html">{chapters[c]}</a>' for c in table["chapter"]],
