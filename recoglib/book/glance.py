@@ -661,7 +661,8 @@ SOURCE_NAMES = {"thesis_ch8": "thesis", "kasaei2015": "Kasaei 2015", "madry2012"
 
 
 def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
-    """The glance table for the page: numbers formatted per unit, the verdict coloured, the
+    """The glance table for the page: numbers formatted per unit, their signed difference, the
+    verdict coloured (the agreement rule is stated once per kind of number, on the page), the
     chapter a link (``chapters``: notebook name -> its title on the page). Returns a pandas
     ``Styler`` with a fixed id, so its HTML is the same on every run."""
     shown = pd.DataFrame(
@@ -672,7 +673,6 @@ def style_glance(table: pd.DataFrame, chapters: dict[str, str]):
             "paper": [_number(v, u) for v, u in zip(table["paper"], table["unit"])],
             "ours": [_number(v, u) for v, u in zip(table["ours"], table["unit"])],
             "diff.": [_difference(d, u) for d, u in zip(table["difference"], table["unit"])],
-            "agree when": table["tolerance"],
             "verdict": table["verdict"],
             "chapter": [f'<a href="{c}.html">{chapters[c]}</a>' for c in table["chapter"]],
         }
