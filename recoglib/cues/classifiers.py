@@ -25,7 +25,8 @@ weights (summing to one) are found by exhaustive search on a grid of the simplex
 integration validation set.
 
 :class:`EvidenceSVM` -- nonlinear integration: an SVM on the concatenated evidences with an RBF,
-chi-square or histogram intersection kernel.
+chi-square or histogram intersection kernel (scikit-learn's one-vs-one ``SVC``: a deviation
+from the paper's one-against-all classifiers, see the class).
 """
 
 from __future__ import annotations
@@ -300,7 +301,11 @@ class EvidenceFusion(ClassifierMixin, BaseEstimator):
 
 
 class EvidenceSVM(ClassifierMixin, BaseEstimator):
-    """Nonlinear integration: an SVM (one-against-rest decisions) on the concatenated evidences.
+    """Nonlinear integration: a multi-class SVM on the concatenated evidences. It is scikit-learn's
+    ``SVC``, which trains one SVM per pair of categories and votes (one-vs-one), its decision values
+    reshaped to one column per category; the paper's classifiers are one-against-all, so this is a
+    deviation, kept for the nonlinear integration only (the single cues are one-against-all,
+    :class:`ChiSquareSVM`).
 
     Parameters
     ----------
@@ -329,7 +334,7 @@ class EvidenceSVM(ClassifierMixin, BaseEstimator):
         return histogram_intersection_kernel(A, B)
 
     def fit(self, X, y):
-        """Fit a one-against-rest ``SVC`` on the ``kernel`` Gram matrix of the evidences ``X`` (``gamma_``
+        """Fit a (one-vs-one) ``SVC`` on the ``kernel`` Gram matrix of the evidences ``X`` (``gamma_``
         as in the class docstring). Returns ``self``."""
         X, y = validate_data(self, X, y, dtype=float)
         check_classification_targets(y)
@@ -354,7 +359,8 @@ class EvidenceSVM(ClassifierMixin, BaseEstimator):
         return self
 
     def decision_function(self, X):
-        """The SVM's one-against-rest decision values for the rows of ``X`` (n x M; (n,) for two classes)."""
+        """The SVM's decision values for the rows of ``X``, one column per category (one-vs-one votes
+        reshaped; n x M, (n,) for two classes)."""
         check_is_fitted(self)
         X = validate_data(self, X, dtype=float, reset=False)
         if self.kernel != "rbf":
