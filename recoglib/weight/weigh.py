@@ -42,7 +42,6 @@ __all__ = [
     "HANG_Z",
     "LOOK_DISTANCE",
     "READING_FAILURES",
-    "TARE_SECONDS",
     "VIEW_REFUSALS",
     "Viewpoint",
     "WeighAttempt",
@@ -82,9 +81,6 @@ HANG_Z = 3.72
 99.9 % quantile of a Rayleigh variable (the length of a two-dimensional Gaussian error),
 ``sqrt(-2 ln 0.001)``."""
 
-TARE_SECONDS = 0.25
-"""Length (s) of the tare :meth:`recoglib.sim.rig.Rig.grasp_lift_weigh` takes before the approach."""
-
 
 def hanging_check(result: WeighResult, sensor) -> Failure | None:
     r"""Is the lifted load hanging freely? None if so, else a ``load_not_hanging`` failure.
@@ -106,7 +102,7 @@ def hanging_check(result: WeighResult, sensor) -> Failure | None:
     result : WeighResult
         A lift of :meth:`~recoglib.sim.rig.Rig.grasp_lift_weigh` (one that did not lift passes).
         The measuring window's length is read from its trace (the ``measure`` phase).
-    sensor : ForceTorqueSensor
+        The tare's and the measuring window's lengths are read from its trace (its phases).
         The rig's wrist sensor that read it (``rig.ft``: its ``force_sigma`` and ``rate_hz``).
 
     Returns
@@ -118,7 +114,7 @@ def hanging_check(result: WeighResult, sensor) -> Failure | None:
         raise ValueError(f"result must be a WeighResult, got {type(result).__name__}")
     if not result.lifted or result.wrench is None:
         return None
-    window = _measure_seconds(result.trace)
+    window, tare = _phase_seconds(result.trace, "measure"), _phase_seconds(result.trace, "tare")
     force = np.asarray(result.wrench, dtype=float)[:3]
     along = float(result.mass) * GRAVITY
     total = float(np.linalg.norm(force))
@@ -126,7 +122,7 @@ def hanging_check(result: WeighResult, sensor) -> Failure | None:
     sigma, rate = float(sensor.force_sigma), sensor.rate_hz
     se = 0.0
     if sigma > 0 and rate is not None:
-        k_w, k_t = (max(1, int(np.floor(t * float(rate) + 1e-9))) for t in (window, TARE_SECONDS))
+        k_w, k_t = (max(1, int(np.floor(t * float(rate) + 1e-9))) for t in (window, tare))
         se = sigma * np.sqrt(1.0 / k_w + 1.0 / k_t)
     bound = HANG_Z * se + np.sin(np.radians(HANG_TILT_DEG)) * total
     if sideways <= bound:
@@ -139,12 +135,13 @@ def hanging_check(result: WeighResult, sensor) -> Failure | None:
     )
 
 
-def _measure_seconds(trace) -> float:
-    """Length (s) of the trace's ``measure`` phase (to the next phase, or to the trace's end)."""
+def _phase_seconds(trace, phase: str) -> float:
+    """Length (s) of the trace's ``phase`` (to the next phase, or to the trace's end), as the rig
+    recorded it: the tare and measuring windows are read off the trace, never assumed."""
     names = [name for name, _ in trace.phases]
-    if "measure" not in names:
-        raise ValueError(f"the force trace has no 'measure' phase (phases: {names})")
-    i = names.index("measure")
+    if phase not in names:
+        raise ValueError(f"the force trace has no {phase!r} phase (phases: {names})")
+    i = names.index(phase)
     start = trace.phases[i][1]
     end = trace.phases[i + 1][1] if i + 1 < len(names) else float(trace.time[-1])
     return float(end - start)
