@@ -101,8 +101,8 @@ def hanging_check(result: WeighResult, sensor) -> Failure | None:
     ----------
     result : WeighResult
         A lift of :meth:`~recoglib.sim.rig.Rig.grasp_lift_weigh` (one that did not lift passes).
-        The measuring window's length is read from its trace (the ``measure`` phase).
         The tare's and the measuring window's lengths are read from its trace (its phases).
+    sensor : ForceTorqueSensor
         The rig's wrist sensor that read it (``rig.ft``: its ``force_sigma`` and ``rate_hz``).
 
     Returns
