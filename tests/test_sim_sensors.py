@@ -71,9 +71,13 @@ def test_stereo_depth_of_a_textured_plane(client):
         assert pair.right is None  # rendered for the matcher, not returned
         z, exact = pair.left.depth, pair.left.exact_depth
         valid = np.isfinite(z)
-        # the left band of min + num disparities columns cannot match; of the rest, a good part is measured
+        # a left pixel whose match u - d lies outside the right image cannot be measured; every
+        # other column is searched, also within OpenCV's band of min + num disparities columns
         lo, n = StereoMatching().disparity_range(VIDERE_STH_MDCS.fx, 0.09)
-        assert not valid[:, : lo + n - 1].any()
+        d_plane = int(np.ceil(FB / distance))
+        assert d_plane + 8 < lo + n
+        assert not valid[:, : d_plane - 1].any()
+        assert valid[:, d_plane + 8 : lo + n].mean() > 0.3
         assert valid[:, lo + n :].mean() > 0.3
         err = (z - exact)[valid]
         one_px = distance**2 / FB  # depth error of one pixel of disparity
@@ -83,6 +87,25 @@ def test_stereo_depth_of_a_textured_plane(client):
         d = FB / z[valid].astype(np.float64)
         np.testing.assert_allclose(d * 16, np.rint(d * 16), atol=0.02)
         assert np.mean(np.abs(d - np.rint(d)) > 0.05) > 0.1
+
+
+def test_stereo_full_width_against_opencv_alone(client):
+    """OpenCV's matcher alone loses its band of min + num disparities columns on the left and,
+    through the left-right check on the flipped pair, every pixel whose match lies in the right
+    image's band of as many columns on its right; ``full_width`` measures both."""
+    _plane(client, textured=True)
+    lo, n = StereoMatching().disparity_range(VIDERE_STH_MDCS.fx, 0.09)
+    d_plane = FB / 0.6
+    W = VIDERE_STH_MDCS.width
+    right_band = int(np.floor(W - (lo + n) + d_plane)) + 2  # left columns whose match lies in the right band
+    valid = {}
+    for full in (False, True):
+        pair = StereoCamera(depth_sensor=StereoMatching(full_width=full)).capture(client, _top_down(0.6), right=False)
+        valid[full] = np.isfinite(pair.left.depth)
+    assert not valid[False][:, : lo + n - 1].any() and not valid[False][:, right_band:].any()
+    assert valid[True][:, int(d_plane) + 8 : lo + n].mean() > 0.3 and valid[True][:, right_band:].mean() > 0.3
+    with pytest.raises(ValueError, match="full_width"):
+        StereoMatching(full_width="yes")
 
 
 def test_stereo_loses_a_textureless_surface(client):

@@ -99,6 +99,25 @@ SENSING_FAILURES = register_codes(
 _SGBM_SCALE = 16  # StereoSGBM returns fixed-point disparities in 1/16 px
 
 
+def _match_padded(matcher, reference: np.ndarray, other: np.ndarray, pad: int) -> np.ndarray:
+    """SGBM's fixed-point disparity of ``reference`` against ``other`` (both uint8 grey), every column
+    searched.
+
+    OpenCV's ``StereoSGBM`` leaves the reference's leftmost ``minDisparity + numDisparities``
+    columns invalid, because there the whole search window does not fit inside the other image;
+    but a pixel at column :math:`u` whose match :math:`u - d` lies inside the other image is seen
+    by both cameras, and a stereo head measures it. So both images are padded on the left by
+    ``pad`` (= ``minDisparity + numDisparities``) black columns, matched, and the padding cut off:
+    candidates in the padding are black, a poor match for any textured block, and a pixel whose
+    true match lies outside the other image is refused afterwards (:meth:`StereoMatching.disparity`).
+    """
+    if pad == 0:
+        return matcher.compute(np.ascontiguousarray(reference), np.ascontiguousarray(other))
+    a = cv2.copyMakeBorder(np.ascontiguousarray(reference), 0, 0, pad, 0, cv2.BORDER_CONSTANT, value=0)
+    b = cv2.copyMakeBorder(np.ascontiguousarray(other), 0, 0, pad, 0, cv2.BORDER_CONSTANT, value=0)
+    return matcher.compute(a, b)[:, pad:]
+
+
 # --------------------------------------------------------------------------------------------
 # Checks
 # --------------------------------------------------------------------------------------------
@@ -293,8 +312,11 @@ class StereoMatching(DepthSensor):
     1. **Search range** from the working range: disparities from
        :math:`\\lfloor f_x b / z_\\max \\rfloor` (``minDisparity``) over ``numDisparities`` =
        :math:`f_x b / z_\\min - f_x b / z_\\max` rounded up to a multiple of 16 (OpenCV's rule);
-       nearer surfaces are missing, and so is the left image's band of that many columns where no
-       right pixel can match.
+       nearer surfaces are missing, and so is every left pixel whose match :math:`u - d` would lie
+       outside the right image (the left image's band of about :math:`f_x b / z` columns that the
+       right camera does not see). OpenCV's matcher on its own leaves the whole band of
+       ``minDisparity + numDisparities`` columns invalid, where its search window does not fit;
+       the images are padded so that every column is searched (``_match_padded``).
     2. **P1 = 8 c s², P2 = 32 c s²** for block size ``s`` and ``c`` = 1 grey channel, the values
        OpenCV's documentation gives for SGBM; ``uniquenessRatio`` (the best cost must beat the
        second best by that many per cent) and OpenCV's speckle filter (connected regions smaller
@@ -327,6 +349,12 @@ class StereoMatching(DepthSensor):
       per px); 1.0, a grey level per pixel: below that a real 8-bit image is noise.
     - ``lr_max_diff_px``: largest left-right disagreement kept (px); 1.0 (OpenCV's ``disp12MaxDiff``: 1).
     - ``pre_filter_cap``: clipping of the pre-filtered image (OpenCV's ``preFilterCap``); 63.
+    - ``full_width``: search every column (True, the default: a left pixel is measured wherever its
+      match lies in the right image), or only the columns where OpenCV's search window fits
+      inside the image (False: OpenCV's matcher alone, which loses the left band of
+      ``minDisparity + numDisparities`` columns and, through the left-right check on the flipped
+      pair, every pixel whose match lies in the right image's band of as many columns on its
+      right; the sensor before this was found, kept for the ablation that shows it).
     """
 
     block_size: int = 5
@@ -338,6 +366,7 @@ class StereoMatching(DepthSensor):
     texture_threshold: float = 1.0
     lr_max_diff_px: float = 1.0
     pre_filter_cap: int = 63
+    full_width: bool = True
 
     needs_right = True
     ideal = False
@@ -366,6 +395,9 @@ class StereoMatching(DepthSensor):
         if isinstance(pfc, bool) or not isinstance(pfc, (int, np.integer)) or not 1 <= pfc <= 63:
             raise ValueError(f"pre_filter_cap must be an integer from 1 to 63, got {pfc!r}")
         object.__setattr__(self, "pre_filter_cap", int(pfc))
+        if not isinstance(self.full_width, (bool, np.bool_)):
+            raise ValueError(f"full_width must be True or False, got {self.full_width!r}")
+        object.__setattr__(self, "full_width", bool(self.full_width))
 
     def check_camera(self, intrinsics: CameraIntrinsics, baseline: float) -> None:
         """Refuse a head no stereo camera is (:func:`check_stereo_geometry`) or one whose search range
@@ -415,15 +447,19 @@ class StereoMatching(DepthSensor):
         if lo + n >= W:
             raise ValueError(f"the search range (up to {lo + n} px) does not fit the {W} px wide image")
         m = self._matcher(lo, n)
-        raw_l = m.compute(left_grey, right_grey)
-        raw_r = m.compute(np.ascontiguousarray(right_grey[:, ::-1]), np.ascontiguousarray(left_grey[:, ::-1]))[:, ::-1]
+        pad = lo + n if self.full_width else 0
+        raw_l = _match_padded(m, left_grey, right_grey, pad)
+        raw_r = _match_padded(m, right_grey[:, ::-1], left_grey[:, ::-1], pad)[:, ::-1]
         invalid = (lo - 1) * _SGBM_SCALE
         d_l = raw_l.astype(np.float32) / _SGBM_SCALE
         d_r = raw_r.astype(np.float32) / _SGBM_SCALE
         ok = raw_l > invalid
-        # left-right consistency: the right view's disparity at u - d must agree
+        # left-right consistency: the right view's disparity at u - d must agree, and u - d must
+        # lie in the right image (a left pixel whose match falls outside it was not seen twice)
         u = np.arange(W, dtype=np.float32)[None, :]
-        ur = np.clip(np.rint(u - d_l).astype(np.int32), 0, W - 1)
+        ur_f = np.rint(u - d_l)
+        ok &= (ur_f >= 0) & (ur_f <= W - 1)
+        ur = np.clip(np.nan_to_num(ur_f), 0, W - 1).astype(np.int32)
         d_back = np.take_along_axis(d_r, ur, axis=1)
         ok &= (raw_r[np.arange(H)[:, None], ur] > invalid) & (np.abs(d_back - d_l) <= self.lr_max_diff_px)
         # texture: mean absolute horizontal gradient over the block
