@@ -16,12 +16,22 @@ database, the live subset and the tables shared by the chapter and the paper-sca
 :mod:`~recoglib.cues.categoriser` (the integrated categoriser as one estimator, with a reject option),
 :mod:`~recoglib.cues.variation` (within- against between-category descriptor distances per object world,
 and the held-out transfer test in small)
+:mod:`~recoglib.cues.ablations` (the chapter's small sensor, table-texture and user-mesh experiments)
 and :mod:`~recoglib.cues.reproduce` (the paper-scale run, ``python -m recoglib.cues.reproduce``;
 not imported here).
 """
 
 from __future__ import annotations
 
+from recoglib.cues.ablations import (
+    ABLATION_CATEGORIES,
+    ABLATION_ROLES,
+    ablation_objects,
+    sensor_ablation,
+    stereo_working_range,
+    table_texture_ablation,
+    user_mesh_evaluation,
+)
 from recoglib.cues.bow import Vocabulary, bag_of_words, pyramid_histogram, pyramid_length, word_counts
 from recoglib.cues.catalogue import (
     CATALOGUE_PATH,
@@ -132,6 +142,13 @@ from recoglib.cues.variation import (
 )
 
 __all__ = [
+    "ABLATION_CATEGORIES",
+    "ABLATION_ROLES",
+    "ablation_objects",
+    "sensor_ablation",
+    "stereo_working_range",
+    "table_texture_ablation",
+    "user_mesh_evaluation",
     "CATALOGUE_PATH",
     "CATEGORIES",
     "CandidateCategory",

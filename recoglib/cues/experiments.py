@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from recoglib.cues.catalogue import load_cue_catalogue
+from recoglib.cues.catalogue import cue_objects
 from recoglib.cues.dataset import DESCRIPTORS, ViewParams, object_views
 from recoglib.cues.encodings import Encodings, encode_database, encodings_tables
 from recoglib.cues.protocol import ProtocolParams, classify_repetition
@@ -51,13 +51,14 @@ N_SCENES = 10
 LIVE_OBJECTS = ("mobile_03", "bottle_07", "ball_03", "citrus_03")
 
 
-def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1, names=None) -> dict:
-    """``name -> ObjectViews`` of the catalogue's objects (of ``categories`` only, or of the objects
-    called ``names`` only, if given)."""
+def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1, names=None, world="v1") -> dict:
+    """``name -> ObjectViews`` of the objects of ``world`` (:func:`recoglib.cues.cue_objects`; v1,
+    the default, is the committed catalogue), of ``categories`` only, or of the objects called
+    ``names`` only, if given."""
     params = ViewParams() if params is None else params
     objects = [
         o
-        for o in load_cue_catalogue()
+        for o in cue_objects(world)
         if (categories is None or o.category in categories) and (names is None or o.name in names)
     ]
     views = run_parallel(_views, [(o, params) for o in objects], n_jobs=n_jobs, desc="views")

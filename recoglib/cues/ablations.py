@@ -1,0 +1,285 @@
+"""Chapter 8's small, seeded ablations: the database's depth sensor, the table's texture under
+stereo matching, and a categoriser fitted on generated objects tried on a user's mesh files.
+
+Each runs on a few categories, objects and views so that it fits the chapter's time: the
+categoriser is fitted anew (:func:`~recoglib.cues.fit_categoriser`) under each condition, on
+the instances of :data:`ABLATION_ROLES` (0-1 to train, 2 and 3 for the two validation sets, 4
+and 5 to test), and answers every test view (threshold 0: no reject option).
+
+- :func:`sensor_ablation`: the same objects, views and categorisers under each named depth
+  sensor (:mod:`recoglib.sim.sensors`): how much depth each measures on and off the object, how
+  well the table-top pipeline then segments (IoU against the simulator's mask), on how many
+  views FPFH can be computed, and how many test views FPFH alone and the product rule on HoG +
+  FPFH name right.
+- :func:`table_texture_ablation`: why stereo depth leaves the table-top pipeline little to work
+  on. The rig's table top is one flat colour; a rectified pair of such a surface differs only by
+  the two cameras' independent pixel noise, which no matcher can match. The same views are
+  rendered afresh (not through the view cache, whose key does not hold the table's look) with
+  the table top as it is and with a seeded random grey texture on it, under one depth sensor.
+- :func:`stereo_working_range`: the nearest object side of the database's closest views and the
+  disparity search a :class:`~recoglib.sim.sensors.StereoMatching` covers there.
+- :func:`user_mesh_evaluation`: a small categoriser fitted on generated objects, evaluated by
+  :func:`~recoglib.cues.evaluate_meshes` on a catalogue of mesh files and on unseen generated
+  instances of the same categories.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from recoglib import rng
+from recoglib.cues.catalogue import CueObject, load_cue_catalogue
+from recoglib.cues.categoriser import CategoriserParams, fit_categoriser
+from recoglib.cues.classifiers import RULES
+from recoglib.cues.dataset import ViewParams, _view_args, _view_seed, _view_source, database_views, object_views
+from recoglib.cues.mesh_evaluation import evaluate_meshes
+from recoglib.cues.segmentation import segment_view, segmentation_quality
+from recoglib.paths import cache_dir
+from recoglib.sim import CameraIntrinsics
+from recoglib.sim.camera import VIDERE_BASELINE_M, DepthSensor
+from recoglib.sim.sensors import StereoMatching
+from recoglib.validation import ArgumentTypeError
+from recoglib.views import ViewSource
+
+__all__ = [
+    "ABLATION_CATEGORIES",
+    "ABLATION_ROLES",
+    "ablation_objects",
+    "sensor_ablation",
+    "stereo_working_range",
+    "table_texture_ablation",
+    "user_mesh_evaluation",
+]
+
+#: The four categories of the sensor ablations: a flat-sided box, two cylinders and a thin tool.
+ABLATION_CATEGORIES = ("box", "can", "mug", "screwdriver")
+
+#: Instances per role: the categoriser's training objects, its single-cue and fusion validation
+#: sets, and the test objects (the 4:1:1:4 protocol of the paper, in small).
+ABLATION_ROLES = {"train": (0, 1), "single": (2,), "fused": (3,), "test": (4, 5)}
+
+
+def ablation_objects(
+    categories: Sequence[str] = ABLATION_CATEGORIES, roles: Mapping[str, Sequence[int]] = ABLATION_ROLES, objects=None
+) -> dict[str, list[CueObject]]:
+    """The objects of each role (``roles``: role -> instance numbers) of ``categories``, from
+    ``objects`` (default: the cue catalogue, :func:`~recoglib.cues.load_cue_catalogue`).
+
+    Raises
+    ------
+    ValueError
+        For a category or an instance the catalogue does not hold.
+    """
+    by_name = {o.name: o for o in (load_cue_catalogue() if objects is None else objects)}
+    out = {}
+    for role, instances in roles.items():
+        names = [f"{c}_{int(i):02d}" for c in categories for i in instances]
+        missing = [n for n in names if n not in by_name]
+        if missing:
+            raise ValueError(f"roles[{role!r}] names objects the catalogue does not hold: {missing}")
+        out[role] = [by_name[n] for n in names]
+    return out
+
+
+def stereo_working_range(sensor: StereoMatching, params: ViewParams | None = None) -> dict:
+    """The database camera's closest views against a stereo matcher's search (eq. :math:`d = f_x b / z`).
+
+    Returns ``{"near_side_m": ..., "min_disparity_px": ..., "max_disparity_px": ...}``: the distance
+    from the camera to the near side of an object framed at ``ViewParams.min_distance`` (its
+    bounding sphere filling ``fill`` of the image's half height), and the disparities searched
+    with the Videre head's baseline and the database camera's focal length.
+    """
+    if not isinstance(sensor, StereoMatching):
+        raise ArgumentTypeError(f"sensor must be a StereoMatching, got {type(sensor).__name__}")
+    params = ViewParams() if params is None else params
+    intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
+    near = params.min_distance * (1 - np.tan(params.fill * np.arctan(0.5 * params.image_height / intr.fy)))
+    lo, n = sensor.disparity_range(intr.fx, VIDERE_BASELINE_M)
+    return {"near_side_m": float(near), "min_disparity_px": lo, "max_disparity_px": lo + n}
+
+
+def _check_sensors(sensors) -> dict:
+    if not isinstance(sensors, Mapping) or not sensors:
+        raise ValueError(f"sensors must be a non-empty mapping name -> depth sensor, got {sensors!r}")
+    for name, s in sensors.items():
+        if not isinstance(s, DepthSensor):
+            raise ArgumentTypeError(f"sensors[{name!r}] must be a recoglib.sim.sensors depth sensor, got {s!r}")
+    return dict(sensors)
+
+
+def sensor_ablation(
+    sensors: Mapping[str, DepthSensor],
+    categories: Sequence[str] = ABLATION_CATEGORIES,
+    n_views: int = 3,
+    methods: Sequence[tuple[tuple[str, ...], str]] = ((("FPFH",), "product"), (("HoG", "FPFH"), "product")),
+    words: tuple = (("HoG", 60), ("FPFH", 50)),
+    objects=None,
+) -> pd.DataFrame:
+    """Chapter 8's sensor ablation: one row per named sensor of ``sensors``.
+
+    Parameters
+    ----------
+    sensors : name -> depth sensor (``IdealDepth()``, ``StereoMatching(...)``, ...), the row names.
+    categories : the categories (default :data:`ABLATION_CATEGORIES`), instances as :data:`ABLATION_ROLES`.
+    n_views : views per object (``ViewParams(n_views=...)``).
+    methods : the categorisers, each ``(cues, rule)`` (a single cue ignores its rule), fitted anew
+        per sensor with ``words`` words per descriptor, ``C = 10`` and threshold 0.
+    objects : the catalogue (default :func:`~recoglib.cues.load_cue_catalogue`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index: the sensors' names. Columns: ``object depth (%)`` and ``other depth (%)`` (mean
+        share of the test views' pixels with a measured depth, on the simulator's object mask and
+        elsewhere), ``IoU`` (mean over the test views of the table-top pipeline's mask against the
+        simulator's), ``FPFH computed`` (test views with an FPFH descriptor), and per method
+        ``<cues> right`` (test views named right); and the attribute ``attrs["test views"]``.
+    """
+    sensors = _check_sensors(sensors)
+    methods = [(tuple(c), r) for c, r in methods]
+    for _, rule in methods:
+        if rule not in RULES:
+            raise ValueError(f"methods: rule must be one of {RULES}, got {rule!r}")
+    part = ablation_objects(categories, ABLATION_ROLES, objects)
+    truth_of = {o.name: o.category for o in part["test"]}
+    rows = {}
+    for name, sensor in sensors.items():
+        sv = ViewParams(n_views=n_views, depth_sensor=sensor)
+        shots = [v for o in part["test"] for v in database_views(o, sv)]
+        entries = [object_views(o, sv) for o in part["test"]]
+        row = {
+            "object depth (%)": 100 * float(np.mean([np.isfinite(v.depth[v.truth]).mean() for v in shots])),
+            "other depth (%)": 100 * float(np.mean([np.isfinite(v.depth[~v.truth]).mean() for v in shots])),
+            "IoU": float(np.mean([e.quality["iou"] for e in entries])),
+            "FPFH computed": sum(f == "" for e in entries for f in e.failures["FPFH"]),
+        }
+        for cues, rule in methods:
+            cp = CategoriserParams(cues, rule=rule, words=tuple(words), C_grid=(10.0,), threshold=0.0, views=sv)
+            fitted = fit_categoriser(part["train"], part["single"], part["fused"], params=cp)
+            answered = evaluate_meshes(fitted, [o.spec for o in part["test"]], views=sv, categories=truth_of)
+            row[f"{'+'.join(cues)} right"] = int(answered["views right"].sum())
+        rows[name] = row
+    table = pd.DataFrame(rows).T
+    table.attrs["test views"] = n_views * len(part["test"])
+    return table
+
+
+def _table_texture(seed: int) -> Path:
+    """A seeded random grey texture (512 x 512, grey levels 60-200, blurred by one texel), as a PNG in the cache."""
+    path = cache_dir("cues_ablations") / f"table_texture_{int(seed)}.png"
+    if not path.exists():
+        tex = rng(seed).uniform(60, 200, (512, 512)).astype(np.float32)
+        tex = np.clip(np.rint(cv2.GaussianBlur(tex, (0, 0), 1.0)), 0, 255).astype(np.uint8)
+        tmp = path.with_suffix(".tmp.png")
+        cv2.imwrite(str(tmp), np.dstack([tex] * 3))
+        tmp.replace(path)
+    return path
+
+
+def table_texture_ablation(
+    sensor: DepthSensor, categories: Sequence[str] = ABLATION_CATEGORIES, n_views: int = 3, seed: int = 0, objects=None
+) -> pd.DataFrame:
+    """The test views of the sensor ablation under ``sensor``, with the table top as rendered and textured.
+
+    Every view is rendered afresh from a free camera at the database view's pose (not from the
+    view cache and not through the arm: the experiment is about the table's look, which the
+    cache's key does not hold), once in a rig whose table top is its flat colour and once in a rig
+    whose table top carries the seeded random grey texture of ``seed``; the object, its place,
+    turn, light and the sensor's seed are those of the database view.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``table top`` (``flat colour``, ``random texture``); columns ``object depth (%)``,
+        ``other depth (%)`` and ``IoU``, as in :func:`sensor_ablation`.
+    """
+    if not isinstance(sensor, DepthSensor):
+        raise ArgumentTypeError(f"sensor must be a recoglib.sim.sensors depth sensor, got {sensor!r}")
+    import pybullet as p  # after recoglib.sim, which silences its banner
+
+    sv = ViewParams(n_views=n_views, depth_sensor=sensor)
+    base = _view_source(sv)
+    tests = ablation_objects(categories, {"test": ABLATION_ROLES["test"]}, objects)["test"]
+    rows = {}
+    for label, textured in (("flat colour", False), ("random texture", True)):
+        src = ViewSource(camera=base.camera, background=base.background, seed=base.seed)
+        try:
+            rig = src.rig
+            if textured:
+                tid = p.loadTexture(str(_table_texture(seed)), physicsClientId=rig.client)
+                p.changeVisualShape(
+                    rig.scene.table, -1, textureUniqueId=tid, rgbaColor=(1, 1, 1, 1), physicsClientId=rig.client
+                )
+            obj_depth, other_depth, ious = [], [], []
+            for o in tests:
+                for k in range(n_views):
+                    a = _view_args(o, k, sv)
+                    rig.reset()
+                    body = rig.add_object(a["spec"], a["xy"], yaw=np.radians(a["yaw_deg"]), seed=src.seed).body
+                    vp = a["vp"]
+                    if a["lighting"] is not None:
+                        rig.camera = dataclasses.replace(base.camera, lighting=a["lighting"])
+                    img = rig.free_camera_capture(
+                        src.target(a["spec"], a["xy"]),
+                        vp.azimuth_deg,
+                        vp.elevation_deg,
+                        vp.distance,
+                        seed=_view_seed(o.name, k),
+                        right=False,
+                    ).left
+                    rig.camera = base.camera
+                    truth = img.segmentation == body
+                    seg = segment_view(img, sv.segmentation, seed=_view_seed(o.name, k))
+                    ious.append(segmentation_quality(seg.mask, truth, sv.segmentation)["iou"])
+                    obj_depth.append(np.isfinite(img.depth[truth]).mean())
+                    other_depth.append(np.isfinite(img.depth[~truth]).mean())
+        finally:
+            src.close()
+        rows[label] = {
+            "object depth (%)": 100 * float(np.mean(obj_depth)),
+            "other depth (%)": 100 * float(np.mean(other_depth)),
+            "IoU": float(np.mean(ious)),
+        }
+    return pd.DataFrame(rows).T.rename_axis("table top")
+
+
+def user_mesh_evaluation(
+    source,
+    categories: Sequence[str] = ("ball", "box", "can", "mug", "screwdriver"),
+    n_views: int = 3,
+    extra_negatives: Sequence[str] = ("tube_00",),
+    objects=None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """A small categoriser fitted on generated objects, tried on the mesh files of ``source``.
+
+    The categoriser (HoG + FPFH under the product rule, 40 and 30 words, one pyramid level,
+    ``C = 10``, ``n_views`` views per object) is fitted on instances 0-1 of ``categories``, its
+    validation sets on instances 2 and 3, with the objects ``extra_negatives`` as unknown objects
+    for its reject threshold; then :func:`~recoglib.cues.evaluate_meshes` answers ``source`` (a
+    catalogue or folder of mesh files) and instance 4 of each category, which it has not seen.
+
+    Returns
+    -------
+    (pandas.DataFrame, pandas.DataFrame)
+        The per-object tables of :func:`~recoglib.cues.evaluate_meshes` for the mesh files and for
+        the unseen generated objects.
+    """
+    by_name = {o.name: o for o in (load_cue_catalogue() if objects is None else objects)}
+    part = ablation_objects(categories, {"train": (0, 1), "single": (2,), "fused": (3,), "fresh": (4,)}, objects)
+    unknown = [by_name[n] for n in extra_negatives]
+    views = ViewParams(n_views=n_views)
+    params = CategoriserParams(
+        ("HoG", "FPFH"), words=(("HoG", 40), ("FPFH", 30)), pyramid_levels=1, C_grid=(10.0,), views=views
+    )
+    model = fit_categoriser(part["train"], part["single"], part["fused"], unknown, params=params)
+    user = evaluate_meshes(model, source, views=views)
+    fresh = evaluate_meshes(
+        model, [o.spec for o in part["fresh"]], views=views, categories={o.name: o.category for o in part["fresh"]}
+    )
+    return user, fresh
