@@ -1,0 +1,57 @@
+"""Chapter 8's small ablations (recoglib.cues.ablations): objects per role, the stereo working range,
+the sensor ablation's sensing columns and the table-texture experiment."""
+
+from __future__ import annotations
+
+import pytest
+
+from recoglib.cues import (
+    ABLATION_ROLES,
+    ablation_objects,
+    sensor_ablation,
+    stereo_working_range,
+    table_texture_ablation,
+)
+from recoglib.sim.sensors import IdealDepth, StereoMatching
+from recoglib.validation import ArgumentTypeError
+
+
+def test_ablation_objects_by_role():
+    part = ablation_objects(("box", "can"))
+    assert set(part) == set(ABLATION_ROLES)
+    assert [o.name for o in part["test"]] == ["box_04", "box_05", "can_04", "can_05"]
+    assert not {o.name for o in part["train"]} & {o.name for o in part["test"]}
+    with pytest.raises(ValueError, match="does not hold"):
+        ablation_objects(("box",), {"train": (12,)})
+
+
+def test_stereo_working_range_of_the_closest_views():
+    r = stereo_working_range(StereoMatching(min_depth_m=0.2))
+    # f_x b / 0.2 m with the 320 px, 50 deg camera and the 9 cm head: about 154 px
+    assert r["min_disparity_px"] == 15 and r["max_disparity_px"] == 159
+    assert 0.2 < r["near_side_m"] < 0.3
+    with pytest.raises(ArgumentTypeError, match="StereoMatching"):
+        stereo_working_range(IdealDepth())
+
+
+def test_sensor_ablation_refuses_bad_input():
+    with pytest.raises(ValueError, match="non-empty mapping"):
+        sensor_ablation({})
+    with pytest.raises(ArgumentTypeError, match="depth sensor"):
+        sensor_ablation({"x": "stereo"})
+    with pytest.raises(ValueError, match="rule"):
+        sensor_ablation({"ideal": IdealDepth()}, methods=((("FPFH",), "median"),))
+
+
+def test_sensor_ablation_sensing_columns_with_exact_depth():
+    t = sensor_ablation({"ideal": IdealDepth()}, categories=("box", "can"), n_views=1, methods=())
+    assert list(t.index) == ["ideal"] and t.attrs["test views"] == 4
+    assert t.loc["ideal", "object depth (%)"] == 100.0 and t.loc["ideal", "other depth (%)"] == 100.0
+    assert t.loc["ideal", "IoU"] > 0.9 and t.loc["ideal", "FPFH computed"] == 4
+
+
+def test_a_textured_table_gives_the_matcher_something_to_match():
+    t = table_texture_ablation(StereoMatching(min_depth_m=0.2), categories=("box", "can"), n_views=1)
+    assert list(t.index) == ["flat colour", "random texture"]
+    assert t.loc["random texture", "other depth (%)"] > 3 * t.loc["flat colour", "other depth (%)"]
+    assert t.loc["random texture", "IoU"] > t.loc["flat colour", "IoU"]
