@@ -76,11 +76,12 @@ def live_segmentation(params: ViewParams | None = None) -> pd.DataFrame:
     return segmentation_table(database(params=params, names=LIVE_OBJECTS))
 
 
-def live_encodings(stored: Encodings, params: ViewParams | None = None) -> pd.DataFrame:
-    """The :data:`LIVE_OBJECTS`' views (rendered and described now if not cached) encoded with the
-    vocabularies of ``stored`` (:func:`recoglib.cues.load_encodings`), as rows of the stored form
-    (:func:`recoglib.cues.encodings_tables`)."""
-    live = encode_database(database(params=params, names=LIVE_OBJECTS), stored.vocabularies, stored.repetition)
+def live_encodings(stored: Encodings, params: ViewParams | None = None, world="v1") -> pd.DataFrame:
+    """The :data:`LIVE_OBJECTS`' views (rendered and described now if not cached) of ``world``,
+    encoded with the vocabularies of ``stored`` (:func:`recoglib.cues.load_encodings`), as rows of
+    the stored form (:func:`recoglib.cues.encodings_tables`)."""
+    db = database(params=params, names=LIVE_OBJECTS, world=world)
+    live = encode_database(db, stored.vocabularies, stored.repetition)
     return encodings_tables(live)[0]
 
 
