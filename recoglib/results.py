@@ -188,24 +188,6 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "repetition 0's visual vocabularies",
     ),
     StoredResult(
-        "cues_rates_v2",
-        "recoglib.cues.reproduce",
-        "08_cue_integration",
-        "categorisation rate of every method, setup and repetition on the v2 objects (--world v2)",
-    ),
-    StoredResult(
-        "cues_encodings_v2",
-        "recoglib.cues.reproduce",
-        "08_cue_integration",
-        "repetition 0's word counts of every view of the v2 objects (--world v2)",
-    ),
-    StoredResult(
-        "cues_vocabularies_v2",
-        "recoglib.cues.reproduce",
-        "08_cue_integration",
-        "repetition 0's visual vocabularies on the v2 objects (--world v2)",
-    ),
-    StoredResult(
         "cues_scenes",
         "recoglib.cues.reproduce",
         "08_cue_integration",

@@ -26,7 +26,9 @@ from __future__ import annotations
 from recoglib.cues.ablations import (
     ABLATION_CATEGORIES,
     ABLATION_ROLES,
+    REDUCED_VIEWS,
     ablation_objects,
+    reduced_table2,
     sensor_ablation,
     stereo_working_range,
     table_texture_ablation,
@@ -144,6 +146,8 @@ from recoglib.cues.variation import (
 __all__ = [
     "ABLATION_CATEGORIES",
     "ABLATION_ROLES",
+    "REDUCED_VIEWS",
+    "reduced_table2",
     "ablation_objects",
     "sensor_ablation",
     "stereo_working_range",

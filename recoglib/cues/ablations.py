@@ -18,6 +18,10 @@ and 5 to test), and answers every test view (threshold 0: no reject option).
   the table top as it is and with a seeded random grey texture on it, under one depth sensor.
 - :func:`stereo_working_range`: the nearest object side of the database's closest views and the
   disparity search a :class:`~recoglib.sim.sensors.StereoMatching` covers there.
+- :func:`reduced_table2`: Table II in small, on one object world (:func:`~recoglib.cues.cue_objects`):
+  each single cue's categoriser (and the product rule on HoG + FPFH) fitted on the roles of
+  :data:`ABLATION_ROLES` over all 14 categories, with :data:`REDUCED_VIEWS` views per object, and
+  tested on the world's test instances and on instances of the held-out generator family.
 - :func:`user_mesh_evaluation`: a small categoriser fitted on generated objects, evaluated by
   :func:`~recoglib.cues.evaluate_meshes` on a catalogue of mesh files and on unseen generated
   instances of the same categories.
@@ -34,10 +38,18 @@ import numpy as np
 import pandas as pd
 
 from recoglib import rng
-from recoglib.cues.catalogue import CueObject, load_cue_catalogue
+from recoglib.cues.catalogue import CATEGORIES, CueObject, cue_objects, load_cue_catalogue
 from recoglib.cues.categoriser import CategoriserParams, fit_categoriser
 from recoglib.cues.classifiers import RULES
-from recoglib.cues.dataset import ViewParams, _view_args, _view_seed, _view_source, database_views, object_views
+from recoglib.cues.dataset import (
+    DESCRIPTORS,
+    ViewParams,
+    _view_args,
+    _view_seed,
+    _view_source,
+    database_views,
+    object_views,
+)
 from recoglib.cues.mesh_evaluation import evaluate_meshes
 from recoglib.cues.segmentation import segment_view, segmentation_quality
 from recoglib.paths import cache_dir
@@ -50,6 +62,8 @@ from recoglib.views import ViewSource
 __all__ = [
     "ABLATION_CATEGORIES",
     "ABLATION_ROLES",
+    "REDUCED_VIEWS",
+    "reduced_table2",
     "ablation_objects",
     "sensor_ablation",
     "stereo_working_range",
@@ -63,6 +77,10 @@ ABLATION_CATEGORIES = ("box", "can", "mug", "screwdriver")
 #: Instances per role: the categoriser's training objects, its single-cue and fusion validation
 #: sets, and the test objects (the 4:1:1:4 protocol of the paper, in small).
 ABLATION_ROLES = {"train": (0, 1), "single": (2,), "fused": (3,), "test": (4, 5)}
+
+
+#: Views per object of :func:`reduced_table2` (the paper: 16): view 0 and the view from the far side.
+REDUCED_VIEWS = 2
 
 
 def ablation_objects(
@@ -283,3 +301,55 @@ def user_mesh_evaluation(
         model, [o.spec for o in part["fresh"]], views=views, categories={o.name: o.category for o in part["fresh"]}
     )
     return user, fresh
+
+
+def reduced_table2(
+    world="v1",
+    methods: Sequence[tuple[str, ...]] = (*((d,) for d in DESCRIPTORS), ("HoG", "FPFH")),
+    n_views: int = REDUCED_VIEWS,
+    heldout_instances: int = 2,
+) -> pd.DataFrame:
+    """Table II in small on the objects of ``world``, and the same categorisers on the held-out family.
+
+    A named, seeded reduction of the paper's protocol (section IV-B), small enough to run live:
+    one split instead of five repetitions -- instances 0-1 of each of the 14 categories to train,
+    2 and 3 for the single-cue and the fusion validation sets, 4 and 5 to test
+    (:data:`ABLATION_ROLES`) -- ``n_views`` views per object instead of 16 (every test view
+    known: Setup-0), one pyramid level, ``C = 10`` and the chapter's vocabulary sizes; every test
+    view is named (threshold 0). Each method of ``methods`` (a tuple of cues; two cues are
+    integrated by the product rule) is fitted with :func:`~recoglib.cues.fit_categoriser` and
+    answers the world's test objects and the first ``heldout_instances`` instances of each
+    category of the ``heldout`` world (a generator family held out of training, with new
+    proportions and decorations: :class:`recoglib.sim.ObjectWorld`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per method and test set: ``world``, ``method``, ``test objects`` (``"<world>
+        test"`` or ``"heldout"``), ``views``, ``views right``, ``rate (%)``.
+    """
+    part = ablation_objects(CATEGORIES, ABLATION_ROLES, cue_objects(world))
+    heldout = cue_objects("heldout", instances=heldout_instances)
+    views = ViewParams(n_views=n_views)
+    name = world.version if hasattr(world, "version") else str(world)
+    rows = []
+    for cues in methods:
+        cues = tuple(cues)
+        params = CategoriserParams(cues, pyramid_levels=1, C_grid=(10.0,), threshold=0.0, views=views)
+        model = fit_categoriser(part["train"], part["single"], part["fused"], params=params)
+        for label, objs in ((f"{name} test", part["test"]), ("heldout", heldout)):
+            t = evaluate_meshes(
+                model, [o.spec for o in objs], views=views, categories={o.name: o.category for o in objs}
+            )
+            right, total = int(t["views right"].sum()), int(t["views"].sum())
+            rows.append(
+                {
+                    "world": name,
+                    "method": "+".join(cues),
+                    "test objects": label,
+                    "views": total,
+                    "views right": right,
+                    "rate (%)": 100.0 * right / total,
+                }
+            )
+    return pd.DataFrame(rows)

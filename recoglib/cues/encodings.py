@@ -160,17 +160,11 @@ def encodings_from_tables(counts: pd.DataFrame, vocabularies: pd.DataFrame, obje
     return Encodings(int(reps.pop()), tuple(by_name[n] for n in names), vocabs, enc_counts, enc_fails)
 
 
-def load_encodings(objects=None, world: str = "v1") -> Encodings:
+def load_encodings(objects=None) -> Encodings:
     """The stored first stage of repetition 0 (``cues_encodings`` and ``cues_vocabularies`` in
-    ``data/results``, written by ``python -m recoglib.cues.reproduce``); for ``world="v2"``
-    ``cues_encodings_v2`` and ``cues_vocabularies_v2``, on the objects ``cue_objects("v2")``."""
-    from recoglib.cues.catalogue import cue_objects
+    ``data/results``, written by ``python -m recoglib.cues.reproduce``)."""
+    from recoglib.cues.catalogue import load_cue_catalogue
     from recoglib.results import load_results
 
-    if world not in ("v1", "v2"):
-        raise ValueError(f"world must be 'v1' or 'v2' (the worlds with a stored run), got {world!r}")
-    suffix = "" if world == "v1" else f"_{world}"
-    objects = cue_objects(world) if objects is None else objects
-    return encodings_from_tables(
-        load_results(f"cues_encodings{suffix}"), load_results(f"cues_vocabularies{suffix}"), objects
-    )
+    objects = load_cue_catalogue() if objects is None else objects
+    return encodings_from_tables(load_results("cues_encodings"), load_results("cues_vocabularies"), objects)

@@ -1,7 +1,6 @@
 """The paper-scale run of chapter 8 (Madry et al. 2012, sections IV-B to IV-D):
-``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS] [--scenes-only] [--world all|v1|v2]``
-(or ``make reproduce``; ``--jobs`` and ``--scheduler`` are
-:func:`recoglib.results.reproduce_parser`'s).
+``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS] [--scenes-only]`` (or ``make reproduce``;
+``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
 
 1. The database: every view of the 140 objects rendered, segmented and described once
    (:func:`recoglib.cues.object_views`, cached on disk).
@@ -20,12 +19,6 @@ repetition), ``cues_predictions`` (Setup-50 test predictions, for confusion matr
 every view: the first stage of the repetition, from which the chapter reruns the second),
 ``cues_scenes`` (every candidate of the ten natural scenes, categorised by the best integration
 trained in repetition 0).
-
-Then (or, with ``--world v2``, only) the same database and five repetitions run on the objects of the v2 world
-(:func:`recoglib.cues.cue_objects`: category-typical appearance, wider shapes, free-form
-deformation) and write ``cues_rates_v2``, ``cues_encodings_v2`` and ``cues_vocabularies_v2``
-(Table II under the new objects, and repetition 0's first stage, from which the chapter reruns
-its second); no scenes. ``--world v1`` runs the v1 part alone.
 """
 
 from __future__ import annotations
@@ -51,8 +44,8 @@ __all__ = ["main", "parser", "scenes"]
 def _repetition(task):
     """``(rows, predictions, models or None, encodings tables or None)`` of one repetition; the
     models and the stored first stage (:func:`recoglib.cues.encodings_tables`) of repetition 0 only."""
-    categories, repetition, params, *world = task
-    enc = encode_repetition(database(categories, world=world[0] if world else "v1"), repetition, params)
+    categories, repetition, params = task
+    enc = encode_repetition(database(categories), repetition, params)
     if repetition == 0:
         return (*classify_repetition(enc, params, keep_models=True), encodings_tables(enc))
     return (*classify_repetition(enc, params), None, None)
@@ -90,47 +83,10 @@ def parser() -> argparse.ArgumentParser:
     ``--scenes-only``."""
     ap = reproduce_parser(__doc__)
     ap.add_argument("--scenes-only", action="store_true", help="only the natural scenes (repetition 0 retrained)")
-    ap.add_argument(
-        "--world",
-        choices=("all", "v1", "v2"),
-        default="all",
-        help="the object world: v1 (every stored result but the v2 ones), v2 (cues_rates_v2, cues_encodings_v2, "
-        "cues_vocabularies_v2), or all (both, the default)",
-    )
     return ap
 
 
-def _run_world(args: argparse.Namespace, world: str) -> list[Path]:
-    """The database and the five repetitions on ``world``'s objects, stored with the suffix ``_<world>``."""
-    params, view_params = ProtocolParams(), ViewParams()
-    t0 = time.perf_counter()
-    database(None, view_params, n_jobs=args.jobs, world=world)
-    t_db = time.perf_counter() - t0
-    out = run_parallel(
-        _repetition, [(None, r, params, world) for r in range(REPETITIONS)], n_jobs=args.jobs, desc="repetitions"
-    )
-    rows = pd.DataFrame([r for rep_rows, *_ in out for r in rep_rows])
-    elapsed = time.perf_counter() - t0
-    counts, vocabularies = out[0][3]
-    seeds = {"protocol": params.seed, "repetitions": list(range(REPETITIONS)), "world": world}
-    first = {**seeds, "repetitions": [0]}
-    paths = [
-        write_results(f"cues_rates_{world}", rows, asdict(params), seeds, elapsed),
-        write_results(f"cues_encodings_{world}", counts, asdict(params), first, elapsed),
-        write_results(f"cues_vocabularies_{world}", vocabularies, asdict(params), first, elapsed),
-    ]
-    print(f"{world}: database {t_db:.0f} s, database and repetitions {elapsed:.0f} s")
-    return paths
-
-
 def _run(args: argparse.Namespace) -> list[Path]:
-    if args.world == "v2":
-        return _run_world(args, "v2")
-    paths = _run_v1(args)
-    return paths if args.world == "v1" or args.scenes_only else [*paths, *_run_world(args, "v2")]
-
-
-def _run_v1(args: argparse.Namespace) -> list[Path]:
     params, view_params = ProtocolParams(), ViewParams()
     if args.scenes_only:
         scenes(params)
