@@ -8,6 +8,7 @@ import pytest
 from recoglib.cues import (
     ABLATION_ROLES,
     ablation_objects,
+    reduced_table2,
     sensor_ablation,
     stereo_working_range,
     table_texture_ablation,
@@ -55,3 +56,8 @@ def test_a_textured_table_gives_the_matcher_something_to_match():
     assert list(t.index) == ["flat colour", "random texture"]
     assert t.loc["random texture", "other depth (%)"] > 3 * t.loc["flat colour", "other depth (%)"]
     assert t.loc["random texture", "IoU"] > t.loc["flat colour", "IoU"]
+
+
+def test_reduced_table2_refuses_an_unknown_world():
+    with pytest.raises(ValueError, match="v9"):
+        reduced_table2("v9")
