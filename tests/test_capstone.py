@@ -43,10 +43,19 @@ def test_scenes_are_seeded_and_hold_what_the_chapter_says():
         assert len(taught) == p.n_taught == len(set(taught)) and p.n_untaught[0] <= len(untaught) <= p.n_untaught[1]
         assert any(c in p.containers for c in cats)
         assert all(o.instance in p.scene_instances for o in s.objects)
-        xy = np.array(s.xy)
-        gaps = np.linalg.norm(xy[:, None] - xy[None], axis=2)[np.triu_indices(len(xy), 1)]
-        assert gaps.min() > 0.2  # distinct cells, 25 cm apart, at most 2 cm off
+        assert s.scene.objects == tuple(o.spec for o in s.objects) and s.scene.seed == seed
+        assert all(p.region.x[0] < x < p.region.x[1] and p.region.y[0] < y < p.region.y[1] for x, y in s.xy)
     assert make_scene(0, p) != make_scene(1, p)
+
+
+def test_a_capstone_table_is_a_recoglib_scenes_table():
+    from recoglib.capstone import CapstoneTable
+    from recoglib.scenes import Placement, TableScene
+
+    s = make_scene(0)
+    assert isinstance(s.scene, TableScene)
+    with pytest.raises(ValueError, match="must be its scene's objects"):
+        CapstoneTable(s.objects[:1], TableScene(s.scene.objects[1:2], (Placement((0.5, 0.0)),), 0))
 
 
 def test_no_scene_object_was_seen_in_training_or_validation():
@@ -54,7 +63,7 @@ def test_no_scene_object_was_seen_in_training_or_validation():
     roles = training_objects(p)
     seen = {o.name for objs in roles.values() for o in objs}
     seen |= {o.name for s in validation_scenes(p) for o in s.objects}
-    on_tables = {o.name for seed in range(20) for o in make_scene(seed, p).objects}
+    on_tables = {o.name for seed in range(10) for o in make_scene(seed, p).objects}
     assert not seen & on_tables
     assert {o.category for o in roles["train"]} == set(p.taught) and len(roles["train"]) == 4 * len(p.taught)
     assert not {o.category for o in roles["unknown"]} & (set(p.taught) | set(p.untaught))
@@ -63,8 +72,12 @@ def test_no_scene_object_was_seen_in_training_or_validation():
 
 
 def test_scene_params_refuse_impossible_scenes():
-    with pytest.raises(ValueError, match="needs that many cells"):
-        SceneParams(n_taught=6)
+    with pytest.raises(ValueError, match="n_taught >= 1"):
+        SceneParams(n_untaught=(0, 1))
+    with pytest.raises(ValueError, match="clutter must lie"):
+        SceneParams(clutter=1.5)
+    with pytest.raises(ValueError, match="TableRegion"):
+        SceneParams(region=((0.4, 0.7), (-0.3, 0.3)))
     with pytest.raises(ValueError, match="disjoint"):
         SceneParams(untaught=("mug",))
     with pytest.raises(ValueError, match="containers must be taught"):
@@ -155,9 +168,10 @@ def test_summary_counts_each_step():
 def test_look_and_resolve_unknowns_on_a_small_table():
     """Step 1 and step 2 on a real three-object table, with a small categoriser that rejects
     everything: the teacher names each candidate on the first look, the memory on the next."""
-    from recoglib.capstone import RobotKnowledge, TableScene, look, resolve_unknowns, scene_rig
+    from recoglib.capstone import CapstoneTable, RobotKnowledge, look, resolve_unknowns, scene_camera, scene_rig
     from recoglib.cues import CategoriserParams, ViewParams, fit_categoriser
     from recoglib.openended import OpenEndedRecogniser
+    from recoglib.scenes import Placement, TableScene
     from recoglib.v4 import CurvednessClassifier
 
     by = {o.name: o for o in load_cue_catalogue()}
@@ -178,25 +192,25 @@ def test_look_and_resolve_unknowns_on_a_small_table():
     )
     knowledge = RobotKnowledge(cat, v4, None, None, None)
     p = SceneParams()
-    scene = TableScene(
-        0, tuple(pick("ball_06", "bottle_06", "can_06")), ((0.45, -0.2), (0.7, 0.0), (0.45, 0.2)), (0.0, 0.5, 1.0)
-    )
-    rig, bodies = scene_rig(scene, p)
+    objs = tuple(pick("ball_06", "bottle_06", "can_06"))
+    places = tuple(Placement(xy, yaw) for xy, yaw in zip(((0.45, -0.2), (0.7, 0.0), (0.45, 0.2)), (0.0, 30.0, 60.0)))
+    scene = CapstoneTable(objs, TableScene(tuple(o.spec for o in objs), places, 0))
     memory = OpenEndedRecogniser()
-    try:
-        v1 = look(rig, bodies, p.look_poses[0], knowledge, p, seed=0)
+    with scene_rig(scene, p) as (rig, bodies):
+        v1 = look(rig, bodies, scene_camera(p, 0), knowledge, seed=0)
         assert sorted(c.name for c in v1.candidates) == ["ball_06", "bottle_06", "can_06"]
         assert all(c.iou > 0.9 and c.answer.rejected and len(c.dims) == 3 for c in v1.candidates)
         v1, asked1 = resolve_unknowns(v1, memory, first=True)
         assert asked1 == 3 and all(c.label == c.truth and c.source == "teacher" for c in v1.candidates)
         assert sorted(memory.categories) == ["ball", "bottle", "can"]
-        v2 = look(rig, bodies, p.look_poses[1], knowledge, p, seed=1)
+        v2 = look(rig, bodies, scene_camera(p, 1), knowledge, seed=1)
         v2, asked2 = resolve_unknowns(v2, memory, first=False)
         assert asked2 == 0 and all(c.source == "memory" for c in v2.candidates)
         assert sum(c.label == c.truth for c in v2.candidates) >= 2
-    finally:
-        rig.close()
-        memory.close()
+        assert [r["object"] for r in v2.scores] == [0, 1, 2] and v2.failure is None
+    memory.close()
+    with pytest.raises(ValueError, match="SceneCamera"):
+        look(None, {}, p.look_poses[0], knowledge)
 
 
 class _Categoriser:

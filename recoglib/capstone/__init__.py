@@ -1,6 +1,7 @@
 """The capstone (chapter 10): "robot, bring me something to pour with", end to end.
 
-- :mod:`recoglib.capstone.scene` -- the seeded cluttered tables and the robot's training split.
+- :mod:`recoglib.capstone.scene` -- the seeded cluttered tables (on :mod:`recoglib.scenes`) and the
+  robot's training split.
 - :mod:`recoglib.capstone.robot` -- what the robot knows beforehand: the chapter 8 categoriser,
   V4's shape classifier (chapter 2) and the chapter 9 task network.
 - :mod:`recoglib.capstone.pipeline` -- the steps: look, categorise, learn what is unknown, serve a request.
@@ -56,7 +57,15 @@ from recoglib.capstone.robot import (
     v4_learning_curve,
     v4_silhouettes,
 )
-from recoglib.capstone.scene import SceneParams, TableScene, make_scene, scene_rig, training_objects, validation_scenes
+from recoglib.capstone.scene import (
+    CapstoneTable,
+    SceneParams,
+    make_scene,
+    scene_camera,
+    scene_rig,
+    training_objects,
+    validation_scenes,
+)
 
 __all__ = [
     "ALONE_SEEDS",
@@ -82,7 +91,7 @@ __all__ = [
     "RequestOutcome",
     "RobotKnowledge",
     "SceneParams",
-    "TableScene",
+    "CapstoneTable",
     "View",
     "draw_force_trace",
     "draw_losses",
@@ -96,6 +105,7 @@ __all__ = [
     "robot_knowledge",
     "run_episode",
     "run_episodes",
+    "scene_camera",
     "scene_cloud_figure",
     "scene_rig",
     "second_task",

@@ -30,7 +30,7 @@ import pandas as pd
 from recoglib import rng
 from recoglib.capstone.pipeline import PipelineParams, RequestOutcome, View, look, resolve_unknowns, serve_request
 from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge
-from recoglib.capstone.scene import SceneParams, TableScene, make_scene, scene_rig
+from recoglib.capstone.scene import CapstoneTable, SceneParams, make_scene, scene_camera, scene_rig
 from recoglib.evaluation import accuracy
 from recoglib.tasknet import AFFORDS, TASKS
 
@@ -80,7 +80,7 @@ class Episode:
     the open-ended memory's categories and views per category (``learnt``) and the episodic
     memory's encounters (``encounters``, one dict each)."""
 
-    scene: TableScene
+    scene: CapstoneTable
     views: tuple[View, View] = field(repr=False)
     taught: tuple[int, int]
     requests: tuple[RequestOutcome, ...]
@@ -108,24 +108,24 @@ def run_episode(
     from recoglib.openended import OpenEndedRecogniser
 
     scene = make_scene(seed, scene_params)
-    rig, bodies = scene_rig(scene, scene_params)
+    cams = [scene_camera(scene_params, i) for i in range(2)]
     memory = OpenEndedRecogniser(classification_threshold=params.classification_threshold)
     episodic = EpisodicMemory(":memory:")
     try:
-        v1 = look(rig, bodies, scene_params.look_poses[0], knowledge, scene_params, seed=seed)
-        v1, asked1 = resolve_unknowns(v1, memory, first=True, params=params)
-        r1 = serve_request(rig, bodies, v1, knowledge, params.first_task, episodic, params, seed=seed)
-        v2 = look(rig, bodies, scene_params.look_poses[1], knowledge, scene_params, seed=seed + 1)
-        v2, asked2 = resolve_unknowns(v2, memory, first=False, params=params)
-        t2 = second_task(seed, params.first_task)
-        r2 = serve_request(rig, bodies, v2, knowledge, t2, episodic, params, seed=seed + 2)
-        r3 = serve_request(rig, bodies, v2, knowledge, params.first_task, episodic, params, seed=seed + 3)
+        with scene_rig(scene, scene_params) as (rig, bodies):
+            v1 = look(rig, bodies, cams[0], knowledge, seed=seed)
+            v1, asked1 = resolve_unknowns(v1, memory, first=True, params=params)
+            r1 = serve_request(rig, bodies, v1, knowledge, params.first_task, episodic, params, seed=seed)
+            v2 = look(rig, bodies, cams[1], knowledge, seed=seed + 1)
+            v2, asked2 = resolve_unknowns(v2, memory, first=False, params=params)
+            t2 = second_task(seed, params.first_task)
+            r2 = serve_request(rig, bodies, v2, knowledge, t2, episodic, params, seed=seed + 2)
+            r3 = serve_request(rig, bodies, v2, knowledge, params.first_task, episodic, params, seed=seed + 3)
         learnt = {str(c): int(memory.n_views(c)) for c in memory.categories}
         encounters = [
             {"label": e.label, "x": e.where[0], "y": e.where[1], "weight_kg": e.weight} for e in episodic.encounters()
         ]
     finally:
-        rig.close()
         memory.close()
         episodic.close()
     return Episode(scene, (v1, v2), (asked1, asked2), (r1, r2, r3), learnt, encounters, params.teacher)
@@ -137,10 +137,10 @@ def episode_tables(ep: Episode, scene_params: SceneParams | None = None) -> tupl
     obj_rows = []
     untaught = set(scene_params.untaught)
     for v_i, view in enumerate(ep.views, start=1):
-        by_body = {c.body: c for c in view.candidates if c.body is not None}
-        for o in ep.scene.objects:
-            score = next((r for r in view.scores if _name(ep, r["body"]) == o.name), None)
-            c = next((c for c in by_body.values() if c.name == o.name), None)
+        by_name = {c.name: c for c in view.candidates if c.name is not None}
+        for i, o in enumerate(ep.scene.objects):
+            score = view.scores[i] if view.scores else None
+            c = by_name.get(o.name)
             found = c is not None and c.iou >= 0.5
             obj_rows.append(
                 {
@@ -188,18 +188,6 @@ def episode_tables(ep: Episode, scene_params: SceneParams | None = None) -> tupl
     objects, requests = pd.DataFrame(obj_rows), pd.DataFrame(req_rows)
     objects["teacher"] = requests["teacher"] = bool(ep.teacher)
     return objects, requests
-
-
-def _name(ep: Episode, body: int) -> str | None:
-    view = ep.views[0]
-    for c in view.candidates:
-        if c.body == body:
-            return c.name
-    for v in ep.views:
-        for c in v.candidates:
-            if c.body == body:
-                return c.name
-    return None
 
 
 _KNOWLEDGE: dict = {}

@@ -1,12 +1,13 @@
 """The capstone's steps (chapter 10): look, categorise, learn what is unknown, serve a request.
 
-1. :func:`look` -- the arm carries the eye-in-hand camera to a look pose
-   (:meth:`recoglib.sim.Rig.look_at`), the left image is segmented by the table-top pipeline
-   (:func:`recoglib.tabletop.segment_tabletop`) and scored against the simulator's mask
-   (:func:`recoglib.tabletop.score_segmentation`: a candidate is paired with the object it overlaps
-   most, one to one). Every candidate is categorised by the integrated categoriser of chapter 8
-   (:meth:`recoglib.cues.CueCategoriser.categorise`, with its confidence and reject option) and
-   gets V4's shape class from its silhouette (chapter 2).
+1. :func:`look` -- the arm carries the eye-in-hand camera to a look pose and the left image is
+   taken (:func:`recoglib.scenes.look`: from the arm's rest posture, the free camera where the arm
+   cannot reach, ``out_of_reach`` recorded); it is segmented by the table-top pipeline and its
+   candidates matched to the table's objects by the one rule of :func:`recoglib.scenes.candidates`
+   (the optimal IoU assignment, a match at IoU 0.5 or more; an unmatched candidate is no object
+   to the simulator and the teacher). Every candidate is categorised by the integrated categoriser
+   of chapter 8 (:meth:`recoglib.cues.CueCategoriser.categorise`, with its confidence and reject
+   option) and gets V4's shape class from its silhouette (chapter 2).
 2. :func:`resolve_unknowns` -- a candidate the categoriser rejects is *unknown*. The robot asks
    only about what it rejects: on the first look the simulated teacher names its category (the
    teacher knows what the object is: here the simulator's label of the object the candidate is)
@@ -52,11 +53,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness
-from recoglib.capstone.scene import SceneParams
 from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
 from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view
+from recoglib.scenes import SceneCamera
+from recoglib.scenes import candidates as scene_candidates
+from recoglib.scenes import look as scene_look
 from recoglib.tasknet import CATEGORIES, grasp_order, grasp_order_vector
 from recoglib.v4 import SegmentationError
 
@@ -156,7 +159,9 @@ class Candidate:
 @dataclass(frozen=True)
 class View:
     """One look: the camera ``image``, the ``segmentation``, its ``scores`` (one row per object on
-    the table) and the ``candidates``; ``failure`` when the look could not be made."""
+    the table, in the table's order: :attr:`recoglib.scenes.SceneCandidates.objects`) and the
+    ``candidates``; ``failure``: ``no_table_plane`` when no table was found, ``out_of_reach``
+    when the free camera took the look, else None."""
 
     pose: tuple[float, float, float]
     image: object = field(repr=False)
@@ -166,50 +171,43 @@ class View:
     failure: Failure | None = None
 
 
-def look(rig, bodies: dict, pose, knowledge: RobotKnowledge, params: SceneParams | None = None, seed: int = 0) -> View:
-    """Step 1 (module docstring): look from ``pose`` (azimuth, elevation in deg, distance in m),
-    segment, score, categorise and shape-classify every candidate."""
-    params = params or SceneParams()
-    from recoglib.sim import ReachError
-    from recoglib.tabletop import NoTableError, TabletopParams, score_segmentation, segment_tabletop
+def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) -> View:
+    """Step 1 (module docstring): look from ``camera`` (a :class:`recoglib.scenes.SceneCamera`,
+    :func:`recoglib.capstone.scene_camera`) by :func:`recoglib.scenes.look`, find and match the
+    candidates by :func:`recoglib.scenes.candidates`, categorise and shape-classify every candidate.
+    ``bodies`` maps the table's body ids (in the order of its objects) to their catalogue objects."""
+    from recoglib.tabletop import TabletopParams
 
-    az, el, dist = (float(v) for v in pose)
-    target = (*params.look_target, rig.table_top_z)
-    try:
-        rig.look_at(target, az, el, dist, seed=seed)
-    except ReachError as exc:
-        return View(tuple(pose), None, None, [], [], exc.failure)
-    image = rig.capture(seed=seed, right=False).left
-    try:
-        seg = segment_tabletop(image, TabletopParams(), seed=seed)
-    except NoTableError as exc:
-        return View(tuple(pose), image, None, [], [], exc.failure)
-    ids = list(bodies)
-    scores = score_segmentation(seg, image, ids)
-    pair = {r["candidate"]: r for r in scores if r["candidate"] >= 0}
+    if not isinstance(camera, SceneCamera):
+        raise ValueError(f"camera must be a recoglib.scenes.SceneCamera, got {type(camera).__name__}")
+    pose = (camera.azimuth_deg, camera.elevation_deg, camera.distance)
+    seen = scene_look(rig, camera, seed, tuple(bodies))
+    found = scene_candidates(seen, params=TabletopParams(), seed=seed)
+    failure = found.failure or seen.failure
+    if found.segmentation is None:
+        return View(pose, seen.image, None, list(found.objects), [], failure)
+    image, ids = seen.image, list(bodies)
     cam = image.T_world_cam[:3, 3]
     cands = []
-    for k, obj in enumerate(seg.objects):
-        mask = seg.mask(k)
-        answer = knowledge.categoriser.categorise(image.rgb, mask, obj.points, cam)
+    for cand in found.candidates:
+        answer = knowledge.categoriser.categorise(image.rgb, cand.mask, cand.points, cam)
         try:
-            c = silhouette_curvedness(mask)
+            c = silhouette_curvedness(cand.mask)
             shape = str(knowledge.v4.predict([c])[0])
         except SegmentationError:  # an outline cut by the border or too small: V4 cannot tell
             c, shape = float("nan"), UNKNOWN
-        r = pair.get(k)
-        body = None if r is None else int(r["body"])
-        ext = np.sort(np.ptp(obj.points, axis=0))[::-1]
+        obj = bodies[ids[cand.object]] if cand.matched else None
+        ext = np.sort(np.ptp(cand.points, axis=0))[::-1]
         cands.append(
             Candidate(
-                index=k,
-                mask=mask,
-                points=obj.points,
-                body=body,
-                name=None if body is None else bodies[body].name,
-                truth=None if body is None else bodies[body].category,
-                iou=0.0 if r is None else float(r["iou"]),
-                where=(float(obj.centroid[0]), float(obj.centroid[1])),
+                index=cand.index,
+                mask=cand.mask,
+                points=cand.points,
+                body=ids[cand.object] if cand.matched else None,
+                name=None if obj is None else obj.name,
+                truth=None if obj is None else obj.category,
+                iou=float(cand.iou),
+                where=(float(cand.centroid[0]), float(cand.centroid[1])),
                 dims=tuple(float(v) for v in ext),
                 answer=answer,
                 shape=shape,
@@ -218,7 +216,7 @@ def look(rig, bodies: dict, pose, knowledge: RobotKnowledge, params: SceneParams
                 source="categoriser" if not answer.rejected else "",
             )
         )
-    return View(tuple(pose), image, seg, scores, cands)
+    return View(pose, image, found.segmentation, list(found.objects), cands, failure)
 
 
 def _replace(c: Candidate, **kw) -> Candidate:

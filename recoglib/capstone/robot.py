@@ -13,7 +13,7 @@ sources built, trained once.
   much it moves, on the others as well (:attr:`RobotKnowledge.operating_points`);
 - V4's curvedness classifier of chapter 2 (:class:`recoglib.v4.CurvednessClassifier`), fitted on
   the silhouettes (:func:`v4_silhouettes`) of the categoriser's training objects of the three
-  primitive shapes (ball: sphere, box: box, toilet roll: cylinder) standing on the table's cells
+  primitive shapes (ball: sphere, box: box, toilet roll: cylinder) standing on spots of the table
   at seeded turns, each seen from the two look poses of the capstone's camera (the simulator's
   mask gives the silhouette, as the black background does in chapter 2); the silhouettes of the
   validation instances are held out for its learning curve (:func:`v4_learning_curve`);
@@ -35,11 +35,17 @@ import pandas as pd
 
 from recoglib import rng
 from recoglib.cache import cached
-from recoglib.capstone.scene import SceneParams, TableScene, scene_rig, training_objects, validation_scenes
+from recoglib.capstone.scene import (
+    SceneParams,
+    scene_camera,
+    training_objects,
+    validation_scenes,
+)
 from recoglib.cues import CueCategoriser, fit_categoriser
 from recoglib.evaluation import UNKNOWN
 from recoglib.paths import cache_dir
-from recoglib.tabletop import TabletopParams, score_segmentation, segment_tabletop
+from recoglib.scenes import Placement, TableScene, candidates, capture
+from recoglib.tabletop import TabletopParams
 from recoglib.tasknet import cases, load_grasps, selected_network
 from recoglib.v4 import CurvednessClassifier, SegmentationError, curvedness_index, outer_contour
 
@@ -58,7 +64,9 @@ __all__ = [
 #: The V4 shape class of the categories whose objects are a primitive shape (others have none).
 SHAPE_OF = {"ball": "sphere", "citrus": "sphere", "box": "box", "toilet_paper": "cylinder", "can": "cylinder"}
 _V4_TRAIN = ("ball", "box", "toilet_paper")
-# Three cells of the table far enough apart that objects on them do not hide one another from the look poses.
+# Six spots of the table (m, world x and y), and two sets of three far enough apart that objects on
+# them do not hide one another from the look poses.
+_V4_SPOTS = ((0.45, -0.22), (0.45, 0.0), (0.45, 0.22), (0.7, -0.22), (0.7, 0.0), (0.7, 0.22))
 _V4_CELL_SETS = ((0, 4, 2), (3, 1, 5))
 
 
@@ -107,8 +115,9 @@ def silhouette_curvedness(mask) -> float:
 
 def v4_silhouettes(params: SceneParams | None = None) -> pd.DataFrame:
     """V4's silhouettes: every catalogue object of the categories ball, box and toilet roll among
-    the categoriser's training and validation instances, standing on three of the table's cells in
-    turn (seeded turn), seen from the two look poses by a camera at the look pose's place; one row
+    the categoriser's training and validation instances, standing on three spots of the table in
+    turn (seeded turn), seen from the two look poses as the episodes see (:func:`recoglib.scenes.capture`:
+    the arm's camera, the free camera where it cannot reach); one row
     per silhouette (``object``, ``category``, ``instance``, ``role`` -- ``"train"`` for the training
     instances, ``"test"`` for the validation ones --, ``cell``, ``pose``, ``curvedness``,
     ``shape``). An outline V4 cannot trace (cut by the image border, too small) is left out.
@@ -138,31 +147,27 @@ def _silhouette_rows(params: SceneParams) -> pd.DataFrame:
                 at = [cells[(k + turn) % 3] for k in range(len(group))]
                 g = rng(np.random.SeedSequence([g0, turn, 0 if role == "train" else 1]))
                 yaw = tuple(float(g.uniform(0.0, 2.0 * np.pi)) for _ in group)
-                scene = TableScene(0, tuple(group), tuple(tuple(params.cells[c]) for c in at), yaw)
-                rig, bodies = scene_rig(scene, params)
-                try:
-                    target = (*params.look_target, rig.table_top_z)
-                    for p_i, (az, el, dist) in enumerate(params.look_poses[:2]):
-                        cap = rig.free_camera_capture(target, az, el, dist, seed=0, right=False)
-                        for (body, o), cell in zip(bodies.items(), at):
-                            try:
-                                c = silhouette_curvedness(cap.left.mask_of(body))
-                            except SegmentationError:
-                                continue
-                            rows.append(
-                                {
-                                    "object": o.name,
-                                    "category": o.category,
-                                    "instance": int(o.instance),
-                                    "role": role,
-                                    "cell": int(cell),
-                                    "pose": p_i + 1,
-                                    "curvedness": c,
-                                    "shape": SHAPE_OF[o.category],
-                                }
-                            )
-                finally:
-                    rig.close()
+                places = tuple(Placement(_V4_SPOTS[c], float(np.degrees(y))) for c, y in zip(at, yaw))
+                scene = TableScene(tuple(o.spec for o in group), places, 0)
+                for p_i in range(2):
+                    seen = capture(scene, scene_camera(params, p_i), seed=0, cache_name="capstone")
+                    for body, o, cell in zip(seen.bodies, group, at):
+                        try:
+                            c = silhouette_curvedness(seen.image.mask_of(body))
+                        except SegmentationError:
+                            continue
+                        rows.append(
+                            {
+                                "object": o.name,
+                                "category": o.category,
+                                "instance": int(o.instance),
+                                "role": role,
+                                "cell": int(cell),
+                                "pose": p_i + 1,
+                                "curvedness": c,
+                                "shape": SHAPE_OF[o.category],
+                            }
+                        )
     return pd.DataFrame(rows)
 
 
@@ -198,25 +203,19 @@ def v4_learning_curve(silhouettes: pd.DataFrame, sizes, repeats: int = 20, seed:
 
 def _scene_validation(categoriser: CueCategoriser, params: SceneParams, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Histograms and categories (UNKNOWN for untaught ones) of the candidates of the validation
-    tables of ``seed`` that found their object (IoU at least 0.5), from both look poses."""
+    tables of ``seed`` matched to their object (:func:`recoglib.scenes.candidates`), from both look
+    poses (:func:`recoglib.scenes.capture`, cached by content)."""
     X, y = [], []
-    for scene in validation_scenes(params, seed=seed):
-        rig, bodies = scene_rig(scene, params)
-        try:
-            for v, (az, el, dist) in enumerate(params.look_poses[:2]):
-                rig.look_at((*params.look_target, rig.table_top_z), az, el, dist, seed=v)
-                image = rig.capture(seed=v, right=False).left
-                seg = segment_tabletop(image, TabletopParams(), seed=v)
-                cam = image.T_world_cam[:3, 3]
-                for r in score_segmentation(seg, image, list(bodies)):
-                    if r["candidate"] < 0 or r["iou"] < 0.5:
-                        continue
-                    k, obj = int(r["candidate"]), bodies[int(r["body"])]
-                    x, _ = categoriser.histograms(image.rgb, seg.mask(k), seg.objects[k].points, cam)
-                    X.append(x[0])
-                    y.append(obj.category if obj.category in params.taught else UNKNOWN)
-        finally:
-            rig.close()
+    for table in validation_scenes(params, seed=seed):
+        for v in range(2):
+            seen = capture(table.scene, scene_camera(params, v), seed=v, cache_name="capstone")
+            found = candidates(seen, params=TabletopParams(), seed=v)
+            cam = seen.image.T_world_cam[:3, 3]
+            for cand in found.matched:
+                obj = table.objects[cand.object]
+                x, _ = categoriser.histograms(seen.image.rgb, cand.mask, cand.points, cam)
+                X.append(x[0])
+                y.append(obj.category if obj.category in params.taught else UNKNOWN)
     return np.array(X), np.array(y, dtype=object)
 
 

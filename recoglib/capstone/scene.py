@@ -1,5 +1,5 @@
-"""The capstone's cluttered table (chapter 10): seeded scenes of catalogue objects, the robot's
-training split, and the rig that holds a scene.
+"""The capstone's cluttered table (chapter 10): seeded tables of catalogue objects, the robot's
+training split, and the rig and camera that hold and see a table -- all on :mod:`recoglib.scenes`.
 
 **Objects.** Every object comes from the cue catalogue (:func:`recoglib.cues.load_cue_catalogue`,
 ten instances per category). The categoriser is taught the seven categories of the task network
@@ -9,31 +9,46 @@ instance 0 of four categories it is never taught and that never stand on the sce
 (:data:`SceneParams.reject_validation`). A scene uses instances 6-9 only: no scene object was
 ever seen in training.
 
-**A scene** (:func:`make_scene`) holds ``n_taught`` objects of distinct taught categories, one of
-them always a container to pour with (mug or bottle), and one or two objects of the categories
-the robot was never taught (:data:`SceneParams.untaught`, can and citrus fruit, look-alikes of
-mug and ball). They stand upright on seeded cells of a grid within the arm's reach, shifted by a
-seeded jitter and turned by a seeded yaw. :func:`scene_rig` builds the rig (the lab background,
-the stereo head at ``image_size``) with the scene's objects on the table.
+**A table** (:func:`make_scene`, a :class:`CapstoneTable`) holds ``n_taught`` objects of distinct
+taught categories, one of them always a container to pour with (mug or bottle), and one or two
+objects of the categories the robot was never taught (:data:`SceneParams.untaught`, can and
+citrus fruit, look-alikes of mug and ball). Its :class:`recoglib.scenes.TableScene` is drawn by
+:func:`recoglib.scenes.draw_placements` in :attr:`SceneParams.region` (the arm's reach) at
+:attr:`SceneParams.clutter`, the container first so that it always stands; an object for which no
+place is left is left out. :func:`scene_rig` builds the rig (:func:`recoglib.scenes.scene_rig`,
+the lab background, the stereo head of :func:`scene_camera`) with the table's objects on it, and
+:func:`scene_camera` is the :class:`recoglib.scenes.SceneCamera` of a look pose.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
-from dataclasses import dataclass
+from collections.abc import Iterator
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from recoglib import rng
+from recoglib import scenes as table_scenes
 from recoglib.cues import CueObject, load_cue_catalogue
+from recoglib.scenes import SceneCamera, TableRegion, TableScene, draw_placements
 from recoglib.tasknet import CATEGORIES as TASK_CATEGORIES
 
-__all__ = ["SceneParams", "TableScene", "make_scene", "scene_rig", "training_objects", "validation_scenes"]
+__all__ = [
+    "CapstoneTable",
+    "SceneParams",
+    "make_scene",
+    "scene_camera",
+    "scene_rig",
+    "training_objects",
+    "validation_scenes",
+]
 
 
 @dataclass(frozen=True)
 class SceneParams:
-    """The capstone's scenes and the robot's training split.
+    """The capstone's tables and the robot's training split.
 
     - ``taught``: the categories the categoriser is taught (the task network's seven).
     - ``untaught``: categories never taught that appear on the table.
@@ -45,8 +60,9 @@ class SceneParams:
     - ``n_taught``: objects of taught categories per scene; ``n_untaught``: fewest and most
       objects of untaught categories.
     - ``containers``: the categories one of which every scene holds (something to pour with).
-    - ``cells``: table positions (m, world x and y) the objects stand on; ``jitter``: the largest seeded shift
-      (m) from a cell.
+    - ``region``: where the objects' bounding boxes stand (:class:`recoglib.scenes.TableRegion`,
+      m, world x and y; within the arm's reach); ``clutter``: the clutter of
+      :func:`recoglib.scenes.draw_placements` (0.5: at least 2 cm between two objects).
     - ``image_size``: the camera image (pixels, width and height); ``hfov_deg``: its horizontal field of view.
     - ``look_target``: the point on the table (m, x and y) the arm camera looks at.
     - ``look_poses``: the arm camera's two viewpoints (azimuth, elevation in deg, distance in m): the
@@ -63,50 +79,56 @@ class SceneParams:
     n_taught: int = 4
     n_untaught: tuple[int, int] = (1, 2)
     containers: tuple[str, ...] = ("mug", "bottle")
-    cells: tuple[tuple[float, float], ...] = (
-        (0.45, -0.25),
-        (0.45, 0.0),
-        (0.45, 0.25),
-        (0.7, -0.25),
-        (0.7, 0.0),
-        (0.7, 0.25),
-    )
-    jitter: float = 0.02
+    region: TableRegion = field(default_factory=lambda: TableRegion((0.38, 0.77), (-0.32, 0.32)))
+    clutter: float = 0.5
     image_size: tuple[int, int] = (640, 480)
     hfov_deg: float = 50.0
     look_target: tuple[float, float] = (0.575, 0.0)
     look_poses: tuple[tuple[float, float, float], ...] = ((0.0, 55.0, 0.75), (25.0, 45.0, 0.8))
 
     def __post_init__(self):
-        n_max = self.n_taught + self.n_untaught[1]
-        if not (1 <= self.n_untaught[0] <= self.n_untaught[1]) or n_max > len(self.cells):
-            raise ValueError(
-                f"a scene of {self.n_taught} taught and {self.n_untaught} untaught objects needs that many cells, "
-                f"got {len(self.cells)}"
-            )
+        if not (1 <= self.n_untaught[0] <= self.n_untaught[1]) or self.n_taught < 1:
+            raise ValueError(f"a scene needs n_taught >= 1 and 1 <= n_untaught[0] <= n_untaught[1], got {self}")
         if set(self.untaught) & set(self.taught) or set(self.reject_validation) & (
             set(self.taught) | set(self.untaught)
         ):
             raise ValueError("taught, untaught and reject-validation categories must be disjoint")
         if not set(self.containers) <= set(self.taught):
             raise ValueError(f"containers must be taught categories, got {self.containers}")
+        if not isinstance(self.region, TableRegion):
+            raise ValueError(f"region must be a recoglib.scenes.TableRegion, got {type(self.region).__name__}")
+        if not 0.0 <= float(self.clutter) <= 1.0:
+            raise ValueError(f"clutter must lie in [0, 1], got {self.clutter}")
         if len(self.look_poses) < 2:
             raise ValueError(f"need two look poses (the first look and the next view), got {len(self.look_poses)}")
 
 
 @dataclass(frozen=True)
-class TableScene:
-    """One seeded scene: its objects, where they stand (m, world x and y) and their turn (rad)."""
+class CapstoneTable:
+    """One seeded capstone table: the catalogue ``objects`` (:class:`recoglib.cues.CueObject`) and
+    the :class:`recoglib.scenes.TableScene` of their specs, placements and seed (``scene``)."""
 
-    seed: int
     objects: tuple[CueObject, ...]
-    xy: tuple[tuple[float, float], ...]
-    yaw: tuple[float, ...]
+    scene: TableScene
+
+    def __post_init__(self):
+        if tuple(o.spec for o in self.objects) != tuple(self.scene.objects):
+            raise ValueError("a capstone table's objects must be its scene's objects, in its order")
+
+    @property
+    def seed(self) -> int:
+        """The table's seed."""
+        return self.scene.seed
 
     @property
     def categories(self) -> tuple[str, ...]:
         """The objects' categories, in the order of ``objects``."""
         return tuple(o.category for o in self.objects)
+
+    @property
+    def xy(self) -> tuple[tuple[float, float], ...]:
+        """Where the objects stand (m, world x and y), in the order of ``objects``."""
+        return tuple(p.xy for p in self.scene.placements)
 
 
 @functools.lru_cache(maxsize=1)
@@ -129,8 +151,21 @@ def training_objects(params: SceneParams = SceneParams()) -> dict[str, list[CueO
     }
 
 
-def make_scene(seed: int, params: SceneParams = SceneParams()) -> TableScene:
-    """The seeded scene ``seed`` (module docstring)."""
+def _placed(objects: list[CueObject], seed: int, params: SceneParams) -> CapstoneTable:
+    """``objects`` placed by :func:`recoglib.scenes.draw_placements` (those it finds a place for)."""
+    idx, placements = draw_placements(
+        [o.spec for o in objects],
+        params.region,
+        np.random.SeedSequence([int(seed), 1]),
+        clutter=params.clutter,
+        restarts=20,
+    )
+    kept = tuple(objects[i] for i in idx)
+    return CapstoneTable(kept, TableScene(tuple(o.spec for o in kept), placements, int(seed)))
+
+
+def make_scene(seed: int, params: SceneParams = SceneParams()) -> CapstoneTable:
+    """The seeded table ``seed`` (module docstring)."""
     g = rng(seed)
     cat = _catalogue()
     container = params.containers[int(g.integers(len(params.containers)))]
@@ -138,52 +173,82 @@ def make_scene(seed: int, params: SceneParams = SceneParams()) -> TableScene:
     taught = [container] + [others[int(i)] for i in g.choice(len(others), params.n_taught - 1, replace=False)]
     n_unknown = int(g.integers(params.n_untaught[0], params.n_untaught[1] + 1))
     untaught = [params.untaught[int(i)] for i in g.choice(len(params.untaught), n_unknown, replace=False)]
-    cats = taught + untaught
-    objects = [cat[c][int(params.scene_instances[int(g.integers(len(params.scene_instances)))])] for c in cats]
-    cells = g.permutation(len(params.cells))[: len(objects)]
-    xy = [
-        tuple(float(v) for v in np.asarray(params.cells[int(k)]) + g.uniform(-params.jitter, params.jitter, 2))
-        for k in cells
+    objects = [
+        cat[c][int(params.scene_instances[int(g.integers(len(params.scene_instances)))])] for c in taught + untaught
     ]
-    yaw = [float(g.uniform(0.0, 2.0 * np.pi)) for _ in objects]
-    return TableScene(int(seed), tuple(objects), tuple(xy), tuple(yaw))
+    return _placed(objects, seed, params)
 
 
-def scene_rig(scene: TableScene, params: SceneParams = SceneParams()):
-    """The rig with ``scene``'s objects on the table: ``(rig, {body id: CueObject})``. The caller closes the rig."""
-    from recoglib.sim import CameraIntrinsics, Rig, SensorNoise, StereoCamera
+def scene_camera(params: SceneParams = SceneParams(), pose: int = 0) -> SceneCamera:
+    """The :class:`recoglib.scenes.SceneCamera` of look pose ``pose`` (an index of
+    ``params.look_poses``): the stereo head at ``image_size`` and ``hfov_deg`` (disparity noise
+    0.25 px), the lab background, looking at ``look_target``."""
+    from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
     from recoglib.sim.scene import SKY  # not exported by recoglib.sim
 
+    if not 0 <= int(pose) < len(params.look_poses):
+        raise ValueError(f"pose must index params.look_poses (0..{len(params.look_poses) - 1}), got {pose}")
     intr = CameraIntrinsics.from_hfov(params.image_size[0], params.image_size[1], params.hfov_deg)
-    cam = StereoCamera(
-        intrinsics=intr,
-        noise=SensorNoise.from_disparity_std(0.25, intr, pixel_std=2.0),
-        background_rgb=SKY["lab"],
+    stereo = StereoCamera(
+        intrinsics=intr, noise=SensorNoise.from_disparity_std(0.25, intr, pixel_std=2.0), background_rgb=SKY["lab"]
     )
-    rig = Rig(camera=cam, background="lab", seed=scene.seed)
-    bodies = {}
-    for o, xy, yaw in zip(scene.objects, scene.xy, scene.yaw):
-        bodies[rig.add_object(o.spec, xy, yaw=yaw).body] = o
-    rig.settle(0.3)
-    return rig, bodies
+    az, el, dist = (float(v) for v in params.look_poses[int(pose)])
+    return SceneCamera(params.look_target, az, el, dist, stereo=stereo, background="lab")
 
 
-def validation_scenes(params: SceneParams = SceneParams(), seed: int = 0) -> list[TableScene]:
-    """Scenes of the categoriser's validation objects (both validation instances of every taught
+@contextlib.contextmanager
+def scene_rig(table: CapstoneTable, params: SceneParams = SceneParams()) -> Iterator[tuple[object, dict]]:
+    """The rig with ``table``'s objects on it (:func:`recoglib.scenes.scene_rig`, a context
+    manager): ``(rig, {body id: CueObject})``, the bodies in the order of the table's objects."""
+    if not isinstance(table, CapstoneTable):
+        raise ValueError(f"table must be a CapstoneTable (make_scene), got {type(table).__name__}")
+    with table_scenes.scene_rig(table.scene, scene_camera(params)) as (rig, bodies):
+        yield rig, dict(zip(bodies, table.objects, strict=True))
+
+
+def validation_scenes(params: SceneParams = SceneParams(), seed: int = 0) -> list[CapstoneTable]:
+    """Tables of the categoriser's validation objects (both validation instances of every taught
     category) and of the reject-validation objects (instances 0 and 1 of the categories never
-    taught and never on the capstone's tables), as many per table as there are cells: the views on
-    which the reject threshold is chosen as the categoriser will be used, in a cluttered scene."""
+    taught and never on the capstone's tables), six to a table, placed as the capstone's tables
+    are (:func:`recoglib.scenes.draw_placements`, table seeds from 10 000 on, apart from the
+    episodes'): the views on which the reject threshold is chosen as the categoriser will be used,
+    in a cluttered scene. An object left out of its table for want of room is left out."""
     g = rng(seed)
     cat = _catalogue()
     objs = [cat[c][i] for c in params.taught for i in (params.val_single_instance, params.val_integration_instance)]
     objs += [cat[c][i] for c in params.reject_validation for i in (0, 1)]
     order = [objs[int(i)] for i in g.permutation(len(objs))]
-    n = len(params.cells)
-    scenes = []
-    for k in range(0, len(order), n):
-        group = tuple(order[k : k + n])
-        cells = g.permutation(n)[: len(group)]
-        xy = tuple(tuple(float(v) for v in params.cells[int(c)]) for c in cells)
-        yaw = tuple(float(g.uniform(0.0, 2.0 * np.pi)) for _ in group)
-        scenes.append(TableScene(10_000 + len(scenes), group, xy, yaw))
-    return scenes
+    n = params.n_taught + params.n_untaught[1]
+    return [_placed(order[k : k + n], 10_000 + 100 * int(seed) + k // n, params) for k in range(0, len(order), n)]
+
+
+def tallest_object(params: SceneParams = SceneParams()) -> float:
+    """The height (m) of the tallest object a capstone table can hold (scene instances of the
+    taught and untaught categories)."""
+    cat = _catalogue()
+    return max(
+        float(cat[c][i].spec.extents[2]) for c in params.taught + params.untaught for i in params.scene_instances
+    )
+
+
+def view_margin(params: SceneParams = SceneParams(), pose: int = 0, height: float | None = None) -> float:
+    """How far (pixels) the box of the table region -- its ``x`` and ``y`` ranges, from the table
+    top up to ``height`` m (default :func:`tallest_object`) -- stays inside the image of look pose
+    ``pose``: the least distance of any of its projected corners from the image border, negative
+    when a corner falls outside it (an object there can be cut by the border). The pinhole
+    projection ``u = fx x / z + cx``, ``v = fy y / z + cy`` of :mod:`recoglib.sim.camera` at the
+    requested viewpoint (:func:`recoglib.sim.rig.viewpoint_pose`)."""
+    from recoglib.sim.rig import viewpoint_pose
+    from recoglib.sim.scene import TABLE
+
+    cam = scene_camera(params, pose)
+    K = cam.stereo.intrinsics
+    h = tallest_object(params) if height is None else float(height)
+    r = params.region
+    z0 = TABLE.top_z
+    corners = np.array([[x, y, z0 + dz] for x in r.x for y in r.y for dz in (0.0, h)])
+    T = viewpoint_pose((*cam.target, z0), cam.azimuth_deg, cam.elevation_deg, cam.distance, cam.roll_deg)
+    pc = (corners - T[:3, 3]) @ T[:3, :3]
+    u = K.fx * pc[:, 0] / pc[:, 2] + K.cx
+    v = K.fy * pc[:, 1] / pc[:, 2] + K.cy
+    return float(min(u.min(), K.width - 1 - u.max(), v.min(), K.height - 1 - v.max()))
