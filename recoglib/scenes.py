@@ -62,7 +62,9 @@ is a named policy over the matched list (:func:`select`, :data:`POLICIES`):
 ``"nearest_optical_axis"``, the candidate whose centroid lies nearest the camera's optical axis
 (the fixated object of a database view, chapter 8), and ``"nearest_point"``, the candidate whose
 centroid lies nearest (in x and y) a given table point within ``max_offset`` (the object a
-chapter placed there, chapter 9). Whether the chosen candidate is the object is read off its
+chapter placed there, chapter 9), and ``"highest_score"``, the candidate of highest score by a
+chapter's own ranking (the first on a tie; the capstone's grasp order ``P(obcl, task) . C``,
+chapter 10). Whether the chosen candidate is the object is read off its
 match.
 
 **Cache.** :func:`capture` keeps each look under ``cache_dir("scenes")`` as one ``.npz`` (colour,
@@ -755,14 +757,27 @@ def _nearest_point(found: SceneCandidates, point, max_offset: float) -> Candidat
     return found.candidates[k] if d[k] <= max_offset else None
 
 
-POLICIES = {"nearest_optical_axis": _nearest_optical_axis, "nearest_point": _nearest_point}
+def _highest_score(found: SceneCandidates, scores) -> Candidate | None:
+    """The candidate of highest ``scores`` (one a candidate, in their order), the first on a tie."""
+    s = np.asarray(scores, dtype=float)
+    if s.shape != (len(found.candidates),) or not np.all(np.isfinite(s)):
+        raise ValueError(f"scores must hold one finite number per candidate ({len(found.candidates)}), got {s.shape}")
+    return found.candidates[int(np.argmax(s))] if len(s) else None
+
+
+POLICIES = {
+    "nearest_optical_axis": _nearest_optical_axis,
+    "nearest_point": _nearest_point,
+    "highest_score": _highest_score,
+}
 """The selection policies of :func:`select` by name (module docstring)."""
 
 
 def select(found: SceneCandidates, policy: str, **options) -> Candidate | None:
     """The candidate of ``found`` that the selection ``policy`` picks (a name of :data:`POLICIES`),
-    None when it picks none: ``"nearest_optical_axis"`` (no options) or ``"nearest_point"``
-    (``point``: table x and y in m, ``max_offset`` in m)."""
+    None when it picks none: ``"nearest_optical_axis"`` (no options), ``"nearest_point"``
+    (``point``: table x and y in m, ``max_offset`` in m) or ``"highest_score"`` (``scores``: one
+    number per candidate, e.g. the capstone's grasp order; the first on a tie)."""
     if not isinstance(found, SceneCandidates):
         raise ValueError(f"found must be the SceneCandidates of candidates(), got {type(found).__name__}")
     fn = POLICIES[choice("policy", policy, sorted(POLICIES))]

@@ -120,6 +120,12 @@ def test_selection_policies_pick_over_the_matched_list(three_look):
     assert S.select(found, "nearest_optical_axis").object == 1  # the camera looks at the middle object
     assert S.select(found, "nearest_point", point=(0.6, 0.12), max_offset=0.08).object == 2
     assert S.select(found, "nearest_point", point=(0.75, 0.2), max_offset=0.02) is None
+    k = len(found.candidates)
+    scores = [0.0] * k
+    scores[k - 1] = scores[k - 2] = 1.0  # a tie goes to the first
+    assert S.select(found, "highest_score", scores=scores).index == k - 2
+    with pytest.raises(ValueError, match="one finite number per candidate"):
+        S.select(found, "highest_score", scores=[1.0] * (k + 1))
     with pytest.raises(ValueError, match="policy must be one of"):
         S.select(found, "nearest_to_the_hand")
     with pytest.raises(ValueError, match="takes other options"):

@@ -17,9 +17,11 @@
    when the memory does not know it. Every call is counted; with ``PipelineParams.teacher=False``
    there is no teacher, and a rejected candidate the memory does not know stays unknown.
 3. :func:`serve_request` -- the task network of chapter 9 ranks the candidates for the task by
-   the paper's ``P(obcl, task) . C`` (:func:`recoglib.tasknet.transfer.grasp_order`), ``obcl`` the
-   category the robot believes a candidate is and ``C`` the scalar confidence of eq. 1: for an
-   accepted candidate the categoriser's confidence (its margin in nats), for a taught category
+   the paper's ``P(obcl, task) . C`` (:func:`recoglib.tasknet.transfer.grasp_order`) and the best
+   is chosen (the ``"highest_score"`` selection policy of :func:`recoglib.scenes.select`, the
+   first on a tie), ``obcl`` the category the robot believes a candidate is and ``C`` the
+   scalar confidence of eq. 1: for an accepted candidate the categoriser's confidence (its margin
+   in nats), for a taught category
    the memory or the teacher named the categoriser's reject threshold (the robot trusts a label
    it was given as much as the least sure answer of its own it acts on), and a category the task
    network does not know has ``P = 0``. ``PipelineParams.confidence="vector"`` is the variant of
@@ -48,7 +50,7 @@ arm cannot take the look pose) and ``no_table_plane`` (:data:`recoglib.tabletop.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -57,7 +59,7 @@ from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
 from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view
-from recoglib.scenes import SceneCamera
+from recoglib.scenes import SceneCamera, SceneCandidates, select
 from recoglib.scenes import candidates as scene_candidates
 from recoglib.scenes import look as scene_look
 from recoglib.tasknet import CATEGORIES, grasp_order, grasp_order_vector
@@ -161,7 +163,8 @@ class View:
     """One look: the camera ``image``, the ``segmentation``, its ``scores`` (one row per object on
     the table, in the table's order: :attr:`recoglib.scenes.SceneCandidates.objects`) and the
     ``candidates``; ``failure``: ``no_table_plane`` when no table was found, ``out_of_reach``
-    when the free camera took the look, else None."""
+    when the free camera took the look, else None; ``found``: the
+    :class:`recoglib.scenes.SceneCandidates` the candidates were made of (one to one, same order)."""
 
     pose: tuple[float, float, float]
     image: object = field(repr=False)
@@ -169,6 +172,7 @@ class View:
     scores: list[dict]
     candidates: list[Candidate]
     failure: Failure | None = None
+    found: SceneCandidates | None = field(default=None, repr=False)
 
 
 def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) -> View:
@@ -185,7 +189,7 @@ def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) ->
     found = scene_candidates(seen, params=TabletopParams(), seed=seed)
     failure = found.failure or seen.failure
     if found.segmentation is None:
-        return View(pose, seen.image, None, list(found.objects), [], failure)
+        return View(pose, seen.image, None, list(found.objects), [], failure, found)
     image, ids = seen.image, list(bodies)
     cam = image.T_world_cam[:3, 3]
     cands = []
@@ -216,13 +220,7 @@ def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) ->
                 source="categoriser" if not answer.rejected else "",
             )
         )
-    return View(pose, image, found.segmentation, list(found.objects), cands, failure)
-
-
-def _replace(c: Candidate, **kw) -> Candidate:
-    from dataclasses import replace
-
-    return replace(c, **kw)
+    return View(pose, image, found.segmentation, list(found.objects), cands, failure, found)
 
 
 def resolve_unknowns(
@@ -245,18 +243,18 @@ def resolve_unknowns(
         if not first and memory.categories:
             answer = memory.recognise(desc).label
             if answer != UNKNOWN:
-                out.append(_replace(c, label=str(answer), source="memory"))
+                out.append(replace(c, label=str(answer), source="memory"))
                 continue
         if not params.teacher:
             out.append(c)
             continue
         asked += 1
         if c.truth is None:
-            out.append(_replace(c, label=UNKNOWN, source="teacher"))
+            out.append(replace(c, label=UNKNOWN, source="teacher"))
             continue
         memory.teach(desc, c.truth)
-        out.append(_replace(c, label=c.truth, source="teacher"))
-    return View(view.pose, view.image, view.segmentation, view.scores, out, view.failure), asked
+        out.append(replace(c, label=c.truth, source="teacher"))
+    return replace(view, candidates=out), asked
 
 
 def grasp_model_of(obj):
@@ -376,11 +374,14 @@ def serve_request(
             true_mass=None,
             failure=Failure("no_task_object", "the view has no candidate"),
         )
-    order, score = grasp_scores(view, knowledge, task, params)
-    c = view.candidates[int(order[0])]
+    _, score = grasp_scores(view, knowledge, task, params)
+    if view.found is None:
+        raise ValueError("view must come from look(): it holds no recoglib.scenes.SceneCandidates")
+    best = select(view.found, "highest_score", scores=score).index
+    c = view.candidates[best]
     if (
         c.label not in CATEGORIES
-        or score[order[0]] <= 0
+        or score[best] <= 0
         or knowledge.net.distribution("obcl", {"task": task})[c.label] < params.min_affordance
     ):
         return RequestOutcome(
@@ -398,7 +399,7 @@ def serve_request(
         name=c.name,
         truth=c.truth,
         affords=c.truth is not None and (allowed is None or c.truth in allowed),
-        score=float(score[order[0]]),
+        score=float(score[best]),
     )
     if c.body is None:
         return RequestOutcome(
