@@ -63,8 +63,10 @@ from recoglib.capstone.scene import (
     make_scene,
     scene_camera,
     scene_rig,
+    tallest_object,
     training_objects,
     validation_scenes,
+    view_margin,
 )
 
 __all__ = [
@@ -112,6 +114,8 @@ __all__ = [
     "serve_request",
     "silhouette_curvedness",
     "summary",
+    "tallest_object",
     "training_objects",
     "validation_scenes",
+    "view_margin",
 ]

@@ -41,8 +41,10 @@ __all__ = [
     "make_scene",
     "scene_camera",
     "scene_rig",
+    "tallest_object",
     "training_objects",
     "validation_scenes",
+    "view_margin",
 ]
 
 
@@ -66,7 +68,13 @@ class SceneParams:
     - ``image_size``: the camera image (pixels, width and height); ``hfov_deg``: its horizontal field of view.
     - ``look_target``: the point on the table (m, x and y) the arm camera looks at.
     - ``look_poses``: the arm camera's two viewpoints (azimuth, elevation in deg, distance in m): the
-      first look and the next view.
+      first look and the next view. Each holds the whole ``region``, up to the tallest object, in
+      the image (:func:`view_margin` >= 0), so that no object is cut by the image border, and the
+      arm reaches it: of the viewpoints in 5 deg and 5 cm steps, the reachable one nearest the
+      earlier poses (0, 55, 0.75) and (25, 45, 0.8) -- from the first, 5 deg lower and 1.1 m away;
+      from the side, where the arm cannot reach 25 deg at a distance that holds the region, the
+      same turn to the other side, 40 deg above the table, 1.2 m away. (The earlier poses cut
+      objects near the region's sides: V4 cannot trace a cut outline.)
     """
 
     taught: tuple[str, ...] = TASK_CATEGORIES
@@ -84,7 +92,7 @@ class SceneParams:
     image_size: tuple[int, int] = (640, 480)
     hfov_deg: float = 50.0
     look_target: tuple[float, float] = (0.575, 0.0)
-    look_poses: tuple[tuple[float, float, float], ...] = ((0.0, 55.0, 0.75), (25.0, 45.0, 0.8))
+    look_poses: tuple[tuple[float, float, float], ...] = ((0.0, 50.0, 1.1), (-25.0, 40.0, 1.2))
 
     def __post_init__(self):
         if not (1 <= self.n_untaught[0] <= self.n_untaught[1]) or self.n_taught < 1:
