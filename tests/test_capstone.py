@@ -58,24 +58,24 @@ def test_a_capstone_table_is_a_recoglib_scenes_table():
         CapstoneTable(s.objects[:1], TableScene(s.scene.objects[1:2], (Placement((0.5, 0.0)),), 0))
 
 
-def test_the_look_poses_hold_the_whole_region_in_the_image():
-    """Every look pose sees the table region's box up to the tallest object inside the image
-    (no object can be cut by the border); the old poses (0.75 and 0.8 m away) did not."""
+def test_view_margin_measures_how_far_the_border_cuts_the_region():
+    """The look poses leave the region's sides out of the image (negative margin); the farther
+    poses that were tried hold it all and the arm reaches them."""
     from dataclasses import replace
 
     from recoglib.capstone import view_margin
-
-    p = SceneParams()
-    assert all(view_margin(p, i) >= 0 for i in range(len(p.look_poses)))
-    old = replace(p, look_poses=((0.0, 55.0, 0.75), (25.0, 45.0, 0.8)))
-    assert all(view_margin(old, i) < -100 for i in range(2))
-    with pytest.raises(ValueError, match="pose must index"):
-        view_margin(p, 2)
     from recoglib.sim import Rig
     from recoglib.sim.rig import T_FLANGE_CAM, viewpoint_pose
 
+    p = SceneParams()
+    assert all(view_margin(p, i) < -100 for i in range(2))
+    far = replace(p, look_poses=((0.0, 50.0, 1.1), (-25.0, 40.0, 1.2)))
+    assert all(view_margin(far, i) >= 0 for i in range(2))
+    assert view_margin(far, 0, height=0.0) > view_margin(far, 0)  # a taller box reaches nearer the border
+    with pytest.raises(ValueError, match="pose must index"):
+        view_margin(p, 2)
     with Rig(seed=0) as rig:  # the arm reaches both (solve_ik raises ReachError otherwise)
-        for az, el, d in p.look_poses:
+        for az, el, d in far.look_poses:
             rig.solve_ik(viewpoint_pose((*p.look_target, rig.table_top_z), az, el, d), tool=T_FLANGE_CAM, seed=0)
 
 

@@ -68,13 +68,12 @@ class SceneParams:
     - ``image_size``: the camera image (pixels, width and height); ``hfov_deg``: its horizontal field of view.
     - ``look_target``: the point on the table (m, x and y) the arm camera looks at.
     - ``look_poses``: the arm camera's two viewpoints (azimuth, elevation in deg, distance in m): the
-      first look and the next view. Each holds the whole ``region``, up to the tallest object, in
-      the image (:func:`view_margin` >= 0), so that no object is cut by the image border, and the
-      arm reaches it: of the viewpoints in 5 deg and 5 cm steps, the reachable one nearest the
-      earlier poses (0, 55, 0.75) and (25, 45, 0.8) -- from the first, 5 deg lower and 1.1 m away;
-      from the side, where the arm cannot reach 25 deg at a distance that holds the region, the
-      same turn to the other side, 40 deg above the table, 1.2 m away. (The earlier poses cut
-      objects near the region's sides: V4 cannot trace a cut outline.)
+      first look and the next view. Neither holds the whole ``region`` in the image
+      (:func:`view_margin` < 0: an object near the region's sides can be cut by the border, and
+      V4 cannot trace a cut outline). The reachable poses that do, (0, 50, 1.1) and
+      (-25, 40, 1.2), were tried and measured on the validation tables (seed 0): from 1.1-1.2 m
+      the categoriser's best category is right for 14 of 28 taught candidates, against 22 of 27
+      from these poses, so these stay.
     """
 
     taught: tuple[str, ...] = TASK_CATEGORIES
@@ -92,7 +91,7 @@ class SceneParams:
     image_size: tuple[int, int] = (640, 480)
     hfov_deg: float = 50.0
     look_target: tuple[float, float] = (0.575, 0.0)
-    look_poses: tuple[tuple[float, float, float], ...] = ((0.0, 50.0, 1.1), (-25.0, 40.0, 1.2))
+    look_poses: tuple[tuple[float, float, float], ...] = ((0.0, 55.0, 0.75), (25.0, 45.0, 0.8))
 
     def __post_init__(self):
         if not (1 <= self.n_untaught[0] <= self.n_untaught[1]) or self.n_taught < 1:
