@@ -67,7 +67,10 @@ chapter's own ranking (the first on a tie; the capstone's grasp order ``P(obcl, 
 chapter 10). Whether the chosen candidate is the object is read off its
 match.
 
-**Cache.** :func:`capture` keeps each look under ``cache_dir("scenes")`` as one ``.npz`` (colour,
+**Cache.** :func:`draw_placements` keeps each table's placements under
+``cache_dir("placements")`` (JSON, named by a hash of the objects' content, the region, the seed
+and the options; a seed given as a ``Generator`` draws afresh), as drawing them runs the simulator.
+:func:`capture` keeps each look under ``cache_dir("scenes")`` as one ``.npz`` (colour,
 depth, simulator segmentation, camera pose, source, failure, body ids), a
 :mod:`recoglib.cache` entry named by a hash of its content (:func:`scene_key`): the table, every
 object's spec *and* the SHA-256 of its visual mesh's arrays and of its texture image
@@ -365,18 +368,59 @@ def draw_placements(
     min_gap = (1.0 - clutter) * CLUTTER_GAP
     restarts = count("restarts", restarts, maximum=1000, what="tables")
     g = rng(seed)
-    order = list(range(len(specs)))
-    if largest_first:
-        order.sort(key=lambda i: -float(specs[i].extents[0] * specs[i].extents[1]))
-    best: list[tuple[int, Placement]] = []
-    for _ in range(restarts + 1):
-        table = _one_table(specs, order, region, g, min_gap, n, attempts)
-        if len(table) > len(best):
-            best = table
-        if len(best) == n:
-            break
-    best.sort(key=lambda pair: pair[0])
+
+    def draw() -> list[tuple[int, Placement]]:
+        order = list(range(len(specs)))
+        if largest_first:
+            order.sort(key=lambda i: -float(specs[i].extents[0] * specs[i].extents[1]))
+        best: list[tuple[int, Placement]] = []
+        for _ in range(restarts + 1):
+            table = _one_table(specs, order, region, g, min_gap, n, attempts)
+            if len(table) > len(best):
+                best = table
+            if len(best) == n:
+                break
+        return sorted(best, key=lambda pair: pair[0])
+
+    if isinstance(seed, np.random.Generator):  # a generator's state is not a key: draw afresh
+        best = draw()
+    else:
+        best = _cached_placements(specs, region, seed, min_gap, n, attempts, largest_first, restarts, draw)
     return tuple(i for i, _ in best), tuple(p for _, p in best)
+
+
+def _cached_placements(specs, region, seed, min_gap, n, attempts, largest_first, restarts, draw):
+    """:func:`draw_placements`' result from the cache (``cache_dir("placements")``, one JSON entry
+    named by a hash of its content: every object's :func:`recoglib.views.object_digest`, the
+    region, the seed, the least gap and the draw options, the simulator's version; the bytes of the
+    objects' collision OBJ files and of this module enter the entry's digest) or drawn by ``draw``."""
+    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
+    key = content_digest(
+        {
+            "version": CACHE_VERSION,
+            "objects": [object_digest(o) for o in specs],
+            "region": region,
+            "seed": {"entropy": str(ss.entropy), "spawn_key": [int(k) for k in ss.spawn_key]},
+            "min_gap": float(min_gap),
+            "n": int(n),
+            "attempts": int(attempts),
+            "largest_first": bool(largest_first),
+            "restarts": int(restarts),
+            "pybullet": _pybullet().getAPIVersion(),
+        }
+    )
+    sources = list(dict.fromkeys([collision_obj_path(o) for o in specs if o.shape == "mesh"] + [__file__]))
+
+    def build(tmp) -> None:
+        rows = [{"index": i, "xy": list(p.xy), "yaw_deg": p.yaw_deg} for i, p in draw()]
+        tmp.write_text(json.dumps(rows, indent=1))
+
+    def load(path) -> list[tuple[int, Placement]]:
+        rows = json.loads(path.read_text())
+        return [(int(r["index"]), Placement(tuple(r["xy"]), float(r["yaw_deg"]))) for r in rows]
+
+    path = cache_dir("placements") / f"{key}.json"
+    return cached(path, {"placements": key}, build, sources, load=load)
 
 
 def _one_table(specs, order, region: TableRegion, g, min_gap: float, n: int, attempts: int):

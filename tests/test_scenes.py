@@ -4,6 +4,7 @@ one matching rule, selection policies, the content-keyed cache and bad input."""
 import numpy as np
 import pytest
 
+from recoglib import rng
 from recoglib import scenes as S
 from recoglib.sim import ObjectSpec, Rig
 from recoglib.sim.objects import object_pose
@@ -104,6 +105,20 @@ def test_placements_never_interpenetrate_and_stay_in_the_region_over_many_seeds(
     one_try = S.draw_placements([BOX, CAN, BALL], crowded, 0, clutter=0.0, attempts=50)
     many = S.draw_placements([BOX, CAN, BALL], crowded, 0, clutter=0.0, attempts=50, restarts=30)
     assert 1 <= len(one_try[0]) <= len(many[0]) < 3  # restarts fill the table at least as well, never overfill it
+
+
+def test_placements_are_cached_by_content_and_equal_a_fresh_draw(cache):
+    region = S.TableRegion((0.45, 0.8), (-0.25, 0.25))
+    pool = [BOX, CAN, BALL]
+    fresh = S.draw_placements(pool, region, rng(7))  # a Generator: drawn afresh, never cached
+    assert not (cache / "placements").exists()
+    first = S.draw_placements(pool, region, 7)
+    assert first == fresh and len(list((cache / "placements").glob("*.json"))) == 1
+    assert S.draw_placements(pool, region, 7) == first  # read back from the entry
+    assert S.draw_placements(pool, region, np.random.SeedSequence(7)) == first  # the same seed, the same entry
+    assert len(list((cache / "placements").glob("*.json"))) == 1
+    S.draw_placements(pool, region, 7, clutter=0.9)
+    assert len(list((cache / "placements").glob("*.json"))) == 2
 
 
 def test_a_moved_body_stands_where_a_spawned_one_would():

@@ -44,10 +44,11 @@ from recoglib.capstone.scene import (
 from recoglib.cues import CueCategoriser, fit_categoriser
 from recoglib.evaluation import UNKNOWN
 from recoglib.paths import cache_dir
-from recoglib.scenes import Placement, TableScene, candidates, capture
+from recoglib.scenes import Placement, TableScene, candidates, capture, scene_key
 from recoglib.tabletop import TabletopParams
 from recoglib.tasknet import cases, load_grasps, selected_network
 from recoglib.v4 import CurvednessClassifier, SegmentationError, curvedness_index, outer_contour
+from recoglib.views import content_digest
 
 __all__ = [
     "SHAPE_OF",
@@ -201,22 +202,60 @@ def v4_learning_curve(silhouettes: pd.DataFrame, sizes, repeats: int = 20, seed:
     return pd.DataFrame(rows)
 
 
+def _histogram_digest(categoriser: CueCategoriser) -> str:
+    """A hash of what a categoriser's histograms of a candidate depend on: its cues, its
+    descriptors' parameters and the bytes of its vocabularies (not its classifiers)."""
+    vocab = [
+        {"levels": int(v.levels), "centres": hashlib.sha256(np.ascontiguousarray(v.centres).tobytes()).hexdigest()}
+        for v in categoriser.vocabularies
+    ]
+    return content_digest(list(categoriser.cues), categoriser.descriptors, vocab)
+
+
 def _scene_validation(categoriser: CueCategoriser, params: SceneParams, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Histograms and categories (UNKNOWN for untaught ones) of the candidates of the validation
     tables of ``seed`` matched to their object (:func:`recoglib.scenes.candidates`), from both look
-    poses (:func:`recoglib.scenes.capture`, cached by content)."""
-    X, y = [], []
-    for table in validation_scenes(params, seed=seed):
-        for v in range(2):
-            seen = capture(table.scene, scene_camera(params, v), seed=v, cache_name="capstone")
-            found = candidates(seen, params=TabletopParams(), seed=v)
-            cam = seen.image.T_world_cam[:3, 3]
-            for cand in found.matched:
-                obj = table.objects[cand.object]
-                x, _ = categoriser.histograms(seen.image.rgb, cand.mask, cand.points, cam)
-                X.append(x[0])
-                y.append(obj.category if obj.category in params.taught else UNKNOWN)
-    return np.array(X), np.array(y, dtype=object)
+    poses (:func:`recoglib.scenes.capture`). Cached (``cache_dir("capstone")``), keyed by content:
+    every look's :func:`recoglib.scenes.scene_key`, the table-top parameters, the categoriser's
+    histogram digest (cues, descriptors, vocabularies' bytes), the taught categories, and the
+    bytes of the code that segments and describes."""
+    from recoglib import scenes as table_scenes
+    from recoglib import tabletop
+    from recoglib.cues import bow, descriptors
+    from recoglib.cues import categoriser as categoriser_module
+
+    tables = validation_scenes(params, seed=seed)
+    cams = [scene_camera(params, v) for v in range(2)]
+    key = content_digest(
+        {
+            "capstone_validation": 1,
+            "looks": [scene_key(t.scene, cams[v], v) for t in tables for v in range(2)],
+            "tabletop": TabletopParams(),
+            "histograms": _histogram_digest(categoriser),
+            "taught": list(params.taught),
+        }
+    )
+    sources = [__file__, *(m.__file__ for m in (table_scenes, tabletop, bow, categoriser_module, descriptors))]
+
+    def build(tmp) -> None:
+        X, y = [], []
+        for table in tables:
+            for v, cam in enumerate(cams):
+                seen = capture(table.scene, cam, seed=v, cache_name="capstone")
+                found = candidates(seen, params=TabletopParams(), seed=v)
+                at = seen.image.T_world_cam[:3, 3]
+                for cand in found.matched:
+                    obj = table.objects[cand.object]
+                    x, _ = categoriser.histograms(seen.image.rgb, cand.mask, cand.points, at)
+                    X.append(x[0])
+                    y.append(obj.category if obj.category in params.taught else UNKNOWN)
+        np.savez(tmp, X=np.array(X, dtype=float), y=np.array(y, dtype=str))
+
+    def load(path) -> tuple[np.ndarray, np.ndarray]:
+        with np.load(path, allow_pickle=False) as z:
+            return z["X"], np.array([str(v) for v in z["y"]], dtype=object)
+
+    return cached(cache_dir("capstone") / f"validation_{key}.npz", {"validation": key}, build, sources, load=load)
 
 
 def reject_curve(categoriser: CueCategoriser, X, y) -> pd.DataFrame:
