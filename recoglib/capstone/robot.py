@@ -76,12 +76,15 @@ class RejectRule:
     """How the reject threshold is chosen on the curve (module docstring).
 
     - ``max_untaught_accepted``: the target, the largest share (%) of untaught validation objects
-      the threshold may accept.
+      the threshold may accept: 10 %, issue 25's target of at least 90 % of the untaught objects
+      rejected. (It was 5 %, stricter than that target: on the twelve or so untaught validation
+      candidates a table pair holds, it accepts none of them, so the threshold sat at the very top
+      of the untaught confidences and rejected about two thirds of the taught objects.)
     - ``validation_seeds``: the seeds of the validation tables; the threshold is chosen on the
       first, and on each of the others to show how much it moves under regeneration.
     """
 
-    max_untaught_accepted: float = 5.0
+    max_untaught_accepted: float = 10.0
     validation_seeds: tuple[int, ...] = (0, 1)
 
     def __post_init__(self):
