@@ -335,3 +335,17 @@ def test_target_counts_bootstrap_and_losses():
     assert losses[(1, 3)] == "segmentation"  # a ball stands on table 1, but its second look found nothing
     with pytest.raises(ValueError, match="no episode"):
         bootstrap_rates(counts.iloc[:0])
+
+
+def test_the_validation_cache_key_follows_the_vocabularies():
+    """The validation histograms' cache key is the categoriser's cues, descriptors and the bytes
+    of its vocabularies: another vocabulary, another key; the same content, the same key."""
+    from recoglib.capstone.robot import _histogram_digest
+    from recoglib.cues import Vocabulary
+
+    def stand_in(centres):
+        return SimpleNamespace(cues=("HoG",), descriptors=None, vocabularies=[Vocabulary(np.asarray(centres), 1)])
+
+    a = _histogram_digest(stand_in([[0.0, 1.0], [1.0, 0.0]]))
+    assert a == _histogram_digest(stand_in([[0.0, 1.0], [1.0, 0.0]]))
+    assert a != _histogram_digest(stand_in([[0.0, 1.0], [1.0, 1e-9]]))
