@@ -4,6 +4,7 @@ one matching rule, selection policies, the content-keyed cache and bad input."""
 import numpy as np
 import pytest
 
+from recoglib import rng
 from recoglib import scenes as S
 from recoglib.sim import ObjectSpec, Rig
 from recoglib.sim.objects import object_pose
@@ -106,6 +107,20 @@ def test_placements_never_interpenetrate_and_stay_in_the_region_over_many_seeds(
     assert 1 <= len(one_try[0]) <= len(many[0]) < 3  # restarts fill the table at least as well, never overfill it
 
 
+def test_placements_are_cached_by_content_and_equal_a_fresh_draw(cache):
+    region = S.TableRegion((0.45, 0.8), (-0.25, 0.25))
+    pool = [BOX, CAN, BALL]
+    fresh = S.draw_placements(pool, region, rng(7))  # a Generator: drawn afresh, never cached
+    assert not (cache / "placements").exists()
+    first = S.draw_placements(pool, region, 7)
+    assert first == fresh and len(list((cache / "placements").glob("*.json"))) == 1
+    assert S.draw_placements(pool, region, 7) == first  # read back from the entry
+    assert S.draw_placements(pool, region, np.random.SeedSequence(7)) == first  # the same seed, the same entry
+    assert len(list((cache / "placements").glob("*.json"))) == 1
+    S.draw_placements(pool, region, 7, clutter=0.9)
+    assert len(list((cache / "placements").glob("*.json"))) == 2
+
+
 def test_a_moved_body_stands_where_a_spawned_one_would():
     with Rig() as rig:
         a = rig.add_object(CAN, (0.6, 0.1), yaw=0.0, check_penetration=False).body
@@ -120,6 +135,12 @@ def test_selection_policies_pick_over_the_matched_list(three_look):
     assert S.select(found, "nearest_optical_axis").object == 1  # the camera looks at the middle object
     assert S.select(found, "nearest_point", point=(0.6, 0.12), max_offset=0.08).object == 2
     assert S.select(found, "nearest_point", point=(0.75, 0.2), max_offset=0.02) is None
+    k = len(found.candidates)
+    scores = [0.0] * k
+    scores[k - 1] = scores[k - 2] = 1.0  # a tie goes to the first
+    assert S.select(found, "highest_score", scores=scores).index == k - 2
+    with pytest.raises(ValueError, match="one finite number per candidate"):
+        S.select(found, "highest_score", scores=[1.0] * (k + 1))
     with pytest.raises(ValueError, match="policy must be one of"):
         S.select(found, "nearest_to_the_hand")
     with pytest.raises(ValueError, match="takes other options"):

@@ -1,12 +1,13 @@
 """The capstone's steps (chapter 10): look, categorise, learn what is unknown, serve a request.
 
-1. :func:`look` -- the arm carries the eye-in-hand camera to a look pose
-   (:meth:`recoglib.sim.Rig.look_at`), the left image is segmented by the table-top pipeline
-   (:func:`recoglib.tabletop.segment_tabletop`) and scored against the simulator's mask
-   (:func:`recoglib.tabletop.score_segmentation`: a candidate is paired with the object it overlaps
-   most, one to one). Every candidate is categorised by the integrated categoriser of chapter 8
-   (:meth:`recoglib.cues.CueCategoriser.categorise`, with its confidence and reject option) and
-   gets V4's shape class from its silhouette (chapter 2).
+1. :func:`look` -- the arm carries the eye-in-hand camera to a look pose and the left image is
+   taken (:func:`recoglib.scenes.look`: from the arm's rest posture, the free camera where the arm
+   cannot reach, ``out_of_reach`` recorded); it is segmented by the table-top pipeline and its
+   candidates matched to the table's objects by the one rule of :func:`recoglib.scenes.candidates`
+   (the optimal IoU assignment, a match at IoU 0.5 or more; an unmatched candidate is no object
+   to the simulator and the teacher). Every candidate is categorised by the integrated categoriser
+   of chapter 8 (:meth:`recoglib.cues.CueCategoriser.categorise`, with its confidence and reject
+   option) and gets V4's shape class from its silhouette (chapter 2).
 2. :func:`resolve_unknowns` -- a candidate the categoriser rejects is *unknown*. The robot asks
    only about what it rejects: on the first look the simulated teacher names its category (the
    teacher knows what the object is: here the simulator's label of the object the candidate is)
@@ -16,9 +17,11 @@
    when the memory does not know it. Every call is counted; with ``PipelineParams.teacher=False``
    there is no teacher, and a rejected candidate the memory does not know stays unknown.
 3. :func:`serve_request` -- the task network of chapter 9 ranks the candidates for the task by
-   the paper's ``P(obcl, task) . C`` (:func:`recoglib.tasknet.transfer.grasp_order`), ``obcl`` the
-   category the robot believes a candidate is and ``C`` the scalar confidence of eq. 1: for an
-   accepted candidate the categoriser's confidence (its margin in nats), for a taught category
+   the paper's ``P(obcl, task) . C`` (:func:`recoglib.tasknet.transfer.grasp_order`) and the best
+   is chosen (the ``"highest_score"`` selection policy of :func:`recoglib.scenes.select`, the
+   first on a tie), ``obcl`` the category the robot believes a candidate is and ``C`` the
+   scalar confidence of eq. 1: for an accepted candidate the categoriser's confidence (its margin
+   in nats), for a taught category
    the memory or the teacher named the categoriser's reject threshold (the robot trusts a label
    it was given as much as the least sure answer of its own it acts on), and a category the task
    network does not know has ``P = 0``. ``PipelineParams.confidence="vector"`` is the variant of
@@ -47,16 +50,18 @@ arm cannot take the look pose) and ``no_table_plane`` (:data:`recoglib.tabletop.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness
-from recoglib.capstone.scene import SceneParams
 from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
 from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view
+from recoglib.scenes import SceneCamera, SceneCandidates, select
+from recoglib.scenes import candidates as scene_candidates
+from recoglib.scenes import look as scene_look
 from recoglib.tasknet import CATEGORIES, grasp_order, grasp_order_vector
 from recoglib.v4 import SegmentationError
 
@@ -156,7 +161,10 @@ class Candidate:
 @dataclass(frozen=True)
 class View:
     """One look: the camera ``image``, the ``segmentation``, its ``scores`` (one row per object on
-    the table) and the ``candidates``; ``failure`` when the look could not be made."""
+    the table, in the table's order: :attr:`recoglib.scenes.SceneCandidates.objects`) and the
+    ``candidates``; ``failure``: ``no_table_plane`` when no table was found, ``out_of_reach``
+    when the free camera took the look, else None; ``found``: the
+    :class:`recoglib.scenes.SceneCandidates` the candidates were made of (one to one, same order)."""
 
     pose: tuple[float, float, float]
     image: object = field(repr=False)
@@ -164,52 +172,46 @@ class View:
     scores: list[dict]
     candidates: list[Candidate]
     failure: Failure | None = None
+    found: SceneCandidates | None = field(default=None, repr=False)
 
 
-def look(rig, bodies: dict, pose, knowledge: RobotKnowledge, params: SceneParams | None = None, seed: int = 0) -> View:
-    """Step 1 (module docstring): look from ``pose`` (azimuth, elevation in deg, distance in m),
-    segment, score, categorise and shape-classify every candidate."""
-    params = params or SceneParams()
-    from recoglib.sim import ReachError
-    from recoglib.tabletop import NoTableError, TabletopParams, score_segmentation, segment_tabletop
+def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) -> View:
+    """Step 1 (module docstring): look from ``camera`` (a :class:`recoglib.scenes.SceneCamera`,
+    :func:`recoglib.capstone.scene_camera`) by :func:`recoglib.scenes.look`, find and match the
+    candidates by :func:`recoglib.scenes.candidates`, categorise and shape-classify every candidate.
+    ``bodies`` maps the table's body ids (in the order of its objects) to their catalogue objects."""
+    from recoglib.tabletop import TabletopParams
 
-    az, el, dist = (float(v) for v in pose)
-    target = (*params.look_target, rig.table_top_z)
-    try:
-        rig.look_at(target, az, el, dist, seed=seed)
-    except ReachError as exc:
-        return View(tuple(pose), None, None, [], [], exc.failure)
-    image = rig.capture(seed=seed, right=False).left
-    try:
-        seg = segment_tabletop(image, TabletopParams(), seed=seed)
-    except NoTableError as exc:
-        return View(tuple(pose), image, None, [], [], exc.failure)
-    ids = list(bodies)
-    scores = score_segmentation(seg, image, ids)
-    pair = {r["candidate"]: r for r in scores if r["candidate"] >= 0}
+    if not isinstance(camera, SceneCamera):
+        raise ValueError(f"camera must be a recoglib.scenes.SceneCamera, got {type(camera).__name__}")
+    pose = (camera.azimuth_deg, camera.elevation_deg, camera.distance)
+    seen = scene_look(rig, camera, seed, tuple(bodies))
+    found = scene_candidates(seen, params=TabletopParams(), seed=seed)
+    failure = found.failure or seen.failure
+    if found.segmentation is None:
+        return View(pose, seen.image, None, list(found.objects), [], failure, found)
+    image, ids = seen.image, list(bodies)
     cam = image.T_world_cam[:3, 3]
     cands = []
-    for k, obj in enumerate(seg.objects):
-        mask = seg.mask(k)
-        answer = knowledge.categoriser.categorise(image.rgb, mask, obj.points, cam)
+    for cand in found.candidates:
+        answer = knowledge.categoriser.categorise(image.rgb, cand.mask, cand.points, cam)
         try:
-            c = silhouette_curvedness(mask)
+            c = silhouette_curvedness(cand.mask)
             shape = str(knowledge.v4.predict([c])[0])
         except SegmentationError:  # an outline cut by the border or too small: V4 cannot tell
             c, shape = float("nan"), UNKNOWN
-        r = pair.get(k)
-        body = None if r is None else int(r["body"])
-        ext = np.sort(np.ptp(obj.points, axis=0))[::-1]
+        obj = bodies[ids[cand.object]] if cand.matched else None
+        ext = np.sort(np.ptp(cand.points, axis=0))[::-1]
         cands.append(
             Candidate(
-                index=k,
-                mask=mask,
-                points=obj.points,
-                body=body,
-                name=None if body is None else bodies[body].name,
-                truth=None if body is None else bodies[body].category,
-                iou=0.0 if r is None else float(r["iou"]),
-                where=(float(obj.centroid[0]), float(obj.centroid[1])),
+                index=cand.index,
+                mask=cand.mask,
+                points=cand.points,
+                body=ids[cand.object] if cand.matched else None,
+                name=None if obj is None else obj.name,
+                truth=None if obj is None else obj.category,
+                iou=float(cand.iou),
+                where=(float(cand.centroid[0]), float(cand.centroid[1])),
                 dims=tuple(float(v) for v in ext),
                 answer=answer,
                 shape=shape,
@@ -218,13 +220,7 @@ def look(rig, bodies: dict, pose, knowledge: RobotKnowledge, params: SceneParams
                 source="categoriser" if not answer.rejected else "",
             )
         )
-    return View(tuple(pose), image, seg, scores, cands)
-
-
-def _replace(c: Candidate, **kw) -> Candidate:
-    from dataclasses import replace
-
-    return replace(c, **kw)
+    return View(pose, image, found.segmentation, list(found.objects), cands, failure, found)
 
 
 def resolve_unknowns(
@@ -247,18 +243,18 @@ def resolve_unknowns(
         if not first and memory.categories:
             answer = memory.recognise(desc).label
             if answer != UNKNOWN:
-                out.append(_replace(c, label=str(answer), source="memory"))
+                out.append(replace(c, label=str(answer), source="memory"))
                 continue
         if not params.teacher:
             out.append(c)
             continue
         asked += 1
         if c.truth is None:
-            out.append(_replace(c, label=UNKNOWN, source="teacher"))
+            out.append(replace(c, label=UNKNOWN, source="teacher"))
             continue
         memory.teach(desc, c.truth)
-        out.append(_replace(c, label=c.truth, source="teacher"))
-    return View(view.pose, view.image, view.segmentation, view.scores, out, view.failure), asked
+        out.append(replace(c, label=c.truth, source="teacher"))
+    return replace(view, candidates=out), asked
 
 
 def grasp_model_of(obj):
@@ -378,11 +374,14 @@ def serve_request(
             true_mass=None,
             failure=Failure("no_task_object", "the view has no candidate"),
         )
-    order, score = grasp_scores(view, knowledge, task, params)
-    c = view.candidates[int(order[0])]
+    _, score = grasp_scores(view, knowledge, task, params)
+    if view.found is None:
+        raise ValueError("view must come from look(): it holds no recoglib.scenes.SceneCandidates")
+    best = select(view.found, "highest_score", scores=score).index
+    c = view.candidates[best]
     if (
         c.label not in CATEGORIES
-        or score[order[0]] <= 0
+        or score[best] <= 0
         or knowledge.net.distribution("obcl", {"task": task})[c.label] < params.min_affordance
     ):
         return RequestOutcome(
@@ -400,7 +399,7 @@ def serve_request(
         name=c.name,
         truth=c.truth,
         affords=c.truth is not None and (allowed is None or c.truth in allowed),
-        score=float(score[order[0]]),
+        score=float(score[best]),
     )
     if c.body is None:
         return RequestOutcome(
