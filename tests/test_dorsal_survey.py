@@ -98,24 +98,32 @@ def test_face_on_rig_view_is_reported(rig):
     assert not df.stereo_ok.iloc[0] and df.stereo_reason.iloc[0] in FAILURE_REASONS
 
 
-def test_sensor_ablation_adds_a_cloud_method_per_sensor(rig):
-    """``sensors=`` re-captures a view with each depth sensor and measures its cloud; the ideal columns
-    stay as without it, and IdealDepth reproduces the exact-depth cloud."""
+def test_the_head_is_the_default_and_the_ablation_measures_the_rendered_pair(rig):
+    """By default both methods read the pair as the stereo head records it; ``_ideal`` measures the same
+    render with exact images and depth, equal to a survey without sensors."""
+    import dataclasses
+
     from recoglib.dorsal.survey import run_survey, summarise, survey_methods
-    from recoglib.sim import IdealDepth, StereoMatching
+    from recoglib.sim import IdealDepth
 
     boxes = [b for b in load_boxes() if b.name == "brick"]
     views = pd.DataFrame(
         {"box": ["brick"], "yaw_deg": [20.0], "azimuth_deg": [-30.0], "elevation_deg": [40.0], "distance_m": [0.5]}
     )
-    plain = run_survey(rig, views, boxes)
-    df = run_survey(rig, views, boxes, sensors={"ideal": IdealDepth(), "sgbm": StereoMatching()})
-    assert survey_methods(df) == ["stereo", "cloud", "cloud_ideal", "cloud_sgbm"]
-    pd.testing.assert_frame_equal(df[plain.columns], plain)
-    assert df.cloud_ideal_D1.iloc[0] == df.cloud_D1.iloc[0]
-    assert df.cloud_sgbm_ok.iloc[0] and df.cloud_sgbm_D1.iloc[0] != df.cloud_D1.iloc[0]
-    only = run_survey(rig, views, boxes, sensors={"sgbm": StereoMatching()}, ideal=False)
-    assert survey_methods(only) == ["cloud_sgbm"] and only.cloud_sgbm_D1.iloc[0] == df.cloud_sgbm_D1.iloc[0]
+    df = run_survey(rig, views, boxes)
+    assert survey_methods(df) == ["stereo", "cloud", "stereo_ideal", "cloud_ideal"]
+    plain = run_survey(rig, views, boxes, depth_sensor=IdealDepth(), image_noise=None, ablation=False)
+    assert survey_methods(plain) == ["stereo", "cloud"]
+    for method in ("stereo", "cloud"):
+        for col in ("ok", "reason", "D1", "D2", "D3"):
+            assert df[f"{method}_ideal_{col}"].iloc[0] == plain[f"{method}_{col}"].iloc[0]
+    # matched depth fattens the box's occluding edges: the cloud grows, the exact one does not
+    assert df.cloud_ok.iloc[0] and df.cloud_D3.iloc[0] > df.cloud_ideal_D3.iloc[0] + 1.0
     assert list(summarise(df, methods=survey_methods(df)).index) == survey_methods(df)
-    with pytest.raises(ValueError, match="identifiers"):
-        run_survey(rig, views, boxes, sensors={"s g": StereoMatching()})
+    own = rig.camera
+    rig.camera = dataclasses.replace(own, depth_sensor=IdealDepth())
+    try:
+        with pytest.raises(ValueError, match="no depth_sensor"):
+            run_survey(rig, views, boxes)
+    finally:
+        rig.camera = own

@@ -8,6 +8,8 @@
   point cloud (table-plane constraint, or open3d's minimal OBB).
 - :mod:`recoglib.dorsal.approach` -- approach vector and palm orientation for grasping a measured
   box, in the format of ``rig.grasp_lift_weigh(obj, approach=...)``.
+- :mod:`recoglib.dorsal.head` -- the thesis robot's stereo head: a rendered pair recorded with
+  image noise and depth by semi-global matching, the chapter's default sensor.
 - :mod:`recoglib.dorsal.survey` -- seeded many-view accuracy survey in the rig.
 - :mod:`recoglib.dorsal.synthetic` -- exact synthetic stereo views of a box, for tests and figures.
 - :mod:`recoglib.dorsal.figures` -- the chapter's figures (dimension errors, stereo outcomes, the
@@ -39,6 +41,7 @@ from recoglib.dorsal.figures import (
     plot_stereo_outcomes,
     stereo_box_figure,
 )
+from recoglib.dorsal.head import DEPTH_SENSOR, IMAGE_NOISE, record_pair
 from recoglib.dorsal.stereo_box import (
     FAILURE_REASONS,
     BoxMeasurement,
@@ -51,8 +54,10 @@ from recoglib.dorsal.survey import BoxItem, load_boxes, run_survey, sample_views
 from recoglib.dorsal.synthetic import box_corners, render_box_stereo
 
 __all__ = [
+    "DEPTH_SENSOR",
     "FAILURE_REASONS",
     "HAND_OPENING_MM",
+    "IMAGE_NOISE",
     "ApproachPlan",
     "BoxItem",
     "BoxMeasurement",
@@ -75,6 +80,7 @@ __all__ = [
     "plot_box_in_cip_plane",
     "plot_dimension_errors",
     "plot_stereo_outcomes",
+    "record_pair",
     "render_box_stereo",
     "run_survey",
     "sample_views",

@@ -8,10 +8,11 @@ Writes, each with its manifest (:func:`recoglib.results.write_results`):
 - ``data/results/dorsal_survey.csv``: the seeded many-view survey of
   :func:`recoglib.dorsal.survey.run_survey` -- :data:`SURVEY_VIEWS` views of the catalogue boxes
   (:func:`~recoglib.dorsal.survey.sample_views` with seed :data:`SURVEY_SEED`), each measured by
-  stereo (thesis section 8.4.3) and from the depth cloud, the cloud also under the modelled stereo
-  head (:data:`ABLATION_SENSORS`: ``cloud_sgbm``, semi-global matching of the pair recorded with
-  :class:`~recoglib.sim.sensors.ImageNoise`; the exact-depth ``cloud`` stays the default, since the
-  thesis's method triangulates corners and reads no depth); one row per ``view`` (its number);
+  stereo corners (thesis section 8.4.3) and from the depth cloud on the pair as the thesis robot's
+  stereo head records it (:mod:`recoglib.dorsal.head`: :data:`~recoglib.dorsal.head.IMAGE_NOISE`
+  images, :data:`~recoglib.dorsal.head.DEPTH_SENSOR` depth by semi-global matching), and, as the
+  ablation, by both methods on the same rendered pair with exact images and depth
+  (``stereo_ideal``, ``cloud_ideal``); one row per ``view`` (its number);
 - ``data/results/dorsal_cip.csv``: every catalogue box with its true dimensions D1-D3 (mm), its
   ``kind`` (flat, elongated, compact) and its SOS (eq. 8.1), corrected AOS and printed AOS
   (eq. 8.2) responses.
@@ -31,13 +32,11 @@ import numpy as np
 import pandas as pd
 
 from recoglib.dorsal.cip import cip_table
+from recoglib.dorsal.head import DEPTH_SENSOR, IMAGE_NOISE
 from recoglib.dorsal.survey import load_boxes, run_survey, sample_views
 from recoglib.results import reproduce, reproduce_parser, run_parallel, write_results
-from recoglib.sim.sensors import ImageNoise, StereoMatching
 
 __all__ = [
-    "ABLATION_IMAGE_NOISE",
-    "ABLATION_SENSORS",
     "CIP_NAME",
     "SURVEY_NAME",
     "SURVEY_SEED",
@@ -56,10 +55,6 @@ SURVEY_SEED = 0
 #: Where the survey places each box on the table (x, y in metres, world frame).
 SURVEY_XY = (0.55, 0.0)
 _CHUNK = 30
-#: The depth sensors of the survey's ablation (name -> sensor): the modelled stereo head.
-ABLATION_SENSORS = {"sgbm": StereoMatching()}
-#: How the ablation's images are recorded (the stereo head's camera noise).
-ABLATION_IMAGE_NOISE = ImageNoise()
 
 
 def survey_chunk(task: tuple[int, pd.DataFrame]) -> pd.DataFrame:
@@ -74,8 +69,9 @@ def survey_chunk(task: tuple[int, pd.DataFrame]) -> pd.DataFrame:
             load_boxes(),
             xy=SURVEY_XY,
             seed=SURVEY_SEED + start,
-            sensors=ABLATION_SENSORS,
-            image_noise=ABLATION_IMAGE_NOISE,
+            depth_sensor=DEPTH_SENSOR,
+            image_noise=IMAGE_NOISE,
+            ablation=True,
         )
     return out.assign(view=np.arange(start, start + len(out)))
 
@@ -104,8 +100,9 @@ def _run(args: argparse.Namespace) -> list[Path]:
         "xy": SURVEY_XY,
         "rig_seed": 0,
         "chunk": step,
-        "ablation_sensors": {k: repr(v) for k, v in ABLATION_SENSORS.items()},
-        "ablation_image_noise": repr(ABLATION_IMAGE_NOISE),
+        "depth_sensor": repr(DEPTH_SENSOR),
+        "image_noise": repr(IMAGE_NOISE),
+        "ablation": "stereo_ideal and cloud_ideal: the rendered pair, exact images and depth",
     }
     seeds = {"views": SURVEY_SEED, "capture": "SURVEY_SEED + view"}
     return [

@@ -8,19 +8,18 @@ measures it with :func:`~recoglib.dorsal.stereo_box.measure_box_stereo` and
 failure reasons; :func:`summarise` condenses the table. The box catalogue is
 ``data/catalogues/dorsal_boxes.toml``.
 
-**Sensor ablation.** The thesis's measurement triangulates matched outline corners of the two
-images, so it never reads a depth image and no depth sensor can change it; only our second
-estimate, the bounding box of the left depth image's cloud, does. ``run_survey(...,
-sensors={"sgbm": StereoMatching()})`` therefore re-captures each view with each named
-:mod:`recoglib.sim.sensors` depth sensor in the rig's camera (same seed, so the same images) and
-adds that cloud measurement as the method ``cloud_<name>``; the default survey's depth is the
-renderer's exact buffer (``IdealDepth``), kept so that the stored survey's rows do not move.
+**Sensors.** Every view is measured as the thesis robot's stereo head records it
+(:mod:`recoglib.dorsal.head`): the images through the camera's noise and the left depth by
+semi-global matching of the pair. The view is rendered once and recorded by
+:func:`~recoglib.dorsal.head.record_pair`; the ablation (``ablation=True``, the default) measures
+the rendered pair too, its images as rendered and its depth the renderer's exact buffer
+(``IdealDepth``), as the methods ``stereo_ideal`` and ``cloud_ideal``. The thesis's corner method
+reads the images only, so the head changes it through the image noise alone; the cloud reads the
+depth.
 """
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,6 +29,7 @@ import pandas as pd
 from recoglib import rng
 from recoglib.catalogue import Field, load_catalogue
 from recoglib.dorsal.cloud_box import measure_box_cloud_capture
+from recoglib.dorsal.head import DEPTH_SENSOR, IMAGE_NOISE, record_pair
 from recoglib.dorsal.stereo_box import measure_box_stereo
 from recoglib.paths import DATA_DIR
 from recoglib.progress import progress
@@ -159,37 +159,34 @@ def run_survey(
     boxes,
     xy=(0.55, 0.0),
     seed: int = 0,
-    sensors: Mapping | None = None,
-    ideal: bool = True,
-    image_noise=None,
+    depth_sensor=DEPTH_SENSOR,
+    image_noise=IMAGE_NOISE,
+    ablation: bool = True,
 ) -> pd.DataFrame:
     """Measure every view of ``views`` in ``rig`` (free camera, robot hidden); one row per view.
 
-    Each box is placed upright at ``xy`` with the view's yaw, the pair is rendered with capture
-    seed ``seed + i`` (the rig's sensor noise, if any, is seeded per view), measured, and the
-    box removed again. Columns: the view, the true D1-D3, and per method (``stereo``, ``cloud``)
-    ``_ok``, ``_reason``, ``_D1..3`` (mm) and ``_err1..3`` (signed relative errors). A tqdm bar shows
-    progress when run interactively (silenced by ``TQDM_DISABLE=1``).
+    Each box is placed upright at ``xy`` with the view's yaw, the pair is rendered by the rig's
+    camera (which must have no sensors of its own) and recorded by the stereo head,
+    :func:`~recoglib.dorsal.head.record_pair` with seed ``seed + i`` for view ``i``,
+    ``depth_sensor`` and ``image_noise`` (by default the thesis head's, :mod:`recoglib.dorsal.head`),
+    measured, and the box removed again. Columns: the view, the true D1-D3, and per method
+    (``stereo``: the corners, :func:`~recoglib.dorsal.stereo_box.measure_box_stereo`; ``cloud``:
+    :func:`~recoglib.dorsal.cloud_box.measure_box_cloud_capture`) ``_ok``, ``_reason``, ``_D1..3``
+    (mm) and ``_err1..3`` (signed relative errors). ``ablation`` adds ``stereo_ideal`` and
+    ``cloud_ideal``, the same two methods on the rendered pair (exact images and depth) of the same
+    render. A tqdm bar shows progress when run interactively (silenced by ``TQDM_DISABLE=1``).
 
-    ``sensors`` (name -> a :mod:`recoglib.sim.sensors` depth sensor) adds the method
-    ``cloud_<name>``: the view captured again (same seed) with that sensor's depth, measured by the
-    cloud (module docstring), its images recorded through ``image_noise`` (a
-    :class:`~recoglib.sim.sensors.ImageNoise`, or None for the rendered images). ``ideal=False``
-    leaves out the rig camera's own capture and its two methods (only the sensors' columns), for
-    an ablation of views already surveyed.
+    Raises ``ValueError`` when the rig's camera has a depth sensor, image noise or sensor noise
+    (the survey records the pair itself).
     """
     from recoglib.sim import ObjectSpec
 
-    sensors = dict(sensors or {})
-    for name in sensors:
-        if not isinstance(name, str) or not name.isidentifier():
-            raise ValueError(f"sensor names must be identifiers (they name columns), got {name!r}")
-    if not ideal and not sensors:
-        raise ValueError("ideal=False needs at least one sensor")
-    cameras = {
-        name: dataclasses.replace(rig.camera, depth_sensor=sensor, image_noise=image_noise)
-        for name, sensor in sensors.items()
-    }
+    camera = rig.camera
+    if camera.depth_sensor is not None or camera.image_noise is not None or camera.noise is not None:
+        raise ValueError(
+            "run_survey records the pair itself: the rig's camera must have no depth_sensor, image_noise or noise "
+            "(give the sensors as depth_sensor= and image_noise=)"
+        )
     by_name = {b.name: b for b in boxes}
     rows = []
     for i, view in enumerate(progress(views.itertuples(index=False), total=len(views), desc="survey", unit="view")):
@@ -197,21 +194,16 @@ def run_survey(
         spec = ObjectSpec(item.name, shape="box", size=item.size_m, color=item.color)
         obj = rig.add_object(spec, xy, yaw=np.radians(view.yaw_deg))
         try:
-            target = (xy[0], xy[1], _table_top(rig) + item.size_m[2] / 2)
+            top = _table_top(rig)
+            target = (xy[0], xy[1], top + item.size_m[2] / 2)
             viewpoint = (target, view.azimuth_deg, view.elevation_deg, view.distance_m)
+            rendered = rig.free_camera_capture(*viewpoint, seed=seed + i)
             row = dict(view._asdict())
             row.update({f"D{k + 1}": v for k, v in enumerate(item.dims_mm)})
-            if ideal:
-                cap = rig.free_camera_capture(*viewpoint, seed=seed + i)
-                row.update(measure_capture(cap, obj.body, item.dims_mm, _table_top(rig)))
-            own = rig.camera
-            try:
-                for name, camera in cameras.items():
-                    rig.camera = camera
-                    cap = rig.free_camera_capture(*viewpoint, seed=seed + i, right=False)
-                    row.update(measure_capture(cap, obj.body, item.dims_mm, _table_top(rig), (None, f"cloud_{name}")))
-            finally:
-                rig.camera = own
+            recorded = record_pair(rendered, seed + i, depth_sensor=depth_sensor, image_noise=image_noise)
+            row.update(measure_capture(recorded, obj.body, item.dims_mm, top))
+            if ablation:
+                row.update(measure_capture(rendered, obj.body, item.dims_mm, top, ("stereo_ideal", "cloud_ideal")))
             rows.append(row)
         finally:
             rig.remove_object(obj)
@@ -219,7 +211,7 @@ def run_survey(
 
 
 def survey_methods(df: pd.DataFrame) -> list[str]:
-    """The methods a survey table holds (``stereo``, ``cloud``, ``cloud_<sensor>``), in column order."""
+    """The methods a survey table holds (``stereo``, ``cloud``, ``stereo_ideal``, ``cloud_ideal``), in column order."""
     return [c[: -len("_ok")] for c in df.columns if c.endswith("_ok")]
 
 
@@ -227,7 +219,8 @@ def summarise(df: pd.DataFrame, within: float = 0.05, methods=("stereo", "cloud"
     """Per method: views, success rate, median and 95th-percentile absolute relative error over all three
     dimensions of the measured views, the worst error, and the share of measured views with all
     three dimensions within ``within`` (default 5 %, column ``within_tol``). ``methods``: which of
-    the table's methods (:func:`survey_methods`), by default the thesis's stereo and the exact-depth cloud."""
+    the table's methods (:func:`survey_methods`), by default the corners and the cloud on the
+    stereo head's recorded pair."""
     out = []
     for key in methods:
         ok = df[f"{key}_ok"].to_numpy(bool)
