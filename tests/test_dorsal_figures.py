@@ -29,9 +29,10 @@ def _survey():
 def test_dimension_errors_split_methods_and_fit_the_range():
     axes = plot_dimension_errors(_survey())
     assert len(axes) == 2 and axes[0].get_title() == "stereo corners: 3 views"
-    assert axes[1].get_title() == "point cloud: 4 views"
+    assert axes[1].get_title() == "point cloud, matched depth: 4 views"
     lo, hi = axes[0].get_xlim()
     assert hi <= 3.5 and lo >= -3.5  # the range fits the 3 % worst error, not a fixed +-6 %
+    assert axes[1].get_xlim()[1] <= 0.6  # each panel its own range: the cloud's 0.3 % is not squashed
     assert [t.get_text() for t in axes[0].get_legend().get_texts()] == ["D1", "D2", "D3"]
     with pytest.raises(ValueError, match="survey needs"):
         plot_dimension_errors(_survey().drop(columns="cloud_ok"))
@@ -91,3 +92,32 @@ def test_stereo_box_figure_shows_the_measurement_in_3d():
     failed = measure_box_stereo(render_box_stereo((0.12, 0.08, 0.05), eye=(0.001, 0, 0.5)), body_id=1, strict=False)
     with pytest.raises(ValueError, match="the measurement failed"):
         stereo_box_figure(view, failed)
+
+
+def test_the_chapters_figures_draw_what_they_are_given():
+    from recoglib.dorsal.approach import plan_approach
+    from recoglib.dorsal.figures import (
+        plot_corners,
+        plot_equation_sweeps,
+        plot_refusal_map,
+        plot_response_surfaces,
+        plot_size_dependence,
+        plot_top_grasp,
+    )
+    from recoglib.dorsal.stereo_box import measure_box_stereo
+    from recoglib.dorsal.synthetic import render_box_stereo
+
+    assert [len(ax.lines) for ax in plot_equation_sweeps()] == [3, 2]
+    assert [len(ax.lines) for ax in plot_size_dependence()] == [3, 3]
+    _, peaks = plot_response_surfaces()
+    assert peaks["AOS printed (8.2)"] == (1.0, 1.0) and peaks["SOS (8.1)"][0] == 1.0
+    view = render_box_stereo((0.12, 0.08, 0.05), centre=(0, 0, 0.025), yaw_deg=20, eye=(0.35, -0.35, 0.40))
+    m = measure_box_stereo(view, body_id=1)
+    axes = plot_corners(view, m)
+    assert [ax.get_title() for ax in axes] == ["left image", "right image"] and len(axes[0].lines) == 3
+    assert plot_top_grasp(view, plan_approach(m)).get_title() == "Top-down grasp across the 80 mm side"
+    survey = _survey().assign(azimuth_deg=[0.0, 10, 40, 90], yaw_deg=0.0, elevation_deg=40.0)
+    ax = plot_refusal_map(survey)
+    assert sorted(t.get_text() for t in ax.get_legend().get_texts()) == ["not_three_faces", "ok"]
+    with pytest.raises(ValueError, match="stereo_reason"):
+        plot_refusal_map(survey.drop(columns="stereo_reason"))

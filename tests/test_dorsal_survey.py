@@ -54,6 +54,25 @@ def test_summary_counts_failures_and_errors():
     assert s.loc["cloud", "within_tol"] == 1.0
 
 
+def test_face_angles_bins_and_percent_tables():
+    from recoglib.dorsal.survey import face_angle_deg, percent_table, sensor_ablation, success_by_angle
+
+    df = pd.DataFrame(
+        {
+            "azimuth_deg": [0.0, 50.0, -40.0, 100.0],
+            "yaw_deg": [0.0, 5.0, 0.0, 0.0],
+            "stereo_ok": [False, True, True, False],
+        }
+    )
+    assert face_angle_deg(df).tolist() == [0.0, 45.0, 40.0, 10.0]
+    bins = success_by_angle(df)
+    assert bins["views"].tolist() == [2, 2] and bins["success rate"].tolist() == [0.0, 1.0]
+    shown = percent_table(pd.DataFrame({"views": [4], "success_rate": [0.756789]}), decimals=1)
+    assert list(shown.columns) == ["views", "success_rate (%)"] and shown.iloc[0, 1] == 75.7
+    with pytest.raises(ValueError, match="ablation=True"):
+        sensor_ablation(df)
+
+
 @pytest.fixture(scope="module")
 def rig():
     from recoglib.sim import Rig
@@ -127,3 +146,13 @@ def test_the_head_is_the_default_and_the_ablation_measures_the_rendered_pair(rig
             run_survey(rig, views, boxes)
     finally:
         rig.camera = own
+
+
+def test_an_example_view_is_measured_on_the_recorded_pair(rig):
+    from recoglib.dorsal.survey import measure_examples
+
+    table, images, measured = measure_examples(rig, load_boxes(), examples=(("brick", 20),))
+    assert list(table.index) == ["brick"] and table.loc["brick", "true (mm)"] == "120 x 80 x 55"
+    assert table.loc["brick", "max err %"] < 5 and table.loc["brick", "SOS"] > table.loc["brick", "AOS"]
+    assert images["brick"].shape == (480, 640, 3) and measured["brick"].ok
+    assert len(rig.objects) == 0  # the box is removed again

@@ -29,6 +29,7 @@ __all__ = [
     "box_corners",
     "SyntheticStereo",
     "render_box_stereo",
+    "refused_views",
 ]
 
 #: Sign vectors of the eight corners of a box in its own frame.
@@ -143,3 +144,15 @@ def render_box_stereo(
         np.asarray(centre, float),
         R,
     )
+
+
+def refused_views(dims_m=(0.12, 0.08, 0.05)) -> dict[str, SyntheticStereo]:
+    """Three synthetic views of a box on the ground (``dims_m``) that the stereo method must refuse:
+    ``"top-down view"`` (one face in view), ``"face-on view"`` (a face seen in one image only) and
+    ``"too close"`` (the box cut by the image border); chapter 3's failure examples."""
+    centre = (0.0, 0.0, dims_m[2] / 2)
+    return {
+        "top-down view": render_box_stereo(dims_m, centre=centre, eye=(0.001, 0.0, 0.5)),
+        "face-on view": render_box_stereo(dims_m, centre=centre, eye=(0.0, -0.4, 0.35)),
+        "too close": render_box_stereo(dims_m, centre=centre, yaw_deg=20, eye=(0.08, -0.08, 0.12)),
+    }
