@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from recoglib.dorsal.head import DEPTH_SENSOR, IMAGE_NOISE, record_pair
+from recoglib.dorsal.stereo_box import silhouette_mask
 from recoglib.dorsal.synthetic import render_box_stereo
 from recoglib.sim import IdealDepth, StructuredLight
 
@@ -39,6 +40,10 @@ def test_recording_a_render_equals_the_cameras_capture_bit_for_bit(rig):
     np.testing.assert_array_equal(recorded.left.depth, direct.left.depth)  # NaN where matching failed
     np.testing.assert_array_equal(recorded.left.ideal_depth, rendered.left.depth)
     assert np.isnan(recorded.left.depth).any() and not np.array_equal(recorded.left.rgb, rendered.left.rgb)
+    # the noise cannot move a light box's silhouette on the black background: a threshold finds the segmentation
+    for img in (recorded.left, recorded.right):
+        box = img.segmentation == max(rig.objects)
+        assert box.any() and np.array_equal(silhouette_mask(img.rgb, threshold=40), box)
     # the rendered pair is not changed, and another seed records other noise
     assert rendered.left.ideal_depth is None
     assert not np.array_equal(record_pair(rendered, 8).left.rgb, recorded.left.rgb)

@@ -122,7 +122,7 @@ def test_the_head_is_the_default_and_the_ablation_measures_the_rendered_pair(rig
     render with exact images and depth, equal to a survey without sensors."""
     import dataclasses
 
-    from recoglib.dorsal.survey import run_survey, summarise, survey_methods
+    from recoglib.dorsal.survey import run_survey, summarise, survey_methods, unchanged_by_sensor
     from recoglib.sim import IdealDepth
 
     boxes = [b for b in load_boxes() if b.name == "brick"]
@@ -139,6 +139,9 @@ def test_the_head_is_the_default_and_the_ablation_measures_the_rendered_pair(rig
     # matched depth fattens the box's occluding edges: the cloud grows, the exact one does not
     assert df.cloud_ok.iloc[0] and df.cloud_D3.iloc[0] > df.cloud_ideal_D3.iloc[0] + 1.0
     assert list(summarise(df, methods=survey_methods(df)).index) == survey_methods(df)
+    assert unchanged_by_sensor(df, "stereo") and not unchanged_by_sensor(df, "cloud")
+    with pytest.raises(ValueError, match="ablation=True"):
+        unchanged_by_sensor(plain)
     own = rig.camera
     rig.camera = dataclasses.replace(own, depth_sensor=IdealDepth())
     try:

@@ -67,6 +67,7 @@ from recoglib.dorsal.survey import (
     sensor_ablation,
     success_by_angle,
     summarise,
+    unchanged_by_sensor,
 )
 from recoglib.dorsal.synthetic import box_corners, refused_views, render_box_stereo
 
@@ -118,4 +119,5 @@ __all__ = [
     "StereoBoxParams",
     "success_by_angle",
     "summarise",
+    "unchanged_by_sensor",
 ]

@@ -52,6 +52,7 @@ __all__ = [
     "percent_table",
     "face_angle_deg",
     "success_by_angle",
+    "unchanged_by_sensor",
 ]
 
 CATALOGUE = DATA_DIR / "catalogues" / "dorsal_boxes.toml"
@@ -354,3 +355,16 @@ def success_by_angle(survey: pd.DataFrame, edges=(0, 10, 20, 30, 45), method: st
     out = out.agg(["mean", "size"]).set_axis(["success rate", "views"], axis=1)
     out.index.name = "angle to the nearest face normal (deg)"
     return out
+
+
+def unchanged_by_sensor(survey: pd.DataFrame, method: str = "stereo") -> bool:
+    """Whether ``method`` measured every view of a survey with its ablation exactly as ``<method>_ideal`` did:
+    the same outcome, reason and dimensions (NaN matching NaN), i.e. the sensor changed none of its results."""
+    cols = ["ok", "reason", "D1", "D2", "D3"]
+    need = [f"{m}_{c}" for m in (method, f"{method}_ideal") for c in cols]
+    missing = [c for c in need if c not in survey.columns]
+    if missing:
+        raise ValueError(f"survey has no columns {missing}: run run_survey(..., ablation=True)")
+    a = survey[[f"{method}_{c}" for c in cols]].to_numpy(object)
+    b = survey[[f"{method}_ideal_{c}" for c in cols]].to_numpy(object)
+    return bool(np.all((a == b) | (pd.isna(a) & pd.isna(b))))
