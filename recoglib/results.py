@@ -124,7 +124,9 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "dorsal_survey",
         "recoglib.dorsal.reproduce",
         "03_dorsal_cip",
-        "seeded views of the catalogue boxes measured by stereo and from the depth cloud, one row per view",
+        "seeded views of the catalogue boxes measured by stereo corners and from the depth cloud on the stereo "
+        "head's recorded pair (image noise, depth by semi-global matching) and, as the ablation, on the exact "
+        "rendered pair; one row per view",
     ),
     StoredResult(
         "dorsal_cip",
