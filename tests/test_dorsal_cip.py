@@ -219,3 +219,17 @@ def test_metres_passed_for_millimetres_are_refused():
         cip_activations(np.array([[210.0, 150.0, 30.0], [0.2, 0.1, 0.05]]))
     s, a = cip_activations(210.0, 150.0, 30.0)
     assert np.isfinite(s) and np.isfinite(a)
+
+
+def test_grid_differences_follow_the_response_on_ordered_boxes():
+    from recoglib.dorsal.cip import grid_differences
+
+    d = np.array([10.0, 20.0, 40.0])
+    longer = grid_differences(lambda D1, D2, D3: D1 / D3, d, axis=0)
+    # pairs along D1 ordered at the shorter end: (10, 10, 10) -> 20, and three (D2, D3) under 20 -> 40
+    assert longer.size == 4 and np.all(longer > 0)
+    assert np.all(grid_differences(lambda D1, D2, D3: D1 / D3, d, axis=2) < 0)
+    with pytest.raises(ValueError, match="increasing"):
+        grid_differences(sos_activation, [20.0, 10.0], axis=0)
+    with pytest.raises(ValueError, match="axis"):
+        grid_differences(sos_activation, d, axis=3)

@@ -89,6 +89,7 @@ __all__ = [
     "cip_activations",
     "activation_spread",
     "spread_table",
+    "grid_differences",
 ]
 
 #: Comfortable hand opening H of eqs. 8.1-8.2, in millimetres (thesis section 8.4.3).
@@ -323,3 +324,24 @@ def cip_table(boxes=None) -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows)
+
+
+def grid_differences(response, d_mm, axis: int) -> np.ndarray:
+    """Finite differences of ``response(D1, D2, D3)`` along one dimension over a grid of ordered boxes.
+
+    The grid is every triple of the values ``d_mm`` (mm, increasing); a triple counts only when
+    it is ordered, :math:`D_1 \\ge D_2 \\ge D_3`, and so is its neighbour one step further along
+    ``axis`` (0: :math:`D_1`, 1: :math:`D_2`, 2: :math:`D_3`). Returns the 1-D array of
+    :math:`R(\\ldots, D_k^{(j+1)}, \\ldots) - R(\\ldots, D_k^{(j)}, \\ldots)` over those pairs: all
+    negative along :math:`D_3` for a response that rises as a box gets thinner, all positive along
+    :math:`D_1` for one that rises as it gets longer (chapter 3's check of eqs. 8.1-8.2).
+    """
+    d = np.asarray(d_mm, dtype=float)
+    if d.ndim != 1 or d.size < 2 or not np.all(np.diff(d) > 0):
+        raise ValueError(f"d_mm must be at least two increasing values in mm, got {d_mm!r}")
+    if axis not in (0, 1, 2):
+        raise ValueError(f"axis must be 0, 1 or 2 (D1, D2, D3), got {axis!r}")
+    D1, D2, D3 = np.meshgrid(d, d, d, indexing="ij")
+    ordered = (D1 >= D2) & (D2 >= D3)
+    diff = np.diff(np.where(ordered, response(D1, D2, D3), np.nan), axis=axis)
+    return diff[np.isfinite(diff)]
