@@ -152,7 +152,7 @@ def test_the_head_is_the_default_and_the_ablation_measures_the_rendered_pair(rig
 
 
 def test_an_example_view_is_measured_on_the_recorded_pair(rig):
-    from recoglib.dorsal.survey import measure_examples
+    from recoglib.dorsal.examples import measure_examples
 
     table, images, measured = measure_examples(rig, load_boxes(), examples=(("brick", 20),))
     assert list(table.index) == ["brick"] and table.loc["brick", "true (mm)"] == "120 x 80 x 55"

@@ -10,6 +10,7 @@
   box, in the format of ``rig.grasp_lift_weigh(obj, approach=...)``.
 - :mod:`recoglib.dorsal.head` -- the thesis robot's stereo head: a rendered pair recorded with
   image noise and depth by semi-global matching, the chapter's default sensor.
+- :mod:`recoglib.dorsal.examples` -- the chapter's example views, one arm view per box.
 - :mod:`recoglib.dorsal.survey` -- seeded many-view accuracy survey in the rig.
 - :mod:`recoglib.dorsal.synthetic` -- exact synthetic stereo views of a box, for tests and figures.
 - :mod:`recoglib.dorsal.figures` -- the chapter's figures (dimension errors, stereo outcomes, the
@@ -34,6 +35,7 @@ from recoglib.dorsal.cip import (
     spread_table,
 )
 from recoglib.dorsal.cloud_box import measure_box_cloud, measure_box_cloud_capture
+from recoglib.dorsal.examples import EXAMPLES, measure_examples
 from recoglib.dorsal.figures import (
     box_edge_points,
     plot_activation_plane,
@@ -61,7 +63,6 @@ from recoglib.dorsal.survey import (
     BoxItem,
     face_angle_deg,
     load_boxes,
-    measure_examples,
     percent_table,
     run_survey,
     sample_views,
@@ -74,6 +75,7 @@ from recoglib.dorsal.synthetic import box_corners, refused_views, render_box_ste
 
 __all__ = [
     "DEPTH_SENSOR",
+    "EXAMPLES",
     "FAILURE_REASONS",
     "HAND_OPENING_MM",
     "IMAGE_NOISE",
