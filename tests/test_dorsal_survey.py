@@ -54,6 +54,25 @@ def test_summary_counts_failures_and_errors():
     assert s.loc["cloud", "within_tol"] == 1.0
 
 
+def test_face_angles_bins_and_percent_tables():
+    from recoglib.dorsal.survey import face_angle_deg, percent_table, sensor_ablation, success_by_angle
+
+    df = pd.DataFrame(
+        {
+            "azimuth_deg": [0.0, 50.0, -40.0, 100.0],
+            "yaw_deg": [0.0, 5.0, 0.0, 0.0],
+            "stereo_ok": [False, True, True, False],
+        }
+    )
+    assert face_angle_deg(df).tolist() == [0.0, 45.0, 40.0, 10.0]
+    bins = success_by_angle(df)
+    assert bins["views"].tolist() == [2, 2] and bins["success rate"].tolist() == [0.0, 1.0]
+    shown = percent_table(pd.DataFrame({"views": [4], "success_rate": [0.756789]}), decimals=1)
+    assert list(shown.columns) == ["views", "success_rate (%)"] and shown.iloc[0, 1] == 75.7
+    with pytest.raises(ValueError, match="ablation=True"):
+        sensor_ablation(df)
+
+
 @pytest.fixture(scope="module")
 def rig():
     from recoglib.sim import Rig
@@ -98,24 +117,45 @@ def test_face_on_rig_view_is_reported(rig):
     assert not df.stereo_ok.iloc[0] and df.stereo_reason.iloc[0] in FAILURE_REASONS
 
 
-def test_sensor_ablation_adds_a_cloud_method_per_sensor(rig):
-    """``sensors=`` re-captures a view with each depth sensor and measures its cloud; the ideal columns
-    stay as without it, and IdealDepth reproduces the exact-depth cloud."""
-    from recoglib.dorsal.survey import run_survey, summarise, survey_methods
-    from recoglib.sim import IdealDepth, StereoMatching
+def test_the_head_is_the_default_and_the_ablation_measures_the_rendered_pair(rig):
+    """By default both methods read the pair as the stereo head records it; ``_ideal`` measures the same
+    render with exact images and depth, equal to a survey without sensors."""
+    import dataclasses
+
+    from recoglib.dorsal.survey import run_survey, summarise, survey_methods, unchanged_by_sensor
+    from recoglib.sim import IdealDepth
 
     boxes = [b for b in load_boxes() if b.name == "brick"]
     views = pd.DataFrame(
         {"box": ["brick"], "yaw_deg": [20.0], "azimuth_deg": [-30.0], "elevation_deg": [40.0], "distance_m": [0.5]}
     )
-    plain = run_survey(rig, views, boxes)
-    df = run_survey(rig, views, boxes, sensors={"ideal": IdealDepth(), "sgbm": StereoMatching()})
-    assert survey_methods(df) == ["stereo", "cloud", "cloud_ideal", "cloud_sgbm"]
-    pd.testing.assert_frame_equal(df[plain.columns], plain)
-    assert df.cloud_ideal_D1.iloc[0] == df.cloud_D1.iloc[0]
-    assert df.cloud_sgbm_ok.iloc[0] and df.cloud_sgbm_D1.iloc[0] != df.cloud_D1.iloc[0]
-    only = run_survey(rig, views, boxes, sensors={"sgbm": StereoMatching()}, ideal=False)
-    assert survey_methods(only) == ["cloud_sgbm"] and only.cloud_sgbm_D1.iloc[0] == df.cloud_sgbm_D1.iloc[0]
+    df = run_survey(rig, views, boxes)
+    assert survey_methods(df) == ["stereo", "cloud", "stereo_ideal", "cloud_ideal"]
+    plain = run_survey(rig, views, boxes, depth_sensor=IdealDepth(), image_noise=None, ablation=False)
+    assert survey_methods(plain) == ["stereo", "cloud"]
+    for method in ("stereo", "cloud"):
+        for col in ("ok", "reason", "D1", "D2", "D3"):
+            assert df[f"{method}_ideal_{col}"].iloc[0] == plain[f"{method}_{col}"].iloc[0]
+    # matched depth fattens the box's occluding edges: the cloud grows, the exact one does not
+    assert df.cloud_ok.iloc[0] and df.cloud_D3.iloc[0] > df.cloud_ideal_D3.iloc[0] + 1.0
     assert list(summarise(df, methods=survey_methods(df)).index) == survey_methods(df)
-    with pytest.raises(ValueError, match="identifiers"):
-        run_survey(rig, views, boxes, sensors={"s g": StereoMatching()})
+    assert unchanged_by_sensor(df, "stereo") and not unchanged_by_sensor(df, "cloud")
+    with pytest.raises(ValueError, match="ablation=True"):
+        unchanged_by_sensor(plain)
+    own = rig.camera
+    rig.camera = dataclasses.replace(own, depth_sensor=IdealDepth())
+    try:
+        with pytest.raises(ValueError, match="no depth_sensor"):
+            run_survey(rig, views, boxes)
+    finally:
+        rig.camera = own
+
+
+def test_an_example_view_is_measured_on_the_recorded_pair(rig):
+    from recoglib.dorsal.examples import measure_examples
+
+    table, images, measured = measure_examples(rig, load_boxes(), examples=(("brick", 20),))
+    assert list(table.index) == ["brick"] and table.loc["brick", "true (mm)"] == "120 x 80 x 55"
+    assert table.loc["brick", "max err %"] < 5 and table.loc["brick", "SOS"] > table.loc["brick", "AOS"]
+    assert images["brick"].shape == (480, 640, 3) and measured["brick"].ok
+    assert len(rig.objects) == 0  # the box is removed again

@@ -8,6 +8,9 @@
   point cloud (table-plane constraint, or open3d's minimal OBB).
 - :mod:`recoglib.dorsal.approach` -- approach vector and palm orientation for grasping a measured
   box, in the format of ``rig.grasp_lift_weigh(obj, approach=...)``.
+- :mod:`recoglib.dorsal.head` -- the thesis robot's stereo head: a rendered pair recorded with
+  image noise and depth by semi-global matching, the chapter's default sensor.
+- :mod:`recoglib.dorsal.examples` -- the chapter's example views, one arm view per box.
 - :mod:`recoglib.dorsal.survey` -- seeded many-view accuracy survey in the rig.
 - :mod:`recoglib.dorsal.synthetic` -- exact synthetic stereo views of a box, for tests and figures.
 - :mod:`recoglib.dorsal.figures` -- the chapter's figures (dimension errors, stereo outcomes, the
@@ -26,19 +29,28 @@ from recoglib.dorsal.cip import (
     aos_activation_corrected,
     cip_activations,
     cip_table,
+    grid_differences,
     sort_dimensions,
     sos_activation,
     spread_table,
 )
 from recoglib.dorsal.cloud_box import measure_box_cloud, measure_box_cloud_capture
+from recoglib.dorsal.examples import EXAMPLES, measure_examples
 from recoglib.dorsal.figures import (
     box_edge_points,
     plot_activation_plane,
     plot_box_in_cip_plane,
+    plot_corners,
     plot_dimension_errors,
+    plot_equation_sweeps,
+    plot_refusal_map,
+    plot_response_surfaces,
+    plot_size_dependence,
     plot_stereo_outcomes,
+    plot_top_grasp,
     stereo_box_figure,
 )
+from recoglib.dorsal.head import DEPTH_SENSOR, IMAGE_NOISE, record_pair
 from recoglib.dorsal.stereo_box import (
     FAILURE_REASONS,
     BoxMeasurement,
@@ -47,40 +59,69 @@ from recoglib.dorsal.stereo_box import (
     measure_box_from_images,
     measure_box_stereo,
 )
-from recoglib.dorsal.survey import BoxItem, load_boxes, run_survey, sample_views, summarise
-from recoglib.dorsal.synthetic import box_corners, render_box_stereo
+from recoglib.dorsal.survey import (
+    BoxItem,
+    face_angle_deg,
+    load_boxes,
+    percent_table,
+    run_survey,
+    sample_views,
+    sensor_ablation,
+    success_by_angle,
+    summarise,
+    unchanged_by_sensor,
+)
+from recoglib.dorsal.synthetic import box_corners, refused_views, render_box_stereo
 
 __all__ = [
+    "DEPTH_SENSOR",
+    "EXAMPLES",
     "FAILURE_REASONS",
     "HAND_OPENING_MM",
-    "ApproachPlan",
-    "BoxItem",
-    "BoxMeasurement",
-    "BoxMeasurementError",
-    "StereoBoxParams",
+    "IMAGE_NOISE",
     "activation_spread",
     "aos_activation",
     "aos_activation_corrected",
+    "ApproachPlan",
     "box_corners",
     "box_edge_points",
+    "BoxItem",
+    "BoxMeasurement",
+    "BoxMeasurementError",
     "cip_activations",
     "cip_table",
+    "face_angle_deg",
+    "grid_differences",
     "load_boxes",
     "measure_box_cloud",
     "measure_box_cloud_capture",
     "measure_box_from_images",
     "measure_box_stereo",
+    "measure_examples",
+    "percent_table",
     "plan_approach",
     "plot_activation_plane",
     "plot_box_in_cip_plane",
+    "plot_corners",
     "plot_dimension_errors",
+    "plot_equation_sweeps",
+    "plot_refusal_map",
+    "plot_response_surfaces",
+    "plot_size_dependence",
     "plot_stereo_outcomes",
+    "plot_top_grasp",
+    "record_pair",
+    "refused_views",
     "render_box_stereo",
     "run_survey",
     "sample_views",
+    "sensor_ablation",
     "sort_dimensions",
-    "stereo_box_figure",
     "sos_activation",
     "spread_table",
+    "stereo_box_figure",
+    "StereoBoxParams",
+    "success_by_angle",
     "summarise",
+    "unchanged_by_sensor",
 ]
