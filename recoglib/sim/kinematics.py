@@ -112,14 +112,47 @@ def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``np.cross(u, v)`` of 3-vectors along the last axis, without its axis bookkeeping (same floats)."""
     u0, u1, u2 = u[..., 0], u[..., 1], u[..., 2]
     v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
-    return np.stack([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0], axis=-1)
+    out = np.empty(np.broadcast_shapes(u.shape, v.shape))
+    np.subtract(u1 * v2, u2 * v1, out=out[..., 0])
+    np.subtract(u2 * v0, u0 * v2, out=out[..., 1])
+    np.subtract(u0 * v1, u1 * v0, out=out[..., 2])
+    return out
 
 
 _EYE3 = np.eye(3)
+_EYE4 = np.eye(4)
+_EYE6 = np.eye(6)
+#: scipy's orthogonality tolerance (``isclose(R R^T, I, atol=1e-12)``, rtol 1e-5 on the identity)
+_ORTHOGONAL_ATOL = 1e-12 + 1e-5 * _EYE3
 try:  # scipy's compiled conversions, behind Rotation.from_matrix and as_rotvec (scipy 1.17)
     from scipy.spatial.transform._rotation_cy import _from_matrix_orthogonal, as_rotvec
 except ImportError:  # another scipy: the public route
     _from_matrix_orthogonal = as_rotvec = None
+
+
+try:  # numpy's compiled solver behind np.linalg.solve, and the error handling it runs it under
+    from numpy.linalg import _umath_linalg
+    from numpy.linalg._linalg import _raise_linalgerror_singular
+except ImportError:  # another numpy: the public route
+    _umath_linalg = None
+try:  # the einsum behind np.einsum (without optimize=), and the ufunc behind np.clip
+    from numpy._core._multiarray_umath import c_einsum as _einsum
+    from numpy._core.umath import clip as _clip
+except ImportError:
+    _einsum, _clip = np.einsum, np.clip
+
+
+def _row_norms(x: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(x, axis=1)`` of a real 2-D array: the same operations, ``sqrt(sum(x * x))``."""
+    return np.sqrt(np.add.reduce(x * x, axis=1))
+
+
+def _solve_pair(a: np.ndarray, b1: np.ndarray, b2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.linalg.solve(a, b1), np.linalg.solve(a, b2)`` of float64 stacks (``b`` of shape (..., M, 1))."""
+    if _umath_linalg is None:
+        return np.linalg.solve(a, b1), np.linalg.solve(a, b2)
+    with np.errstate(call=_raise_linalgerror_singular, invalid="call", over="ignore", divide="ignore", under="ignore"):
+        return _umath_linalg.solve(a, b1, signature="dd->d"), _umath_linalg.solve(a, b2, signature="dd->d")
 
 
 def rotation_vectors(R: np.ndarray) -> np.ndarray:
@@ -136,8 +169,15 @@ def rotation_vectors(R: np.ndarray) -> np.ndarray:
     m = np.asarray(R, dtype=float)
     if m.ndim != 3 or m.shape[1:] != (3, 3):
         raise ValueError(f"R must be a stack of 3 x 3 matrices, shape (N, 3, 3), got shape {m.shape}")
-    orthogonal = np.all(np.abs(m @ np.swapaxes(m, 1, 2) - _EYE3) <= 1e-12 + 1e-5 * _EYE3)
-    if as_rotvec is None or not orthogonal or not np.all(np.linalg.det(m) > 0):
+    return _rotation_vectors(m)
+
+
+def _rotation_vectors(m: np.ndarray) -> np.ndarray:
+    # :func:`rotation_vectors` of a checked (N, 3, 3) float array (the IK loop's call), the same
+    # operations with numpy's reductions called directly (np.all is logical_and.reduce)
+    orthogonal = np.logical_and.reduce(np.abs(m @ np.swapaxes(m, 1, 2) - _EYE3) <= _ORTHOGONAL_ATOL, axis=None)
+    det = np.linalg.det(m) if _umath_linalg is None else _umath_linalg.det(m, signature="d->d")
+    if as_rotvec is None or not orthogonal or not np.logical_and.reduce(det > 0, axis=None):
         return Rotation.from_matrix(m).as_rotvec()
     return np.asarray(as_rotvec(_from_matrix_orthogonal(m)))
 
@@ -220,9 +260,10 @@ class DHChain:
         # ``qb`` checked by the caller: an (N, n) float array
         th = qb + self.theta_offset
         ct, st = np.cos(th), np.sin(th)
-        ca, sa = np.cos(self.alpha), np.sin(self.alpha)
-        N = qb.shape[0]
-        A = np.zeros((N, self.n, 4, 4))
+        ca, sa = self._cos_sin_alpha
+        # the rows that do not depend on q (0 0 ... / sa ca d / 0 0 0 1) copied from a template
+        A = np.empty((qb.shape[0], self.n, 4, 4))
+        A[...] = self._link_template
         A[..., 0, 0] = ct
         A[..., 0, 1] = -st * ca
         A[..., 0, 2] = st * sa
@@ -231,11 +272,29 @@ class DHChain:
         A[..., 1, 1] = ct * ca
         A[..., 1, 2] = -ct * sa
         A[..., 1, 3] = self.a * st
-        A[..., 2, 1] = sa
-        A[..., 2, 2] = ca
-        A[..., 2, 3] = self.d
-        A[..., 3, 3] = 1.0
         return A
+
+    @property
+    def _cos_sin_alpha(self) -> tuple[np.ndarray, np.ndarray]:
+        # cos and sin of the twists, computed once (the same floats every time)
+        cached = self.__dict__.get("_alpha_trig")
+        if cached is None or cached[0] is not self.alpha:
+            cached = self.__dict__["_alpha_trig"] = (self.alpha, np.cos(self.alpha), np.sin(self.alpha))
+        return cached[1], cached[2]
+
+    @property
+    def _link_template(self) -> np.ndarray:
+        # (n, 4, 4): zeros, row 2 = (0, sa, ca, d), row 3 = (0, 0, 0, 1), as _link_transforms had them
+        cached = self.__dict__.get("_template")
+        if cached is None or cached[0] is not self.alpha or cached[1] is not self.d:
+            ca, sa = self._cos_sin_alpha
+            A = np.zeros((self.n, 4, 4))
+            A[:, 2, 1] = sa
+            A[:, 2, 2] = ca
+            A[:, 2, 3] = self.d
+            A[:, 3, 3] = 1.0
+            cached = self.__dict__["_template"] = (self.alpha, self.d, A)
+        return cached[2]
 
     def frames(self, q) -> np.ndarray:
         """DH frames 0..n in the base frame: ``(n+1, 4, 4)`` for one configuration, else ``(N, n+1, 4, 4)``."""
@@ -247,7 +306,7 @@ class DHChain:
         # ``qb`` checked by the caller (the IK loop calls this 300 times a solve without re-checking).
         A = self._link_transforms(qb)
         F = np.empty((qb.shape[0], self.n + 1, 4, 4))
-        F[:, 0] = np.eye(4)
+        F[:, 0] = _EYE4
         for i in range(self.n):
             F[:, i + 1] = F[:, i] @ A[:, i]
         return F
@@ -313,38 +372,40 @@ class DHChain:
         R_d = T_target[:3, :3]
         w_ang = 0.3
         lam2 = 1e-4
-        eye6 = np.eye(6)
+        lam2_eye6 = lam2 * _EYE6
         # Only the starts still short of the tolerance are iterated (each start's update depends on
-        # its own configuration alone, so dropping the converged ones changes no result).
+        # its own configuration alone, so dropping the converged ones changes no result). The loop
+        # calls numpy's ufuncs, reductions and the compiled solver behind np.linalg.solve directly:
+        # the same floating-point operations as np.linalg.norm, np.max, np.clip and np.linalg.solve,
+        # without their per-call argument handling (300 iterations a solve).
         active = np.arange(len(q))
         for _ in range(max_iterations):
             qa = q[active]
             F = self._frames(qa)
             T = F[:, -1] @ tool_T
             e_p = p_d - T[:, :3, 3]
-            e_w = rotation_vectors(R_d @ np.swapaxes(T[:, :3, :3], 1, 2))
-            done = (np.linalg.norm(e_p, axis=1) < position_tolerance) & (np.linalg.norm(e_w, axis=1) < angle_tolerance)
-            going = ~done
+            e_w = _rotation_vectors(R_d @ np.swapaxes(T[:, :3, :3], 1, 2))
+            going = ~((_row_norms(e_p) < position_tolerance) & (_row_norms(e_w) < angle_tolerance))
             if not going.all():
                 active, qa, F, T, e_p, e_w = active[going], qa[going], F[going], T[going], e_p[going], e_w[going]
             if not len(active):
                 break
             e = np.concatenate([e_p, w_ang * e_w], axis=1)
             # keep each step in the linear regime: at most 5 cm (or its angular equivalent)
-            norm = np.linalg.norm(e, axis=1, keepdims=True)
+            norm = _row_norms(e)[:, None]
             e = e * np.minimum(1.0, 0.05 / np.maximum(norm, 1e-12))
             J = self._jacobian_from_frames(F, T[:, :3, 3])
             J[:, 3:] *= w_ang
-            JJt = J @ np.swapaxes(J, 1, 2) + lam2 * eye6
-            y = np.linalg.solve(JJt, e[..., None])[..., 0]
-            dq = np.einsum("kij,ki->kj", J, y)
+            JJt = J @ np.swapaxes(J, 1, 2) + lam2_eye6
             # null-space pull toward the rest posture: (I - J^+ J) k (q_rest - q)
             z = 0.1 * (q_rest - qa)
-            Jz = np.einsum("kij,kj->ki", J, z)
-            dq += z - np.einsum("kij,ki->kj", J, np.linalg.solve(JJt, Jz[..., None])[..., 0])
-            step = np.max(np.abs(dq), axis=1, keepdims=True)
+            Jz = _einsum("kij,kj->ki", J, z)
+            y, yz = _solve_pair(JJt, e[..., None], Jz[..., None])
+            dq = _einsum("kij,ki->kj", J, y[..., 0])
+            dq += z - _einsum("kij,ki->kj", J, yz[..., 0])
+            step = np.maximum.reduce(np.abs(dq), axis=1, keepdims=True)
             dq *= np.minimum(1.0, 0.3 / np.maximum(step, 1e-12))
-            q[active] = self.clip(qa + dq)
+            q[active] = _clip(qa + dq, self.lower, self.upper)
         T = self.forward(q, tool_T)
         dp, da = pose_error(T, np.broadcast_to(T_target, T.shape))
         ok = (dp < position_tolerance * 1.5) & (da < angle_tolerance * 1.5)
