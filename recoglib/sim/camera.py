@@ -389,9 +389,13 @@ class SensorNoise:
             q = np.float32(self.depth_quantisation_m)
             depth_out = np.round(depth_out / q) * q
         if self.pixel_std > 0.0:
-            eps = g.standard_normal(rgb.shape, dtype=np.float32)
-            noisy = rgb.astype(np.float32) + np.float32(self.pixel_std) * eps
-            rgb_out = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+            # rint(rgb + pixel_std * eps) clipped to 0..255, computed in place in the draw's buffer
+            noisy = g.standard_normal(rgb.shape, dtype=np.float32)
+            np.multiply(np.float32(self.pixel_std), noisy, out=noisy)
+            np.add(rgb.astype(np.float32), noisy, out=noisy)
+            np.rint(noisy, out=noisy)
+            np.clip(noisy, 0, 255, out=noisy)
+            rgb_out = noisy.astype(np.uint8)
         return rgb_out, depth_out
 
 

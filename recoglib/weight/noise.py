@@ -132,6 +132,9 @@ class NoisyForceTorqueSensor(ForceTorqueSensor):
         self._gen = recoglib.rng(seed)
         self._tick: int | None = None
         self._held = np.zeros(6)
+        # the spec's per-axis arrays, built once (read_raw runs at every simulation step)
+        self._sigma, self._step = spec.sigma, spec.step
+        self._stepped = self._step > 0
 
     def read_raw(self) -> np.ndarray:
         """The noisy wrench (N, N m; sensor frame, without tare): the true one plus Gaussian noise of
@@ -139,9 +142,8 @@ class NoisyForceTorqueSensor(ForceTorqueSensor):
         tick = int(np.floor(self.clock() * self.spec.rate_hz + 1e-9))
         if tick != self._tick:
             true = super().read_raw()
-            value = true + self._gen.standard_normal(6) * self.spec.sigma
-            step = self.spec.step
-            q = step > 0
+            value = true + self._gen.standard_normal(6) * self._sigma
+            step, q = self._step, self._stepped
             value[q] = np.round(value[q] / step[q]) * step[q]
             self._tick, self._held = tick, value
         return self._held.copy()
