@@ -7,7 +7,10 @@ chapter under nbval, so this is also what bounds the test loop. Every notebook r
   the kernel inherits) with the single-threaded, pinned-kernel environment of ``make test``;
 - from a fresh, empty ``RECOGLIB_CACHE`` (a temporary folder, removed afterwards), so that the
   rendered views, meshes and descriptors a chapter needs are built as on a clean clone;
-- through nbclient with ``record_timing``, whose per-cell timestamps give each cell's wall time.
+- through nbclient with ``record_timing``, whose per-cell timestamps give each cell's wall time,
+  and with hooks around every cell that read the kernel process's CPU time (user + system, with
+  the children it has waited for; psutil), so that a cell's CPU seconds are known even when the
+  machine is shared and its wall time is not to be trusted.
 
 Nothing is written back into the notebooks. The script prints one line per chapter (wall time,
 budget, ratio) and the five slowest cells of the whole book, and, unlike the side-by-side
@@ -25,6 +28,7 @@ from datetime import datetime
 from pathlib import Path
 
 import nbformat
+import psutil
 from nbclient import NotebookClient
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,15 +62,35 @@ def cell_seconds(cell) -> float:
     return (parse(end.replace("Z", "+00:00")) - parse(start.replace("Z", "+00:00"))).total_seconds()
 
 
-def time_notebook(path: Path, timeout: float) -> tuple[float, list[tuple[float, int, str]]]:
-    """Execute one notebook from an empty cache; return its wall time and (seconds, cell, first line) per code cell.
+def kernel_cpu_seconds(client: NotebookClient) -> float:
+    """CPU seconds the client's kernel process has used so far (user + system, and its waited-for children)."""
+    pid = getattr(client.km.provisioner, "pid", None)
+    if pid is None:
+        return float("nan")
+    t = psutil.Process(pid).cpu_times()
+    return t.user + t.system + t.children_user + t.children_system
 
-    Cells are numbered as nbval numbers them (``Cell N``: the N-th code cell, counted from 0).
+
+def time_notebook(path: Path, timeout: float) -> tuple[float, float, list[tuple[float, int, str, float]]]:
+    """Execute one notebook from an empty cache.
+
+    Returns its wall time, its CPU time (the sum over its cells) and ``(wall seconds, cell, first
+    line, CPU seconds)`` per code cell. Cells are numbered as nbval numbers them (``Cell N``: the
+    N-th code cell, counted from 0).
     """
     nb = nbformat.read(path, as_version=4)
     cache = tempfile.mkdtemp(prefix="recoglib-bench-cache-")
     saved = os.environ.get("RECOGLIB_CACHE")
     os.environ["RECOGLIB_CACHE"] = cache
+    started: dict[int, float] = {}
+    cpu: dict[int, float] = {}
+
+    def before(cell, cell_index, **_):
+        started[cell_index] = kernel_cpu_seconds(client)
+
+    def after(cell, cell_index, **_):
+        cpu[cell_index] = kernel_cpu_seconds(client) - started.get(cell_index, float("nan"))
+
     try:
         client = NotebookClient(
             nb,
@@ -74,6 +98,8 @@ def time_notebook(path: Path, timeout: float) -> tuple[float, list[tuple[float, 
             kernel_name="python3",
             record_timing=True,
             resources={"metadata": {"path": str(path.parent)}},
+            on_cell_execute=before,
+            on_cell_executed=after,
         )
         t0 = time.perf_counter()
         client.execute()
@@ -84,9 +110,13 @@ def time_notebook(path: Path, timeout: float) -> tuple[float, list[tuple[float, 
             os.environ.pop("RECOGLIB_CACHE", None)
         else:
             os.environ["RECOGLIB_CACHE"] = saved
+    index = {id(c): k for k, c in enumerate(nb.cells)}
     code = [c for c in nb.cells if c.cell_type == "code"]
-    cells = [(cell_seconds(c), i, (c.source.strip().splitlines() or [""])[0][:60]) for i, c in enumerate(code)]
-    return wall, cells
+    cells = [
+        (cell_seconds(c), i, (c.source.strip().splitlines() or [""])[0][:60], cpu.get(index[id(c)], float("nan")))
+        for i, c in enumerate(code)
+    ]
+    return wall, sum(c[3] for c in cells), cells
 
 
 def main(argv=None) -> int:
@@ -112,20 +142,24 @@ def main(argv=None) -> int:
     os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
 
     print(f"chapters from an empty cache, one kernel at a time on core {core}; budget {BUDGET_S:.0f} s each")
-    every_cell, total = [], 0.0
+    every_cell, total, total_cpu = [], 0.0, 0.0
     for path in paths:
-        wall, cells = time_notebook(path.resolve(), args.timeout)
+        wall, cpu, cells = time_notebook(path.resolve(), args.timeout)
         total += wall
-        every_cell += [(s, path.name, i, line) for s, i, line in cells]
-        print(f"{path.name:32s} {wall:7.1f} s, budget {BUDGET_S:.0f} s, ratio {wall / BUDGET_S:.2f}", flush=True)
-    print(f"{'all chapters':32s} {total:7.1f} s")
-    print("five slowest cells (nbval's Cell N: the N-th code cell from 0):")
-    for s, name, i, line in sorted((c for c in every_cell if c[0] == c[0]), reverse=True)[:5]:
-        print(f"  {s:7.1f} s  {name} Cell {i}: {line}")
+        total_cpu += cpu
+        every_cell += [(s, path.name, i, line, c) for s, i, line, c in cells]
+        print(
+            f"{path.name:32s} {wall:7.1f} s ({cpu:.1f} s CPU), budget {BUDGET_S:.0f} s, ratio {wall / BUDGET_S:.2f}",
+            flush=True,
+        )
+    print(f"{'all chapters':32s} {total:7.1f} s ({total_cpu:.1f} s CPU)")
+    print("five slowest cells (nbval's Cell N: the N-th code cell from 0; wall, then CPU seconds):")
+    for s, name, i, line, c in sorted((c for c in every_cell if c[0] == c[0]), reverse=True)[:5]:
+        print(f"  {s:7.1f} s  {c:7.1f} s CPU  {name} Cell {i}: {line}")
     slow = sorted((c for c in every_cell if c[0] > SLOW_CELL_S), reverse=True)
     print(f"cells over {SLOW_CELL_S:.0f} s: {len(slow)}")
-    for s, name, i, line in slow[5:]:
-        print(f"  {s:7.1f} s  {name} Cell {i}: {line}")
+    for s, name, i, line, c in slow[5:]:
+        print(f"  {s:7.1f} s  {c:7.1f} s CPU  {name} Cell {i}: {line}")
     return 0
 
 
