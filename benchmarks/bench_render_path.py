@@ -10,23 +10,13 @@ bits (checked before timing):
 3. the camera's pixel noise (``SensorNoise.apply``) against the same expression with temporaries.
 """
 
-import time
-
 import numpy as np
+from bench_loc import best_of  # the benchmarks' best-of-three timer (this script's folder)
 
 from recoglib.sim import HOME_DEG, T_FLANGE_CAM, viewpoint_pose
 from recoglib.sim.camera import SensorNoise
 from recoglib.sim.kinematics import PA10, rotation_vectors
 from recoglib.v4.segmentation import grey_level
-
-
-def best_of(fn, repeats=3):
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), out
 
 
 def reference_ik_q(chain, T_target, q0, q_rest, seed, restarts=12, max_iterations=300):
