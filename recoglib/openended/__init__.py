@@ -7,6 +7,8 @@
   views, and the segmentation's failures by reason code.
 - :mod:`recoglib.openended.evaluation` -- Algorithm 1 (leave-one-out), the 96-run sweep and its stored
   results, unseen objects (the counts and scores themselves: :mod:`recoglib.evaluation`).
+- :mod:`recoglib.openended.ablation` -- the same protocol under each depth sensor, and the transfer to
+  objects of other generator families.
 - :mod:`recoglib.openended.teacher` -- the simulated teacher of Algorithm 2 and the Table 3 measures.
 - :mod:`recoglib.openended.scenario` -- the interactive session of section 6.2 replayed in the rig.
 - :mod:`recoglib.openended.plots` -- the chapters' figures (success curves, session frames, distances).
@@ -17,6 +19,7 @@
 Chapters import everything from this namespace (``from recoglib.openended import ...``).
 """
 
+from recoglib.openended.ablation import SENSORS, TRANSFER_WORLDS, sensor_ablation, transfer_scores
 from recoglib.openended.distances import (
     UNKNOWN,
     classify,
@@ -89,6 +92,7 @@ from recoglib.openended.teacher import (
 from recoglib.openended.views import (
     CATALOGUE,
     CATEGORIES,
+    DEPTH_STD_M,
     MIN_VISIBLE_PIXELS,
     SEGMENTATION_FAILURES,
     ObjectView,
@@ -96,21 +100,36 @@ from recoglib.openended.views import (
     ScenePlan,
     SceneSnapshot,
     ViewSet,
+    depth_error_at_1m,
     harder_views,
     load_openended_catalogue,
     placement_failure,
+    prism_floor,
     render_views,
+    restaurant_plans,
     restaurant_views,
     scene_plans,
     scene_snapshots,
+    scene_stereo,
     segmentation_failures,
     segmentation_summary,
     select_dataset,
+    tabletop_params,
 )
 from recoglib.openended.widgets import ct_explorer, ct_figure, plot_ct_decisions
 
 __all__ = [
     "CATALOGUE",
+    "DEPTH_STD_M",
+    "SENSORS",
+    "TRANSFER_WORLDS",
+    "depth_error_at_1m",
+    "prism_floor",
+    "restaurant_plans",
+    "scene_stereo",
+    "sensor_ablation",
+    "tabletop_params",
+    "transfer_scores",
     "CATEGORIES",
     "MIN_VISIBLE_PIXELS",
     "SECOND_MUG",

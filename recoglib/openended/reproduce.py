@@ -50,9 +50,11 @@ NAME = SWEEP_NAME
 SEED = 0
 
 
-def run(seed: int = SEED, n_jobs: int = -1) -> tuple[pd.DataFrame, dict]:
-    """The sweep on the seeded data set; returns (rows, parameters for the manifest)."""
-    viewset = restaurant_views(seed=seed)
+def run(seed: int = SEED, n_jobs: int = -1, depth_sensor=None) -> tuple[pd.DataFrame, dict]:
+    """The sweep on the seeded data set seen with ``depth_sensor`` (None: the exact depth plus a
+    0.3 mm Gaussian; :func:`recoglib.openended.views.render_views`); returns (rows, parameters
+    for the manifest)."""
+    viewset = restaurant_views(seed=seed, depth_sensor=depth_sensor)
     views, labels = select_dataset(viewset, seed=seed)
     results = sweep(views, labels, SWEEP_GRID, cache_key=f"{viewset.key}-{len(views)}", n_jobs=n_jobs)
     params = {

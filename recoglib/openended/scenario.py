@@ -173,10 +173,10 @@ _LOOK = ((0.72, 0.0), 0.0, 62.0, 0.85)  # table point, azimuth, elevation (deg),
 
 
 def _session_rig(seed: int):
-    from recoglib.openended.views import _camera
+    from recoglib.openended.views import scene_stereo
     from recoglib.sim import Rig
 
-    rig = Rig(seed=seed, camera=_camera())
+    rig = Rig(seed=seed, camera=scene_stereo())
     (x, y), az, el, dist = _LOOK
     rig.look_at((x, y, rig.table_top_z), azimuth_deg=az, elevation_deg=el, distance=dist, seed=seed)
     return rig
@@ -196,10 +196,10 @@ def _candidates(image, seed: int, skeleton=None, arm_radius: float = 0.06, min_p
     """Segment one frame: (candidate indices standing on the table, indices of the instructor's
     arm, the segmentation). With the ``skeleton`` (the tracked arm's joints, world m), a candidate
     most of whose points lie within ``arm_radius`` m of it is the instructor's arm."""
-    from recoglib.openended.views import _tabletop_params
+    from recoglib.openended.views import tabletop_params
     from recoglib.tabletop import segment_tabletop
 
-    seg = segment_tabletop(image, _tabletop_params(), seed=seed)
+    seg = segment_tabletop(image, tabletop_params(), seed=seed)
     objects, arm = [], []
     for k, c in enumerate(seg.objects):
         if skeleton is not None and np.median(_distance_to_skeleton(c.points, skeleton)) <= arm_radius:

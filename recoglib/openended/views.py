@@ -13,11 +13,15 @@ hand. Here the same is done in the rig, with the table scenes of :mod:`recoglib.
 2. **Views**. The arm moves the eye-in-hand camera to a seeded viewpoint (azimuth -50..50 deg,
    elevation 45..75 deg, 0.6-0.75 m from the table centre; :func:`recoglib.scenes.capture`, the
    free camera at that viewpoint where the arm cannot reach it) and renders the left image
-   (320 x 240, depth noise 0.3 mm at 1 m).
+   (320 x 240; :func:`scene_stereo`). Its depth is, by default, the renderer's exact depth plus a
+   Gaussian of 0.3 mm at 1 m; ``depth_sensor=`` measures it with a model of a real sensor instead
+   (``StructuredLight()``, the Kinect-class camera of Kasaei et al.'s data) or keeps the exact
+   buffer (``IdealDepth()``, ablations only).
 3. **Segmentation** (:func:`recoglib.scenes.candidates`: :func:`recoglib.tabletop.segment_tabletop`,
    the paper's pipeline: region of interest, voxel grid, RANSAC plane with 20 mm and 200
-   iterations, polygonal prism, Euclidean clusters), with a prism floor of 1.2 mm so that cutlery
-   lying flat is kept.
+   iterations, polygonal prism, Euclidean clusters), with a prism floor of four depth errors at
+   1 m (:func:`prism_floor`: 1.2 mm for the default depth, so that cutlery lying flat is kept;
+   8.2 mm for the structured-light camera, whose table is that much rougher).
 4. **Annotation**. The rig's ground-truth masks replace the hand annotation, by the one matching
    rule of :mod:`recoglib.scenes`: a candidate matched to a catalogue object (the IoU assignment,
    IoU at least :data:`recoglib.scenes.MIN_IOU`) gets that object's category, as an annotator
@@ -68,7 +72,8 @@ from recoglib.scenes import (
 )
 from recoglib.sim import ObjectSpec
 from recoglib.sim.appearance import WORLD_V1, ObjectWorld, world_instance
-from recoglib.sim.camera import VIDERE_STH_MDCS, SensorNoise, StereoCamera
+from recoglib.sim.camera import VIDERE_STH_MDCS, DepthSensor, SensorNoise, StereoCamera
+from recoglib.sim.sensors import StructuredLight
 from recoglib.tabletop import TABLETOP_FAILURES, TabletopParams, voxel_grid
 from recoglib.views import content_digest, object_digest
 
@@ -76,6 +81,8 @@ __all__ = [
     "CATALOGUE",
     "CATEGORIES",
     "CLUTTER",
+    "DEPTH_STD_M",
+    "PRISM_FLOOR_SIGMAS",
     "REGION",
     "ObjectView",
     "ScenePlacement",
@@ -87,8 +94,13 @@ __all__ = [
     "SEGMENTATION_FAILURES",
     "load_openended_catalogue",
     "placement_failure",
+    "prism_floor",
+    "depth_error_at_1m",
     "render_views",
+    "restaurant_plans",
     "restaurant_views",
+    "scene_stereo",
+    "tabletop_params",
     "scene_plans",
     "scene_snapshots",
     "segmentation_summary",
@@ -242,9 +254,12 @@ class ScenePlan:
             self.index,
         )
 
-    def camera(self) -> SceneCamera:
-        """The plan's :class:`recoglib.scenes.SceneCamera`: the data set's camera toward the table centre."""
-        return SceneCamera(_TARGET, self.azimuth_deg, self.elevation_deg, self.distance, stereo=_camera())
+    def camera(self, depth_sensor: DepthSensor | None = None) -> SceneCamera:
+        """The plan's :class:`recoglib.scenes.SceneCamera`: the data set's camera toward the table
+        centre, measuring depth with ``depth_sensor`` (:func:`scene_stereo`)."""
+        return SceneCamera(
+            _TARGET, self.azimuth_deg, self.elevation_deg, self.distance, stereo=scene_stereo(depth_sensor)
+        )
 
 
 @dataclass(frozen=True)
@@ -371,40 +386,89 @@ def _draw_plans(catalogue, names, n_scenes, n_four, unknown_names, n_unknown, se
     return plans
 
 
-def _camera() -> StereoCamera:
+DEPTH_STD_M = 0.0003
+"""Depth error (m, at 1 m) of the data set's default depth: the renderer's exact depth plus a
+Gaussian of this deviation (:class:`recoglib.sim.camera.SensorNoise`), used when no
+``depth_sensor`` is given."""
+PRISM_FLOOR_SIGMAS = 4.0
+"""The prism's floor in depth errors: ``min_height`` of the segmentation is this many times the
+sensor's depth error at 1 m (:func:`prism_floor`), so that the table's own noise stays below it."""
+
+
+def scene_stereo(depth_sensor: DepthSensor | None = None) -> StereoCamera:
+    """The data set's camera (the Videre head's left camera at half resolution, 320 x 240, black
+    background) measuring depth with ``depth_sensor``: None, the default, is the renderer's exact
+    depth plus a Gaussian of :data:`DEPTH_STD_M`; a :mod:`recoglib.sim.sensors` model
+    (``IdealDepth()``: the exact depth buffer, for ablations; ``StructuredLight()``: the
+    Kinect-class camera of Kasaei et al.'s data) replaces that Gaussian by its own error model."""
+    if depth_sensor is not None and not isinstance(depth_sensor, DepthSensor):
+        raise ValueError(
+            "depth_sensor must be None or a recoglib.sim.sensors depth sensor (IdealDepth, StructuredLight, "
+            f"StereoMatching), got {type(depth_sensor).__name__}"
+        )
     return StereoCamera(
         intrinsics=VIDERE_STH_MDCS.scaled(0.5),
-        noise=SensorNoise(depth_std_m=0.0003),
+        noise=SensorNoise(depth_std_m=DEPTH_STD_M if depth_sensor is None else 0.0),
         background_rgb=(0, 0, 0),
+        depth_sensor=depth_sensor,
     )
 
 
-def _tabletop_params() -> TabletopParams:
-    return TabletopParams(min_height=0.0012, cluster_tolerance=0.02)
+def depth_error_at_1m(depth_sensor: DepthSensor | None = None) -> float:
+    """The depth error (m) of ``depth_sensor`` on a surface facing it 1 m away: :data:`DEPTH_STD_M`
+    for the default (None) and for the exact depth (``IdealDepth``, so that its pipeline is the
+    default's), the axial deviation of Nguyen et al.'s model for ``StructuredLight``
+    (``axial_std(1.0)``, 1.9 mm), combined with the quantisation's uniform error of one disparity
+    step (:math:`\\Delta z / \\sqrt{12}`, :math:`\\Delta z = z^2 \\Delta d / (f b)`). Another model
+    raises ValueError."""
+    if depth_sensor is None or depth_sensor.ideal:
+        return DEPTH_STD_M
+    if isinstance(depth_sensor, StructuredLight):
+        step = depth_sensor.disparity_step_px / (depth_sensor.focal_px * depth_sensor.baseline_m)
+        return float(np.hypot(depth_sensor.axial_std(1.0), step / np.sqrt(12.0)))
+    raise ValueError(
+        f"depth_sensor: the open-ended data set knows no depth error for {type(depth_sensor).__name__}; "
+        "use None, IdealDepth() or StructuredLight()"
+    )
 
 
-def _key(plans: list[ScenePlan], catalogue: dict) -> str:
+def prism_floor(depth_sensor: DepthSensor | None = None) -> float:
+    """The segmentation's prism floor (m): :data:`PRISM_FLOOR_SIGMAS` times
+    :func:`depth_error_at_1m` (1.2 mm for the default depth, 8.2 mm for ``StructuredLight()``)."""
+    return PRISM_FLOOR_SIGMAS * depth_error_at_1m(depth_sensor)
+
+
+def tabletop_params(depth_sensor: DepthSensor | None = None) -> TabletopParams:
+    """The data set's segmentation parameters (module docstring) for ``depth_sensor``: the prism
+    floor of :func:`prism_floor`, a 20 mm cluster tolerance."""
+    return TabletopParams(min_height=round(prism_floor(depth_sensor), 6), cluster_tolerance=0.02)
+
+
+def _key(plans: list[ScenePlan], catalogue: dict, depth_sensor: DepthSensor | None = None) -> str:
     """The view set's content key: every scene's :func:`recoglib.scenes.scene_key` (objects by their
-    spec, mesh and texture bytes), the segmentation parameters and this module's version."""
-    looks = [scene_key(p.table_scene(catalogue), p.camera(), p.index) for p in plans]
-    return content_digest(_VERSION, looks, _tabletop_params(), DOWNSAMPLE)[:16]
+    spec, mesh and texture bytes; the camera with its depth sensor), the segmentation parameters
+    and this module's version."""
+    looks = [scene_key(p.table_scene(catalogue), p.camera(depth_sensor), p.index) for p in plans]
+    return content_digest(_VERSION, looks, tabletop_params(depth_sensor), DOWNSAMPLE)[:16]
 
 
-def _capture(plan: ScenePlan, catalogue: dict, seed: int):
+def _capture(plan: ScenePlan, catalogue: dict, seed: int, depth_sensor: DepthSensor | None = None):
     """Look at the plan's scene (:func:`recoglib.scenes.capture`, cached), segment and match;
     returns (the look, its :class:`~recoglib.scenes.SceneCandidates`, the score rows)."""
-    look = capture(plan.table_scene(catalogue), plan.camera(), seed + plan.index)
-    found = candidates(look, params=_tabletop_params(), seed=seed + plan.index)
+    look = capture(plan.table_scene(catalogue), plan.camera(depth_sensor), seed + plan.index)
+    found = candidates(look, params=tabletop_params(depth_sensor), seed=seed + plan.index)
     rows = [
         {**{k: v for k, v in r.items() if k != "object"}, "no_table": found.failure is not None} for r in found.objects
     ]
     return look, found, rows
 
 
-def _render(plans: list[ScenePlan], catalogue: dict, seed: int) -> tuple[list[ObjectView], list[dict]]:
+def _render(
+    plans: list[ScenePlan], catalogue: dict, seed: int, depth_sensor: DepthSensor | None = None
+) -> tuple[list[ObjectView], list[dict]]:
     views, scores = [], []
     for plan in progress(plans, desc="scenes", unit="scene"):
-        look, found, rows = _capture(plan, catalogue, seed)
+        look, found, rows = _capture(plan, catalogue, seed, depth_sensor)
         eye = look.image.T_world_cam[:3, 3].copy()
         for o, row in zip(plan.objects, rows, strict=True):
             scores.append(
@@ -448,9 +512,12 @@ class SceneSnapshot:
     rows: tuple[dict, ...]
 
 
-def scene_snapshots(plans: list[ScenePlan], indices, seed: int = 0) -> dict[int, SceneSnapshot]:
+def scene_snapshots(
+    plans: list[ScenePlan], indices, seed: int = 0, depth_sensor: DepthSensor | None = None
+) -> dict[int, SceneSnapshot]:
     """The scenes ``indices`` of ``plans`` as the robot saw them when the data set was made (each
-    scene is a look of its own, :func:`recoglib.scenes.capture`, so the same look is read again)."""
+    scene is a look of its own, :func:`recoglib.scenes.capture`, so the same look is read again;
+    ``depth_sensor`` as for :func:`render_views`)."""
     wanted = sorted({int(i) for i in indices})
     if not wanted or wanted[0] < 0 or wanted[-1] >= len(plans):
         raise ValueError(f"indices must be scene numbers in [0, {len(plans)}), got {list(indices)}")
@@ -458,7 +525,7 @@ def scene_snapshots(plans: list[ScenePlan], indices, seed: int = 0) -> dict[int,
     out = {}
     for i in wanted:
         plan = plans[i]
-        look, found, rows = _capture(plan, catalogue, seed)
+        look, found, rows = _capture(plan, catalogue, seed, depth_sensor)
         image = look.image
         truth = np.full(image.shape, -1)
         for k, body in enumerate(look.bodies):
@@ -507,7 +574,13 @@ def _not_given(user: dict) -> str:
     return f" nor among the {len(user)} objects given" if user else " (pass your own as objects=...)"
 
 
-def render_views(plans: list[ScenePlan], seed: int = 0, objects=None, world: ObjectWorld | str = WORLD_V1) -> ViewSet:
+def render_views(
+    plans: list[ScenePlan],
+    seed: int = 0,
+    objects=None,
+    world: ObjectWorld | str = WORLD_V1,
+    depth_sensor: DepthSensor | None = None,
+) -> ViewSet:
     """The segmented, annotated object views of ``plans``, from the cache or rendered (module docstring).
 
     ``objects`` adds a user's own objects to the chapter's catalogue: a catalogue path
@@ -515,17 +588,20 @@ def render_views(plans: list[ScenePlan], seed: int = 0, objects=None, world: Obj
     ObjectSpecs. Each is labelled with its ``category`` (taught and recognised) or, without one,
     is an unknown. A plan naming an object that is in neither raises ValueError naming the scene
     and the object; a user's object named like a catalogue object raises too. ``world``: the object
-    world of the catalogue (:func:`load_openended_catalogue`).
+    world of the catalogue (:func:`load_openended_catalogue`). ``depth_sensor``: how the camera
+    measures depth (:func:`scene_stereo`; None, the default, the exact depth plus a 0.3 mm
+    Gaussian), and with it the prism floor of the segmentation (:func:`tabletop_params`).
     """
+    scene_stereo(depth_sensor)  # checks it
     catalogue, user = _catalogue_with(objects, world)
     for p in plans:
         for o in p.objects:
             if o.name not in catalogue:
                 raise ValueError(f"scene {p.index}: object {o.name!r} is not in {CATALOGUE.name}{_not_given(user)}")
-    key = f"{_key(plans, catalogue)}-{int(seed)}"  # by content: a user's edited mesh file counts too
+    key = f"{_key(plans, catalogue, depth_sensor)}-{int(seed)}"  # by content: a user's edited mesh file counts too
 
     def build(tmp) -> None:
-        views, scores = _render(plans, catalogue, seed)
+        views, scores = _render(plans, catalogue, seed, depth_sensor)
         offsets = np.concatenate([[0], np.cumsum([len(v.points) for v in views])])
         meta = {
             "views": [
@@ -557,28 +633,36 @@ def render_views(plans: list[ScenePlan], seed: int = 0, objects=None, world: Obj
     return cached(cache_dir("openended", "views") / f"{key}.npz", {"views": key}, build, sources, load=load)
 
 
-def restaurant_views(seed: int = 0, n_scenes: int = 100, world: ObjectWorld | str = WORLD_V1) -> ViewSet:
-    """The paper-like data set: the ``main`` objects (one per category) in 100 scenes with 30 unknowns
-    (``world``: the object world, v1 by default)."""
+def restaurant_plans(seed: int = 0, n_scenes: int = 100, world: ObjectWorld | str = WORLD_V1) -> list[ScenePlan]:
+    """The paper-like data set's scene plans: the ``main`` objects (one per category) in ``n_scenes``
+    scenes, 41 % of them of four objects, 30 % with an unknown (``world``: the object world)."""
     cat = load_openended_catalogue(world)
     main = [n for n, e in cat.items() if e["role"] == "main"]
     unknown = [n for n, e in cat.items() if e["role"] == "unknown"]
     n_four = round(41 * n_scenes / 100)
     n_unknown = round(30 * n_scenes / 100)
-    return render_views(
-        scene_plans(main, n_scenes, n_four, unknown, n_unknown, seed=seed, world=world), seed=seed, world=world
-    )
+    return scene_plans(main, n_scenes, n_four, unknown, n_unknown, seed=seed, world=world)
 
 
-def harder_views(seed: int = 0, n_scenes: int = 60, world: ObjectWorld | str = WORLD_V1) -> ViewSet:
+def restaurant_views(
+    seed: int = 0, n_scenes: int = 100, world: ObjectWorld | str = WORLD_V1, depth_sensor: DepthSensor | None = None
+) -> ViewSet:
+    """The paper-like data set: the views of :func:`restaurant_plans` (100 scenes with 30 unknowns;
+    ``world``: the object world, v1 by default; ``depth_sensor`` as for :func:`render_views`)."""
+    plans = restaurant_plans(seed, n_scenes, world)
+    return render_views(plans, seed=seed, world=world, depth_sensor=depth_sensor)
+
+
+def harder_views(
+    seed: int = 0, n_scenes: int = 60, world: ObjectWorld | str = WORLD_V1, depth_sensor: DepthSensor | None = None
+) -> ViewSet:
     """The harder variant: scenes of the ``train`` and ``test`` objects (instances 1-4 of each
     category, four per scene, no unknowns); with :func:`restaurant_views` for instance 0
-    (``world``: the object world, v1 by default)."""
+    (``world``: the object world, v1 by default; ``depth_sensor`` as for :func:`render_views`)."""
     cat = load_openended_catalogue(world)
     names = [n for n, e in cat.items() if e["role"] in ("train", "test")]
-    return render_views(
-        scene_plans(names, n_scenes, n_scenes, n_unknown=0, seed=seed + 1000, world=world), seed=seed, world=world
-    )
+    plans = scene_plans(names, n_scenes, n_scenes, n_unknown=0, seed=seed + 1000, world=world)
+    return render_views(plans, seed=seed, world=world, depth_sensor=depth_sensor)
 
 
 def segmentation_summary(viewset: ViewSet) -> pd.DataFrame:

@@ -1,0 +1,170 @@
+"""What the world does to chapter 6's results: the depth sensor, and objects of another generator family.
+
+**Sensor ablation** (:func:`sensor_ablation`). The same protocol -- the data set's scenes
+(:func:`recoglib.openended.views.restaurant_plans`), segmentation, the evaluation database of
+section 6.1 (:func:`~recoglib.openended.views.select_dataset`), Algorithm 1 in the paper's default
+setting (VS 0.06 m, IW 8, SL 0.1 m) -- run once per depth sensor of :data:`SENSORS`: the exact
+depth buffer (``IdealDepth``, for ablations only), the exact depth plus a 0.3 mm Gaussian (the
+chapter's data set so far) and the Kinect-class structured-light camera of Kasaei et al.'s data
+(``StructuredLight``). Each sensor's segmentation takes the prism floor its own depth error needs
+(:func:`~recoglib.openended.views.tabletop_params`). Besides Algorithm 1's scores it reports the
+unknown rule of eq. 7 on its own: the share of the database's unknown views answered unknown, and
+of its known views wrongly answered unknown.
+
+**Transfer** (:func:`transfer_scores`). A memory taught on the chapter's generated objects (the
+data set's object per category, and optionally the harder variant's training objects) is tested
+on never-seen objects of the same categories from three object worlds
+(:class:`recoglib.sim.ObjectWorld`): v1's own test objects (the generators that made the memory),
+v2 (wider shapes, category-typical appearance) and the held-out family ``heldout`` (new
+proportions and decorations nobody tuned to). The drop from v1 to the others is how much of the
+recogniser's skill is its generator's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from recoglib.evaluation import UNKNOWN, threshold_rule, threshold_sweep
+from recoglib.openended.distances import view_distance_matrix
+from recoglib.openended.evaluation import describe_views, holdout_scores, leave_one_out_nearest
+from recoglib.openended.spin_image import SpinImageParams
+from recoglib.openended.views import (
+    harder_views,
+    load_openended_catalogue,
+    render_views,
+    restaurant_plans,
+    restaurant_views,
+    segmentation_summary,
+    select_dataset,
+    tabletop_params,
+)
+from recoglib.sim.appearance import ObjectWorld
+from recoglib.sim.sensors import IdealDepth, StructuredLight
+from recoglib.validation import count
+
+__all__ = ["SENSORS", "TRANSFER_WORLDS", "sensor_ablation", "transfer_scores"]
+
+SENSORS = {
+    "exact depth (IdealDepth)": IdealDepth(),
+    "exact + 0.3 mm Gaussian": None,
+    "structured light (Kinect-class)": StructuredLight(),
+}
+"""The depth sensors of :func:`sensor_ablation`: name -> ``depth_sensor`` of
+:func:`recoglib.openended.views.render_views` (None: the exact depth plus a 0.3 mm Gaussian)."""
+
+TRANSFER_WORLDS = ("v1", "v2", "heldout")
+"""The object worlds :func:`transfer_scores` tests on (v1: the memory's own generators)."""
+
+
+def sensor_ablation(
+    sensors: Mapping | None = None,
+    n_scenes: int = 30,
+    seed: int = 0,
+    params: SpinImageParams | None = None,
+    thresholds: Sequence[float] = (1.0,),
+) -> pd.DataFrame:
+    """Algorithm 1 in one descriptor setting under each depth sensor, on the first ``n_scenes`` scenes
+    of the data set (module docstring).
+
+    ``sensors``: name -> ``depth_sensor`` (default :data:`SENSORS`); ``params``: the spin-image
+    setting (default the paper's, VS 0.06 m, IW 8, SL 0.1 m); the database takes
+    ``round(0.3 n_scenes)`` unknown views (30 of 100 scenes, as the paper's), or all there are.
+
+    Returns one row per sensor and threshold: ``sensor``, ``prism floor (mm)``, ``placements``,
+    ``failures`` (catalogue placements without a usable view), ``object views``, ``unknown views``
+    (in the database), ``CT``, Algorithm 1's ``TP``, ``FP``, ``FN``, ``precision``, ``recall``,
+    ``F1``, ``unknown answers``, and the unknown rule's ``unknown rejected %`` (unknown views
+    answered unknown) and ``known rejected %`` (known views answered unknown).
+    """
+    sensors = dict(SENSORS if sensors is None else sensors)
+    if not sensors:
+        raise ValueError("sensors must name at least one depth sensor")
+    n = count("n_scenes", n_scenes, minimum=4, maximum=100)
+    params = SpinImageParams() if params is None else params
+    plans = restaurant_plans(seed)[:n]
+    rows = []
+    for name, sensor in sensors.items():
+        viewset = render_views(plans, seed=seed, depth_sensor=sensor)
+        n_unknown = min(round(0.3 * n), int((viewset.labels == UNKNOWN).sum()))
+        views, labels = select_dataset(viewset, n_unknown=n_unknown, seed=seed)
+        D = view_distance_matrix(describe_views(views, params, cache_key=f"{viewset.key}-{len(views)}"))
+        nearest, nd = leave_one_out_nearest(D, labels)
+        seg = segmentation_summary(viewset)
+        known = labels != UNKNOWN
+        base = {
+            "sensor": name,
+            "prism floor (mm)": 1000 * tabletop_params(sensor).min_height,
+            "placements": int(seg.placements[seg.category != "(household)"].sum()),
+            "failures": int(len(viewset.failures)),
+            "object views": int(known.sum()),
+            "unknown views": int((~known).sum()),
+        }
+        for ct, r in zip(thresholds, threshold_sweep(labels, nearest, nd, thresholds).to_dict("records"), strict=True):
+            rejected = threshold_rule(nearest, nd, ct) == UNKNOWN
+            rows.append(
+                {
+                    **base,
+                    **r,
+                    "CT": float(ct),
+                    "unknown rejected %": 100 * float(rejected[~known].mean()) if (~known).any() else float("nan"),
+                    "known rejected %": 100 * float(rejected[known].mean()),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def transfer_scores(
+    worlds: Sequence[str] = TRANSFER_WORLDS,
+    seed: int = 0,
+    n_scenes: int = 60,
+    params: SpinImageParams | None = None,
+    thresholds: Sequence[float] = (1.0,),
+) -> pd.DataFrame:
+    """Memories taught on the chapter's generated objects, tested on never-seen objects of each
+    world of ``worlds`` (module docstring).
+
+    The memories are those of the chapter: "one object per category" (the categorised views of
+    the data set, :func:`~recoglib.openended.views.restaurant_views`) and "three objects per
+    category" (with the v1 harder variant's ``train`` objects). The test views are each world's
+    harder variant's ``test`` objects (instances 3 and 4 of every category, in ``n_scenes`` scenes
+    of :func:`~recoglib.openended.views.harder_views`), never taught. ``params``: the spin-image
+    setting (default the paper's).
+
+    Returns :func:`recoglib.openended.evaluation.holdout_scores`' rows with a ``test world``
+    column first and ``test objects`` (how many objects the test views show).
+    """
+    params = SpinImageParams() if params is None else params
+    worlds = [ObjectWorld(w).version for w in worlds]
+    if not worlds:
+        raise ValueError("worlds must name at least one object world")
+    viewset = restaurant_views(seed=seed)
+    views, labels = select_dataset(viewset, seed=seed)
+    desc = describe_views(views, params, cache_key=f"{viewset.key}-{len(views)}")
+    known = np.nonzero(labels != UNKNOWN)[0]
+    role = {n: e["role"] for n, e in load_openended_catalogue().items()}
+
+    def harder(world):
+        hv = harder_views(seed=seed, n_scenes=n_scenes, world=world)
+        return hv, describe_views(hv.views, params, cache_key=hv.key), hv.labels
+
+    v1, v1_desc, v1_labels = harder("v1")
+    train = [i for i, v in enumerate(v1.views) if v.object and role[v.object] == "train"]
+    memories = {
+        "one object per category": ([desc[i] for i in known], labels[known]),
+        "three objects per category": (
+            [desc[i] for i in known] + [v1_desc[i] for i in train],
+            np.concatenate([labels[known], v1_labels[train]]),
+        ),
+    }
+    tables = []
+    for world in worlds:
+        hv, h_desc, h_labels = (v1, v1_desc, v1_labels) if world == "v1" else harder(world)
+        test = [i for i, v in enumerate(hv.views) if v.object and role[v.object] == "test"]
+        table = holdout_scores(memories, [h_desc[i] for i in test], h_labels[test], thresholds)
+        table.insert(0, "test world", world)
+        table["test objects"] = len({hv.views[i].object for i in test})
+        tables.append(table)
+    return pd.DataFrame(pd.concat(tables, ignore_index=True))

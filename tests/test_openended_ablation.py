@@ -1,0 +1,66 @@
+"""The open-ended data set's depth sensors and the ablation / transfer tables of chapter 6."""
+
+import numpy as np
+import pytest
+
+from recoglib.openended import (
+    DEPTH_STD_M,
+    ScenePlan,
+    depth_error_at_1m,
+    prism_floor,
+    scene_stereo,
+    sensor_ablation,
+    tabletop_params,
+    transfer_scores,
+)
+from recoglib.sim.sensors import IdealDepth, StereoMatching, StructuredLight
+
+
+def test_the_default_camera_is_the_exact_depth_plus_a_gaussian():
+    cam = scene_stereo()
+    assert cam.depth_sensor is None and cam.noise.depth_std_m == DEPTH_STD_M == 0.0003
+    sl = scene_stereo(StructuredLight())
+    assert isinstance(sl.depth_sensor, StructuredLight) and sl.noise.depth_std_m == 0.0
+    # the default's camera, and so every stored view set's key, is unchanged by the option
+    plan = ScenePlan(0, (), 10.0, 60.0, 0.7)
+    assert plan.camera() == plan.camera(None) != plan.camera(StructuredLight())
+
+
+def test_the_prism_floor_is_four_depth_errors_at_one_metre():
+    assert tabletop_params().min_height == pytest.approx(0.0012)
+    assert tabletop_params(IdealDepth()).min_height == pytest.approx(0.0012)
+    sl = StructuredLight()
+    step = sl.disparity_step_px / (sl.focal_px * sl.baseline_m)  # quantisation step at 1 m
+    expected = np.hypot(sl.axial_std(1.0), step / np.sqrt(12))
+    assert depth_error_at_1m(sl) == pytest.approx(expected)
+    assert prism_floor(sl) == pytest.approx(4 * expected) and 0.007 < prism_floor(sl) < 0.009
+    # a noisier structured-light camera needs a higher floor
+    assert prism_floor(StructuredLight(axial_a0_m=0.003)) > prism_floor(sl)
+
+
+def test_bad_sensors_are_refused():
+    with pytest.raises(ValueError, match="depth_sensor must be None or"):
+        scene_stereo("kinect")
+    with pytest.raises(ValueError, match="no depth error for StereoMatching"):
+        depth_error_at_1m(StereoMatching())
+    with pytest.raises(ValueError, match="n_scenes"):
+        sensor_ablation(n_scenes=2)
+    with pytest.raises(ValueError, match="at least one depth sensor"):
+        sensor_ablation({})
+    with pytest.raises(ValueError, match="world"):
+        transfer_scores(worlds=("v9",))
+
+
+def test_sensor_ablation_scores_each_sensor_on_the_same_scenes():
+    table = sensor_ablation({"ideal": IdealDepth(), "kinect": StructuredLight()}, n_scenes=4, thresholds=(0.5, 1.0))
+    assert list(table.sensor) == ["ideal", "ideal", "kinect", "kinect"] and list(table.CT) == [0.5, 1.0] * 2
+    ideal, kinect = table[table.CT == 1.0].set_index("sensor").loc[["ideal", "kinect"]].to_dict("records")
+    assert ideal["placements"] == kinect["placements"] > 0  # the same scenes
+    assert kinect["prism floor (mm)"] > ideal["prism floor (mm)"]
+    for r in table.to_dict("records"):
+        assert r["TP"] + r["FN"] == r["object views"]  # each known view: right (TP) or wrong or unknown (FN)
+        assert 0 <= r["known rejected %"] <= 100 and 0 <= r["F1"] <= 1
+        # a known view answered unknown is a false negative
+        assert r["known rejected %"] * r["object views"] / 100 <= r["FN"] + 1e-9
+    lo, hi = table[table.sensor == "ideal"].to_dict("records")
+    assert lo["known rejected %"] >= hi["known rejected %"]  # a lower CT rejects more
