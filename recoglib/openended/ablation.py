@@ -134,7 +134,7 @@ def transfer_scores(
     setting (default the paper's).
 
     Returns :func:`recoglib.openended.evaluation.holdout_scores`' rows with a ``test world``
-    column first and ``test objects`` (how many objects the test views show).
+    column first, ``test objects`` (how many objects the test views show) and ``test views``.
     """
     params = SpinImageParams() if params is None else params
     worlds = [ObjectWorld(w).version for w in worlds]
@@ -166,5 +166,6 @@ def transfer_scores(
         table = holdout_scores(memories, [h_desc[i] for i in test], h_labels[test], thresholds)
         table.insert(0, "test world", world)
         table["test objects"] = len({hv.views[i].object for i in test})
+        table["test views"] = len(test)
         tables.append(table)
     return pd.DataFrame(pd.concat(tables, ignore_index=True))
