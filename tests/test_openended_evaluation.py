@@ -53,11 +53,12 @@ def test_holdout_scores_are_the_scores_of_the_holdout_predictions():
     t = holdout_scores(memories, views, labels, (0.5, 1.0))
     assert list(t.columns) == ["memory", "views in memory", "CT", "precision", "recall", "F1", "unknown answers"]
     assert t["memory"].tolist() == ["half", "half", "all", "all"] and t["views in memory"].iloc[0] == len(train)
-    want = reject_scores(labels, holdout_predictions(train, train_labels, views, 1.0))
-    row = t.iloc[1]
-    assert (row.precision, row.recall, row.F1, row["unknown answers"]) == tuple(
-        want[k] for k in ("precision", "recall", "F1", "unknown answers")
-    )
+    for row in t.itertuples(index=False):  # each memory taught once, asked at every CT: the same answers
+        mem_views, mem_labels = memories[row.memory]
+        want = reject_scores(labels, holdout_predictions(mem_views, mem_labels, views, row.CT))
+        assert (row.precision, row.recall, row.F1, row[-1]) == tuple(
+            want[k] for k in ("precision", "recall", "F1", "unknown answers")
+        )
 
 
 def test_table_1_averages_f1_per_parameter_value():

@@ -161,7 +161,8 @@ def holdout_predictions(train, train_labels, test, threshold: float) -> np.ndarr
 
 def holdout_scores(memories, test, test_labels, thresholds: Sequence[float]) -> pd.DataFrame:
     """Precision, recall, F1 and the unknown answers (Algorithm 1's counts) of the ``test`` views
-    for each memory and CT (:func:`holdout_predictions`).
+    for each memory and CT (the answers of :func:`holdout_predictions`; each memory is taught
+    once and asked at every CT).
 
     Parameters
     ----------
@@ -180,8 +181,14 @@ def holdout_scores(memories, test, test_labels, thresholds: Sequence[float]) -> 
     """
     rows = []
     for name, (views, labels) in memories.items():
+        # one memory per name, asked once per CT: the same answers as holdout_predictions, which
+        # would teach the memory anew for each CT (teaching, not asking, is the cost)
+        rec = OpenEndedRecogniser()
+        rec.fit(list(views), np.asarray(labels, dtype=object))
         for ct in thresholds:
-            scores = reject_scores(test_labels, holdout_predictions(views, labels, test, ct))
+            rec.set_params(classification_threshold=ct)
+            answers = np.asarray(rec.predict(list(test)), dtype=object)
+            scores = reject_scores(test_labels, answers)
             rows.append(
                 {
                     "memory": name,
