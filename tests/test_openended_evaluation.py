@@ -117,3 +117,19 @@ def test_the_default_is_chosen_by_the_per_parameter_averages():
     runs.loc[(runs.VS == 0.02) & (runs.CT == 1.0), "F1"] = 0.85  # now CT 1.0 averages higher
     chosen = default_by_averages(runs)
     assert (chosen.VS, chosen.CT, chosen.F1) == (0.02, 1.0, 0.85)
+
+
+def test_a_taught_memory_scores_as_its_views_do():
+    from recoglib.openended.evaluation import teach_memory
+
+    views, labels = _database(0)
+    known = labels != UNKNOWN
+    memory = ([v for v, k in zip(views, known) if k][::2], labels[known][::2])
+    taught = teach_memory(memory)
+    assert teach_memory(taught) is taught and taught.n_views() == len(memory[0])
+    cts = (0.5, 1.0)
+    pd.testing.assert_frame_equal(
+        holdout_scores({"m": taught}, views, labels, cts), holdout_scores({"m": memory}, views, labels, cts)
+    )
+    with pytest.raises(ValueError, match=r"a memory must be \(views, labels\) or an OpenEndedRecogniser"):
+        teach_memory(3)

@@ -29,7 +29,7 @@ import pandas as pd
 
 from recoglib.evaluation import UNKNOWN, threshold_rule, threshold_sweep
 from recoglib.openended.distances import view_distance_matrix
-from recoglib.openended.evaluation import describe_views, holdout_scores, leave_one_out_nearest
+from recoglib.openended.evaluation import describe_views, holdout_scores, leave_one_out_nearest, teach_memory
 from recoglib.openended.spin_image import SpinImageParams
 from recoglib.openended.views import (
     harder_views,
@@ -152,11 +152,13 @@ def transfer_scores(
 
     v1, v1_desc, v1_labels = harder("v1")
     train = [i for i, v in enumerate(v1.views) if v.object and role[v.object] == "train"]
-    memories = {
-        "one object per category": ([desc[i] for i in known], labels[known]),
-        "three objects per category": (
-            [desc[i] for i in known] + [v1_desc[i] for i in train],
-            np.concatenate([labels[known], v1_labels[train]]),
+    memories = {  # taught once, asked on every world
+        "one object per category": teach_memory(([desc[i] for i in known], labels[known])),
+        "three objects per category": teach_memory(
+            (
+                [desc[i] for i in known] + [v1_desc[i] for i in train],
+                np.concatenate([labels[known], v1_labels[train]]),
+            )
         ),
     }
     tables = []

@@ -58,6 +58,7 @@ __all__ = [
     "load_sweep",
     "sweep",
     "table_1",
+    "teach_memory",
 ]
 
 SWEEP_GRID = {
@@ -159,6 +160,22 @@ def holdout_predictions(train, train_labels, test, threshold: float) -> np.ndarr
     return np.asarray(rec.predict(list(test)), dtype=object)
 
 
+def teach_memory(memory) -> OpenEndedRecogniser:
+    """A recogniser taught ``memory``: ``(views, labels)`` (every view categorised), or an
+    :class:`~recoglib.openended.recogniser.OpenEndedRecogniser`, returned as it is."""
+    if isinstance(memory, OpenEndedRecogniser):
+        return memory
+    try:
+        views, labels = memory
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"a memory must be (views, labels) or an OpenEndedRecogniser, got {type(memory).__name__}"
+        ) from None
+    rec = OpenEndedRecogniser()
+    rec.fit(list(views), np.asarray(labels, dtype=object))
+    return rec
+
+
 def holdout_scores(memories, test, test_labels, thresholds: Sequence[float]) -> pd.DataFrame:
     """Precision, recall, F1 and the unknown answers (Algorithm 1's counts) of the ``test`` views
     for each memory and CT (the answers of :func:`holdout_predictions`; each memory is taught
@@ -167,7 +184,9 @@ def holdout_scores(memories, test, test_labels, thresholds: Sequence[float]) -> 
     Parameters
     ----------
     memories
-        Memory name -> ``(views, labels)``: the categorised views taught, and their categories.
+        Memory name -> ``(views, labels)``, the categorised views to teach and their categories,
+        or an :class:`~recoglib.openended.recogniser.OpenEndedRecogniser` already taught
+        (:func:`teach_memory`; its threshold is set to each CT in turn).
     test, test_labels
         The views to predict and their true categories (:data:`UNKNOWN` for unknown objects).
     thresholds
@@ -180,11 +199,10 @@ def holdout_scores(memories, test, test_labels, thresholds: Sequence[float]) -> 
         ``recall``, ``F1``, ``unknown answers``.
     """
     rows = []
-    for name, (views, labels) in memories.items():
+    for name, memory in memories.items():
         # one memory per name, asked once per CT: the same answers as holdout_predictions, which
         # would teach the memory anew for each CT (teaching, not asking, is the cost)
-        rec = OpenEndedRecogniser()
-        rec.fit(list(views), np.asarray(labels, dtype=object))
+        rec = teach_memory(memory)
         for ct in thresholds:
             rec.set_params(classification_threshold=ct)
             answers = np.asarray(rec.predict(list(test)), dtype=object)
@@ -192,7 +210,7 @@ def holdout_scores(memories, test, test_labels, thresholds: Sequence[float]) -> 
             rows.append(
                 {
                     "memory": name,
-                    "views in memory": len(views),
+                    "views in memory": rec.n_views(),
                     "CT": ct,
                     **{k: scores[k] for k in ("precision", "recall", "F1", "unknown answers")},
                 }

@@ -46,6 +46,7 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -212,12 +213,25 @@ def load_openended_catalogue(world: ObjectWorld | str = WORLD_V1) -> dict[str, d
     ``world`` (:class:`recoglib.sim.ObjectWorld`): v1, the default, is the committed file; in
     another world every entry keeps its name, role, category and instance and its object is
     :func:`recoglib.sim.world_instance` of the world (restaurant categories from the restaurant set,
-    the unknown objects from the household set, seed 0)."""
+    the unknown objects from the household set, seed 0).
+
+    Loading checks every object's mesh, which builds the generated meshes (seconds); the entries
+    are therefore kept in memory per world and per content of the catalogue file (an edited file
+    is read again), and each call returns fresh dicts around the same frozen specs."""
+    world = world if isinstance(world, ObjectWorld) else ObjectWorld(world)
+    loaded = _catalogue_entries(world.version, CATALOGUE.read_bytes())
+    return {name: dict(e) for name, e in loaded.items()}
+
+
+@lru_cache(maxsize=8)
+def _catalogue_entries(version: str, toml_bytes: bytes) -> dict[str, dict]:
+    """:func:`load_openended_catalogue`'s entries in world ``version`` (``toml_bytes``: the file's
+    content, the memo's key); never handed out, only copied."""
+    world = ObjectWorld(version)
     entries = {
         e.name: {"spec": e.spec, "role": e["role"], "instance": e["instance"]}
         for e in load_catalogue(CATALOGUE, CATALOGUE_FIELDS)
     }
-    world = world if isinstance(world, ObjectWorld) else ObjectWorld(world)
     if world.version == "v1":
         return entries
     for name, e in entries.items():
