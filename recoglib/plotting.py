@@ -24,6 +24,11 @@ CLASS_COLORS = {
     "unclassified": "#7f7f7f",
 }
 
+#: Width (inches) of the book's page column at the style's 100 dpi (688 px at 1280 px screen width):
+#: a figure this wide is shown at its natural size, so its 7-point labels render at about 10 px;
+#: wider, the browser shrinks it (tests/test_browser.py fails a figure shown under 60 % of its width).
+COLUMN_WIDTH_IN = 6.8
+
 #: Colours of the two sides of every comparison with a source paper.
 PAPER_COLOR = "#9e9e9e"
 OURS_COLOR = "#c44e52"

@@ -44,6 +44,7 @@ from recoglib.openended.evaluation import (
 from recoglib.openended.plots import (
     plot_session_distances,
     plot_session_frame,
+    plot_session_frames,
     plot_teaching_run,
     spin_support_figure,
 )
@@ -161,6 +162,7 @@ __all__ = [
     "plot_ct_decisions",
     "plot_session_distances",
     "plot_session_frame",
+    "plot_session_frames",
     "plot_teaching_run",
     "placement_failure",
     "pointing_target",

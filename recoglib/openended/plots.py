@@ -8,8 +8,15 @@ import numpy as np
 from recoglib.evaluation import UNKNOWN
 from recoglib.openended.spin_image import SpinImageParams, spin_image_support
 from recoglib.openended.teacher import TeachingRun
+from recoglib.plotting import COLUMN_WIDTH_IN
 
-__all__ = ["plot_session_distances", "plot_session_frame", "plot_teaching_run", "spin_support_figure"]
+__all__ = [
+    "plot_session_distances",
+    "plot_session_frame",
+    "plot_session_frames",
+    "plot_teaching_run",
+    "spin_support_figure",
+]
 
 
 def plot_teaching_run(
@@ -51,11 +58,12 @@ def plot_teaching_run(
     return ax
 
 
-def plot_session_frame(ax: plt.Axes, frame, title: str | None = None) -> plt.Axes:
+def plot_session_frame(ax: plt.Axes, frame, title: str | None = None, fontsize: float = 7) -> plt.Axes:
     """One frame of the replayed session: the camera image (the instructor's arm is a body in it),
     a box per track with its TID and the recogniser's answer, a gold box per candidate taken for
     the instructor's arm, and, when pointing, the tracked skeleton (shoulder, elbow, wrist,
-    fingertip) with the pointing ray from the fingertip (dashed)."""
+    fingertip) with the pointing ray from the fingertip (dashed). ``fontsize`` (points) is the
+    track labels'; the instructor's label is a point smaller, the title a point larger."""
     ax.imshow(frame.rgb)
     for tid, (u0, v0, u1, v1), ans in zip(frame.tids, frame.boxes, frame.answers, strict=True):
         colour = "tab:red" if ans == UNKNOWN else "tab:green"
@@ -65,7 +73,7 @@ def plot_session_frame(ax: plt.Axes, frame, title: str | None = None) -> plt.Axe
             v0 - 3,
             f"TID {tid}: {ans}",
             color="w",
-            fontsize=7,
+            fontsize=fontsize,
             va="bottom",
             bbox={"fc": colour, "ec": "none", "pad": 1},
         )
@@ -76,7 +84,7 @@ def plot_session_frame(ax: plt.Axes, frame, title: str | None = None) -> plt.Axe
             v1 + 3,
             "instructor",
             color="k",
-            fontsize=6,
+            fontsize=fontsize - 1,
             va="top",
             ha="right",
             bbox={"fc": "gold", "ec": "none", "pad": 1},
@@ -88,8 +96,48 @@ def plot_session_frame(ax: plt.Axes, frame, title: str | None = None) -> plt.Axe
     h, w = frame.rgb.shape[:2]
     ax.set(xlim=(0, w), ylim=(h, 0), xticks=[], yticks=[])
     if title:
-        ax.set_title(title, fontsize=8)
+        ax.set_title(title, fontsize=fontsize + 1)
     return ax
+
+
+def plot_session_frames(session, frames, ncols: int = 2, fontsize: float = 8) -> plt.Figure:
+    """Frames of a replayed session (:func:`plot_session_frame`), ``ncols`` to a row, the book's
+    column wide, each titled with its number counted from 1 and the first letters of its note.
+
+    Parameters
+    ----------
+    session : sequence of frames
+        The replayed session (``replay_session``), indexed from 0.
+    frames : sequence of int
+        Which frames to draw, counted from 0.
+    ncols : int
+        Panels per row.
+    fontsize : float
+        Size (points) of the track labels (:func:`plot_session_frame`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    frames = [int(i) for i in frames]
+    if not frames:
+        raise ValueError("frames must name at least one frame")
+    bad = [i for i in frames if not 0 <= i < len(session)]
+    if bad:
+        raise ValueError(f"frames must be between 0 and {len(session) - 1}, got {bad}")
+    if isinstance(ncols, bool) or not isinstance(ncols, int) or ncols < 1:
+        raise ValueError(f"ncols must be a whole number of at least 1, got {ncols!r}")
+    ncols = min(ncols, len(frames))
+    nrows = -(-len(frames) // ncols)
+    h, w = session[frames[0]].rgb.shape[:2]
+    panel = COLUMN_WIDTH_IN / ncols
+    fig, axes = plt.subplots(nrows, ncols, figsize=(COLUMN_WIDTH_IN, nrows * (panel * h / w + 0.3)), squeeze=False)
+    for ax, i in zip(axes.flat, frames):
+        plot_session_frame(ax, session[i], title=f"frame {i + 1} {session[i].note[:3]}", fontsize=fontsize)
+    for ax in axes.flat[len(frames) :]:
+        ax.axis("off")
+    fig.tight_layout()
+    return fig
 
 
 def plot_session_distances(distances, probes, threshold: float, axes=None):

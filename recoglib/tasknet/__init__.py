@@ -24,7 +24,14 @@ from __future__ import annotations
 from recoglib.tasknet.categorise import TaskCategoriserParams, scene_confidences, task_categoriser
 from recoglib.tasknet.database import RESULTS_NAME, grasp_jobs, live_check, load_grasps, run_grasps
 from recoglib.tasknet.discretise import STATES, Discretiser, fit_discretiser
-from recoglib.tasknet.figures import draw_boxes, draw_grasp_map_views, draw_network, draw_scene_maps
+from recoglib.tasknet.figures import (
+    draw_box_fits,
+    draw_boxes,
+    draw_execution_rates,
+    draw_grasp_map_views,
+    draw_network,
+    draw_scene_maps,
+)
 from recoglib.tasknet.grasps import (
     FEATURE_COLUMNS,
     GraspCandidate,
@@ -67,8 +74,10 @@ from recoglib.tasknet.taskgrasp import (
     EXECUTION_NAME,
     TIE_BREAKS,
     TRIAL_KEYS,
+    ExecutionSummary,
     choose_grasp,
     execute_choice,
+    execution_summary,
     execution_trials,
     load_trials,
     scene_trials,
@@ -97,6 +106,7 @@ __all__ = [
     "CATEGORIES",
     "Discretiser",
     "EXECUTION_NAME",
+    "ExecutionSummary",
     "EXPERT_EDGES",
     "FEATURE_COLUMNS",
     "GRASP_QUESTION_EDGES",
@@ -123,13 +133,16 @@ __all__ = [
     "cases",
     "choose_grasp",
     "database_models",
+    "draw_box_fits",
     "draw_boxes",
+    "draw_execution_rates",
     "draw_grasp_map_views",
     "draw_network",
     "draw_scene_maps",
     "ellipsoid_points",
     "execute_choice",
     "execute_grasp",
+    "execution_summary",
     "execution_trials",
     "filter_cloud",
     "fit_discretiser",

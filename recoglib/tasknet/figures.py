@@ -6,9 +6,17 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from recoglib.plotting import COLUMN_WIDTH_IN
 from recoglib.tasknet.transfer import GraspMap
 
-__all__ = ["draw_boxes", "draw_grasp_map_views", "draw_network", "draw_scene_maps"]
+__all__ = [
+    "draw_box_fits",
+    "draw_boxes",
+    "draw_execution_rates",
+    "draw_grasp_map_views",
+    "draw_network",
+    "draw_scene_maps",
+]
 
 _LAYOUT = {
     "task": (0.0, 1.0),
@@ -90,7 +98,7 @@ def draw_scene_maps(
     clouds,
     maps_by_task: dict,
     order_by_task: dict | None = None,
-    figsize=(13, 8.4),
+    figsize=(COLUMN_WIDTH_IN, 11.0),
     colour_label: str = "P(pos, obcl | task)",
 ):
     """The scene image and, for every task, the top view of all objects' grasp maps, each task on
@@ -99,9 +107,12 @@ def draw_scene_maps(
     ``order_by_task`` the objects are numbered in grasp order. The legend stands below the panels.
 
     ``colour_label`` names what the maps' likelihoods are: the default fits maps made with
-    ``grasp_map(..., joint=True)``; pass ``"P(pos | obcl, task)"`` for maps made without it."""
+    ``grasp_map(..., joint=True)``; pass ``"P(pos | obcl, task)"`` for maps made without it.
+    The panels stand two to a row, at the book's column width (``figsize``)."""
     tasks = list(maps_by_task)
-    fig, axes = plt.subplots(2, 3, figsize=figsize, layout="constrained")
+    if not 1 <= len(tasks) <= 5:
+        raise ValueError(f"maps_by_task must hold 1 to 5 tasks, got {len(tasks)}")
+    fig, axes = plt.subplots(3, 2, figsize=figsize, layout="constrained")
     axes = axes.ravel()
     axes[0].imshow(rgb)
     axes[0].set_title("scene (camera view)")
@@ -135,8 +146,10 @@ def draw_scene_maps(
         fig.colorbar(sc, ax=ax, label=colour_label, shrink=0.85)
         if j == 0:
             handles, labels = ax.get_legend_handles_labels()
+    for ax in axes[1 + len(tasks) :]:
+        ax.axis("off")
     title = "blue numbers: grasp order" if order_by_task is not None else None
-    fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=8, markerscale=4, title=title)
+    fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=9, markerscale=4, title=title)
     return fig
 
 
@@ -162,8 +175,76 @@ def draw_boxes(model, ax=None, seed: int = 0):
     ax.set_xlim(mid[0] - half, mid[0] + half)
     ax.set_ylim(mid[1] - half, mid[1] + half)
     ax.set_aspect("equal")
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2, markerscale=8, frameon=False)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, markerscale=8, frameon=False)
     ax.set_title(model.key.replace("_", " "))
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
+    return ax
+
+
+def draw_box_fits(models, ncols: int = 2, seed: int = 0) -> plt.Figure:
+    """The box decompositions of several models (:func:`draw_boxes`), ``ncols`` to a row.
+
+    Parameters
+    ----------
+    models : sequence of GraspModel
+        The models to draw, in order (:func:`recoglib.tasknet.database_models`).
+    ncols : int
+        Panels per row; the figure is the book's column wide (:data:`COLUMN_WIDTH_IN`).
+    seed : int
+        Seed of the surface samples drawn in grey.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    models = list(models)
+    if not models:
+        raise ValueError("models must name at least one model")
+    if isinstance(ncols, bool) or not isinstance(ncols, int) or ncols < 1:
+        raise ValueError(f"ncols must be a whole number of at least 1, got {ncols!r}")
+    ncols = min(ncols, len(models))
+    nrows = -(-len(models) // ncols)
+    width = COLUMN_WIDTH_IN
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(width, nrows * (width / ncols + 0.6)), squeeze=False, layout="constrained"
+    )
+    for ax, model in zip(axes.flat, models):
+        draw_boxes(model, ax, seed=seed)
+    for ax in axes.flat[len(models) :]:
+        ax.axis("off")
+    return fig
+
+
+def draw_execution_rates(rates, ax=None):
+    """Executed task success (%) per task, one bar per choice (``ExecutionSummary.rates``).
+
+    Parameters
+    ----------
+    rates : pandas.DataFrame
+        Shares 0 to 1, one row per task, the columns ``task-blind``, ``task-aware``,
+        ``task-aware, label tie-break`` and ``end to end``
+        (:func:`recoglib.tasknet.execution_summary`).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure the book's column wide if not given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    columns = ["task-blind", "task-aware", "task-aware, label tie-break", "end to end"]
+    missing = [c for c in columns if c not in getattr(rates, "columns", [])]
+    if missing:
+        raise ValueError(f"rates lacks the columns {missing}")
+    if ax is None:
+        _, ax = plt.subplots(figsize=(COLUMN_WIDTH_IN, 4.2), layout="constrained")
+    (100 * rates[columns]).plot.bar(rot=0, ax=ax, color=["0.6", "tab:blue", "tab:orange", "tab:green"])
+    ax.set(ylabel="executed task success (%)", xlabel="task", ylim=(0, 105))
+    labels = [
+        "task-blind grasp",
+        "task-aware (network alone)",
+        "task-aware, label tie-break",
+        "end to end (first by C)",
+    ]
+    ax.legend(labels, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=9, frameon=False)
     return ax

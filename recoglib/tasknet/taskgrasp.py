@@ -24,6 +24,7 @@ spot, turned as the approach needs) and judged by :func:`task_success`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -47,10 +48,12 @@ from recoglib.tasknet.scenes import SceneParams, task_scene
 __all__ = [
     "CHOICES",
     "EXECUTION_NAME",
+    "ExecutionSummary",
     "TIE_BREAKS",
     "TRIAL_KEYS",
     "choose_grasp",
     "execute_choice",
+    "execution_summary",
     "execution_trials",
     "load_trials",
     "scene_trials",
@@ -290,3 +293,88 @@ def load_trials(name: str = EXECUTION_NAME) -> tuple[pd.DataFrame, dict]:
     df = load_results(name)
     df["reason"] = df["reason"].fillna("")
     return df, load_manifest(name)
+
+
+#: The end-to-end variants of :func:`execution_summary`: the choices whose grasp serves the object
+#: an order puts first, and the two orders (the trials' rank columns: eq. C and the support vector).
+END_TO_END_CHOICES = ("task-aware", "task-aware, label tie-break")
+END_TO_END_ORDERS = ("rank", "rank_vector")
+
+
+@dataclass(frozen=True)
+class ExecutionSummary:
+    """What the execution trials (:func:`scene_trials`) say, per task and over all pairs.
+
+    Attributes
+    ----------
+    rates : pandas.DataFrame
+        Share of object-task pairs whose executed grasp passed the task's check (0 to 1): one row
+        per task (in :data:`~recoglib.tasknet.labels.TASKS` order), one column per choice
+        (:data:`CHOICES`), and ``"end to end"``: the task-aware grasp of the object the paper's
+        order (``rank``) puts first, over the requests.
+    overall : pandas.Series
+        Success share of each choice over all pairs.
+    requests : pandas.MultiIndex
+        The requests ("a task, this scene"): the (scene, task) pairs with at least one trial.
+    end_to_end : dict
+        ``(choice, order) -> pandas.Series`` of successes (bool) over ``requests``: whether the
+        object that ``order`` (``"rank"`` or ``"rank_vector"``) puts first was grasped by
+        ``choice`` with success; a request whose first object does not afford the task, and so has
+        no trial, counts as failed.
+    same_grasp : float
+        Share of the pairs in which the task-aware grasp is the task-blind one.
+    """
+
+    rates: pd.DataFrame
+    overall: pd.Series
+    requests: pd.MultiIndex
+    end_to_end: dict
+    same_grasp: float
+
+
+def execution_summary(trials: pd.DataFrame) -> ExecutionSummary:
+    """Summarise execution trials: success per task and choice, end to end, and shared grasps.
+
+    Parameters
+    ----------
+    trials : pandas.DataFrame
+        Rows of :func:`scene_trials` or :func:`load_trials` (columns ``scene``, ``task``,
+        ``object``, ``choice``, ``success``, ``grasp``, ``rank``, ``rank_vector``), every choice of
+        :data:`CHOICES` present.
+
+    Returns
+    -------
+    ExecutionSummary
+        The rates per task, the overall rates, the requests and their end-to-end successes, and
+        the share of pairs whose task-aware grasp is the task-blind one.
+
+    Raises
+    ------
+    ValueError
+        If ``trials`` is not a non-empty DataFrame with those columns and choices.
+    """
+    needed = ["scene", "task", "object", "choice", "success", "grasp", *END_TO_END_ORDERS]
+    if not isinstance(trials, pd.DataFrame) or trials.empty:
+        raise ValueError("trials must be a non-empty DataFrame of execution trials (scene_trials, load_trials)")
+    missing = [c for c in needed if c not in trials.columns]
+    if missing:
+        raise ValueError(f"trials lacks the columns {missing}")
+    absent = sorted(set(CHOICES) - set(trials["choice"]))
+    if absent:
+        raise ValueError(f"trials has no rows of the choices {absent}")
+    tasks = list(TASKS)
+    rates = trials.pivot_table(index="task", columns="choice", values="success", aggfunc="mean").reindex(tasks)
+    rates = rates[list(CHOICES)]
+    requests = trials[trials["choice"] == "task-aware"].groupby(["scene", "task"]).size().index
+    end_to_end = {
+        (choice, order): trials[(trials["choice"] == choice) & (trials[order] == 1)]
+        .set_index(["scene", "task"])["success"]
+        .reindex(requests, fill_value=False)
+        for choice in END_TO_END_CHOICES
+        for order in END_TO_END_ORDERS
+    }
+    rates["end to end"] = end_to_end[("task-aware", "rank")].groupby(level="task").mean().reindex(tasks)
+    by_pair = trials.pivot_table(index=["scene", "task", "object"], columns="choice", values="grasp", aggfunc="first")
+    same_grasp = float((by_pair["task-aware"] == by_pair["task-blind"]).mean())
+    overall = trials.groupby("choice")["success"].mean()
+    return ExecutionSummary(rates, overall, requests, end_to_end, same_grasp)
