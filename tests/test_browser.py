@@ -19,6 +19,10 @@ checked at desktop width, then narrowed to phone width (:func:`inspect_book`). A
 * a name in an API summary table broken inside itself (it must wrap only between names);
 * the build machine's own folder (the checkout's absolute path) shown anywhere in a page;
 * a missing value (``NaN``, ``<NA>``, ``None``) in a cell of a table a notebook shows;
+* a figure shown at under 60 % of its natural width (:data:`MIN_FIGURE_SCALE`), whose labels the browser
+  shrinks with it below about 7 px: it is to be drawn at the column's width
+  (``recoglib.plotting.COLUMN_WIDTH_IN``) or with fewer panels per row;
+* at phone width, a displayed formula that reaches past the column with no box to scroll it;
 * primary sidebar buttons that do nothing: at desktop width the button collapses the chapter
   list, at phone width it opens it; and a page wider than the screen (sideways scrolling).
 
@@ -29,8 +33,9 @@ project). A screenshot of each chapter's first screen is saved under ``_build/br
 ``tests/fixtures/browser`` and shows that they fail on a broken image, on a request for another
 host, on raw TeX, on a
 widget output and an undrawn 3D figure, and on a summary-table name broken inside itself, the
-build's own folder printed in a page and a NaN cell in a shown table; and that the sidebar check
-fails on a page without a chapter list.
+build's own folder printed in a page and a NaN cell in a shown table, on a figure shrunk to half its
+width and, at phone width, on a formula cut at the column's edge; and that the sidebar check fails on
+a page without a chapter list.
 
 Needs Debian's ``chromium`` (installed by ``make sysdeps`` when run as root) and the MathJax that
 ``make bookdeps`` installs; the browser tests are skipped, saying which is missing, without
@@ -218,7 +223,7 @@ def broken_links(page_url: str, hrefs: list[str], base_url: str, root: Path) -> 
 # Run in the page once it has loaded: opens collapsed cells, makes lazy images load, waits for them and MathJax,
 # then reports what a reader would see as broken.
 _INSPECT_JS = r"""
-async (buildPath) => {
+async ([buildPath, minScale]) => {
   document.querySelectorAll("details").forEach((d) => { d.open = true; });  // hidden solutions too
   const images = [...document.images];
   images.forEach((img) => { img.loading = "eager"; });
@@ -255,7 +260,12 @@ async (buildPath) => {
       wide.push(`<${el.tagName.toLowerCase()}> ${what}: "${(el.innerText || el.textContent).trim().slice(0, 50)}"`);
     }
   });
-  const figures = [...document.querySelectorAll(".cell_output img")].filter((img) => img.naturalWidth > 0).length;
+  const drawn = [...document.querySelectorAll(".cell_output img")].filter((img) => img.naturalWidth > 0);
+  const figures = drawn.length;
+  // a figure drawn wider than the column is shrunk by the browser, and its labels with it
+  const shrunk = drawn.map((img) => ({src: img.getAttribute("src"), natural: img.naturalWidth,
+                                      shown: Math.round(img.getBoundingClientRect().width)}))
+    .filter((f) => f.shown > 0 && f.shown < minScale * f.natural);
   const hrefs = [...document.querySelectorAll("a[href]")].map((a) => a.getAttribute("href"));
   const markers = [...document.querySelectorAll(".cell_input, .cell_output")]
     .map((el) => (el.textContent.match(/NBVAL_[A-Z_]+/) || [null])[0]).filter((m) => m);
@@ -267,9 +277,38 @@ async (buildPath) => {
   const missingCells = [...document.querySelectorAll(".cell_output table td, .output table td")]
     .map((td) => td.textContent.trim()).filter((t) => ["NaN", "nan", "<NA>", "None", "NaT"].includes(t));
   return {broken, rawMath, rawText, wide, figures, hrefs, markers, undrawn, plots: plots.length, widgets,
-          brokenNames, leaks, missingCells};
+          brokenNames, leaks, missingCells, shrunk};
 }
 """
+
+# Run in a page narrowed to phone width: the displayed formulas that reach past the column with no
+# box to scroll them (cut off where a reader cannot see them).
+_PHONE_JS = r"""
+() => {
+  const article = document.querySelector("article.bd-article, article, main") || document.body;
+  const edge = article.getBoundingClientRect().right;
+  const scrolls = (el) => ["auto", "scroll"].includes(getComputedStyle(el).overflowX)
+                          && el.scrollWidth > el.clientWidth + 1;
+  return [...document.querySelectorAll('mjx-container[display="true"]')].filter((m) => {
+    const box = m.getBoundingClientRect();
+    if (box.width === 0 || Math.max(box.right, box.left + m.scrollWidth) <= edge + 1) return false;
+    for (let el = m; el && el !== article; el = el.parentElement) {
+      if (scrolls(el)) return false;
+    }
+    return true;
+  }).map((m) => {
+    const box = m.getBoundingClientRect();
+    const label = (m.querySelector("mjx-labels") || {}).textContent || "";
+    return `${Math.round(Math.max(box.width, m.scrollWidth))} px wide, ${Math.round(box.right - edge)} px past `
+           + `the column${label ? " (" + label.trim() + ")" : ""}: "${(m.textContent || "").trim().slice(0, 40)}"`;
+  });
+}
+"""
+
+# A figure shown narrower than this share of its natural width has its smallest labels shrunk below
+# about 7 px (8-point text at the book's 100 dpi is 11 px): draw it at the column's width
+# (recoglib.plotting.COLUMN_WIDTH_IN) or with fewer panels per row. Checked at desktop width.
+MIN_FIGURE_SCALE = 0.6
 
 
 def _is_local(url: str) -> bool:
@@ -324,7 +363,7 @@ def inspect_page(
     """
     if screenshot is not None:
         page.screenshot(path=str(screenshot))
-    seen = page.evaluate(_INSPECT_JS, build_path)
+    seen = page.evaluate(_INSPECT_JS, [build_path, MIN_FIGURE_SCALE])
     page.wait_for_timeout(100)  # let late console messages arrive
     problems = list(events)
     problems += [f"missing image: {src}" for src in seen["broken"]]
@@ -334,6 +373,11 @@ def inspect_page(
     problems += [f"name broken inside itself in a summary table: {n}" for n in seen["brokenNames"]]
     problems += [f"the build's own folder shown to readers: {path}" for path in seen["leaks"]]
     problems += [f"a missing value shown in a table cell: {v!r}" for v in seen["missingCells"]]
+    problems += [
+        f"figure shrunk to {100 * f['shown'] / f['natural']:.0f} % of its width ({f['natural']} px drawn, "
+        f"{f['shown']} px shown, its labels shrunk with it): {f['src'][:60]}"
+        for f in seen["shrunk"]
+    ]
     problems += broken_links(url, seen["hrefs"], base_url, root)
     if seen["undrawn"]:
         problems.append(f"{seen['undrawn']} of {seen['plots']} interactive 3D figures not drawn by plotly.js")
@@ -345,6 +389,11 @@ def inspect_page(
     if expected_figures is not None and seen["figures"] < expected_figures:
         problems.append(f"{seen['figures']} figures shown of the notebook's {expected_figures}")
     return problems
+
+
+def phone_problems(page) -> list[str]:
+    """What is wrong with a page narrowed to phone width: a displayed formula cut at the column's edge."""
+    return [f"phone: formula cut off without a scrollbar, {cut}" for cut in page.evaluate(_PHONE_JS)]
 
 
 def check_page(browser, url: str, base_url: str, root: Path, **options) -> list[str]:
@@ -403,19 +452,22 @@ def sidebar_click(page, name: str, want_visible: bool) -> list[str]:
     return [f"{name}: the button did not {'open' if want_visible else 'collapse'} the chapter list"]
 
 
-def sidebar_checks(page, between=None) -> list[str]:
+def sidebar_checks(page, between=None, at_phone=None) -> list[str]:
     """The primary sidebar button of a page loaded at desktop width, then at phone width.
 
     At desktop width the chapter list must be shown and the button must collapse it; ``between()``
     (if given) runs before that click. The page is then narrowed to phone width, where it must fit the
-    screen with the list hidden, and the button must open it.
+    screen with the list hidden (``at_phone()``, if given, runs then), and the button must open it.
     """
     problems = sidebar_before_click(page, "desktop", False)
     if between is not None:
         between()
     problems += sidebar_click(page, "desktop", False)
     page.set_viewport_size(PHONE)
-    return problems + sidebar_before_click(page, "phone", True) + sidebar_click(page, "phone", True)
+    problems += sidebar_before_click(page, "phone", True)
+    if at_phone is not None:
+        at_phone()
+    return problems + sidebar_click(page, "phone", True)
 
 
 def sidebar_problems(browser, url: str) -> list[str]:
@@ -468,8 +520,13 @@ def inspect_book(browser, html: Path) -> BookReport:
                         report.renders[rel] = render
                     del events[:]  # reported with the render; what follows belongs to the clicks
 
+                def on_phone(rel=rel, page=page):
+                    cut = phone_problems(page)
+                    if cut:
+                        report.renders.setdefault(rel, []).extend(cut)
+
                 try:
-                    sidebar = sidebar_checks(page, between=inspect)
+                    sidebar = sidebar_checks(page, between=inspect, at_phone=on_phone)
                 finally:
                     page.close()
                 sidebar += [f"after the clicks: {e}" for e in events]
@@ -505,7 +562,18 @@ def test_checks_catch_broken_pages(browser):
         tables = check_page(browser, base + "bad_tables.html", base, FIXTURES, build_path="/home/builder/checkout")
         off = check_page(browser, base + "off_machine.html", base, FIXTURES)
         no_sidebar = sidebar_problems(browser, base + "good.html")
+        small = check_page(browser, base + "small_figure.html", base, FIXTURES, expected_figures=1)
+        page, events = _open(browser, base + "small_figure.html", PHONE)
+        try:
+            phone = phone_problems(page) + events
+        finally:
+            page.close()
     assert good == []
+    assert small == [
+        "figure shrunk to 50 % of its width (1200 px drawn, 600 px shown, its labels shrunk with it): wide_figure.png"
+    ], small
+    assert len(phone) == 1 and phone[0].startswith("phone: formula cut off without a scrollbar, 520 px wide"), phone
+    assert phone[0].endswith('"a formula cut at the edge"'), phone
     assert "request off the machine: https://cdn.example.org/library.js" in off, off
     assert any(p.startswith("missing image: no_such_figure.png") for p in broken), broken
     assert any(p.startswith("HTTP 404") and "no_such_figure.png" in p for p in broken), broken
