@@ -82,6 +82,10 @@ LOCAL_HOST = "127.0.0.1"
 # How long a page may take to load (ms): a chapter with its figures, plotly.js and MathJax takes seconds,
 # and more on a machine busy with the notebooks `make test` runs beside it.
 LOAD_TIMEOUT_MS = 120_000
+# The word the search page is asked for (inspect_book loads search.html with it), and how long the
+# page may take to list its results (ms).
+SEARCH_WORD = "curvedness"
+SEARCH_TIMEOUT_MS = 20_000
 # Requests every browser makes on its own, not the page's.
 BROWSER_OWN_PATHS = {"/favicon.ico"}
 
@@ -315,15 +319,13 @@ def _is_local(url: str) -> bool:
     return urlsplit(url).hostname in (LOCAL_HOST, None) or url.startswith(("data:", "blob:"))
 
 
-def _open(owner, url: str, viewport: dict):
-    """A new page of ``owner`` (a browser or a browser context) at ``url``, ``viewport`` wide.
+def _watch(page) -> list[str]:
+    """The list the events of ``page`` append their problems to, from now on.
 
-    Returns (page, problems list the page's events append to). A request for anything not served by
-    127.0.0.1 is reported, not intercepted: request interception would turn off the HTTP cache, which
-    lets the pages of one context share plotly.js, MathJax and the theme's files.
+    A request for anything not served by 127.0.0.1 is reported, not intercepted: request interception
+    would turn off the HTTP cache, which lets the pages of one context share plotly.js, MathJax and the
+    theme's files.
     """
-    page = owner.new_page()
-    page.set_viewport_size(viewport)
     problems: list[str] = []
 
     def on_request(request):
@@ -342,6 +344,17 @@ def _open(owner, url: str, viewport: dict):
     page.on("response", on_response)
     page.on("console", on_console)
     page.on("pageerror", lambda error: problems.append(f"script error: {error}"))
+    return problems
+
+
+def _open(owner, url: str, viewport: dict):
+    """A new page of ``owner`` (a browser or a browser context) at ``url``, ``viewport`` wide.
+
+    Returns (page, problems list the page's events append to, :func:`_watch`).
+    """
+    page = owner.new_page()
+    page.set_viewport_size(viewport)
+    problems = _watch(page)
     page.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
     return page, problems
 
@@ -484,15 +497,18 @@ def sidebar_problems(browser, url: str) -> list[str]:
 class BookReport:
     """What the book's pages showed, each page loaded once per viewport.
 
-    ``renders``: a page's problems at desktop width (:func:`inspect_page`); ``sidebars``: its sidebar
-    button's at desktop and phone width (:func:`sidebar_before_click`, :func:`sidebar_click`, with
-    the page events from the click on); pages without problems are left out of both.
+    ``renders``: a page's problems at desktop width (:func:`inspect_page`) and at phone width
+    (:func:`phone_problems`); ``sidebars``: its sidebar button's at desktop and phone width
+    (:func:`sidebar_before_click`, :func:`sidebar_click`, with the page events from the click on);
+    pages without problems are left out of both. ``search_hits``: the results the search page
+    (loaded with the query :data:`SEARCH_WORD`) listed.
     """
 
     pages: list[str]
     chapters: list[str]
     renders: dict[str, list[str]] = field(default_factory=dict)
     sidebars: dict[str, list[str]] = field(default_factory=dict)
+    search_hits: int = 0
 
 
 def inspect_book(browser, html: Path) -> BookReport:
@@ -502,17 +518,29 @@ def inspect_book(browser, html: Path) -> BookReport:
     for the sidebar first (before anything changes it), then screenshotted (chapters) and inspected
     (:func:`inspect_page`), and its sidebar button clicked, since collapsing the chapter list widens
     the column the outputs are measured against. The same page is then narrowed to phone width, where
-    it must fit the screen with the chapter list hidden, and its button must open the list.
+    it must fit the screen with the chapter list hidden, and its button must open the list. All
+    pages are loaded in one tab, one after the other; the search page with the query
+    :data:`SEARCH_WORD`, its results counted (``BookReport.search_hits``).
     """
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
     pages = book_pages(html)
     report = BookReport(pages, [p for p in pages if notebook_figures(p) is not None])
     context = browser.new_context()
+    page = context.new_page()  # one tab, taken from page to page: no new renderer process for each
+    events = _watch(page)
     try:
         with serve(html) as base:
             for rel in pages:
-                url = base + rel
+                url = base + rel + (f"?q={SEARCH_WORD}" if rel == "search.html" else "")
                 shot = SCREENSHOTS / (Path(rel).stem + ".png") if rel in report.chapters else None
-                page, events = _open(context, url, DESKTOP)
+                page.set_viewport_size(DESKTOP)
+                del events[:]  # the previous page's
+                page.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
+                if rel == "search.html":
+                    with contextlib.suppress(PlaywrightTimeout):
+                        page.wait_for_selector("#search-results li", timeout=SEARCH_TIMEOUT_MS)
+                    report.search_hits = page.locator("#search-results li").count()
 
                 def inspect(page=page, events=events, url=url, rel=rel, shot=shot):
                     render = inspect_page(page, events, url, base, html, notebook_figures(rel), shot)
@@ -525,10 +553,7 @@ def inspect_book(browser, html: Path) -> BookReport:
                     if cut:
                         report.renders.setdefault(rel, []).extend(cut)
 
-                try:
-                    sidebar = sidebar_checks(page, between=inspect, at_phone=on_phone)
-                finally:
-                    page.close()
+                sidebar = sidebar_checks(page, between=inspect, at_phone=on_phone)
                 sidebar += [f"after the clicks: {e}" for e in events]
                 if sidebar:
                     report.sidebars[rel] = sidebar
@@ -664,12 +689,8 @@ def test_sidebar_buttons_work(book_report):
 
 
 @needs_browser
-def test_search_finds_a_word_of_the_book(browser, book):
-    with serve(book) as base:
-        page, problems = _open(browser, base + "search.html?q=curvedness", DESKTOP)
-        try:
-            page.wait_for_selector("#search-results li", timeout=20_000)
-            hits = page.locator("#search-results li").count()
-        finally:
-            page.close()
-    assert hits >= 1 and problems == [], (hits, problems)
+def test_search_finds_a_word_of_the_book(book_report):
+    # the search page is one of the pages inspect_book loads (with the query), so its problems are
+    # test_every_page_renders'
+    assert "search.html" in book_report.pages
+    assert book_report.search_hits >= 1, f"the search page found no page for {SEARCH_WORD!r}"
