@@ -290,12 +290,13 @@ async ([buildPath, minScale]) => {
 _PHONE_JS = r"""
 () => {
   const article = document.querySelector("article.bd-article, article, main") || document.body;
-  const edge = article.getBoundingClientRect().right;
+  const column = article.getBoundingClientRect();
   const scrolls = (el) => ["auto", "scroll"].includes(getComputedStyle(el).overflowX)
                           && el.scrollWidth > el.clientWidth + 1;
   return [...document.querySelectorAll('mjx-container[display="true"]')].filter((m) => {
     const box = m.getBoundingClientRect();
-    if (box.width === 0 || Math.max(box.right, box.left + m.scrollWidth) <= edge + 1) return false;
+    // past either edge: a numbered formula's box (flex, row-reverse in the theme) overflows to the left
+    if (box.width === 0 || (box.left >= column.left - 1 && box.right <= column.right + 1)) return false;
     for (let el = m; el && el !== article; el = el.parentElement) {
       if (scrolls(el)) return false;
     }
@@ -303,8 +304,9 @@ _PHONE_JS = r"""
   }).map((m) => {
     const box = m.getBoundingClientRect();
     const label = (m.querySelector("mjx-labels") || {}).textContent || "";
-    return `${Math.round(Math.max(box.width, m.scrollWidth))} px wide, ${Math.round(box.right - edge)} px past `
-           + `the column${label ? " (" + label.trim() + ")" : ""}: "${(m.textContent || "").trim().slice(0, 40)}"`;
+    const past = Math.round(Math.max(column.left - box.left, box.right - column.right));
+    return `${Math.round(box.width)} px wide, ${past} px past the column`
+           + `${label ? " (" + label.trim() + ")" : ""}: "${(m.textContent || "").trim().slice(0, 40)}"`;
   });
 }
 """
