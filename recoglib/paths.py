@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import re
+import tomllib
 import uuid
 from pathlib import Path
 
@@ -96,3 +97,30 @@ def temporary_sibling(path: str | Path, suffix: str = "") -> Path:
     (``".npz"`` for ``numpy.savez``, which would otherwise append it)."""
     path = Path(path)
     return path.with_name(f".{path.name}.{os.getpid()}-{uuid.uuid4().hex[:8]}.tmp{suffix}")
+
+
+def read_toml(path: str | Path, what: str) -> dict:
+    """The tables of the TOML data file ``path`` (a catalogue, the appearance or shape-range file).
+
+    Parameters
+    ----------
+    path
+        The file.
+    what
+        What the file is, for the messages (``"catalogue"``, ``"appearance file"``, ...).
+
+    Raises
+    ------
+    ValueError
+        naming ``what`` and the file when it is missing, not UTF-8 text, or not valid TOML (with
+        the line and column of the error).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{what} not found: {path}")
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{what} {path} is not valid TOML: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{what} {path} is not UTF-8 text: {exc}") from exc

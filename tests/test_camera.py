@@ -11,6 +11,8 @@ from recoglib.sim.camera import (
     VIDERE_STH_MDCS,
     CameraImage,
     CameraIntrinsics,
+    DepthSensor,
+    ImageSensor,
     Lighting,
     SensorNoise,
     StereoCamera,
@@ -504,3 +506,22 @@ def test_points_behind_the_camera_do_not_project(client):
     uv, z = image.project(np.array([[0.0, 0.0, -1.0], [0.1, 0.0, 1.0]]))
     assert np.all(np.isnan(uv[0])) and z[0] == -1.0
     np.testing.assert_allclose(uv[1], [VIDERE_STH_MDCS.fx * 0.1 + VIDERE_STH_MDCS.cx, VIDERE_STH_MDCS.cy])
+
+
+def test_a_half_written_sensor_fails_at_construction():
+    class NoMeasure(DepthSensor):
+        needs_right = True
+
+    class NoApply(ImageSensor):
+        pass
+
+    with pytest.raises(TypeError, match="abstract method.*measure"):
+        NoMeasure()
+    with pytest.raises(TypeError, match="abstract method.*apply"):
+        NoApply()
+
+    class Flat(DepthSensor):
+        def measure(self, left, right, baseline, seed, render_depth):
+            return np.ones(left.shape[:2], np.float32)
+
+    assert Flat().measure(np.zeros((2, 3, 3)), None, 0.1, 0, None).shape == (2, 3)

@@ -46,7 +46,7 @@ import cv2
 import numpy as np
 
 from recoglib import rng
-from recoglib.paths import DATA_DIR
+from recoglib.paths import DATA_DIR, read_toml
 from recoglib.sim import shapes as _shapes
 from recoglib.sim.camera import VIDERE_STH_MDCS
 from recoglib.sim.mesh import Mesh
@@ -158,7 +158,7 @@ def load_appearance(path: str | Path = APPEARANCE_PATH) -> dict[str, AppearanceM
         generator or ``reason``, an unknown surface, material or part role, a bad colour or weight.
     """
     path = Path(path)
-    raw = _shapes.read_toml(path, "appearance file")
+    raw = read_toml(path, "appearance file")
     known = set(_shapes.CATEGORY_RANGES)
     fields = {"reason", "looks", "base", "jitter", "ink", "parts", "heldout"}
     models = {}

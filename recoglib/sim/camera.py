@@ -40,6 +40,7 @@ link-index image (base link -1), both -1 on the background.
 
 from __future__ import annotations
 
+import abc
 import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -395,8 +396,10 @@ class SensorNoise:
         return rgb_out, depth_out
 
 
-class DepthSensor:
+class DepthSensor(abc.ABC):
     """What turns a rendered view into a measured depth image (base of :mod:`recoglib.sim.sensors`).
+
+    An abstract base: a subclass that does not define :meth:`measure` cannot be constructed.
 
     A :class:`StereoCamera` with ``depth_sensor`` set calls :meth:`measure` once per capture and
     puts its result in the left image's ``depth`` (the renderer's exact depth stays reachable as
@@ -408,6 +411,7 @@ class DepthSensor:
     needs_right: bool = False
     ideal: bool = False
 
+    @abc.abstractmethod
     def measure(self, left, right, baseline: float, seed, render_depth) -> np.ndarray:
         """The measured (H, W) float32 depth (m, NaN where missing) of the left image ``left``.
 
@@ -416,15 +420,17 @@ class DepthSensor:
         ``render_depth(T_world_cam)`` renders the exact depth image of another camera pose with
         the left camera's intrinsics and clipping planes (a projector's view, for instance).
         """
-        raise NotImplementedError
 
 
-class ImageSensor:
-    """What turns a rendered colour image into a recorded one (base of :class:`recoglib.sim.sensors.ImageNoise`)."""
+class ImageSensor(abc.ABC):
+    """What turns a rendered colour image into a recorded one (base of :class:`recoglib.sim.sensors.ImageNoise`).
 
+    An abstract base: a subclass that does not define :meth:`apply` cannot be constructed.
+    """
+
+    @abc.abstractmethod
     def apply(self, rgb: np.ndarray, seed) -> np.ndarray:
         """The recorded (H, W, 3) uint8 image of the rendered ``rgb``, noise drawn from ``seed``."""
-        raise NotImplementedError
 
 
 @dataclass(frozen=True)

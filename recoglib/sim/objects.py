@@ -36,7 +36,6 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
@@ -50,7 +49,7 @@ import pybullet as pb
 from recoglib import rng
 from recoglib.cache import cached
 from recoglib.geometry import quaternion_from_matrix
-from recoglib.paths import cache_dir, inside
+from recoglib.paths import cache_dir, inside, read_toml
 from recoglib.sim import shapes as _shapes  # registers the category generators
 from recoglib.sim.generators import GENERATORS, box_mesh, cylinder_mesh, uv_sphere
 from recoglib.sim.mesh import Mesh, load_mesh_file, mesh_file_digest
@@ -74,7 +73,6 @@ __all__ = [
     "catalogue_objects",
     "load_catalogue",
     "object_pose",
-    "read_catalogue_toml",
     "spawn",
     "spawn_on",
     "spec_from_dict",
@@ -1002,20 +1000,6 @@ def spec_from_dict(
         raise ValueError(f"object {name!r}: field {exc.field!r}: {exc}") from exc
 
 
-def read_catalogue_toml(path: str | Path) -> dict:
-    """Parse a TOML catalogue file into its raw tables; ValueError if it is missing or not TOML
-    (the message names the file, and the line and column of a syntax error)."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"catalogue not found: {path}")
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"catalogue {path} is not valid TOML: {exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"catalogue {path} is not UTF-8 text: {exc}") from exc
-
-
 def catalogue_objects(
     path: str | Path,
     own_fields: Callable[[Mapping[str, Any], dict[str, Any], str], dict] | None = None,
@@ -1034,7 +1018,7 @@ def catalogue_objects(
     """
     p = Path(path)
     objects = []
-    for name, entry in read_catalogue_toml(p).items():
+    for name, entry in read_toml(p, "catalogue").items():
         where = f"catalogue {p.name}: object {name!r}"
         if not isinstance(entry, dict):
             raise ValueError(f"catalogue {p.name}: {name!r} must be a table of fields, got {entry!r}")

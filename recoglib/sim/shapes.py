@@ -32,7 +32,6 @@ from __future__ import annotations
 import functools
 import inspect
 import math
-import tomllib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -41,7 +40,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from recoglib import rng
-from recoglib.paths import DATA_DIR
+from recoglib.paths import DATA_DIR, read_toml
 from recoglib.sim.deform import deform_mesh, random_lattice
 from recoglib.sim.generators import (
     bumpy_sphere,
@@ -70,7 +69,6 @@ __all__ = [
     "atlas_uv",
     "load_shape_ranges",
     "parse_shape_ranges",
-    "read_toml",
     "PALETTES",
     "STYLES",
     "HOUSEHOLD",
@@ -1079,17 +1077,6 @@ def _range_entry(gen: str, name: str, value: Any, base: tuple, where: str) -> tu
             f"{where}: {gen}.{name} must stay positive (its v1 range is {_range_text(base)}), got [0, {hi:g}]"
         )
     return (lo, hi)
-
-
-def read_toml(path: Path, what: str) -> dict:
-    """The tables of the TOML data file ``path``; ValueError naming ``what`` and the file when it is
-    missing or not valid TOML (with the line and column of the error)."""
-    if not path.is_file():
-        raise ValueError(f"{what} not found: {path}")
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{what} {path} is not valid TOML: {exc}") from exc
 
 
 def parse_shape_ranges(table: dict, base: dict[str, dict[str, tuple]], where: str = "shape ranges") -> dict:
