@@ -47,6 +47,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import column_or_1d
 
 __all__ = [
     "UNKNOWN",
@@ -89,9 +91,6 @@ def training_labels(y, n_samples: int) -> np.ndarray:
     """``y`` checked as the training labels of ``n_samples`` samples for a classifier with a reject
     option: present, 1-D (a column vector is flattened with a warning), one per sample, of a
     classification type, at least two classes, and none equal to :data:`UNKNOWN`."""
-    from sklearn.utils.multiclass import check_classification_targets
-    from sklearn.utils.validation import column_or_1d
-
     if y is None:
         raise ValueError("requires y to be passed, but the target y is None")
     labels = column_or_1d(y, warn=True)

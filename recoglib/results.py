@@ -48,8 +48,10 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import joblib
 import numpy as np
 import pandas as pd
+from joblib import Parallel, delayed
 
 from recoglib.paths import DATA_DIR, REPO_DIR, safe_name, temporary_sibling
 from recoglib.progress import progress
@@ -276,8 +278,6 @@ def run_parallel(
     ``func`` must be picklable (a module-level function) and each task should carry its own
     seed, so the results do not depend on which worker ran what.
     """
-    from joblib import Parallel, delayed
-
     items = list(tasks)
     n_jobs = _n_jobs(n_jobs)
     if not callable(func):
@@ -299,8 +299,6 @@ def parallel_session(jobs: int = -1, scheduler: str | None = None) -> Iterator[d
     every task goes to the cluster's workers (which must import the same recoglib). Yields
     ``{"workers": n, "backend": text}``.
     """
-    import joblib
-
     jobs = _n_jobs(jobs, "jobs")
     with contextlib.ExitStack() as stack:
         if scheduler is None:

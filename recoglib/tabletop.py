@@ -39,6 +39,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from recoglib import rng as make_rng
 from recoglib.failures import MeasurementError, register_codes
+from recoglib.sim.scene import TABLE
 from recoglib.validation import count, real
 
 __all__ = [
@@ -81,7 +82,6 @@ class NoTableError(MeasurementError):
 
 
 def _table_roi() -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    from recoglib.sim.scene import TABLE
 
     (cx, cy), (sx, sy) = TABLE.centre, TABLE.size
     lower = (cx - sx / 2 - 0.05, cy - sy / 2 - 0.05, TABLE.height - 0.05)

@@ -21,6 +21,10 @@ lighting draws), :mod:`~recoglib.sim.objects` (the object factory), :mod:`~recog
 :mod:`~recoglib.sim.deform`'s free-form deformation).
 """
 
+import ctypes
+import os
+import sys
+
 
 def _import_pybullet_quietly() -> None:
     """Import pybullet with its build-time banner sent to /dev/null.
@@ -31,10 +35,6 @@ def _import_pybullet_quietly() -> None:
     pointed at /dev/null and the C buffers flushed before they are restored, keeps every
     recoglib notebook's outputs reproducible.
     """
-    import ctypes
-    import os
-    import sys
-
     if "pybullet" in sys.modules:
         return
     try:

@@ -45,6 +45,7 @@ import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 import pybullet as p
 
@@ -867,8 +868,6 @@ class StereoCapture:
 
     def triangulate(self, uv_left, uv_right) -> np.ndarray:
         """(N, 3) world points from matched pixels with ``cv2.triangulatePoints`` (linear DLT)."""
-        import cv2
-
         a = np.atleast_2d(np.asarray(uv_left, dtype=np.float64))
         b = np.atleast_2d(np.asarray(uv_right, dtype=np.float64))
         if a.ndim != 2 or a.shape[1] != 2 or a.shape != b.shape:

@@ -34,6 +34,7 @@ from recoglib.failures import Failure, MeasurementError, register_codes
 from recoglib.sim.ft_sensor import GRAVITY
 from recoglib.sim.hand import BH8_282, BarrettHandSpec, CloseResult, finger_points
 from recoglib.sim.kinematics import REACH_FAILURES
+from recoglib.sim.objects import ObjectSpec, check_body
 from recoglib.validation import non_negative, positive, real
 
 __all__ = [
@@ -146,8 +147,6 @@ def geometry_from_body(client_id: int, body: int, extents=None, shape: str | Non
     Boxes, cylinders and spheres are read exactly; for anything else pass ``extents`` (and
     ``shape``), e.g. an ``ObjectSpec``'s, or the body's world bounding box is used.
     """
-    from recoglib.sim.objects import check_body
-
     check_body(client_id, body)
     pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client_id)
     T = np.eye(4)
@@ -705,8 +704,6 @@ def random_graspable_specs(
     are). A box is at least as long (y) as it is wide (x): the hand closes across x. Returns a
     list of :class:`~recoglib.sim.objects.ObjectSpec` with friction coefficient ``friction``.
     """
-    from recoglib.sim.objects import ObjectSpec
-
     if count < 1:
         raise ValueError(f"count must be at least 1, got {count}")
     lo, hi = (float(v) for v in mass_range)

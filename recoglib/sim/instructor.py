@@ -29,6 +29,7 @@ import tempfile
 from dataclasses import dataclass
 
 import numpy as np
+import pybullet as p
 
 from recoglib import rng as make_rng
 
@@ -204,7 +205,6 @@ class Instructor:
     """
 
     def __init__(self, client: int, spec: InstructorSpec = InstructorSpec()):
-        import pybullet as p
 
         if not isinstance(spec, InstructorSpec):
             raise ValueError(f"spec must be an InstructorSpec, got {type(spec).__name__}")
@@ -228,7 +228,6 @@ class Instructor:
         self.retract()
 
     def _set(self, q) -> None:
-        import pybullet as p
 
         for j, v in zip(self._joints, q, strict=True):
             p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
@@ -261,7 +260,6 @@ class Instructor:
         self._set((0.0, np.pi / 2 - 0.15, -0.9))
 
     def _link_position(self, link: int) -> np.ndarray:
-        import pybullet as p
 
         st = p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=self.client)
         return np.array(st[4], dtype=float)
@@ -282,6 +280,4 @@ class Instructor:
 
     def remove(self) -> None:
         """Take the body out of the world."""
-        import pybullet as p
-
         p.removeBody(self.body, physicsClientId=self.client)

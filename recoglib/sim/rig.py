@@ -55,6 +55,7 @@ from recoglib.sim.grasp import (
 )
 from recoglib.sim.hand import BH8_282, FINGERS, BarrettHand
 from recoglib.sim.kinematics import PA10, IKResult, ReachError, check_reach, pose_error, transform
+from recoglib.sim.objects import object_pose, spawn_on
 from recoglib.sim.scene import SKY, TABLE, SceneBodies, TableSpec, build_scene
 from recoglib.sim.urdf import ARM_LINKS, CAMERA_MOUNT, URDF_PATH
 from recoglib.validation import as_point, as_vector, real
@@ -432,8 +433,6 @@ class Rig:
         touching is allowed. ``check_penetration=False`` skips that check (the simulation then
         pushes the bodies apart as it runs): only for reproducing a stored layout that overlaps.
         """
-        from recoglib.sim import objects as _objects
-
         self._require_open()
         try:
             xy_arr = as_vector(xy, 2, "xy")
@@ -446,7 +445,7 @@ class Rig:
                 f"xy {tuple(np.round(xy_arr, 3))} is off the table top "
                 f"(x in [{x0:.2f}, {x1:.2f}], y in [{y0:.2f}, {y1:.2f}] m)"
             )
-        body = _objects.spawn_on(
+        body = spawn_on(
             self.client, spec, self.table.top_z, tuple(xy_arr), yaw=float(yaw), seed=self.seed if seed is None else seed
         )
         name = getattr(spec, "name", f"body{body}")
@@ -771,8 +770,6 @@ class Rig:
         """
         spec = obj.spec
         if spec is not None and hasattr(spec, "local_bounds"):
-            from recoglib.sim.objects import object_pose
-
             pos, quat = object_pose(self.client, obj.body)
             T = transform(np.asarray(p.getMatrixFromQuaternion(quat)).reshape(3, 3), pos)
             lo, hi = np.asarray(spec.local_bounds)

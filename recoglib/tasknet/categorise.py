@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from recoglib.cues import CategoriserParams, ViewParams, fit_categoriser, load_cue_catalogue
 from recoglib.tasknet.models import CATEGORIES
 from recoglib.tasknet.scenes import Scene
 
@@ -58,8 +59,6 @@ class TaskCategoriserParams:
 def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams()):
     """The cue-integration categoriser trained on the seven task categories (module docstring);
     cached on disk."""
-    from recoglib.cues import CategoriserParams, ViewParams, fit_categoriser, load_cue_catalogue
-
     objects = [o for o in load_cue_catalogue() if o.category in CATEGORIES]
     missing = sorted(set(CATEGORIES) - {o.category for o in objects})
     if missing:

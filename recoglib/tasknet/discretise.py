@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from sklearn.cluster import KMeans
 
 from recoglib.tasknet.grasps import FEATURE_COLUMNS
 from recoglib.tasknet.labels import TASKS
@@ -85,8 +86,6 @@ class Discretiser:
 
 def fit_discretiser(cases: pd.DataFrame, seed: int = 0, states: dict[str, int] | None = None) -> Discretiser:
     """Fit the per-feature k-means of the module docstring on the database cases."""
-    from sklearn.cluster import KMeans
-
     states = dict(STATES if states is None else states)
     mean, scale, centres = {}, {}, {}
     for f, cols in FEATURE_COLUMNS.items():

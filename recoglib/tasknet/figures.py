@@ -4,8 +4,11 @@ front, top and back views (Fig. 12) and the scene maps for every task (Fig. 13).
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import networkx as nx
 import numpy as np
+from matplotlib.patches import Rectangle
 
+from recoglib.tasknet.models import surface_samples
 from recoglib.tasknet.transfer import GraspMap
 
 __all__ = ["draw_boxes", "draw_grasp_map_views", "draw_network", "draw_scene_maps"]
@@ -25,8 +28,6 @@ _LAYOUT = {
 
 def draw_network(edges, ax=None, title: str = ""):
     """Draw a network structure over the nine variables of Table I (fixed layout)."""
-    import networkx as nx
-
     if ax is None:
         _, ax = plt.subplots(figsize=(5, 3.6))
     g = nx.DiGraph()
@@ -142,10 +143,6 @@ def draw_scene_maps(
 
 def draw_boxes(model, ax=None, seed: int = 0):
     """Side view (x-z, object frame) of a model's surface samples and its box decomposition."""
-    from matplotlib.patches import Rectangle
-
-    from recoglib.tasknet.models import surface_samples
-
     if ax is None:
         _, ax = plt.subplots(figsize=(3, 3))
     pts = surface_samples(model.spec.geometry, 3000, seed) - model.offset

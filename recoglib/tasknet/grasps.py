@@ -50,12 +50,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pybullet as p
 from scipy.spatial.transform import Rotation
 
 import recoglib
 from recoglib.sim import Rig
 from recoglib.sim.grasp import ObjectGeometry, WeighTiming
 from recoglib.sim.hand import FINGERS
+from recoglib.sim.kinematics import transform
 from recoglib.tasknet.models import GraspModel
 
 __all__ = [
@@ -226,8 +228,6 @@ def _yaw_for(face: str, azimuth: float) -> float:
 
 def _hand_boxes(rig: Rig, margin: float) -> np.ndarray:
     """(L, 2, 3) world bounding boxes of the palm and finger links, grown by ``margin``."""
-    import pybullet as p  # after recoglib.sim, which imports it quietly
-
     links = ["palm"] + [f"{f}_{k}" for f in FINGERS for k in ("knuckle", "proximal", "distal")]
     out = []
     for name in links:
@@ -242,10 +242,6 @@ def _in_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
 
 def execute_grasp(model: GraspModel, cand: GraspCandidate, params: GraspParams = GraspParams()) -> dict:
     """Execute one grasp candidate in a fresh rig; return its outcome and features as a flat row."""
-    import pybullet as p  # after recoglib.sim, which imports it quietly
-
-    from recoglib.sim.kinematics import transform
-
     D = max(model.extents)
     row = {
         "model": model.key,

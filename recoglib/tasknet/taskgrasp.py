@@ -31,6 +31,7 @@ import pandas as pd
 
 from recoglib.failures import MeasurementError
 from recoglib.results import load_manifest, load_results, run_parallel
+from recoglib.tasknet.categorise import scene_confidences
 from recoglib.tasknet.discretise import Discretiser
 from recoglib.tasknet.grasps import (
     FEATURE_COLUMNS,
@@ -43,6 +44,7 @@ from recoglib.tasknet.labels import AFFORDS, TASKS, task_rules
 from recoglib.tasknet.models import CATEGORIES, GraspModel, grasp_model
 from recoglib.tasknet.network import TaskNetwork
 from recoglib.tasknet.scenes import SceneParams, task_scene
+from recoglib.tasknet.transfer import grasp_order, grasp_order_vector
 
 __all__ = [
     "CHOICES",
@@ -207,9 +209,6 @@ def scene_trials(
     (:func:`recoglib.tasknet.transfer.grasp_order_vector`, eq. 2's supports from
     :func:`recoglib.tasknet.categorise.scene_confidences`); 1 = grasped first. Raises
     :class:`recoglib.failures.MeasurementError` where the scene cannot be segmented."""
-    from recoglib.tasknet.categorise import scene_confidences
-    from recoglib.tasknet.transfer import grasp_order, grasp_order_vector
-
     bad = [t for t in tasks if t not in TASKS]
     if bad:
         raise ValueError(f"unknown tasks {bad}; expected some of {list(TASKS)}")

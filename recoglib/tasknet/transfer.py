@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from scipy.spatial import cKDTree
 
 from recoglib.tasknet.discretise import Discretiser
 from recoglib.tasknet.grasps import FEATURE_COLUMNS, object_to_world
@@ -71,8 +72,6 @@ def filter_cloud(points, neighbours: int = 20, std_ratio: float = 2.0) -> np.nda
     """Statistical outlier removal (as PCL's and Open3D's): drop the points whose mean distance
     to their ``neighbours`` nearest points exceeds the cloud's mean of it by ``std_ratio``
     standard deviations."""
-    from scipy.spatial import cKDTree
-
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) <= neighbours:
         raise ValueError(f"points must be an (N, 3) array with N > {neighbours}, got shape {pts.shape}")
