@@ -30,7 +30,7 @@ checks them and returns each object as a :class:`CatalogueEntry` (``name``, ``sp
 object and the field; a file that is not TOML is reported with its line and column.
 
 :func:`load_specs` is the same loader returning ``name -> ObjectSpec`` only (what
-:func:`recoglib.sim.load_catalogue` returns).
+:func:`recoglib.sim.load_object_catalogue` returns).
 """
 
 from __future__ import annotations

@@ -75,7 +75,7 @@ depth, simulator segmentation, camera pose, source, failure, body ids), a
 :mod:`recoglib.cache` entry named by a hash of its content (:func:`scene_key`): the table, every
 object's spec *and* the SHA-256 of its visual mesh's arrays and of its texture image
 (:func:`recoglib.views.object_digest`), the placements, the camera, the renderer, the seeds and
-:data:`CACHE_VERSION`; the bytes of every object's OBJ and texture files enter the entry's
+:data:`SCENE_CACHE_VERSION`; the bytes of every object's OBJ and texture files enter the entry's
 digest too (:func:`scene_sources`), so that an edited generator or a repaired mesh file renders
 the scene again.
 """
@@ -105,7 +105,7 @@ from recoglib.validation import as_vector, choice, count, real
 from recoglib.views import content_digest, object_digest
 
 __all__ = [
-    "CACHE_VERSION",
+    "SCENE_CACHE_VERSION",
     "CLUTTER_GAP",
     "MIN_IOU",
     "OBJECT_SHARE",
@@ -129,7 +129,7 @@ __all__ = [
 ]
 
 #: Bumped when the way a scene is built or rendered changes in a way :func:`scene_key` cannot see.
-CACHE_VERSION = "scenes-1"
+SCENE_CACHE_VERSION = "scenes-1"
 #: The least gap (m) between two objects' collision shapes at clutter 0 (module docstring).
 CLUTTER_GAP = 0.04
 #: The least IoU of a candidate and an object's visible pixels for the pair to be a match.
@@ -397,7 +397,7 @@ def _cached_placements(specs, region, seed, min_gap, n, attempts, largest_first,
     ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
     key = content_digest(
         {
-            "version": CACHE_VERSION,
+            "version": SCENE_CACHE_VERSION,
             "objects": [object_digest(o) for o in specs],
             "region": region,
             "seed": {"entropy": str(ss.entropy), "spawn_key": [int(k) for k in ss.spawn_key]},
@@ -435,7 +435,7 @@ def _one_table(specs, order, region: TableRegion, g, min_gap: float, n: int, att
                 xy = (float(g.uniform(*region.x)), float(g.uniform(*region.y)))
                 yaw_deg = float(g.uniform(0.0, 360.0))
                 if body is None:
-                    body = rig.add_object(spec, xy, yaw=np.radians(yaw_deg), check_penetration=False).body
+                    body = rig.add_object(spec, xy, yaw_rad=np.radians(yaw_deg), check_penetration=False).body
                 else:
                     _move(rig, body, spec, xy, np.radians(yaw_deg))
                 if _fits(rig, body, bodies, region, min_gap):
@@ -469,7 +469,7 @@ def scene_rig(
         bodies = []
         for i, (spec, p) in enumerate(zip(scene.objects, scene.placements, strict=True)):
             try:
-                bodies.append(rig.add_object(spec, p.xy, yaw=p.yaw_rad).body)
+                bodies.append(rig.add_object(spec, p.xy, yaw_rad=p.yaw_rad).body)
             except ValueError as err:
                 raise ValueError(f"scene {scene.seed}, placement {i} ({spec.name!r} at {p.xy} m): {err}") from None
         if settle_s:
@@ -521,7 +521,7 @@ def scene_key(
     camera, the renderer, the settling time and the seeds."""
     return content_digest(
         {
-            "version": CACHE_VERSION,
+            "version": SCENE_CACHE_VERSION,
             "table": TABLE,
             "objects": [object_digest(o, texture_seed) for o in scene.objects],
             "placements": scene.placements,

@@ -57,7 +57,7 @@ view is solved afresh, and a view's pixels depend on its key alone.
 
 Not in the key: the object's name (two objects of the same name but different shapes get
 different views), and the source text of the simulator (editing a docstring does not re-render
-every chapter's views; a change to rendering itself should bump :data:`CACHE_VERSION`).
+every chapter's views; a change to rendering itself should bump :data:`VIEW_CACHE_VERSION`).
 
 **Integrity.** Every view (and every kept arm solution) is a :mod:`recoglib.cache` entry: it is
 written atomically beside the digest of its bytes and of what it was made from, the key and the
@@ -92,7 +92,7 @@ from recoglib.sim.textures import texture_path
 from recoglib.validation import count
 
 __all__ = [
-    "CACHE_VERSION",
+    "VIEW_CACHE_VERSION",
     "Viewpoint",
     "View",
     "ViewSource",
@@ -102,7 +102,7 @@ __all__ = [
 ]
 
 #: Bumped when the way views are rendered changes in a way the key cannot see.
-CACHE_VERSION = "views-1"
+VIEW_CACHE_VERSION = "views-1"
 
 
 @dataclass(frozen=True)
@@ -412,7 +412,7 @@ class ViewSource:
         return content_digest(
             {
                 **extra,
-                "version": CACHE_VERSION,
+                "version": VIEW_CACHE_VERSION,
                 "scene": {"table": TABLE, "background": self.background, "xy": place, "yaw_deg": float(yaw_deg)},
                 "object": self._object_digest(spec),
                 "camera": self.camera,
@@ -539,7 +539,7 @@ class ViewSource:
         rig = self.rig
         rig.reset()
         place = self.xy if xy is None else (float(xy[0]), float(xy[1]))
-        body = rig.add_object(spec, place, yaw=np.radians(yaw_deg), seed=self.seed).body
+        body = rig.add_object(spec, place, yaw_rad=np.radians(yaw_deg), seed=self.seed).body
         target = self.target(spec, xy)
         if lighting is not None:
             rig.camera = dataclasses.replace(self.camera, lighting=lighting)

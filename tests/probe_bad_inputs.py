@@ -82,7 +82,7 @@ def cases(rig: Rig, closed: Rig, tmp: Path):
     for v in scalars + [-1.0, 0.0, 1000.0]:
         add(f"Rig.hang_mass({v!r})", "mass", lambda v=v: rig.hang_mass(v))
     for v in BAD_TYPES + NON_FINITE:
-        add(f"Rig.add_object(yaw={v!r})", "yaw", lambda v=v: rig.add_object(box, (0.62, 0.0), yaw=v))
+        add(f"Rig.add_object(yaw_rad={v!r})", "yaw_rad", lambda v=v: rig.add_object(box, (0.62, 0.0), yaw_rad=v))
     for v in BAD_TYPES + NON_FINITE + [(1e3, 0.0), (0.62,), (0.62, 0.0, 0.0)]:
         add(f"Rig.add_object(xy={v!r})", "xy", lambda v=v: rig.add_object(box, v))
     for dy in (0.0, 0.02, 0.05):

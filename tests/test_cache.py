@@ -389,14 +389,14 @@ def test_open_ended_descriptors_damaged_are_recomputed(cache, monkeypatch):
 
 
 def test_a_truncated_open_ended_view_set_is_rebuilt(cache):
-    from recoglib.openended.views import load_openended_catalogue, render_views, scene_plans
+    from recoglib.openended.views import load_openended_catalogue, render_scene_views, scene_plans
 
     main = [n for n, e in load_openended_catalogue().items() if e["role"] == "main"]
     plans = scene_plans(main, 1, 0, n_unknown=0, seed=0)
-    first = render_views(plans)
+    first = render_scene_views(plans)
     (path,) = (cache / "openended" / "views").glob("*.npz")
     _truncate(path, 0.9)
-    again = _one_warning(lambda: render_views(plans), path, "truncated")
+    again = _one_warning(lambda: render_scene_views(plans), path, "truncated")
     assert again.scores == first.scores and len(again.views) == len(first.views) > 0
     for a, b in zip(first.views, again.views, strict=True):
         np.testing.assert_array_equal(a.points, b.points)

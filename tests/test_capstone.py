@@ -11,11 +11,12 @@ import pytest
 from recoglib.capstone import (
     CAPSTONE_FAILURES,
     TARGETS,
+    CapstoneLook,
+    CapstoneSceneParams,
     PipelineParams,
     RejectRule,
-    SceneParams,
-    View,
     bootstrap_rates,
+    episode_summary,
     grasp_model_of,
     make_scene,
     operating_point,
@@ -23,7 +24,6 @@ from recoglib.capstone import (
     request_losses,
     second_task,
     serve_request,
-    summary,
     target_counts,
     training_objects,
     validation_scenes,
@@ -33,7 +33,7 @@ from recoglib.tasknet import TASKS, grasp_model
 
 
 def test_scenes_are_seeded_and_hold_what_the_chapter_says():
-    p = SceneParams()
+    p = CapstoneSceneParams()
     for seed in range(12):
         s = make_scene(seed, p)
         assert s == make_scene(seed, p)
@@ -67,7 +67,7 @@ def test_view_margin_measures_how_far_the_border_cuts_the_region():
     from recoglib.sim import Rig
     from recoglib.sim.rig import T_FLANGE_CAM, viewpoint_pose
 
-    p = SceneParams()
+    p = CapstoneSceneParams()
     assert all(view_margin(p, i) < -100 for i in range(2))
     far = replace(p, look_poses=((0.0, 50.0, 1.1), (-25.0, 40.0, 1.2)))
     assert all(view_margin(far, i) >= 0 for i in range(2))
@@ -80,7 +80,7 @@ def test_view_margin_measures_how_far_the_border_cuts_the_region():
 
 
 def test_no_scene_object_was_seen_in_training_or_validation():
-    p = SceneParams()
+    p = CapstoneSceneParams()
     roles = training_objects(p)
     seen = {o.name for objs in roles.values() for o in objs}
     seen |= {o.name for s in validation_scenes(p) for o in s.objects}
@@ -94,15 +94,15 @@ def test_no_scene_object_was_seen_in_training_or_validation():
 
 def test_scene_params_refuse_impossible_scenes():
     with pytest.raises(ValueError, match="n_taught >= 1"):
-        SceneParams(n_untaught=(0, 1))
+        CapstoneSceneParams(n_untaught=(0, 1))
     with pytest.raises(ValueError, match="clutter must lie"):
-        SceneParams(clutter=1.5)
+        CapstoneSceneParams(clutter=1.5)
     with pytest.raises(ValueError, match="TableRegion"):
-        SceneParams(region=((0.4, 0.7), (-0.3, 0.3)))
+        CapstoneSceneParams(region=((0.4, 0.7), (-0.3, 0.3)))
     with pytest.raises(ValueError, match="disjoint"):
-        SceneParams(untaught=("mug",))
+        CapstoneSceneParams(untaught=("mug",))
     with pytest.raises(ValueError, match="containers must be taught"):
-        SceneParams(containers=("can",))
+        CapstoneSceneParams(containers=("can",))
 
 
 def test_grasp_models_of_catalogue_objects():
@@ -130,7 +130,7 @@ def test_second_task_is_another_task_and_seeded():
 
 
 def test_a_view_without_candidates_serves_no_request():
-    view = View((0.0, 55.0, 0.75), None, None, [], [])
+    view = CapstoneLook((0.0, 55.0, 0.75), None, None, [], [])
     out = serve_request(None, {}, view, None, "pouring", None, PipelineParams())
     assert out.failure.code == "no_task_object" and not out.lifted and out.weight is None
     assert "no_task_object" in CAPSTONE_FAILURES
@@ -168,7 +168,7 @@ def test_summary_counts_each_step():
             "teacher_calls": [1, 0, 0],
         }
     )
-    s = summary(objects, requests)
+    s = episode_summary(objects, requests)
     assert s["segmentation recall %"] == 75.0 and s["taught objects categorised right %"] == 50.0
     assert s["taught objects, best category right %"] == 100.0
     assert s["untaught objects detected (first look) %"] == 100.0 and s["untaught objects learnt (first look)"] == 1
@@ -181,7 +181,7 @@ def test_summary_counts_each_step():
     with tempfile.TemporaryDirectory() as tmp:
         objects.to_csv(Path(tmp) / "objects.csv", index=False)
         requests.to_csv(Path(tmp) / "requests.csv", index=False)
-        back = summary(pd.read_csv(Path(tmp) / "objects.csv"), pd.read_csv(Path(tmp) / "requests.csv"))
+        back = episode_summary(pd.read_csv(Path(tmp) / "objects.csv"), pd.read_csv(Path(tmp) / "requests.csv"))
     assert back["V4 shape right %"] == 100.0
     pd.testing.assert_series_equal(back, s)
 
@@ -189,7 +189,14 @@ def test_summary_counts_each_step():
 def test_look_and_resolve_unknowns_on_a_small_table():
     """Step 1 and step 2 on a real three-object table, with a small categoriser that rejects
     everything: the teacher names each candidate on the first look, the memory on the next."""
-    from recoglib.capstone import CapstoneTable, RobotKnowledge, look, resolve_unknowns, scene_camera, scene_rig
+    from recoglib.capstone import (
+        CapstoneTable,
+        RobotKnowledge,
+        capstone_scene_rig,
+        look_and_recognise,
+        resolve_unknowns,
+        scene_camera,
+    )
     from recoglib.cues import CategoriserParams, ViewParams, fit_categoriser
     from recoglib.openended import OpenEndedRecogniser
     from recoglib.scenes import Placement, TableScene
@@ -212,26 +219,26 @@ def test_look_and_resolve_unknowns_on_a_small_table():
         [0.05, 0.1, 0.7, 0.75, 0.95, 1.0], ["box", "box", "cylinder", "cylinder", "sphere", "sphere"]
     )
     knowledge = RobotKnowledge(cat, v4, None, None, None)
-    p = SceneParams()
+    p = CapstoneSceneParams()
     objs = tuple(pick("ball_06", "bottle_06", "can_06"))
     places = tuple(Placement(xy, yaw) for xy, yaw in zip(((0.45, -0.2), (0.7, 0.0), (0.45, 0.2)), (0.0, 30.0, 60.0)))
     scene = CapstoneTable(objs, TableScene(tuple(o.spec for o in objs), places, 0))
     memory = OpenEndedRecogniser()
-    with scene_rig(scene, p) as (rig, bodies):
-        v1 = look(rig, bodies, scene_camera(p, 0), knowledge, seed=0)
+    with capstone_scene_rig(scene, p) as (rig, bodies):
+        v1 = look_and_recognise(rig, bodies, scene_camera(p, 0), knowledge, seed=0)
         assert sorted(c.name for c in v1.candidates) == ["ball_06", "bottle_06", "can_06"]
         assert all(c.iou > 0.9 and c.answer.rejected and len(c.dims) == 3 for c in v1.candidates)
         v1, asked1 = resolve_unknowns(v1, memory, first=True)
         assert asked1 == 3 and all(c.label == c.truth and c.source == "teacher" for c in v1.candidates)
         assert sorted(memory.categories) == ["ball", "bottle", "can"]
-        v2 = look(rig, bodies, scene_camera(p, 1), knowledge, seed=1)
+        v2 = look_and_recognise(rig, bodies, scene_camera(p, 1), knowledge, seed=1)
         v2, asked2 = resolve_unknowns(v2, memory, first=False)
         assert asked2 == 0 and all(c.source == "memory" for c in v2.candidates)
         assert sum(c.label == c.truth for c in v2.candidates) >= 2
         assert [r["object"] for r in v2.scores] == [0, 1, 2] and v2.failure is None
     memory.close()
     with pytest.raises(ValueError, match="SceneCamera"):
-        look(None, {}, p.look_poses[0], knowledge)
+        look_and_recognise(None, {}, p.look_poses[0], knowledge)
 
 
 class _Categoriser:

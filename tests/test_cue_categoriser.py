@@ -11,7 +11,7 @@ from recoglib.cues import (
     ViewParams,
     fit_categoriser,
     load_cue_catalogue,
-    render_views,
+    render_cue_views,
     segment_view,
 )
 from recoglib.evaluation import UNKNOWN
@@ -125,7 +125,7 @@ def test_fit_categoriser_on_the_view_database_categorises_a_segmented_view():
     assert model.fusion_.weights_.sum() == pytest.approx(1.0)
     assert fit_categoriser(*args, params=params).threshold_ == model.threshold_  # from the cache
     test = objects["bottle_05"]
-    image = render_views(test, params.views, views=[1])[0][0]
+    image = render_cue_views(test, params.views, views=[1])[0][0]
     seg = segment_view(image, params.views.segmentation)
     answer = model.categorise(image.rgb, seg.mask, seg.points, image.T_world_cam[:3, 3])
     assert answer.best == "bottle" and sum(answer.support.values()) == pytest.approx(1.0)

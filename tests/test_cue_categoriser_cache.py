@@ -11,7 +11,14 @@ import numpy as np
 import pytest
 
 import recoglib.cues.categoriser as categoriser_module
-from recoglib.cues import CategoriserParams, ViewParams, fit_categoriser, load_cue_catalogue, render_views, segment_view
+from recoglib.cues import (
+    CategoriserParams,
+    ViewParams,
+    fit_categoriser,
+    load_cue_catalogue,
+    render_cue_views,
+    segment_view,
+)
 
 PARAMS = CategoriserParams(
     cues=("HoG", "FPFH"),
@@ -71,7 +78,7 @@ def _assert_identical(a, b, X, candidate):
 
 
 def _candidate(objects):
-    image = render_views(objects["bottle_05"], PARAMS.views, views=[1])[0][0]
+    image = render_cue_views(objects["bottle_05"], PARAMS.views, views=[1])[0][0]
     seg = segment_view(image, PARAMS.views.segmentation)
     return image.rgb, seg.mask, seg.points, image.T_world_cam[:3, 3]
 

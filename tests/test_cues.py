@@ -6,7 +6,7 @@ import pytest
 from sklearn.svm import SVC
 
 from recoglib.cues import (
-    CATEGORIES,
+    CUE_CATEGORIES,
     ChiSquareSVM,
     DescriptorParams,
     EvidenceFusion,
@@ -271,7 +271,7 @@ def test_fpfh_on_a_sphere_is_33_dimensional_per_point():
 
 def test_split_is_4_1_1_4_and_disjoint():
     objs = load_cue_catalogue()
-    assert len(objs) == 140 and {o.category for o in objs} == set(CATEGORIES)
+    assert len(objs) == 140 and {o.category for o in objs} == set(CUE_CATEGORIES)
     s = split_objects(objs, 0)
     assert (len(s.train), len(s.val_single), len(s.val_integration), len(s.test)) == (
         56,
@@ -298,11 +298,11 @@ def test_setup_views_mix_unknown_and_training_viewpoints():
 
 
 def test_scene_layout_places_10_to_15_objects_apart():
-    from recoglib.cues.scenes import SceneParams, _scene_camera, scene_layout
+    from recoglib.cues.scenes import CueSceneParams, _scene_camera, scene_layout
     from recoglib.scenes import scene_rig
 
     objs = load_cue_catalogue()
-    p = SceneParams()
+    p = CueSceneParams()
     for seed in range(2):
         scene, placed = scene_layout(objs, seed, p)
         assert 10 <= len(placed) <= 15 and len({o.name for o in placed}) == len(placed)
@@ -330,7 +330,7 @@ def test_summary_and_confusion_matrix():
             "rate": [80.0, 90.0, 70.0, 70.0],
         }
     )
-    s = figures.summary(rates)
+    s = figures.rate_summary(rates)
     assert s.loc["A", "rate"] == 85.0 and s.loc["A", "sigma"] == 5.0 and s.loc["B", "sigma"] == 0.0
     preds = pd.DataFrame(
         {

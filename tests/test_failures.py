@@ -6,13 +6,13 @@ import pytest
 from recoglib.dorsal.stereo_box import FAILURE_REASONS, BoxMeasurement, BoxMeasurementError
 from recoglib.failures import FAILURE_CODES, Failure, MeasurementError, codes_of, failure_table, register_codes
 from recoglib.sim.grasp import GRASP_FAILURES
-from recoglib.v4.segmentation import SEGMENTATION_FAILURES, BorderContactError, EmptyMaskError, segment
+from recoglib.v4.segmentation import V4_SEGMENTATION_FAILURES, BorderContactError, EmptyMaskError, segment
 
 
 def test_every_domain_registers_documented_codes():
     assert set(codes_of("stereo_box")) == set(FAILURE_REASONS)
     assert {"too_wide", "too_heavy", "not_lifted", "slipping"} <= set(GRASP_FAILURES)
-    assert set(SEGMENTATION_FAILURES) == {"empty_mask", "border_contact", "contour_too_small"}
+    assert set(V4_SEGMENTATION_FAILURES) == {"empty_mask", "border_contact", "contour_too_small"}
     assert all(meaning for _, meaning in FAILURE_CODES.values())
 
 
@@ -89,7 +89,7 @@ def test_the_module_docstring_names_every_registered_domain():
 
 def test_shared_events_have_one_code_reused_by_the_other_domains():
     from recoglib.capstone.pipeline import CAPSTONE_FAILURES
-    from recoglib.openended import SEGMENTATION_FAILURES as OPENENDED_FAILURES
+    from recoglib.openended import OPENENDED_SEGMENTATION_FAILURES as OPENENDED_FAILURES
     from recoglib.sim.kinematics import REACH_FAILURES
     from recoglib.tabletop import TABLETOP_FAILURES
     from recoglib.weight import VIEW_REFUSALS
@@ -244,14 +244,17 @@ def test_view_source_uses_the_free_camera_only_for_an_unreachable_pose(tmp_path,
         src._arm_view(_FakeRig(ValueError("target is behind the robot")), 0, (0.62, 0.0, 0.8), vp, 0.5, "key")
 
 
-def test_capstone_look_reports_the_shared_reach_code_and_propagates_wrong_input():
-    from recoglib.capstone.pipeline import look
+def test_capstone_look_propagates_wrong_input_and_refuses_a_camera_tuple():
+    # an unreachable pose falls back to the free camera with the shared "out_of_reach" code inside
+    # recoglib.scenes.look (test_scene_look_falls_back_only_for_an_unreachable_pose above)
+    from recoglib.capstone import scene_camera
+    from recoglib.capstone.pipeline import look_and_recognise
     from recoglib.sim.kinematics import ReachError
 
-    view = look(_FakeRig(ReachError("pose out of reach: too far")), {}, (0.0, 40.0, 0.6), knowledge=None)
-    assert view.failure.code == "out_of_reach" and view.failure.domain == "kinematics" and view.image is None
     with pytest.raises(ValueError, match="distance must"):
-        look(_FakeRig(ValueError("distance must be positive")), {}, (0.0, 40.0, -0.6), knowledge=None)
+        look_and_recognise(_FakeRig(ValueError("distance must be positive")), {}, scene_camera(), knowledge=None)
+    with pytest.raises(ValueError, match="camera must be a recoglib.scenes.SceneCamera"):
+        look_and_recognise(_FakeRig(ReachError("unused")), {}, (0.0, 40.0, 0.6), knowledge=None)
 
 
 def test_v4_measure_reports_segmentation_codes_and_propagates_wrong_input():

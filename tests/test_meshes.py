@@ -264,7 +264,7 @@ def test_sweep_handle_and_loft():
     assert h.is_watertight and h.hulls is not None
     # a straight sweep is a cylinder
     path = np.stack([np.zeros(5), np.zeros(5), np.linspace(0, 0.1, 5)], 1)
-    tube = G.sweep(path, 0.02, segments=128)
+    tube = G.sweep_tube(path, 0.02, segments=128)
     assert rel(tube.volume, math.pi * 0.02**2 * 0.1) < 0.001
     assert tube.is_watertight
 

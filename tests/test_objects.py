@@ -176,7 +176,7 @@ SPECS = [
 
 
 def test_spawned_bodies_have_mass_inertia_and_rest_at_height(cache, world):
-    bodies = [O.spawn_on(world, s, 0.0, (0.3 * k, 0.0), yaw=0.4) for k, s in enumerate(SPECS)]
+    bodies = [O.spawn_on(world, s, 0.0, (0.3 * k, 0.0), yaw_rad=0.4) for k, s in enumerate(SPECS)]
     for s, b in zip(SPECS, bodies):
         info = pb.getDynamicsInfo(b, -1, physicsClientId=world)
         assert info[0] == pytest.approx(s.true_mass, rel=1e-9)
@@ -276,7 +276,7 @@ def test_spawn_rejects_bad_input(world):
 
 
 def test_demo_catalogue_loads():
-    cat = O.load_catalogue(DEMO)
+    cat = O.load_object_catalogue(DEMO)
     shapes = {s.shape for s in cat.values()}
     assert shapes == {"box", "cylinder", "sphere", "mesh"}
     assert {"bottle", "mug"} <= set(cat)
@@ -306,17 +306,17 @@ def test_catalogue_rejects_a_bad_entry_naming_it(tmp_path, entry, field):
     path = tmp_path / "cat.toml"
     path.write_text(f'[good]\nshape = "sphere"\nsize = [0.03]\n\n[broken_thing]\n{entry}\n')
     with pytest.raises(ValueError) as exc:
-        O.load_catalogue(path)
+        O.load_object_catalogue(path)
     msg = str(exc.value)
     assert "cat.toml" in msg and "'broken_thing'" in msg and field in msg
 
 
 def test_catalogue_file_errors(tmp_path):
     with pytest.raises(ValueError, match="not found"):
-        O.load_catalogue(tmp_path / "missing.toml")
+        O.load_object_catalogue(tmp_path / "missing.toml")
     (tmp_path / "bad.toml").write_text("[x\nshape = 1")
     with pytest.raises(ValueError, match="not valid TOML"):
-        O.load_catalogue(tmp_path / "bad.toml")
+        O.load_object_catalogue(tmp_path / "bad.toml")
 
 
 def test_category_instances_are_deterministic_and_varied():

@@ -3,7 +3,7 @@
 import pytest
 
 from recoglib.failures import FAILURE_CODES, failure_table
-from recoglib.openended import SEGMENTATION_FAILURES, placement_failure
+from recoglib.openended import OPENENDED_SEGMENTATION_FAILURES, placement_failure
 from recoglib.scenes import MIN_IOU
 
 
@@ -41,10 +41,10 @@ def test_each_branch_of_placement_failure(changes, code):
 
 
 def test_codes_are_registered_and_counted():
-    assert set(SEGMENTATION_FAILURES) <= set(FAILURE_CODES)
+    assert set(OPENENDED_SEGMENTATION_FAILURES) <= set(FAILURE_CODES)
     # the scene without a table is the table-top pipeline's own code, reused (not registered again)
-    assert SEGMENTATION_FAILURES[0] == "no_table_plane" and FAILURE_CODES["no_table_plane"][0] == "tabletop"
-    assert {FAILURE_CODES[c][0] for c in SEGMENTATION_FAILURES[1:]} == {"openended_segmentation"}
+    assert OPENENDED_SEGMENTATION_FAILURES[0] == "no_table_plane" and FAILURE_CODES["no_table_plane"][0] == "tabletop"
+    assert {FAILURE_CODES[c][0] for c in OPENENDED_SEGMENTATION_FAILURES[1:]} == {"openended_segmentation"}
     rows = [_row(), _row(candidate=-1, precision=0.0, recall=0.0), _row(precision=0.1), _row(precision=0.2)]
     table = failure_table([placement_failure(r) for r in rows])
     assert table["count"].to_dict() == {"merged_candidate": 2, "no_candidate": 1}

@@ -52,7 +52,7 @@ def test_probe_objects_recognises_against_a_stored_memory(tmp_path):
     path = str(tmp_path / "memory.sqlite")
     frames = (Frame({"mug_0": (0.70, 0.0, 0.0)}), Frame({"mug_0": (0.70, 0.0, 1.0)}, pointed_at="mug_0", menu="Mug"))
     replay_session(frames, memory=path)
-    probes = probe_objects(path, ["mug_0", "teapot_0"], yaws=(0.0,))
+    probes = probe_objects(path, ["mug_0", "teapot_0"], yaws_rad=(0.0,))
     assert list(probes.object) == ["mug_0", "teapot_0"]
     assert probes.answer.iloc[0] == "Mug" and probes.nd.iloc[0] == pytest.approx(0.0, abs=1e-9)
     assert probes.nd.iloc[1] > 1.0 and probes.answer.iloc[1] == UNKNOWN

@@ -333,9 +333,9 @@ def test_add_object_yaw(rig, yaw):
 
     def call():
         rig.reset()
-        return rig.add_object(box, (0.62, 0.0), yaw=yaw)
+        return rig.add_object(box, (0.62, 0.0), yaw_rad=yaw)
 
-    refused_or_valid("yaw", call, lambda obj: math.isfinite(obj.yaw))
+    refused_or_valid("yaw_rad", call, lambda obj: math.isfinite(obj.yaw_rad))
 
 
 @FEW

@@ -234,7 +234,7 @@ def test_scene_and_objects(clean):
     rig = clean
     assert rig.table_top_z == pytest.approx(0.15)
     spec = ObjectSpec("b", "box", (0.05, 0.06, 0.07), mass=0.3)
-    obj = rig.add_object(spec, (0.7, 0.1), yaw=0.5)
+    obj = rig.add_object(spec, (0.7, 0.1), yaw_rad=0.5)
     rig.settle(0.2)
     T = rig.object_pose(obj)
     assert T[2, 3] == pytest.approx(rig.table_top_z + 0.035, abs=1e-3)
@@ -408,8 +408,8 @@ def test_units_and_a_closed_rig_are_refused(clean):
     rig = clean
     with pytest.raises(ValueError, match=r"mass must lie in \(0, 10\] kg, got 1000\.0 kg"):
         rig.hang_mass(1000.0)  # grams given as kilograms
-    with pytest.raises(TypeError, match=r"yaw must be a real number in radians, got 'a' \(str\)"):
-        rig.add_object(ObjectSpec("b", "box", (0.06, 0.06, 0.06), mass=0.3), (0.62, 0.0), yaw="a")
+    with pytest.raises(TypeError, match=r"yaw_rad must be a real number in radians, got 'a' \(str\)"):
+        rig.add_object(ObjectSpec("b", "box", (0.06, 0.06, 0.06), mass=0.3), (0.62, 0.0), yaw_rad="a")
     other = Rig()
     other.close()
     for call in (other.capture, lambda: other.hang_mass(0.3)):

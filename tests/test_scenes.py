@@ -123,9 +123,9 @@ def test_placements_are_cached_by_content_and_equal_a_fresh_draw(cache):
 
 def test_a_moved_body_stands_where_a_spawned_one_would():
     with Rig() as rig:
-        a = rig.add_object(CAN, (0.6, 0.1), yaw=0.0, check_penetration=False).body
+        a = rig.add_object(CAN, (0.6, 0.1), yaw_rad=0.0, check_penetration=False).body
         S._move(rig, a, CAN, (0.7, -0.1), np.radians(40.0))
-        b = rig.add_object(CAN, (0.7, -0.1), yaw=np.radians(40.0), check_penetration=False).body
+        b = rig.add_object(CAN, (0.7, -0.1), yaw_rad=np.radians(40.0), check_penetration=False).body
         for u, v in zip(object_pose(rig.client, a), object_pose(rig.client, b)):
             np.testing.assert_allclose(u, v, atol=1e-12)
 

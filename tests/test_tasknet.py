@@ -11,7 +11,7 @@ from pgmpy.models import DiscreteBayesianNetwork
 from recoglib.tasknet.discretise import STATES, fit_discretiser
 from recoglib.tasknet.grasps import FEATURE_COLUMNS, object_to_world, world_to_object
 from recoglib.tasknet.labels import TASKS, cases, task_labels
-from recoglib.tasknet.models import CATEGORIES, box_decomposition
+from recoglib.tasknet.models import TASKNET_CATEGORIES, box_decomposition
 from recoglib.tasknet.network import TaskNetwork, fit_network, log_likelihood
 from recoglib.tasknet.transfer import (
     ellipsoid_points,
@@ -87,7 +87,7 @@ def test_bad_queries_raise():
 
 def _fake_cases(n=300, seed=0) -> pd.DataFrame:
     g = np.random.default_rng(seed)
-    df = pd.DataFrame({"task": g.choice(TASKS, n), "category": g.choice(CATEGORIES, n)})
+    df = pd.DataFrame({"task": g.choice(TASKS, n), "category": g.choice(TASKNET_CATEGORIES, n)})
     for cols in FEATURE_COLUMNS.values():
         for c in cols:
             df[c] = g.normal(size=n)
@@ -188,17 +188,17 @@ def test_labelling_rules_on_constructed_grasps():
 
 
 def test_grasp_order_and_bad_inputs():
-    names = {"task": list(TASKS), "obcl": list(CATEGORIES)}
+    names = {"task": list(TASKS), "obcl": list(TASKNET_CATEGORIES)}
     rows = (
         [("pouring", "mug")] * 30
         + [("pouring", "bottle")] * 10
         + [("playing", "ball")] * 30
-        + [("hand-over", c) for c in CATEGORIES] * 3
+        + [("hand-over", c) for c in TASKNET_CATEGORIES] * 3
     )
     data = pd.DataFrame(rows, columns=["task", "obcl"])
     net = fit_network([("task", "obcl")], data, names)
     p = net.query(["obcl", "task"])[:, TASKS.index("pouring")]
-    P = {c: p[net.state_names["obcl"].index(c)] for c in CATEGORIES}
+    P = {c: p[net.state_names["obcl"].index(c)] for c in TASKNET_CATEGORIES}
     # the paper's order: P(obcl = assigned category, task) times eq. 1's scalar confidence
     order, score = grasp_order(net, ["ball", "mug", "bottle", "unknown"], [5.0, 0.5, 2.0, 9.0], "pouring")
     assert score == pytest.approx([5.0 * P["ball"], 0.5 * P["mug"], 2.0 * P["bottle"], 0.0])
@@ -213,10 +213,10 @@ def test_grasp_order_and_bad_inputs():
         grasp_order(net, ["mug"], [-1.0], "pouring")
     # the vector variant: sum_c P(obcl = c, task) S_c
     C = np.zeros((3, 7))
-    C[0, CATEGORIES.index("ball")] = 1.0
-    C[1, CATEGORIES.index("mug")] = 0.9
-    C[1, CATEGORIES.index("box")] = 0.1
-    C[2, CATEGORIES.index("bottle")] = 1.0
+    C[0, TASKNET_CATEGORIES.index("ball")] = 1.0
+    C[1, TASKNET_CATEGORIES.index("mug")] = 0.9
+    C[1, TASKNET_CATEGORIES.index("box")] = 0.1
+    C[2, TASKNET_CATEGORIES.index("bottle")] = 1.0
     order, score = grasp_order_vector(net, C, "pouring")
     assert list(order) == [1, 2, 0]
     assert score[0] == pytest.approx(P["ball"])
@@ -385,7 +385,9 @@ def test_bad_category_and_task_inputs():
 
 def _random_cases(n: int = 240, seed: int = 0) -> pd.DataFrame:
     g = np.random.default_rng(seed)
-    df = pd.DataFrame({"task": g.choice(TASKS, n), "category": g.choice(CATEGORIES, n), "shape": g.integers(0, 4, n)})
+    df = pd.DataFrame(
+        {"task": g.choice(TASKS, n), "category": g.choice(TASKNET_CATEGORIES, n), "shape": g.integers(0, 4, n)}
+    )
     for cols in FEATURE_COLUMNS.values():
         for c in cols:
             df[c] = g.normal(size=n)
@@ -442,7 +444,7 @@ def _retries(monkeypatch, failure):
             rigs.append(self)
             self.looked = 0
 
-        def add_object(self, spec, xy, yaw=0.0):
+        def add_object(self, spec, xy, yaw_rad=0.0):
             return "obj"
 
         def geometry(self, obj):

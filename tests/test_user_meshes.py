@@ -52,7 +52,7 @@ def test_v4_classifies_a_user_objects_silhouette(specs):
 
 def _stereo_capture(spec, xy=(0.6, 0.0), yaw=0.6):
     rig = Rig(seed=1)
-    obj = rig.add_object(spec, xy, yaw=yaw)
+    obj = rig.add_object(spec, xy, yaw_rad=yaw)
     rig.settle(0.3)
     rig.look_at((xy[0], xy[1], rig.table_top_z), 0.0, 45.0, 0.4)
     return rig, obj, rig.capture(seed=1)
@@ -90,11 +90,11 @@ def test_loc_samples_a_user_object(specs):
 
 
 def test_openended_teaches_and_recognises_user_objects(specs):
-    from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view, render_views, scene_plans
+    from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view, render_scene_views, scene_plans
 
     names = ["can", "mug", "ball", "cereal"]
     plans = scene_plans(names, n_scenes=2, n_four=2, n_unknown=0, seed=3, objects=USER_MESH_CATALOGUE)
-    views = render_views(plans, objects=USER_MESH_CATALOGUE)
+    views = render_scene_views(plans, objects=USER_MESH_CATALOGUE)
     labelled = [v for v in views.views if v.label != "unknown"]
     assert {v.label for v in labelled} >= {"can", "mug"}
     learner = OpenEndedRecogniser()

@@ -7,9 +7,9 @@ from recoglib.v4.catalogue import half_cylinder, load_v4_catalogue
 from recoglib.v4.views import (
     TEST_SLANTS_DEG,
     TRAINING_AZIMUTHS_DEG,
+    camera_distance,
     slant_viewpoints,
     training_viewpoints,
-    view_distance,
 )
 from recoglib.views import _crop, _uncrop
 
@@ -67,7 +67,7 @@ def test_view_protocol(objects):
     by = {o.number: o for o in objects}
     assert [v.elevation_deg for v in slant_viewpoints(by[5])] == list(TEST_SLANTS_DEG)
     assert len(slant_viewpoints(by[8])) == 1
-    assert all(0.30 <= view_distance(o) <= 0.60 for o in objects)
+    assert all(0.30 <= camera_distance(o) <= 0.60 for o in objects)
 
 
 def test_crop_roundtrip_keeps_the_segmentation():

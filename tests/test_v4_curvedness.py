@@ -91,7 +91,7 @@ def test_bad_inputs():
 def test_validation_table():
     from recoglib.v4.synthetic import validation_table
 
-    t = validation_table(scales=(80,), angles=(0.4,))
+    t = validation_table(scales=(80,), angles_rad=(0.4,))
     assert t["shape"].tolist() == ["square", "circle", "stadium L = 1 d", "stadium L = 3 d"]
     assert (t["error"].abs() <= STADIUM_TOLERANCE).all()
     assert np.allclose(t["measured"] - t["exact"], t["error"])

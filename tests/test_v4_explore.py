@@ -5,7 +5,7 @@ import pytest
 
 from recoglib.sim.kinematics import ReachError
 from recoglib.v4.classifier import REJECT_LABEL, CurvednessClassifier
-from recoglib.v4.explore import ExplorationPolicy, Observation, Viewpoint, explore
+from recoglib.v4.explore import ExplorationPolicy, Observation, Viewpoint, explore_viewpoints
 from recoglib.v4.synthetic import circle_outline, rasterise, rectangle_outline, stadium_outline
 
 
@@ -32,7 +32,7 @@ def test_policy_sequence():
 
 
 def test_top_view_of_cylinder_explored_until_classified():
-    res = explore(_cylinder_camera, _classifier(), Viewpoint(0.0, 90.0))
+    res = explore_viewpoints(_cylinder_camera, _classifier(), Viewpoint(0.0, 90.0))
     assert res.steps[0].answer in (REJECT_LABEL, "sphere")
     if res.steps[0].answer == REJECT_LABEL:
         assert res.answer == "cylinder"
@@ -52,7 +52,7 @@ def test_unreachable_and_cut_views_are_skipped():
             return Observation(img)
         return Observation(rasterise(circle_outline(40)), source="free camera")
 
-    res = explore(camera, _classifier(), Viewpoint(0.0, 40.0))
+    res = explore_viewpoints(camera, _classifier(), Viewpoint(0.0, 40.0))
     assert [s.answer for s in res.steps] == [REJECT_LABEL, REJECT_LABEL, "sphere"]
     assert [s.failure.code for s in res.steps[:2]] == ["out_of_reach", "border_contact"]
     assert res.steps[0].error == "out_of_reach: pose out of reach" and res.steps[2].failure is None
@@ -60,7 +60,7 @@ def test_unreachable_and_cut_views_are_skipped():
 
 
 def test_gives_up_after_max_moves():
-    res = explore(
+    res = explore_viewpoints(
         lambda v: Observation(np.zeros((50, 50), np.uint8)),
         _classifier(),
         Viewpoint(0.0, 40.0),
@@ -77,7 +77,7 @@ def test_bad_inputs():
     with pytest.raises(ValueError, match="neither"):
         ExplorationPolicy(elevation_step_deg=0, azimuth_step_deg=0)
     with pytest.raises(ValueError, match="Viewpoint"):
-        explore(_cylinder_camera, _classifier(), (0, 40))
+        explore_viewpoints(_cylinder_camera, _classifier(), (0, 40))
 
 
 def test_wrong_input_from_the_observer_propagates():
@@ -88,6 +88,6 @@ def test_wrong_input_from_the_observer_propagates():
         raise ValueError("azimuth_deg must be finite")
 
     with pytest.raises(ValueError, match="azimuth_deg must be finite"):
-        explore(broken, _classifier(), Viewpoint(0.0, 40.0))
+        explore_viewpoints(broken, _classifier(), Viewpoint(0.0, 40.0))
     with pytest.raises(ValueError, match=r"image must be \(H, W\)"):
-        explore(lambda v: Observation(np.zeros((4, 4, 4, 4), np.uint8)), _classifier(), Viewpoint(0.0, 40.0))
+        explore_viewpoints(lambda v: Observation(np.zeros((4, 4, 4, 4), np.uint8)), _classifier(), Viewpoint(0.0, 40.0))

@@ -6,7 +6,7 @@ import pytest
 from recoglib.v4.catalogue import load_v4_catalogue
 from recoglib.v4.explore import Viewpoint
 from recoglib.v4.segmentation import segment
-from recoglib.v4.views import ViewSource
+from recoglib.v4.views import V4ViewSource
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +17,7 @@ def objects():
 def test_view_is_rendered_once_then_read_back_identically(objects, tmp_path, monkeypatch):
     monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
     box = objects[1]
-    with ViewSource() as src:
+    with V4ViewSource() as src:
         first = src.view(box, Viewpoint(0.0, 40.0))
         again = src.view(box, Viewpoint(0.0, 40.0))
         assert (src.rendered, src.from_cache) == (1, 1)
@@ -32,10 +32,10 @@ def test_view_is_rendered_once_then_read_back_identically(objects, tmp_path, mon
 def test_views_do_not_depend_on_what_was_rendered_before(objects, tmp_path, monkeypatch):
     vp = Viewpoint(30.0, 60.0)
     monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path / "a"))
-    with ViewSource() as src:
+    with V4ViewSource() as src:
         alone = src.view(objects[14], vp).rgb
     monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path / "b"))
-    with ViewSource() as src:
+    with V4ViewSource() as src:
         src.view(objects[5], Viewpoint(-45.0, 40.0))
         src.view(objects[14], Viewpoint(30.0, 90.0))
         after = src.view(objects[14], vp).rgb
@@ -43,5 +43,5 @@ def test_views_do_not_depend_on_what_was_rendered_before(objects, tmp_path, monk
 
 
 def test_bad_viewpoint(objects):
-    with ViewSource() as src, pytest.raises(ValueError, match="Viewpoint"):
+    with V4ViewSource() as src, pytest.raises(ValueError, match="Viewpoint"):
         src.view(objects[1], (0.0, 40.0))

@@ -103,7 +103,7 @@ def test_a_block_too_heavy_for_the_grip_is_found_by_lifting_it():
 
     heavy = ObjectSpec("lead_block", shape="box", size=(0.12, 0.08, 0.06), mass=14.0, color=(0.9, 0.9, 0.8, 1.0))
     with Rig(seed=5) as rig:
-        obj = rig.add_object(heavy, (0.55, 0.0), yaw=0.3)
+        obj = rig.add_object(heavy, (0.55, 0.0), yaw_rad=0.3)
         told = rig.grasp_lift_weigh(obj)
     assert told.failure.code == "too_heavy" and told.trace.time.size == 0
     out = weigh_once(Trial(heavy, yaw_deg=20.0, seed=5, noise=NO_NOISE))
@@ -141,7 +141,7 @@ def test_weighing_viewpoints_are_the_shared_viewpoint():
 def test_trace_windows_and_weight_of_a_real_grasp():
     spec = ObjectSpec("block", shape="box", size=(0.12, 0.08, 0.06), material="pine", density=500.0)
     with Rig(seed=0) as rig:
-        obj = rig.add_object(spec, (0.55, 0.0), yaw=0.3)
+        obj = rig.add_object(spec, (0.55, 0.0), yaw_rad=0.3)
         with sensor_noise(rig, NO_NOISE):
             res = rig.grasp_lift_weigh(obj)
     assert res.lifted, res.reason

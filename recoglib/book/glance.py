@@ -37,7 +37,7 @@ import pandas as pd
 import yaml
 
 from recoglib import paper
-from recoglib.cues.figures import summary
+from recoglib.cues.figures import rate_summary
 from recoglib.evaluation import UNKNOWN
 from recoglib.loc import fit_camera_error, table_8_2_over_seeds, table_8_3_over_seeds
 from recoglib.loc.evaluation import FITTED_ROWS
@@ -222,7 +222,7 @@ class Inputs:
     @functools.cached_property
     def cues_setup50(self) -> pd.DataFrame:
         """Chapter 8's rates at Setup-50 (``cues_rates``), mean over repetitions per method."""
-        return summary(self.stored("cues_rates"))
+        return rate_summary(self.stored("cues_rates"))
 
     @functools.cached_property
     def task_cases(self) -> pd.DataFrame:

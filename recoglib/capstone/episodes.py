@@ -14,7 +14,7 @@ three requests:
 look (segmentation, categorisation, unknown handling, V4 class) and one row per request; both
 carry ``teacher``, whether a teacher answered (``PipelineParams.teacher``).
 :func:`run_episodes` runs seeded episodes through :func:`recoglib.results.run_parallel` (joblib;
-Dask under ``joblib.parallel_config(backend="dask")``) and :func:`summary` gives each step's
+Dask under ``joblib.parallel_config(backend="dask")``) and :func:`episode_summary` gives each step's
 rates. :func:`target_counts` gives, per episode, the counts behind the chapter's six target
 rates and :func:`bootstrap_rates` their rates with a bootstrap interval over episodes;
 :func:`request_losses` names the stage at which each request was lost (:data:`LOSS_STAGES`).
@@ -28,9 +28,16 @@ import numpy as np
 import pandas as pd
 
 from recoglib import rng
-from recoglib.capstone.pipeline import PipelineParams, RequestOutcome, View, look, resolve_unknowns, serve_request
+from recoglib.capstone.pipeline import (
+    CapstoneLook,
+    PipelineParams,
+    RequestOutcome,
+    look_and_recognise,
+    resolve_unknowns,
+    serve_request,
+)
 from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge
-from recoglib.capstone.scene import CapstoneTable, SceneParams, make_scene, scene_camera, scene_rig
+from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable, capstone_scene_rig, make_scene, scene_camera
 from recoglib.evaluation import accuracy
 from recoglib.tasknet import AFFORDS, TASKS
 
@@ -47,7 +54,7 @@ __all__ = [
     "run_episode",
     "run_episodes",
     "second_task",
-    "summary",
+    "episode_summary",
     "target_counts",
 ]
 
@@ -81,7 +88,7 @@ class Episode:
     memory's encounters (``encounters``, one dict each)."""
 
     scene: CapstoneTable
-    views: tuple[View, View] = field(repr=False)
+    views: tuple[CapstoneLook, CapstoneLook] = field(repr=False)
     taught: tuple[int, int]
     requests: tuple[RequestOutcome, ...]
     learnt: dict[str, int]
@@ -98,11 +105,11 @@ def second_task(seed: int, first: str = "pouring") -> str:
 def run_episode(
     seed: int,
     knowledge: RobotKnowledge,
-    scene_params: SceneParams | None = None,
+    scene_params: CapstoneSceneParams | None = None,
     params: PipelineParams | None = None,
 ) -> Episode:
     """Run episode ``seed`` (module docstring)."""
-    scene_params = scene_params or SceneParams()
+    scene_params = scene_params or CapstoneSceneParams()
     params = params or PipelineParams()
     from recoglib.loc import EpisodicMemory
     from recoglib.openended import OpenEndedRecogniser
@@ -112,11 +119,11 @@ def run_episode(
     memory = OpenEndedRecogniser(classification_threshold=params.classification_threshold)
     episodic = EpisodicMemory(":memory:")
     try:
-        with scene_rig(scene, scene_params) as (rig, bodies):
-            v1 = look(rig, bodies, cams[0], knowledge, seed=seed)
+        with capstone_scene_rig(scene, scene_params) as (rig, bodies):
+            v1 = look_and_recognise(rig, bodies, cams[0], knowledge, seed=seed)
             v1, asked1 = resolve_unknowns(v1, memory, first=True, params=params)
             r1 = serve_request(rig, bodies, v1, knowledge, params.first_task, episodic, params, seed=seed)
-            v2 = look(rig, bodies, cams[1], knowledge, seed=seed + 1)
+            v2 = look_and_recognise(rig, bodies, cams[1], knowledge, seed=seed + 1)
             v2, asked2 = resolve_unknowns(v2, memory, first=False, params=params)
             t2 = second_task(seed, params.first_task)
             r2 = serve_request(rig, bodies, v2, knowledge, t2, episodic, params, seed=seed + 2)
@@ -131,9 +138,9 @@ def run_episode(
     return Episode(scene, (v1, v2), (asked1, asked2), (r1, r2, r3), learnt, encounters, params.teacher)
 
 
-def episode_tables(ep: Episode, scene_params: SceneParams | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """``(objects, requests)``: one row per object on the table and look, one row per request (module docstring)."""
-    scene_params = scene_params or SceneParams()
+    scene_params = scene_params or CapstoneSceneParams()
     obj_rows = []
     untaught = set(scene_params.untaught)
     for v_i, view in enumerate(ep.views, start=1):
@@ -203,12 +210,12 @@ def _episode_task(task) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 def run_episodes(
     seeds,
-    scene_params: SceneParams | None = None,
+    scene_params: CapstoneSceneParams | None = None,
     params: PipelineParams | None = None,
     n_jobs: int = 1,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The episodes ``seeds``, through :func:`recoglib.results.run_parallel`: ``(objects, requests)`` tables."""
-    scene_params = scene_params or SceneParams()
+    scene_params = scene_params or CapstoneSceneParams()
     params = params or PipelineParams()
     from recoglib.results import run_parallel
 
@@ -216,7 +223,7 @@ def run_episodes(
     return pd.concat([o for o, _ in out], ignore_index=True), pd.concat([r for _, r in out], ignore_index=True)
 
 
-def summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
+def episode_summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
     """Each step's outcome over the episodes (rates in %, weight error in g)."""
     v1 = objects[objects["view"] == 1]
     taught = objects[~objects["untaught"] & objects["found"]]

@@ -1,6 +1,6 @@
 """The capstone's steps (chapter 10): look, categorise, learn what is unknown, serve a request.
 
-1. :func:`look` -- the arm carries the eye-in-hand camera to a look pose and the left image is
+1. :func:`look_and_recognise` -- the arm carries the eye-in-hand camera to a look pose and the left image is
    taken (:func:`recoglib.scenes.look`: from the arm's rest posture, the free camera where the arm
    cannot reach, ``out_of_reach`` recorded); it is segmented by the table-top pipeline and its
    candidates matched to the table's objects by the one rule of :func:`recoglib.scenes.candidates`
@@ -62,18 +62,18 @@ from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_vi
 from recoglib.scenes import SceneCamera, SceneCandidates, select
 from recoglib.scenes import candidates as scene_candidates
 from recoglib.scenes import look as scene_look
-from recoglib.tasknet import CATEGORIES, grasp_order, grasp_order_vector
+from recoglib.tasknet import TASKNET_CATEGORIES, grasp_order, grasp_order_vector
 from recoglib.v4 import SegmentationError
 
 __all__ = [
     "CAPSTONE_FAILURES",
-    "Candidate",
+    "CapstoneCandidate",
     "PipelineParams",
     "RequestOutcome",
-    "View",
+    "CapstoneLook",
     "grasp_model_of",
     "grasp_scores",
-    "look",
+    "look_and_recognise",
     "resolve_unknowns",
     "serve_request",
 ]
@@ -128,7 +128,7 @@ class PipelineParams:
 
 
 @dataclass(frozen=True)
-class Candidate:
+class CapstoneCandidate:
     """One candidate of a look and what the robot made of it.
 
     - ``index``: the candidate's number in the segmentation; ``mask`` (H x W) and ``points`` (N x 3, world).
@@ -159,7 +159,7 @@ class Candidate:
 
 
 @dataclass(frozen=True)
-class View:
+class CapstoneLook:
     """One look: the camera ``image``, the ``segmentation``, its ``scores`` (one row per object on
     the table, in the table's order: :attr:`recoglib.scenes.SceneCandidates.objects`) and the
     ``candidates``; ``failure``: ``no_table_plane`` when no table was found, ``out_of_reach``
@@ -170,12 +170,12 @@ class View:
     image: object = field(repr=False)
     segmentation: object = field(repr=False)
     scores: list[dict]
-    candidates: list[Candidate]
+    candidates: list[CapstoneCandidate]
     failure: Failure | None = None
     found: SceneCandidates | None = field(default=None, repr=False)
 
 
-def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) -> View:
+def look_and_recognise(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) -> CapstoneLook:
     """Step 1 (module docstring): look from ``camera`` (a :class:`recoglib.scenes.SceneCamera`,
     :func:`recoglib.capstone.scene_camera`) by :func:`recoglib.scenes.look`, find and match the
     candidates by :func:`recoglib.scenes.candidates`, categorise and shape-classify every candidate.
@@ -189,7 +189,7 @@ def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) ->
     found = scene_candidates(seen, params=TabletopParams(), seed=seed)
     failure = found.failure or seen.failure
     if found.segmentation is None:
-        return View(pose, seen.image, None, list(found.objects), [], failure, found)
+        return CapstoneLook(pose, seen.image, None, list(found.objects), [], failure, found)
     image, ids = seen.image, list(bodies)
     cam = image.T_world_cam[:3, 3]
     cands = []
@@ -203,7 +203,7 @@ def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) ->
         obj = bodies[ids[cand.object]] if cand.matched else None
         ext = np.sort(np.ptp(cand.points, axis=0))[::-1]
         cands.append(
-            Candidate(
+            CapstoneCandidate(
                 index=cand.index,
                 mask=cand.mask,
                 points=cand.points,
@@ -220,12 +220,12 @@ def look(rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0) ->
                 source="categoriser" if not answer.rejected else "",
             )
         )
-    return View(pose, image, found.segmentation, list(found.objects), cands, failure, found)
+    return CapstoneLook(pose, image, found.segmentation, list(found.objects), cands, failure, found)
 
 
 def resolve_unknowns(
-    view: View, memory: OpenEndedRecogniser, first: bool, params: PipelineParams = PipelineParams()
-) -> tuple[View, int]:
+    view: CapstoneLook, memory: OpenEndedRecogniser, first: bool, params: PipelineParams = PipelineParams()
+) -> tuple[CapstoneLook, int]:
     """Step 2 (module docstring): the view with every rejected candidate labelled, and the number
     of times the teacher was asked. On the ``first`` look the teacher names every rejected
     candidate; later the memory is asked first. A spurious cluster the teacher is asked about is
@@ -324,16 +324,16 @@ class RequestOutcome:
         return self.weight_before if self.recalled else self.measured
 
 
-def grasp_scores(view: View, knowledge: RobotKnowledge, task: str, params: PipelineParams = PipelineParams()):
+def grasp_scores(view: CapstoneLook, knowledge: RobotKnowledge, task: str, params: PipelineParams = PipelineParams()):
     """Step 3's order of the ``view``'s candidates for ``task`` (module docstring): indices, best
     first, and each candidate's :math:`P(obcl, task) \\cdot C`, by ``params.confidence``."""
     if params.confidence == "vector":
-        C = np.zeros((len(view.candidates), len(CATEGORIES)))
+        C = np.zeros((len(view.candidates), len(TASKNET_CATEGORIES)))
         for i, c in enumerate(view.candidates):
             if c.source == "categoriser":
-                C[i] = [c.answer.support.get(k, 0.0) for k in CATEGORIES]
-            elif c.label in CATEGORIES:
-                C[i, CATEGORIES.index(c.label)] = 1.0
+                C[i] = [c.answer.support.get(k, 0.0) for k in TASKNET_CATEGORIES]
+            elif c.label in TASKNET_CATEGORIES:
+                C[i, TASKNET_CATEGORIES.index(c.label)] = 1.0
         return grasp_order_vector(knowledge.net, C, task)
     named = float(knowledge.categoriser.threshold_)
     conf = [c.answer.confidence if c.source == "categoriser" else named for c in view.candidates]
@@ -343,7 +343,7 @@ def grasp_scores(view: View, knowledge: RobotKnowledge, task: str, params: Pipel
 def serve_request(
     rig,
     bodies: dict,
-    view: View,
+    view: CapstoneLook,
     knowledge: RobotKnowledge,
     task: str,
     episodic,
@@ -380,7 +380,7 @@ def serve_request(
     best = select(view.found, "highest_score", scores=score).index
     c = view.candidates[best]
     if (
-        c.label not in CATEGORIES
+        c.label not in TASKNET_CATEGORIES
         or score[best] <= 0
         or knowledge.net.distribution("obcl", {"task": task})[c.label] < params.min_affordance
     ):

@@ -26,7 +26,7 @@ import pandas as pd
 from recoglib.capstone.episodes import ALONE_SEEDS, SEEDS, run_episodes
 from recoglib.capstone.pipeline import PipelineParams
 from recoglib.capstone.robot import robot_knowledge
-from recoglib.capstone.scene import SceneParams
+from recoglib.capstone.scene import CapstoneSceneParams
 from recoglib.results import reproduce, reproduce_parser, write_results
 
 __all__ = ["main", "parser"]
@@ -38,7 +38,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> list[Path]:
-    scene_params, params = SceneParams(), PipelineParams()
+    scene_params, params = CapstoneSceneParams(), PipelineParams()
     t0 = time.time()
     knowledge = robot_knowledge(scene_params)  # fills the caches before the workers start
     manifest = {

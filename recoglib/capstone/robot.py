@@ -33,15 +33,17 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 
-from recoglib import rng
+from recoglib import rng, tabletop
+from recoglib import scenes as table_scenes
 from recoglib.cache import cached
 from recoglib.capstone.scene import (
-    SceneParams,
+    CapstoneSceneParams,
     scene_camera,
     training_objects,
     validation_scenes,
 )
-from recoglib.cues import CueCategoriser, fit_categoriser
+from recoglib.cues import CueCategoriser, bow, descriptors, fit_categoriser
+from recoglib.cues import categoriser as categoriser_module
 from recoglib.evaluation import UNKNOWN
 from recoglib.paths import cache_dir
 from recoglib.scenes import Placement, TableScene, candidates, capture, scene_key
@@ -117,7 +119,7 @@ def silhouette_curvedness(mask) -> float:
     return float(curvedness_index(outer_contour(np.asarray(mask, dtype=bool))))
 
 
-def v4_silhouettes(params: SceneParams | None = None) -> pd.DataFrame:
+def v4_silhouettes(params: CapstoneSceneParams | None = None) -> pd.DataFrame:
     """V4's silhouettes: every catalogue object of the categories ball, box and toilet roll among
     the categoriser's training and validation instances, standing on three spots of the table in
     turn (seeded turn), seen from the two look poses as the episodes see (:func:`recoglib.scenes.capture`:
@@ -126,7 +128,7 @@ def v4_silhouettes(params: SceneParams | None = None) -> pd.DataFrame:
     instances, ``"test"`` for the validation ones --, ``cell``, ``pose``, ``curvedness``,
     ``shape``). An outline V4 cannot trace (cut by the image border, too small) is left out.
     Cached on disk (``cache_dir("capstone")``)."""
-    params = params or SceneParams()
+    params = params or CapstoneSceneParams()
     key = {"v4_silhouettes": 1, "params": json.loads(json.dumps(asdict(params), default=list))}
     name = hashlib.sha1(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -136,7 +138,7 @@ def v4_silhouettes(params: SceneParams | None = None) -> pd.DataFrame:
     return cached(cache_dir("capstone") / f"v4_{name}.csv", key, build, sources=[__file__], load=pd.read_csv)
 
 
-def _silhouette_rows(params: SceneParams) -> pd.DataFrame:
+def _silhouette_rows(params: CapstoneSceneParams) -> pd.DataFrame:
     roles = training_objects(params)
     pools = {
         "train": [o for o in roles["train"] if o.category in _V4_TRAIN],
@@ -215,18 +217,15 @@ def _histogram_digest(categoriser: CueCategoriser) -> str:
     return content_digest(list(categoriser.cues), categoriser.descriptors, vocab)
 
 
-def _scene_validation(categoriser: CueCategoriser, params: SceneParams, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def _scene_validation(
+    categoriser: CueCategoriser, params: CapstoneSceneParams, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """Histograms and categories (UNKNOWN for untaught ones) of the candidates of the validation
     tables of ``seed`` matched to their object (:func:`recoglib.scenes.candidates`), from both look
     poses (:func:`recoglib.scenes.capture`). Cached (``cache_dir("capstone")``), keyed by content:
     every look's :func:`recoglib.scenes.scene_key`, the table-top parameters, the categoriser's
     histogram digest (cues, descriptors, vocabularies' bytes), the taught categories, and the
     bytes of the code that segments and describes."""
-    from recoglib import scenes as table_scenes
-    from recoglib import tabletop
-    from recoglib.cues import bow, descriptors
-    from recoglib.cues import categoriser as categoriser_module
-
     tables = validation_scenes(params, seed=seed)
     cams = [scene_camera(params, v) for v in range(2)]
     key = content_digest(
@@ -296,9 +295,9 @@ def operating_point(curve: pd.DataFrame, max_untaught_accepted: float = 5.0) -> 
     return ok.sort_values("threshold (nats)").iloc[0]
 
 
-def robot_knowledge(params: SceneParams | None = None, reject: RejectRule | None = None) -> RobotKnowledge:
+def robot_knowledge(params: CapstoneSceneParams | None = None, reject: RejectRule | None = None) -> RobotKnowledge:
     """Train (or load from the caches) everything the robot knows (module docstring)."""
-    params = params or SceneParams()
+    params = params or CapstoneSceneParams()
     reject = reject or RejectRule()
     roles = training_objects(params)
     categoriser = fit_categoriser(roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])

@@ -15,7 +15,7 @@ objects of the categories the robot was never taught (:data:`SceneParams.untaugh
 citrus fruit, look-alikes of mug and ball). Its :class:`recoglib.scenes.TableScene` is drawn by
 :func:`recoglib.scenes.draw_placements` in :attr:`SceneParams.region` (the arm's reach) at
 :attr:`SceneParams.clutter`, the container first so that it always stands; an object for which no
-place is left is left out. :func:`scene_rig` builds the rig (:func:`recoglib.scenes.scene_rig`,
+place is left is left out. :func:`capstone_scene_rig` builds the rig (:func:`recoglib.scenes.scene_rig`,
 the lab background, the stereo head of :func:`scene_camera`) with the table's objects on it, and
 :func:`scene_camera` is the :class:`recoglib.scenes.SceneCamera` of a look pose.
 """
@@ -33,14 +33,17 @@ from recoglib import rng
 from recoglib import scenes as table_scenes
 from recoglib.cues import CueObject, load_cue_catalogue
 from recoglib.scenes import SceneCamera, TableRegion, TableScene, draw_placements
-from recoglib.tasknet import CATEGORIES as TASK_CATEGORIES
+from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
+from recoglib.sim.rig import viewpoint_pose
+from recoglib.sim.scene import SKY, TABLE
+from recoglib.tasknet import TASKNET_CATEGORIES as TASK_CATEGORIES
 
 __all__ = [
     "CapstoneTable",
-    "SceneParams",
+    "CapstoneSceneParams",
     "make_scene",
     "scene_camera",
-    "scene_rig",
+    "capstone_scene_rig",
     "tallest_object",
     "training_objects",
     "validation_scenes",
@@ -49,7 +52,7 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class SceneParams:
+class CapstoneSceneParams:
     """The capstone's tables and the robot's training split.
 
     - ``taught``: the categories the categoriser is taught (the task network's seven).
@@ -146,7 +149,7 @@ def _catalogue() -> dict[str, dict[int, CueObject]]:
     return out
 
 
-def training_objects(params: SceneParams = SceneParams()) -> dict[str, list[CueObject]]:
+def training_objects(params: CapstoneSceneParams = CapstoneSceneParams()) -> dict[str, list[CueObject]]:
     """The categoriser's objects by role: ``train``, ``val_single``, ``val_integration`` and ``unknown``
     (module docstring)."""
     cat = _catalogue()
@@ -158,7 +161,7 @@ def training_objects(params: SceneParams = SceneParams()) -> dict[str, list[CueO
     }
 
 
-def _placed(objects: list[CueObject], seed: int, params: SceneParams) -> CapstoneTable:
+def _placed(objects: list[CueObject], seed: int, params: CapstoneSceneParams) -> CapstoneTable:
     """``objects`` placed by :func:`recoglib.scenes.draw_placements` (those it finds a place for)."""
     idx, placements = draw_placements(
         [o.spec for o in objects],
@@ -171,7 +174,7 @@ def _placed(objects: list[CueObject], seed: int, params: SceneParams) -> Capston
     return CapstoneTable(kept, TableScene(tuple(o.spec for o in kept), placements, int(seed)))
 
 
-def make_scene(seed: int, params: SceneParams = SceneParams()) -> CapstoneTable:
+def make_scene(seed: int, params: CapstoneSceneParams = CapstoneSceneParams()) -> CapstoneTable:
     """The seeded table ``seed`` (module docstring)."""
     g = rng(seed)
     cat = _catalogue()
@@ -186,13 +189,10 @@ def make_scene(seed: int, params: SceneParams = SceneParams()) -> CapstoneTable:
     return _placed(objects, seed, params)
 
 
-def scene_camera(params: SceneParams = SceneParams(), pose: int = 0) -> SceneCamera:
+def scene_camera(params: CapstoneSceneParams = CapstoneSceneParams(), pose: int = 0) -> SceneCamera:
     """The :class:`recoglib.scenes.SceneCamera` of look pose ``pose`` (an index of
     ``params.look_poses``): the stereo head at ``image_size`` and ``hfov_deg`` (disparity noise
     0.25 px), the lab background, looking at ``look_target``."""
-    from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
-    from recoglib.sim.scene import SKY  # not exported by recoglib.sim
-
     if not 0 <= int(pose) < len(params.look_poses):
         raise ValueError(f"pose must index params.look_poses (0..{len(params.look_poses) - 1}), got {pose}")
     intr = CameraIntrinsics.from_hfov(params.image_size[0], params.image_size[1], params.hfov_deg)
@@ -204,7 +204,9 @@ def scene_camera(params: SceneParams = SceneParams(), pose: int = 0) -> SceneCam
 
 
 @contextlib.contextmanager
-def scene_rig(table: CapstoneTable, params: SceneParams = SceneParams()) -> Iterator[tuple[object, dict]]:
+def capstone_scene_rig(
+    table: CapstoneTable, params: CapstoneSceneParams = CapstoneSceneParams()
+) -> Iterator[tuple[object, dict]]:
     """The rig with ``table``'s objects on it (:func:`recoglib.scenes.scene_rig`, a context
     manager): ``(rig, {body id: CueObject})``, the bodies in the order of the table's objects."""
     if not isinstance(table, CapstoneTable):
@@ -213,7 +215,7 @@ def scene_rig(table: CapstoneTable, params: SceneParams = SceneParams()) -> Iter
         yield rig, dict(zip(bodies, table.objects, strict=True))
 
 
-def validation_scenes(params: SceneParams = SceneParams(), seed: int = 0) -> list[CapstoneTable]:
+def validation_scenes(params: CapstoneSceneParams = CapstoneSceneParams(), seed: int = 0) -> list[CapstoneTable]:
     """Tables of the categoriser's validation objects (both validation instances of every taught
     category) and of the reject-validation objects (instances 0 and 1 of the categories never
     taught and never on the capstone's tables), six to a table, placed as the capstone's tables
@@ -229,7 +231,7 @@ def validation_scenes(params: SceneParams = SceneParams(), seed: int = 0) -> lis
     return [_placed(order[k : k + n], 10_000 + 100 * int(seed) + k // n, params) for k in range(0, len(order), n)]
 
 
-def tallest_object(params: SceneParams = SceneParams()) -> float:
+def tallest_object(params: CapstoneSceneParams = CapstoneSceneParams()) -> float:
     """The height (m) of the tallest object a capstone table can hold (scene instances of the
     taught and untaught categories)."""
     cat = _catalogue()
@@ -238,16 +240,15 @@ def tallest_object(params: SceneParams = SceneParams()) -> float:
     )
 
 
-def view_margin(params: SceneParams = SceneParams(), pose: int = 0, height: float | None = None) -> float:
+def view_margin(
+    params: CapstoneSceneParams = CapstoneSceneParams(), pose: int = 0, height: float | None = None
+) -> float:
     """How far (pixels) the box of the table region -- its ``x`` and ``y`` ranges, from the table
     top up to ``height`` m (default :func:`tallest_object`) -- stays inside the image of look pose
     ``pose``: the least distance of any of its projected corners from the image border, negative
     when a corner falls outside it (an object there can be cut by the border). The pinhole
     projection ``u = fx x / z + cx``, ``v = fy y / z + cy`` of :mod:`recoglib.sim.camera` at the
     requested viewpoint (:func:`recoglib.sim.rig.viewpoint_pose`)."""
-    from recoglib.sim.rig import viewpoint_pose
-    from recoglib.sim.scene import TABLE
-
     cam = scene_camera(params, pose)
     K = cam.stereo.intrinsics
     h = tallest_object(params) if height is None else float(height)

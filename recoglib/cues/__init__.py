@@ -37,7 +37,7 @@ from recoglib.cues.ablations import (
 from recoglib.cues.bow import Vocabulary, bag_of_words, pyramid_histogram, pyramid_length, word_counts
 from recoglib.cues.catalogue import (
     CATALOGUE_PATH,
-    CATEGORIES,
+    CUE_CATEGORIES,
     INSTANCES,
     CueObject,
     cue_objects,
@@ -72,7 +72,7 @@ from recoglib.cues.dataset import (
     object_place,
     object_views,
     random_lighting,
-    render_views,
+    render_cue_views,
     view_keys,
     view_segmentation,
     view_yaw_deg,
@@ -111,7 +111,7 @@ from recoglib.cues.figures import (
     plot_confusions,
     plot_integration_methods,
     plot_rate_vs_unknown,
-    summary,
+    rate_summary,
 )
 from recoglib.cues.kernels import chi_square_distance, chi_square_kernel, histogram_intersection_kernel
 from recoglib.cues.mesh_evaluation import evaluate_meshes
@@ -126,7 +126,7 @@ from recoglib.cues.protocol import (
     setup_views,
     split_objects,
 )
-from recoglib.cues.scenes import SceneParams, categorise_scene, natural_scenes, render_scene, scene_layout
+from recoglib.cues.scenes import CueSceneParams, categorise_scene, natural_scenes, render_scene, scene_layout
 from recoglib.cues.segmentation import (
     OBJECT_SEGMENT_FAILURES,
     ObjectSegment,
@@ -154,7 +154,7 @@ __all__ = [
     "table_texture_ablation",
     "user_mesh_evaluation",
     "CATALOGUE_PATH",
-    "CATEGORIES",
+    "CUE_CATEGORIES",
     "CandidateCategory",
     "CategoriserParams",
     "ChiSquareSVM",
@@ -179,7 +179,7 @@ __all__ = [
     "ProtocolParams",
     "REPETITIONS",
     "RULES",
-    "SceneParams",
+    "CueSceneParams",
     "SegmentationParams",
     "Split",
     "ViewParams",
@@ -235,7 +235,7 @@ __all__ = [
     "pyramid_length",
     "random_lighting",
     "render_scene",
-    "render_views",
+    "render_cue_views",
     "run_repetition",
     "scene_layout",
     "segment_view",
@@ -244,7 +244,7 @@ __all__ = [
     "setup_views",
     "simplex_grid",
     "split_objects",
-    "summary",
+    "rate_summary",
     "transfer_accuracy",
     "variation_ratios",
     "variation_table",

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib import rng
-from recoglib.cues.catalogue import CATEGORIES, CueObject, cue_objects, load_cue_catalogue
+from recoglib.cues.catalogue import CUE_CATEGORIES, CueObject, cue_objects, load_cue_catalogue
 from recoglib.cues.categoriser import CategoriserParams, fit_categoriser
 from recoglib.cues.classifiers import RULES
 from recoglib.cues.dataset import (
@@ -239,7 +239,7 @@ def table_texture_ablation(
                 for k in range(n_views):
                     a = _view_args(o, k, sv)
                     rig.reset()
-                    body = rig.add_object(a["spec"], a["xy"], yaw=np.radians(a["yaw_deg"]), seed=src.seed).body
+                    body = rig.add_object(a["spec"], a["xy"], yaw_rad=np.radians(a["yaw_deg"]), seed=src.seed).body
                     vp = a["vp"]
                     if a["lighting"] is not None:
                         rig.camera = dataclasses.replace(base.camera, lighting=a["lighting"])
@@ -328,7 +328,7 @@ def reduced_table2(
         One row per method and test set: ``world``, ``method``, ``test objects`` (``"<world>
         test"`` or ``"heldout"``), ``views``, ``views right``, ``rate (%)``.
     """
-    part = ablation_objects(CATEGORIES, ABLATION_ROLES, cue_objects(world))
+    part = ablation_objects(CUE_CATEGORIES, ABLATION_ROLES, cue_objects(world))
     heldout = cue_objects("heldout", instances=heldout_instances)
     views = ViewParams(n_views=n_views)
     name = world.version if hasattr(world, "version") else str(world)

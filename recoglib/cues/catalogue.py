@@ -24,7 +24,7 @@ from recoglib.sim.objects import category_instance
 
 __all__ = [
     "CATALOGUE_PATH",
-    "CATEGORIES",
+    "CUE_CATEGORIES",
     "INSTANCES",
     "CueObject",
     "cue_objects",
@@ -33,7 +33,7 @@ __all__ = [
 ]
 
 #: The 14 categories of the paper, in its order, as the rig's ``household`` set labels them.
-CATEGORIES = (
+CUE_CATEGORIES = (
     "ball",
     "bottle",
     "box",
@@ -95,7 +95,7 @@ def write_catalogue(path: str | Path = CATALOGUE_PATH, seed: int = _SEED) -> Pat
         "# Fields: ObjectSpec fields (see data/catalogues/rig_demo.toml) plus this chapter's `instance` (0-9).",
         "",
     ]
-    for cat in CATEGORIES:
+    for cat in CUE_CATEGORIES:
         for k in range(INSTANCES):
             spec = category_instance("household", cat, k, seed=seed)
             lines.append(f"[{spec.name}]")
@@ -109,18 +109,18 @@ def write_catalogue(path: str | Path = CATALOGUE_PATH, seed: int = _SEED) -> Pat
 
 
 #: The chapter field of the catalogue.
-FIELDS = (Field("instance", int, minimum=0, doc="instance number within the category (0-9)"),)
+CUE_FIELDS = (Field("instance", int, minimum=0, doc="instance number within the category (0-9)"),)
 
 
 def load_cue_catalogue(path: str | Path = CATALOGUE_PATH) -> list[CueObject]:
     """The database objects, category by category, instance by instance (the shared loader,
     :func:`recoglib.catalogue.load_catalogue`, with the chapter's ``instance`` field)."""
     out = []
-    for entry in load_catalogue(path, FIELDS):
-        if entry.spec.category not in CATEGORIES:
+    for entry in load_catalogue(path, CUE_FIELDS):
+        if entry.spec.category not in CUE_CATEGORIES:
             raise ValueError(
                 f"catalogue {Path(path).name}: object {entry.name!r} has unknown category "
-                f"{entry.spec.category!r}; expected one of {list(CATEGORIES)}"
+                f"{entry.spec.category!r}; expected one of {list(CUE_CATEGORIES)}"
             )
         out.append(CueObject(entry.spec, entry.spec.category, entry["instance"]))
     return out
@@ -138,7 +138,7 @@ def cue_objects(world: ObjectWorld | str = WORLD_V1, instances: int = INSTANCES)
         return [o for o in load_cue_catalogue() if o.instance < instances]
     return [
         CueObject(world_instance(world, "household", cat, k, seed=_SEED), cat, k)
-        for cat in CATEGORIES
+        for cat in CUE_CATEGORIES
         for k in range(instances)
     ]
 

@@ -72,7 +72,7 @@ __all__ = [
     "object_place",
     "object_views",
     "random_lighting",
-    "render_views",
+    "render_cue_views",
     "view_keys",
     "view_segmentation",
     "view_yaw_deg",
@@ -241,7 +241,7 @@ def database_views(obj: CueObject, params: ViewParams = ViewParams(), views=None
     return [src.view(**_view_args(obj, k, params)) for k in (range(params.n_views) if views is None else views)]
 
 
-def render_views(obj: CueObject, params: ViewParams = ViewParams(), views=None):
+def render_cue_views(obj: CueObject, params: ViewParams = ViewParams(), views=None):
     """The views of ``obj`` as ``(CameraImage, fixation point, object body id)`` per view index in
     ``views`` (default: all): :func:`database_views` as the rig's camera images (the fixation
     point is the object's centre, where the camera looks)."""

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from recoglib.cues.catalogue import CATEGORIES
+from recoglib.cues.catalogue import CUE_CATEGORIES
 from recoglib.cues.dataset import DESCRIPTORS
 from recoglib.evaluation import confusion_table
 
@@ -20,11 +20,11 @@ __all__ = [
     "plot_confusions",
     "plot_integration_methods",
     "plot_rate_vs_unknown",
-    "summary",
+    "rate_summary",
 ]
 
 
-def summary(rates: pd.DataFrame, setup: int | None = 4) -> pd.DataFrame:
+def rate_summary(rates: pd.DataFrame, setup: int | None = 4) -> pd.DataFrame:
     """Mean and standard deviation over repetitions of each method's rate (at Setup-``setup``, or
     per setup when ``setup`` is None); columns ``rate``, ``sigma``, ``kind``, ``cues``, ``rule``."""
     df = rates if setup is None else rates[rates["setup"] == setup]
@@ -71,7 +71,7 @@ def plot_rate_vs_unknown(rates: pd.DataFrame, methods=DESCRIPTORS, ax=None, labe
     """Fig. 8: mean rate (with one standard deviation) against the number of unknown test views."""
     if ax is None:
         _, ax = plt.subplots(figsize=(6.4, 3.8))
-    s = summary(rates, None).reset_index()
+    s = rate_summary(rates, None).reset_index()
     for i, m in enumerate(methods):
         r = s[s["method"] == m].sort_values("setup")
         ax.errorbar(
@@ -84,7 +84,7 @@ def plot_rate_vs_unknown(rates: pd.DataFrame, methods=DESCRIPTORS, ax=None, labe
     return ax
 
 
-def confusion_matrix(predictions: pd.DataFrame, method: str, categories=CATEGORIES) -> pd.DataFrame:
+def confusion_matrix(predictions: pd.DataFrame, method: str, categories=CUE_CATEGORIES) -> pd.DataFrame:
     """Row-normalised confusion matrix (%) of ``method`` over all repetitions (rows: true category,
     columns: predicted category; :func:`recoglib.evaluation.confusion_table` with ``percent=True``)."""
     p = predictions[predictions["method"] == method]
@@ -94,7 +94,7 @@ def confusion_matrix(predictions: pd.DataFrame, method: str, categories=CATEGORI
     return confusion_table(p["true"], p["predicted"], labels=cats, reject=False, percent=True)
 
 
-def plot_confusions(predictions: pd.DataFrame, methods, titles=None, categories=CATEGORIES):
+def plot_confusions(predictions: pd.DataFrame, methods, titles=None, categories=CUE_CATEGORIES):
     """Fig. 9: the confusion matrices of ``methods`` side by side."""
     n = len(methods)
     fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.9), squeeze=False)

@@ -37,7 +37,7 @@ import numpy as np
 
 from recoglib import rng
 from recoglib.cues.bow import Vocabulary
-from recoglib.cues.catalogue import CATEGORIES, CueObject
+from recoglib.cues.catalogue import CUE_CATEGORIES, CueObject
 from recoglib.cues.classifiers import (
     NONLINEAR_KERNELS,
     RULES,
@@ -135,7 +135,7 @@ def split_objects(objects: list[CueObject], repetition: int, params: ProtocolPar
     """The 4:1:1:4 split of repetition ``repetition`` (per category, seeded)."""
     g = rng(_seed(params.seed, repetition, 1))
     roles: list[list[str]] = [[], [], [], []]
-    cats = [c for c in CATEGORIES if any(o.category == c for o in objects)]
+    cats = [c for c in CUE_CATEGORIES if any(o.category == c for o in objects)]
     for c in cats:
         members = sorted((o for o in objects if o.category == c), key=lambda o: o.instance)
         if len(members) != sum(params.split):

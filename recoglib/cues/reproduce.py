@@ -35,7 +35,7 @@ from recoglib.cues.dataset import ViewParams
 from recoglib.cues.encodings import encodings_tables
 from recoglib.cues.experiments import N_SCENES, REPETITIONS, best_integration, database, segmentation_table
 from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
-from recoglib.cues.scenes import SceneParams, natural_scenes
+from recoglib.cues.scenes import CueSceneParams, natural_scenes
 from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, run_parallel, write_results
 
 __all__ = ["main", "parser", "scenes"]
@@ -71,7 +71,7 @@ def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None
     write_results(
         "cues_scenes",
         out,
-        {"method": list(best), "n_scenes": N_SCENES, **asdict(SceneParams())},
+        {"method": list(best), "n_scenes": N_SCENES, **asdict(CueSceneParams())},
         {"scenes": list(range(N_SCENES)), "models": "repetition 0"},
         time.perf_counter() - t,
     )

@@ -47,11 +47,11 @@ from recoglib.sim.camera import CameraIntrinsics, SensorNoise, StereoCamera
 from recoglib.sim.scene import SKY
 from recoglib.tabletop import TabletopParams
 
-__all__ = ["SceneParams", "categorise_scene", "fixated_scene", "natural_scenes", "render_scene", "scene_layout"]
+__all__ = ["CueSceneParams", "categorise_scene", "fixated_scene", "natural_scenes", "render_scene", "scene_layout"]
 
 
 @dataclass(frozen=True)
-class SceneParams:
+class CueSceneParams:
     """How a natural scene is made.
 
     - ``n_objects``: fewest and most objects on the table.
@@ -85,7 +85,7 @@ class SceneParams:
         return TableRegion(self.region_x, self.region_y)
 
 
-def scene_layout(objects: list[CueObject], seed: int, params: SceneParams = SceneParams()):
+def scene_layout(objects: list[CueObject], seed: int, params: CueSceneParams = CueSceneParams()):
     """``(scene, placed)``: the :class:`~recoglib.scenes.TableScene` of 10-15 of ``objects``
     (seeded: how many, which, where and how turned; module docstring) and the placed
     :class:`~recoglib.cues.CueObject` of each of its objects, in order."""
@@ -99,7 +99,7 @@ def scene_layout(objects: list[CueObject], seed: int, params: SceneParams = Scen
     return TableScene(tuple(o.spec for o in placed), placements, seed), placed
 
 
-def _scene_camera(params: SceneParams, seed: int) -> SceneCamera:
+def _scene_camera(params: CueSceneParams, seed: int) -> SceneCamera:
     """The overview camera: the rig's head at ``image_width x image_height`` with the database's
     depth and pixel noise and the scene's seeded light, looking at the region's centre."""
     views = ViewParams()
@@ -115,7 +115,7 @@ def _scene_camera(params: SceneParams, seed: int) -> SceneCamera:
     )
 
 
-def render_scene(scene: TableScene, seed: int, params: SceneParams = SceneParams()):
+def render_scene(scene: TableScene, seed: int, params: CueSceneParams = CueSceneParams()):
     """The scene's overview look under a seeded light (a :class:`~recoglib.scenes.SceneLook`, cached)."""
     return capture(scene, _scene_camera(params, seed), seed)
 
@@ -187,7 +187,7 @@ def categorise_scene(
 
 
 def fixated_scene(
-    scene: TableScene, placed, models, method, seed: int, params: SceneParams = SceneParams(), views=None
+    scene: TableScene, placed, models, method, seed: int, params: CueSceneParams = CueSceneParams(), views=None
 ) -> list[dict]:
     """Categorise ``scene`` (its objects ``placed``, :func:`scene_layout`) by looking at each object
     hypothesis in turn, as the paper's attention-driven system does: the overview look
@@ -244,7 +244,7 @@ def natural_scenes(
     method,
     n_scenes: int = 10,
     seed: int = 0,
-    params: SceneParams = SceneParams(),
+    params: CueSceneParams = CueSceneParams(),
     fixate: bool = False,
 ) -> list[dict]:
     """The ``n_scenes`` scenes of the test objects among ``objects`` (``models["split"].test``),

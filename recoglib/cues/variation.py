@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib.cues.bow import Vocabulary
-from recoglib.cues.catalogue import CATEGORIES, CueObject, cue_objects
+from recoglib.cues.catalogue import CUE_CATEGORIES, CueObject, cue_objects
 from recoglib.cues.dataset import DESCRIPTORS, ViewParams, view_segmentation
 from recoglib.cues.descriptors import DescriptorError, LocalDescriptors, dense_sift, fpfh, hog, opponent_sift
 from recoglib.cues.kernels import chi_square_distance
@@ -152,7 +152,7 @@ def view_histograms(
     return hists, pd.DataFrame(rows), vocabularies
 
 
-def distance_ratios(histograms, categories, objects, order=CATEGORIES) -> pd.DataFrame:
+def distance_ratios(histograms, categories, objects, order=CUE_CATEGORIES) -> pd.DataFrame:
     """Per category of ``order``: the mean within-category chi-square distance (views of different
     objects), the mean between-category distance and their ratio :math:`r_c` (module docstring).
 
@@ -216,7 +216,7 @@ def variation_table(ratios: pd.DataFrame) -> pd.DataFrame:
     if missing:
         raise ValueError(f"ratios must be a table of variation_ratios, missing columns {sorted(missing)}")
     t = ratios.pivot_table(index="category", columns=["descriptor", "world"], values="ratio", sort=False)
-    t = t.reindex([c for c in CATEGORIES if c in t.index])
+    t = t.reindex([c for c in CUE_CATEGORIES if c in t.index])
     return t.round(3)
 
 
@@ -242,7 +242,7 @@ def transfer_accuracy(
     train_name = train_world.version if isinstance(train_world, ObjectWorld) else train_world
     hists, rows, vocs = view_histograms(train_world, params, view_params)
     means = {
-        name: np.array([np.nanmean(h[rows["category"].to_numpy() == c], axis=0) for c in CATEGORIES])
+        name: np.array([np.nanmean(h[rows["category"].to_numpy() == c], axis=0) for c in CUE_CATEGORIES])
         for name, h in hists.items()
     }
     out = []
@@ -252,11 +252,11 @@ def transfer_accuracy(
         tparams = VariationParams(test_instances, params.views, params.descriptors, params.n_words, params.seed)
         th, trows, _ = view_histograms(w, tparams, view_params, vocabularies=vocs, first_instance=first)
         keep = trows["instance"].to_numpy() < first + test_instances
-        total = np.zeros((len(trows), len(CATEGORIES)))
+        total = np.zeros((len(trows), len(CUE_CATEGORIES)))
         for d, h in th.items():
             dist = chi_square_distance(np.nan_to_num(h, nan=0.0), means[d])
             total += np.where(np.isnan(h).any(axis=1)[:, None], 0.0, dist)
-        answer = np.array(CATEGORIES)[np.argmin(total, axis=1)]
+        answer = np.array(CUE_CATEGORIES)[np.argmin(total, axis=1)]
         right = (answer == trows["category"].to_numpy())[keep]
         out.append({"train": train_name, "test": name, "views": int(keep.sum()), "accuracy": float(right.mean())})
     return pd.DataFrame(out)

@@ -48,7 +48,7 @@ def measure_examples(
     rows, images, measured = [], {}, {}
     for name, yaw in examples:
         b = by_name[name]
-        obj = rig.add_object(ObjectSpec(name, shape="box", size=b.size_m, color=b.color), xy, yaw=np.radians(yaw))
+        obj = rig.add_object(ObjectSpec(name, shape="box", size=b.size_m, color=b.color), xy, yaw_rad=np.radians(yaw))
         try:
             rig.look_at(
                 (*xy, rig.table_top_z + b.size_m[2] / 2), azimuth_deg=view[0], elevation_deg=view[1], distance=view[2]

@@ -36,7 +36,7 @@ from recoglib.progress import progress
 
 __all__ = [
     "ABLATION_ROWS",
-    "FIELDS",
+    "SURVEY_FIELDS",
     "FRACTIONS",
     "BoxItem",
     "load_boxes",
@@ -56,7 +56,7 @@ CATALOGUE = DATA_DIR / "catalogues" / "dorsal_boxes.toml"
 
 
 #: The chapter field of the box catalogue (the rest are ObjectSpec fields, in metres).
-FIELDS = (
+SURVEY_FIELDS = (
     Field(
         "kind",
         str,
@@ -91,7 +91,7 @@ def load_boxes(path: str | Path | None = None) -> list[BoxItem]:
     ``kind``); sizes are returned in millimetres, rounded to the micrometre."""
     p = Path(path) if path is not None else CATALOGUE
     items = []
-    for e in load_catalogue(p, FIELDS):
+    for e in load_catalogue(p, SURVEY_FIELDS):
         if e.spec.shape != "box":
             raise ValueError(f"catalogue {p.name}: object {e.name!r} must be a box, got shape {e.spec.shape!r}")
         size_mm = tuple(round(1000.0 * v, 6) for v in e.spec.size)
@@ -199,7 +199,7 @@ def run_survey(
     for i, view in enumerate(progress(views.itertuples(index=False), total=len(views), desc="survey", unit="view")):
         item = by_name[view.box]
         spec = ObjectSpec(item.name, shape="box", size=item.size_m, color=item.color)
-        obj = rig.add_object(spec, xy, yaw=np.radians(view.yaw_deg))
+        obj = rig.add_object(spec, xy, yaw_rad=np.radians(view.yaw_deg))
         try:
             top = _table_top(rig)
             target = (xy[0], xy[1], top + item.size_m[2] / 2)

@@ -53,7 +53,7 @@ from recoglib.loc.samples import (
 )
 from recoglib.loc.stored import (
     LIVE_SUBSET,
-    RESULTS_NAME,
+    LOC_SAMPLES_RESULTS,
     SAMPLES_PER_OBJECT,
     load_samples,
     load_samples_manifest,
@@ -66,7 +66,7 @@ __all__ = [
     "FEATURE_SETS",
     "LIVE_SUBSET",
     "LOC_CATALOGUE",
-    "RESULTS_NAME",
+    "LOC_SAMPLES_RESULTS",
     "SAMPLES_PER_OBJECT",
     "TABLE_8_3_CLASSIFIERS",
     "TOLERANCE_GRID",

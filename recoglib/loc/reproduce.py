@@ -26,7 +26,7 @@ import pandas as pd
 
 from recoglib.loc.objects import load_loc_catalogue, loc_catalogue_digest
 from recoglib.loc.samples import SampleProtocol, sample_jobs, take_samples
-from recoglib.loc.stored import RESULTS_NAME, SAMPLES_PER_OBJECT
+from recoglib.loc.stored import LOC_SAMPLES_RESULTS, SAMPLES_PER_OBJECT
 from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, write_results
 
 __all__ = ["main", "parser", "reusable_rows"]
@@ -36,7 +36,7 @@ def reusable_rows(params: dict, per_object: int) -> pd.DataFrame | None:
     """The stored rows that a run with ``params`` (protocol and catalogue) can keep: samples below
     ``per_object`` of a stored set with the same protocol and catalogue, read back (pandas reads floats exactly);
     None if there is no stored set or it was taken otherwise."""
-    csv, manifest = result_paths(RESULTS_NAME)
+    csv, manifest = result_paths(LOC_SAMPLES_RESULTS)
     if not (csv.is_file() and manifest.is_file()):
         return None
     meta = json.loads(manifest.read_text(encoding="utf-8"))
@@ -47,7 +47,7 @@ def reusable_rows(params: dict, per_object: int) -> pd.DataFrame | None:
     if not same:
         return None
     # a manifest with a digest is checked (a damaged set is refused, not kept); older ones are read as they are
-    rows = load_results(RESULTS_NAME) if "digest" in meta else pd.read_csv(csv)
+    rows = load_results(LOC_SAMPLES_RESULTS) if "digest" in meta else pd.read_csv(csv)
     return rows[rows["sample"] < int(per_object)]
 
 
@@ -78,7 +78,7 @@ def _run(args: argparse.Namespace) -> list[Path]:
     df = df.sort_values(["number", "sample"], kind="stable").reset_index(drop=True)
     params.update({"kept_rows": len(have), "simulated_rows": len(jobs)})
     path = write_results(
-        RESULTS_NAME,
+        LOC_SAMPLES_RESULTS,
         df,
         params,
         seeds={"sample": "base_seed + 1000 * number + k", "base_seed": protocol.base_seed},

@@ -14,7 +14,7 @@ from recoglib.results import load_manifest, load_results
 
 __all__ = [
     "LIVE_SUBSET",
-    "RESULTS_NAME",
+    "LOC_SAMPLES_RESULTS",
     "SAMPLES_PER_OBJECT",
     "load_samples",
     "load_samples_manifest",
@@ -28,15 +28,15 @@ LIVE_SUBSET = {"first": 0, "per_object": 1}
 """The subset the chapter recomputes live: sample 0 of every object (the arguments of
 :func:`recoglib.loc.samples.collect_samples`)."""
 
-RESULTS_NAME = "loc_samples"
+LOC_SAMPLES_RESULTS = "loc_samples"
 """Name of the stored table under ``data/results``."""
 
 
 def load_samples() -> pd.DataFrame:
     """The stored sample set (:func:`recoglib.results.load_results`; it says how to make it if missing)."""
-    return load_results(RESULTS_NAME)
+    return load_results(LOC_SAMPLES_RESULTS)
 
 
 def load_samples_manifest() -> dict:
     """The stored set's manifest: parameters, seeds, versions, elapsed seconds, rows reused and simulated."""
-    return load_manifest(RESULTS_NAME)
+    return load_manifest(LOC_SAMPLES_RESULTS)

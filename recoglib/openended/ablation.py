@@ -34,7 +34,7 @@ from recoglib.openended.spin_image import SpinImageParams
 from recoglib.openended.views import (
     harder_views,
     load_openended_catalogue,
-    render_views,
+    render_scene_views,
     restaurant_plans,
     restaurant_views,
     segmentation_summary,
@@ -53,7 +53,7 @@ SENSORS = {
     "structured light (Kinect-class)": StructuredLight(),
 }
 """The depth sensors of :func:`sensor_ablation`: name -> ``depth_sensor`` of
-:func:`recoglib.openended.views.render_views` (None: the exact depth plus a 0.3 mm Gaussian)."""
+:func:`recoglib.openended.views.render_scene_views` (None: the exact depth plus a 0.3 mm Gaussian)."""
 
 TRANSFER_WORLDS = ("v1", "v2", "heldout")
 """The object worlds :func:`transfer_scores` tests on (v1: the memory's own generators)."""
@@ -87,7 +87,7 @@ def sensor_ablation(
     plans = restaurant_plans(seed)[:n]
     rows = []
     for name, sensor in sensors.items():
-        viewset = render_views(plans, seed=seed, depth_sensor=sensor)
+        viewset = render_scene_views(plans, seed=seed, depth_sensor=sensor)
         n_unknown = min(round(0.3 * n), int((viewset.labels == UNKNOWN).sum()))
         views, labels = select_dataset(viewset, n_unknown=n_unknown, seed=seed)
         D = view_distance_matrix(describe_views(views, params, cache_key=f"{viewset.key}-{len(views)}"))

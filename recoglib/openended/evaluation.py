@@ -17,7 +17,7 @@ checks the result against a recogniser taught all views but one. Since eq. 7 com
 per view with CT, the scores at every CT of a descriptor setting follow from one leave-one-out
 pass (:func:`recoglib.evaluation.threshold_sweep`).
 
-**The sweep** (:func:`sweep`). 4 voxel sizes x 2 image widths x 4 support lengths x 3
+**The sweep** (:func:`descriptor_sweep`). 4 voxel sizes x 2 image widths x 4 support lengths x 3
 classification thresholds = 96 runs. Spin images and D depend only on (VS, IW, SL), so the 32
 descriptor settings are computed once each, in parallel through joblib, and the three thresholds
 are applied to the same D. :func:`table_1` averages F1 over the runs sharing a parameter value.
@@ -56,7 +56,7 @@ __all__ = [
     "leave_one_out_nearest",
     "leave_one_out_predictions",
     "load_sweep",
-    "sweep",
+    "descriptor_sweep",
     "table_1",
     "teach_memory",
 ]
@@ -252,7 +252,9 @@ def _setting_task(task: tuple) -> list[dict]:
     return evaluate_setting(*task)
 
 
-def sweep(views, labels, grid: dict = SWEEP_GRID, cache_key: str | None = None, n_jobs: int = 1) -> pd.DataFrame:
+def descriptor_sweep(
+    views, labels, grid: dict = SWEEP_GRID, cache_key: str | None = None, n_jobs: int = 1
+) -> pd.DataFrame:
     """The 96 runs (or those of ``grid``): one row per (VS, IW, SL, CT), one joblib task per
     descriptor setting through :func:`recoglib.results.run_parallel`."""
     tasks = [

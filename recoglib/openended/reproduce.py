@@ -31,7 +31,7 @@ import pandas as pd
 
 from recoglib import paper
 from recoglib.openended.distances import UNKNOWN
-from recoglib.openended.evaluation import SWEEP_GRID, SWEEP_NAME, describe_views, sweep
+from recoglib.openended.evaluation import SWEEP_GRID, SWEEP_NAME, describe_views, descriptor_sweep
 from recoglib.openended.recogniser import OpenEndedRecogniser
 from recoglib.openended.spin_image import SpinImageParams
 from recoglib.openended.teacher import (
@@ -52,11 +52,11 @@ SEED = 0
 
 def run(seed: int = SEED, n_jobs: int = -1, depth_sensor=None) -> tuple[pd.DataFrame, dict]:
     """The sweep on the seeded data set seen with ``depth_sensor`` (None: the exact depth plus a
-    0.3 mm Gaussian; :func:`recoglib.openended.views.render_views`); returns (rows, parameters
+    0.3 mm Gaussian; :func:`recoglib.openended.views.render_scene_views`); returns (rows, parameters
     for the manifest)."""
     viewset = restaurant_views(seed=seed, depth_sensor=depth_sensor)
     views, labels = select_dataset(viewset, seed=seed)
-    results = sweep(views, labels, SWEEP_GRID, cache_key=f"{viewset.key}-{len(views)}", n_jobs=n_jobs)
+    results = descriptor_sweep(views, labels, SWEEP_GRID, cache_key=f"{viewset.key}-{len(views)}", n_jobs=n_jobs)
     params = {
         "source": "Kasaei et al. 2015, Table 1 (section 6.1)",
         "grid": {k: list(v) for k, v in SWEEP_GRID.items()},

@@ -264,7 +264,7 @@ def replay_session(
             for name in list(placed):
                 rig.remove_object(placed.pop(name))
             for name, (x, y, yaw) in frame.objects.items():
-                placed[name] = rig.add_object(catalogue[name]["spec"], (x, y), yaw=yaw)
+                placed[name] = rig.add_object(catalogue[name]["spec"], (x, y), yaw_rad=yaw)
             if frame.pointed_at:
                 target = rig.object_pose(placed[frame.pointed_at])[:3, 3] + np.array([0.0, 0.0, 0.04])
                 instructor.point_at(target, pointing_error_deg, seed=seed + fi)
@@ -373,12 +373,12 @@ def probe_objects(
     memory: str,
     names,
     xy=(0.70, 0.0),
-    yaws=(0.4, 1.9, 3.4, 4.9),
+    yaws_rad=(0.4, 1.9, 3.4, 4.9),
     seed: int = 0,
     classification_threshold: float = 1.0,
     params: SpinImageParams | None = None,
 ) -> pd.DataFrame:
-    """Put each of ``names`` alone at ``xy`` with each of ``yaws``, view it with the session's
+    """Put each of ``names`` alone at ``xy`` with each of ``yaws_rad``, view it with the session's
     camera and recognise it against the memory in the SQLite file ``memory`` (nothing is taught).
     One row per view: object, its category, yaw, answer, nearest category, normalised distance."""
     from recoglib.openended.views import load_openended_catalogue
@@ -396,8 +396,8 @@ def probe_objects(
     rows = []
     with _session_rig(seed) as rig:
         for i, name in enumerate(names):
-            for j, yaw in enumerate(yaws):
-                so = rig.add_object(catalogue[name]["spec"], tuple(xy), yaw=float(yaw))
+            for j, yaw in enumerate(yaws_rad):
+                so = rig.add_object(catalogue[name]["spec"], tuple(xy), yaw_rad=float(yaw))
                 rig.settle(0.3)
                 image = rig.capture(seed=seed + 100 * i + j, right=False).left
                 keep, _, seg = _candidates(image, seed + 100 * i + j)

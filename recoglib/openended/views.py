@@ -28,7 +28,7 @@ hand. Here the same is done in the rig, with the table scenes of :mod:`recoglib.
    labels a view; a candidate matched to a household object, or to nothing (a fragment: a
    split-off part, a strip of table, objects merged), is unknown (the project's reject label
    ``UNKNOWN``), a false object. A placed object without a match is a segmentation failure
-   (``ViewSet.failures``), with a reason code of :data:`SEGMENTATION_FAILURES`
+   (``ViewSet.failures``), with a reason code of :data:`OPENENDED_SEGMENTATION_FAILURES`
    (:func:`placement_failure`, counted by :func:`recoglib.failures.failure_table`).
 5. **Down-sampling**. Each object view is reduced by a 5 mm voxel grid (PCL ``VoxelGrid``).
 
@@ -80,7 +80,7 @@ from recoglib.views import content_digest, object_digest
 
 __all__ = [
     "CATALOGUE",
-    "CATEGORIES",
+    "RESTAURANT_CATEGORIES",
     "CLUTTER",
     "DEPTH_STD_M",
     "PRISM_FLOOR_SIGMAS",
@@ -92,12 +92,12 @@ __all__ = [
     "ViewSet",
     "harder_views",
     "MIN_VISIBLE_PIXELS",
-    "SEGMENTATION_FAILURES",
+    "OPENENDED_SEGMENTATION_FAILURES",
     "load_openended_catalogue",
     "placement_failure",
     "prism_floor",
     "depth_error_at_1m",
-    "render_views",
+    "render_scene_views",
     "restaurant_plans",
     "restaurant_views",
     "scene_stereo",
@@ -110,7 +110,7 @@ __all__ = [
 ]
 
 CATALOGUE = DATA_DIR / "catalogues" / "openended_restaurant.toml"
-CATEGORIES = (
+RESTAURANT_CATEGORIES = (
     "Bottle",
     "Bowl",
     "Flask",
@@ -140,7 +140,7 @@ DOWNSAMPLE = 0.005
 MIN_VISIBLE_PIXELS = 50
 """Fewest image pixels of a placed object for its segmentation to be judged (below: ``hidden_or_out_of_view``)."""
 
-SEGMENTATION_FAILURES = TABLETOP_FAILURES + register_codes(
+OPENENDED_SEGMENTATION_FAILURES = TABLETOP_FAILURES + register_codes(
     "openended_segmentation",
     {
         "hidden_or_out_of_view": "the object shows fewer than MIN_VISIBLE_PIXELS pixels: hidden by another object "
@@ -164,7 +164,7 @@ def placement_failure(row: dict) -> Failure | None:
     ``ViewSet.scores`` entry), or None when a candidate is matched to it (``row["matched"]``: IoU
     at least :data:`recoglib.scenes.MIN_IOU`, the one matching rule of :mod:`recoglib.scenes`).
     The first that applies of: ``no_table_plane``, ``hidden_or_out_of_view``, ``no_candidate``,
-    ``merged_candidate``, ``partial_candidate`` (:data:`SEGMENTATION_FAILURES`)."""
+    ``merged_candidate``, ``partial_candidate`` (:data:`OPENENDED_SEGMENTATION_FAILURES`)."""
     where = f"scene {row.get('scene', '?')}, {row.get('object', 'object')}"
     prec, iou = float(row["precision"]), float(row["iou"])
     if row.get("no_table"):
@@ -236,7 +236,7 @@ def _catalogue_entries(version: str, toml_bytes: bytes) -> dict[str, dict]:
         return entries
     for name, e in entries.items():
         cat = e["spec"].category
-        spec = world_instance(world, "restaurant" if cat in CATEGORIES else "household", cat, e["instance"])
+        spec = world_instance(world, "restaurant" if cat in RESTAURANT_CATEGORIES else "household", cat, e["instance"])
         e["spec"] = replace(spec, name=name)
     return entries
 
@@ -337,7 +337,7 @@ def scene_plans(
     (evenly spread) also get one of ``unknown_names``; every scene's placements drawn in
     :data:`REGION` at :data:`CLUTTER`. The plans are cached (module docstring). ``objects`` and
     ``world``: a user's own objects beside the catalogue's, and its object world, as for
-    :func:`render_views` (the placements are drawn for the objects' sizes)."""
+    :func:`render_scene_views` (the placements are drawn for the objects' sizes)."""
     names = list(object_names)
     if len(names) < 4:
         raise ValueError(f"a scene holds up to four distinct objects: need at least 4 names, got {len(names)}")
@@ -531,7 +531,7 @@ def scene_snapshots(
 ) -> dict[int, SceneSnapshot]:
     """The scenes ``indices`` of ``plans`` as the robot saw them when the data set was made (each
     scene is a look of its own, :func:`recoglib.scenes.capture`, so the same look is read again;
-    ``depth_sensor`` as for :func:`render_views`)."""
+    ``depth_sensor`` as for :func:`render_scene_views`)."""
     wanted = sorted({int(i) for i in indices})
     if not wanted or wanted[0] < 0 or wanted[-1] >= len(plans):
         raise ValueError(f"indices must be scene numbers in [0, {len(plans)}), got {list(indices)}")
@@ -555,7 +555,7 @@ def scene_snapshots(
 
 
 def _user_objects(objects) -> dict[str, dict]:
-    """A user's objects for :func:`render_views`: name -> {"spec", "role", "instance"}; an object
+    """A user's objects for :func:`render_scene_views`: name -> {"spec", "role", "instance"}; an object
     with a category is taught and recognised (role ``main``), one without is an unknown."""
     if objects is None:
         return {}
@@ -588,7 +588,7 @@ def _not_given(user: dict) -> str:
     return f" nor among the {len(user)} objects given" if user else " (pass your own as objects=...)"
 
 
-def render_views(
+def render_scene_views(
     plans: list[ScenePlan],
     seed: int = 0,
     objects=None,
@@ -662,9 +662,9 @@ def restaurant_views(
     seed: int = 0, n_scenes: int = 100, world: ObjectWorld | str = WORLD_V1, depth_sensor: DepthSensor | None = None
 ) -> ViewSet:
     """The paper-like data set: the views of :func:`restaurant_plans` (100 scenes with 30 unknowns;
-    ``world``: the object world, v1 by default; ``depth_sensor`` as for :func:`render_views`)."""
+    ``world``: the object world, v1 by default; ``depth_sensor`` as for :func:`render_scene_views`)."""
     plans = restaurant_plans(seed, n_scenes, world)
-    return render_views(plans, seed=seed, world=world, depth_sensor=depth_sensor)
+    return render_scene_views(plans, seed=seed, world=world, depth_sensor=depth_sensor)
 
 
 def harder_views(
@@ -672,11 +672,11 @@ def harder_views(
 ) -> ViewSet:
     """The harder variant: scenes of the ``train`` and ``test`` objects (instances 1-4 of each
     category, four per scene, no unknowns); with :func:`restaurant_views` for instance 0
-    (``world``: the object world, v1 by default; ``depth_sensor`` as for :func:`render_views`)."""
+    (``world``: the object world, v1 by default; ``depth_sensor`` as for :func:`render_scene_views`)."""
     cat = load_openended_catalogue(world)
     names = [n for n, e in cat.items() if e["role"] in ("train", "test")]
     plans = scene_plans(names, n_scenes, n_scenes, n_unknown=0, seed=seed + 1000, world=world)
-    return render_views(plans, seed=seed, world=world, depth_sensor=depth_sensor)
+    return render_scene_views(plans, seed=seed, world=world, depth_sensor=depth_sensor)
 
 
 def segmentation_summary(viewset: ViewSet) -> pd.DataFrame:

@@ -89,7 +89,7 @@ from recoglib.sim.grasp import (  # noqa: E402
 )
 from recoglib.sim.hand import BH8_282, BarrettHand, BarrettHandSpec  # noqa: E402
 from recoglib.sim.kinematics import PA10, DHChain, IKResult, ReachError, pose_error, reach_limits, transform  # noqa: E402
-from recoglib.sim.objects import MeshSpec, ObjectSpec, load_catalogue  # noqa: E402
+from recoglib.sim.objects import MeshSpec, ObjectSpec, load_object_catalogue  # noqa: E402
 from recoglib.sim.rig import HOME_DEG, T_FLANGE_CAM, T_FLANGE_PALM, Rig, SceneObject, ViewPose, viewpoint_pose  # noqa: E402
 from recoglib.sim.scene import TABLE, TableSpec  # noqa: E402
 from recoglib.sim.sensors import (  # noqa: E402
@@ -154,7 +154,7 @@ __all__ = [
     "check_depth_image",
     "check_stereo_geometry",
     "estimate_mass",
-    "load_catalogue",
+    "load_object_catalogue",
     "look_at_pose",
     "plan_grasp",
     "pose_error",

@@ -2,7 +2,7 @@
 
 Geometric generators are centred on the origin (boxes, cylinders, spheres) or built where their
 parameters say (profiles, outlines, paths). Generators of concave solids (:func:`revolve` of a
-cup profile, :func:`extrude` of a fork outline, :func:`sweep` of a handle) fill
+cup profile, :func:`extrude` of a fork outline, :func:`sweep_tube` of a handle) fill
 :attr:`~recoglib.sim.mesh.Mesh.hulls` with a decomposition that keeps the concavity: the profile
 or outline is cut into convex polygons (:mod:`recoglib.sim.polygons`: ear clipping, then
 Hertel-Mehlhorn merging) and each polygon is revolved over angular wedges or extruded. The
@@ -56,7 +56,7 @@ __all__ = [
     "torus",
     "extrude",
     "loft",
-    "sweep",
+    "sweep_tube",
     "handle",
     "register_generator",
 ]
@@ -818,7 +818,7 @@ def _transport_frames(path: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     return T, N, B
 
 
-def sweep(
+def sweep_tube(
     path: np.ndarray,
     radius: float | np.ndarray,
     segments: int = 24,
@@ -888,7 +888,7 @@ def handle(
     # the first section's normal points away from the arc centre (in the xz plane), so the
     # binormal, which carries ``aspect``, is along y all the way
     up = (math.cos(phi[0]), 0.0, math.sin(phi[0]))
-    return sweep(path, tube_radius, segments=segments, aspect=aspect, up=up)
+    return sweep_tube(path, tube_radius, segments=segments, aspect=aspect, up=up)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -924,7 +924,7 @@ for _name, _fn in [
     ("torus", torus),
     ("revolve", revolve),
     ("extrude", extrude),
-    ("sweep", sweep),
+    ("sweep", sweep_tube),
     ("handle", handle),
     ("file", read_mesh_file),
 ]:

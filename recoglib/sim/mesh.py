@@ -462,10 +462,10 @@ class Mesh:
             raise ValueError(f"scale factors must be finite and non-zero, got {tuple(f)}")
         return self.transformed(np.diag([*f, 1.0]))
 
-    def rotated(self, axis: Sequence[float], angle: float) -> Mesh:
-        """The mesh rotated by ``angle`` radians about ``axis`` through the origin."""
+    def rotated(self, axis: Sequence[float], angle_rad: float) -> Mesh:
+        """The mesh rotated by ``angle_rad`` radians about ``axis`` through the origin."""
         T = np.eye(4)
-        T[:3, :3] = rotation_matrix(axis, angle)
+        T[:3, :3] = rotation_matrix(axis, angle_rad)
         return self.transformed(T)
 
     def flipped(self) -> Mesh:
@@ -729,15 +729,15 @@ def compose(meshes: Iterable[Mesh]) -> Mesh:
 # ----------------------------------------------------------------------------------------------
 
 
-def rotation_matrix(axis: Sequence[float], angle: float) -> np.ndarray:
-    """Rotation matrix (3, 3) for ``angle`` radians about ``axis`` (Rodrigues' formula)."""
+def rotation_matrix(axis: Sequence[float], angle_rad: float) -> np.ndarray:
+    """Rotation matrix (3, 3) for ``angle_rad`` radians about ``axis`` (Rodrigues' formula)."""
     a = np.asarray(axis, dtype=float)
     n = np.linalg.norm(a)
     if a.shape != (3,) or not n > 0:
         raise ValueError(f"rotation axis must be a non-zero 3-vector, got {tuple(np.ravel(axis))}")
     a = a / n
     K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * (K @ K)
+    return np.eye(3) + math.sin(angle_rad) * K + (1 - math.cos(angle_rad)) * (K @ K)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -71,7 +71,7 @@ __all__ = [
     "collision_obj_path",
     "OBJECT_FIELDS",
     "catalogue_objects",
-    "load_catalogue",
+    "load_object_catalogue",
     "object_pose",
     "spawn",
     "spawn_on",
@@ -370,7 +370,7 @@ class ObjectSpec:
     restitution : bounciness in [0, 1].
     texture : optional :class:`TextureSpec`, mapped with the visual mesh's uv.
     category, material : optional labels (``material`` may also set the density, see
-        :data:`MATERIALS` and :func:`load_catalogue`).
+        :data:`MATERIALS` and :func:`load_object_catalogue`).
     """
 
     name: str
@@ -841,20 +841,20 @@ def spawn_on(
     spec: ObjectSpec,
     support_top_z: float,
     xy: Sequence[float],
-    yaw: float = 0.0,
+    yaw_rad: float = 0.0,
     seed: int = 0,
 ) -> int:
-    """Spawn ``spec`` upright (its own z up) at ``xy`` (metres), turned by ``yaw`` radians
+    """Spawn ``spec`` upright (its own z up) at ``xy`` (metres), turned by ``yaw_rad`` radians
     about z, with its lowest point on the surface at height ``support_top_z``."""
     xy_ = as_vector(xy, 2, "xy")
     z = float(support_top_z)
-    yaw = float(yaw)
-    if not (math.isfinite(z) and math.isfinite(yaw)):
-        raise ValueError(f"support_top_z and yaw must be finite, got {support_top_z!r}, {yaw!r}")
+    yaw_rad = float(yaw_rad)
+    if not (math.isfinite(z) and math.isfinite(yaw_rad)):
+        raise ValueError(f"support_top_z and yaw must be finite, got {support_top_z!r}, {yaw_rad!r}")
     if not isinstance(spec, ObjectSpec):
         raise ValueError(f"spawn_on takes an ObjectSpec, got {type(spec).__name__}")
     bottom = float(spec.local_bounds[0, 2])
-    q = (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+    q = (0.0, 0.0, math.sin(yaw_rad / 2), math.cos(yaw_rad / 2))
     return spawn(client_id, spec, (xy_[0], xy_[1], z - bottom), q, seed=seed)
 
 
@@ -1043,7 +1043,7 @@ def catalogue_objects(
     return objects
 
 
-def load_catalogue(path: str | Path, allow_outside: bool = False) -> dict[str, ObjectSpec]:
+def load_object_catalogue(path: str | Path, allow_outside: bool = False) -> dict[str, ObjectSpec]:
     """Read a TOML catalogue (format: :mod:`recoglib.catalogue`) with ObjectSpec fields only;
     returns name -> spec in file order. A bad entry or an unknown field raises ValueError naming
     the file, the object and the field; ``allow_outside`` lets mesh files lie outside the

@@ -207,7 +207,7 @@ class SceneObject:
     name: str
     position: tuple[float, float, float]
     orientation: tuple[float, float, float, float]
-    yaw: float = 0.0
+    yaw_rad: float = 0.0
 
     def __repr__(self) -> str:
         return f"SceneObject({self.name!r}, body={self.body})"
@@ -423,11 +423,11 @@ class Rig:
 
     # ------------------------------------------------------------------ objects
     def add_object(
-        self, spec, xy, yaw: float = 0.0, seed: int | None = None, *, check_penetration: bool = True
+        self, spec, xy, yaw_rad: float = 0.0, seed: int | None = None, *, check_penetration: bool = True
     ) -> SceneObject:
         """Place the object ``spec`` (an :class:`~recoglib.sim.objects.ObjectSpec`) upright on the table at ``xy``.
 
-        ``xy`` (m, world frame) must lie on the table top, ``yaw`` (rad) turns the object about the
+        ``xy`` (m, world frame) must lie on the table top, ``yaw_rad`` (rad) turns the object about the
         vertical. An object that would reach more than :data:`PENETRATION_TOLERANCE` into an
         object already placed (or into the table) raises ValueError naming both and the depth;
         touching is allowed. ``check_penetration=False`` skips that check (the simulation then
@@ -438,7 +438,7 @@ class Rig:
             xy_arr = as_vector(xy, 2, "xy")
         except ValueError:
             raise ValueError(f"xy must be two finite numbers (m), got {xy!r}") from None
-        yaw = real("yaw", yaw, unit="rad")
+        yaw_rad = real("yaw_rad", yaw_rad, unit="rad")
         if not self.table.contains(xy_arr):
             (x0, x1), (y0, y1) = self.table.x_range, self.table.y_range
             raise ValueError(
@@ -446,7 +446,12 @@ class Rig:
                 f"(x in [{x0:.2f}, {x1:.2f}], y in [{y0:.2f}, {y1:.2f}] m)"
             )
         body = spawn_on(
-            self.client, spec, self.table.top_z, tuple(xy_arr), yaw=float(yaw), seed=self.seed if seed is None else seed
+            self.client,
+            spec,
+            self.table.top_z,
+            tuple(xy_arr),
+            yaw_rad=float(yaw_rad),
+            seed=self.seed if seed is None else seed,
         )
         name = getattr(spec, "name", f"body{body}")
         if check_penetration:
@@ -455,7 +460,7 @@ class Rig:
             except ValueError:
                 p.removeBody(body, physicsClientId=self.client)
                 raise
-        return self._register(body, spec, name, yaw)
+        return self._register(body, spec, name, yaw_rad)
 
     def _check_no_penetration(self, body: int, name: str) -> None:
         """ValueError when ``body`` reaches deeper than :data:`PENETRATION_TOLERANCE` into another
@@ -472,9 +477,9 @@ class Rig:
                     "place it further apart"
                 )
 
-    def _register(self, body: int, spec, name: str, yaw: float) -> SceneObject:
+    def _register(self, body: int, spec, name: str, yaw_rad: float) -> SceneObject:
         pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
-        obj = SceneObject(body=body, spec=spec, name=name, position=tuple(pos), orientation=tuple(orn), yaw=yaw)
+        obj = SceneObject(body=body, spec=spec, name=name, position=tuple(pos), orientation=tuple(orn), yaw_rad=yaw_rad)
         self.objects[body] = obj
         return obj
 

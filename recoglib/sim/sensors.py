@@ -611,17 +611,17 @@ class StructuredLight(DepthSensor):
         T[0, 3] = self.projector_side * self.baseline_m
         return T
 
-    def axial_std(self, z, theta=0.0) -> np.ndarray:
-        """:math:`\\sigma_z(z, \\theta)` (m) of step 4 for depth ``z`` (m) and incidence ``theta`` (rad)."""
+    def axial_std(self, z, theta_rad=0.0) -> np.ndarray:
+        """:math:`\\sigma_z(z, \\theta)` (m) of step 4 for depth ``z`` (m) and incidence ``theta_rad`` (rad)."""
         z = np.asarray(z, dtype=np.float64)
-        th = np.minimum(np.asarray(theta, dtype=np.float64), np.pi / 2 - 1e-3)
+        th = np.minimum(np.asarray(theta_rad, dtype=np.float64), np.pi / 2 - 1e-3)
         with np.errstate(invalid="ignore", divide="ignore"):
             angle = self.axial_angle_m / np.sqrt(z) * th**2 / (np.pi / 2 - th) ** 2
         return self.axial_a0_m + self.axial_a2_per_m * (z - self.axial_z0_m) ** 2 + angle
 
-    def lateral_std_px(self, theta=0.0) -> np.ndarray:
+    def lateral_std_px(self, theta_rad=0.0) -> np.ndarray:
         """:math:`\\sigma_L(\\theta)` (Kinect pixels) of step 6."""
-        th = np.minimum(np.asarray(theta, dtype=np.float64), np.pi / 2 - 1e-3)
+        th = np.minimum(np.asarray(theta_rad, dtype=np.float64), np.pi / 2 - 1e-3)
         return self.lateral_px + self.lateral_angle_px * th / (np.pi / 2 - th)
 
     def quantise(self, z) -> np.ndarray:

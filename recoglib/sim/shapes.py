@@ -51,7 +51,7 @@ from recoglib.sim.generators import (
     revolve,
     rounded_box,
     seamed_ball,
-    sweep,
+    sweep_tube,
     uv_sphere,
 )
 from recoglib.sim.mesh import Mesh, compose, vertex_normals
@@ -246,7 +246,7 @@ def _c_handle(top: np.ndarray, bottom: np.ndarray, reach: float, tube: float, as
     p2 = bottom + np.array([1.33 * reach, 0.0, -0.2 * gap])
     t = np.linspace(0, 1, steps + 1)[:, None]
     path = (1 - t) ** 3 * top + 3 * (1 - t) ** 2 * t * p1 + 3 * (1 - t) * t**2 * p2 + t**3 * bottom
-    return sweep(path, tube, segments=24, aspect=aspect, up=(0.0, 0.0, 1.0))
+    return sweep_tube(path, tube, segments=24, aspect=aspect, up=(0.0, 0.0, 1.0))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -475,7 +475,7 @@ def teapot(*, radius, height_ratio, foot_ratio, lid_ratio, spout_length, spout_r
     p2 = p0 + np.array([spout_length, 0.0, (0.45 + 0.35 * spout_rise) * body_h])
     t = np.linspace(0, 1, 16)[:, None]
     path = (1 - t) ** 2 * p0 + 2 * (1 - t) * t * p1 + t**2 * p2
-    spout = sweep(path, np.linspace(0.014, 0.0075, 16), segments=24)
+    spout = sweep_tube(path, np.linspace(0.014, 0.0075, 16), segments=24)
     # handle on -x: built on +x, then turned half a revolution about z
     half = min(handle_radius, 0.36 * body_h)
     z_top, z_bot = 0.58 * body_h + half, 0.58 * body_h - half
@@ -570,7 +570,7 @@ def knife(
     rz = 0.5 * handle_thickness * (0.8 + 0.2 * np.sin(np.pi * np.clip(s, 0, 1))) + 1e-4
     ry = 0.5 * handle_width * (0.85 + 0.15 * np.sin(np.pi * np.clip(s, 0, 1)))
     path = np.stack([x, np.zeros(n), np.full(n, 0.5 * handle_thickness)], 1)
-    h = sweep(path, rz, segments=24, aspect=ry / rz, up=(0.0, 0.0, 1.0))
+    h = sweep_tube(path, rz, segments=24, aspect=ry / rz, up=(0.0, 0.0, 1.0))
     # blade outline: the back falls slightly towards the tip; the cutting edge (from y = -w/2)
     # curves up to meet it, leaving a tip ``gap`` wide that a half ellipse closes
     gap = 0.3 * blade_width * tip_round
@@ -620,7 +620,7 @@ def spoon(*, length, bowl_length, bowl_width, bowl_depth, handle_width, thicknes
     path = np.stack([x, np.zeros(n), zc], 1)
     width = handle_width * (0.45 + 0.55 * u**1.5)
     width[0] = 0.45 * handle_width
-    hm = sweep(path, 0.5 * thickness, segments=20, aspect=width / thickness, up=(0.0, 0.0, 1.0))
+    hm = sweep_tube(path, 0.5 * thickness, segments=20, aspect=width / thickness, up=(0.0, 0.0, 1.0))
     return compose([bowl_m, hm])
 
 
@@ -770,14 +770,14 @@ def animal(*, length, body_ratio, leg_ratio, neck_ratio, head_ratio, tail_ratio,
             x0 = sx * 0.28 * L
             y0 = sy * 0.22 * bh
             path = np.stack([np.full(6, x0), np.full(6, y0), np.linspace(zb, 0.0, 6)], 1)
-            parts.append(sweep(path, np.linspace(leg_r, 0.7 * leg_r, 6), segments=16))
+            parts.append(sweep_tube(path, np.linspace(leg_r, 0.7 * leg_r, 6), segments=16))
     # neck from the front of the body up and forward
     nl = neck_ratio * L
     p0 = np.array([0.3 * L, 0.0, zb + 0.1 * bh])
     p1 = p0 + np.array([0.45 * nl, 0.0, 0.85 * nl])
     t = np.linspace(0, 1, 8)[:, None]
     neck_path = (1 - t) * p0 + t * p1
-    parts.append(sweep(neck_path, np.linspace(0.26 * bh, 0.16 * bh, 8), segments=20))
+    parts.append(sweep_tube(neck_path, np.linspace(0.26 * bh, 0.16 * bh, 8), segments=20))
     hr = head_ratio * L
     head = (
         uv_sphere(1.0, rings=16, segments=32)
@@ -789,7 +789,7 @@ def animal(*, length, body_ratio, leg_ratio, neck_ratio, head_ratio, tail_ratio,
     q0 = np.array([-0.36 * L, 0.0, zb + 0.15 * bh])
     tt = np.linspace(0, 1, 8)
     tail_path = np.stack([q0[0] - 0.6 * tl * tt, np.zeros(8), q0[2] - 0.8 * tl * tt**1.5 + 0.15 * tl * tt], 1)
-    parts.append(sweep(tail_path, np.linspace(0.06 * bh, 0.03 * bh, 8), segments=12))
+    parts.append(sweep_tube(tail_path, np.linspace(0.06 * bh, 0.03 * bh, 8), segments=12))
     m = compose(parts)
     return m.translated((0.0, 0.0, -m.bounds[0, 2]))
 
@@ -924,7 +924,7 @@ def root_vegetable(*, kind, length, radius, bend, knobbliness, _rng) -> Mesh:
     ridges = 1 + 0.04 * knobbliness * np.sin(2 * np.pi * 7 * s + float(_rng.uniform(0, 2 * np.pi)))
     r = np.maximum(r * ridges, 0.0008)
     path = np.stack([length * s, bend * length * 0.3 * (s**2 - s), np.zeros(n)], 1)
-    m = sweep(path, r, segments=28, hull_every=3)
+    m = sweep_tube(path, r, segments=28, hull_every=3)
     return m.translated((0.0, 0.0, -m.bounds[0, 2]))
 
 

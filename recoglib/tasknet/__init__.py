@@ -22,7 +22,7 @@ The chapter imports everything it uses from ``recoglib.tasknet``.
 from __future__ import annotations
 
 from recoglib.tasknet.categorise import TaskCategoriserParams, scene_confidences, task_categoriser
-from recoglib.tasknet.database import RESULTS_NAME, grasp_jobs, live_check, load_grasps, run_grasps
+from recoglib.tasknet.database import TASKNET_GRASPS_RESULTS, grasp_jobs, live_check, load_grasps, run_grasps
 from recoglib.tasknet.discretise import STATES, Discretiser, fit_discretiser
 from recoglib.tasknet.figures import (
     draw_box_fits,
@@ -43,9 +43,9 @@ from recoglib.tasknet.grasps import (
 )
 from recoglib.tasknet.labels import AFFORDS, TASKS, cases, task_labels, task_rules
 from recoglib.tasknet.models import (
-    CATEGORIES,
     SHAPES_PER_CATEGORY,
     SIZE_FACTORS,
+    TASKNET_CATEGORIES,
     Box,
     BoxParams,
     GraspModel,
@@ -68,7 +68,7 @@ from recoglib.tasknet.network import (
     selected_network,
     structure_score,
 )
-from recoglib.tasknet.scenes import SCENE_FAILURES, SCENE_SHAPES, Scene, SceneParams, object_clouds, task_scene
+from recoglib.tasknet.scenes import SCENE_FAILURES, SCENE_SHAPES, Scene, TaskSceneParams, object_clouds, task_scene
 from recoglib.tasknet.taskgrasp import (
     CHOICES,
     EXECUTION_NAME,
@@ -103,7 +103,7 @@ __all__ = [
     "AFFORDS",
     "Box",
     "BoxParams",
-    "CATEGORIES",
+    "TASKNET_CATEGORIES",
     "Discretiser",
     "EXECUTION_NAME",
     "ExecutionSummary",
@@ -115,7 +115,7 @@ __all__ = [
     "GraspModel",
     "GraspParams",
     "NetworkChoice",
-    "RESULTS_NAME",
+    "TASKNET_GRASPS_RESULTS",
     "SCENE_FAILURES",
     "SCENE_SHAPES",
     "SHAPES_PER_CATEGORY",
@@ -124,7 +124,7 @@ __all__ = [
     "SELECTED_STRUCTURE",
     "STRUCTURE_METHODS",
     "Scene",
-    "SceneParams",
+    "TaskSceneParams",
     "TASKS",
     "TRIAL_KEYS",
     "TaskCategoriserParams",

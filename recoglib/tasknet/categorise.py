@@ -6,7 +6,7 @@ categoriser. Here ``C`` comes from the cue-integration chapter's categoriser,
 :class:`recoglib.cues.CueCategoriser` (that chapter's best integration: the single-cue
 chi-square SVMs of opponentSIFT, HoG and FPFH fused by eq. 2's weighted product), trained small
 so that the chapter stays within its time budget: on the cue-integration catalogue's objects of
-the seven task categories only (:data:`recoglib.tasknet.models.CATEGORIES`), a few instances
+the seven task categories only (:data:`recoglib.tasknet.models.TASKNET_CATEGORIES`), a few instances
 per category for each role of that chapter's protocol (training, single-cue validation,
 integration validation; :class:`TaskCategoriserParams`), each seen in a few views, and cached
 on disk by :func:`recoglib.cues.fit_categoriser`. The catalogue's objects are other shapes than
@@ -15,7 +15,7 @@ the scene's (another seed), so the scene objects are new to the categoriser.
 :func:`scene_confidences` describes each scene object as the table-top pipeline segmented it in
 the scene's camera image (its RGB pixels under the object's mask, its cloud, the camera centre)
 and returns the categoriser's integrated supports, one row per object over
-:data:`~recoglib.tasknet.models.CATEGORIES`: that row is ``C``.
+:data:`~recoglib.tasknet.models.TASKNET_CATEGORIES`: that row is ``C``.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from recoglib.cues import CategoriserParams, ViewParams, fit_categoriser, load_cue_catalogue
-from recoglib.tasknet.models import CATEGORIES
+from recoglib.tasknet.models import TASKNET_CATEGORIES
 from recoglib.tasknet.scenes import Scene
 
 __all__ = ["TaskCategoriserParams", "scene_confidences", "task_categoriser"]
@@ -59,8 +59,8 @@ class TaskCategoriserParams:
 def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams()):
     """The cue-integration categoriser trained on the seven task categories (module docstring);
     cached on disk."""
-    objects = [o for o in load_cue_catalogue() if o.category in CATEGORIES]
-    missing = sorted(set(CATEGORIES) - {o.category for o in objects})
+    objects = [o for o in load_cue_catalogue() if o.category in TASKNET_CATEGORIES]
+    missing = sorted(set(TASKNET_CATEGORIES) - {o.category for o in objects})
     if missing:
         raise ValueError(f"the cue catalogue has no objects of the categories {missing}")
 
@@ -73,11 +73,11 @@ def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams()):
 
 def scene_confidences(scene: Scene, categoriser) -> tuple[np.ndarray, list]:
     """``C`` for every object of ``scene``: the categoriser's integrated supports (n x 7, in
-    :data:`~recoglib.tasknet.models.CATEGORIES` order; zero for a category it was not taught),
+    :data:`~recoglib.tasknet.models.TASKNET_CATEGORIES` order; zero for a category it was not taught),
     and its answers (:class:`recoglib.cues.CandidateCategory`, one per object)."""
     if len(scene.masks) != len(scene.clouds):
         raise ValueError(f"the scene has {len(scene.clouds)} clouds but {len(scene.masks)} masks")
     viewpoint = np.asarray(scene.T_world_cam)[:3, 3]
     answers = [categoriser.categorise(scene.rgb, m, c, viewpoint) for m, c in zip(scene.masks, scene.clouds)]
-    C = np.array([[a.support.get(c, 0.0) for c in CATEGORIES] for a in answers])
+    C = np.array([[a.support.get(c, 0.0) for c in TASKNET_CATEGORIES] for a in answers])
     return C, answers

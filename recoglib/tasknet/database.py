@@ -17,9 +17,9 @@ from recoglib.results import assert_matches_stored, load_manifest, load_results,
 from recoglib.tasknet.grasps import GraspParams, execute_grasp, grasp_candidates
 from recoglib.tasknet.models import BoxParams, database_models, grasp_model
 
-__all__ = ["RESULTS_NAME", "grasp_jobs", "live_check", "load_grasps", "run_grasps"]
+__all__ = ["TASKNET_GRASPS_RESULTS", "grasp_jobs", "live_check", "load_grasps", "run_grasps"]
 
-RESULTS_NAME = "tasknet_grasps"
+TASKNET_GRASPS_RESULTS = "tasknet_grasps"
 """Name of the stored grasp table under ``data/results/``."""
 
 
@@ -44,7 +44,7 @@ def run_grasps(jobs, params: GraspParams | None = None, n_jobs: int = 1) -> pd.D
     return pd.DataFrame(rows)
 
 
-def load_grasps(name: str = RESULTS_NAME) -> tuple[pd.DataFrame, dict]:
+def load_grasps(name: str = TASKNET_GRASPS_RESULTS) -> tuple[pd.DataFrame, dict]:
     """The stored grasp table (failure reasons as strings, empty for stable grasps) and its manifest."""
     df = load_results(name)
     df["reason"] = df["reason"].fillna("")

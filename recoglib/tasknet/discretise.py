@@ -19,7 +19,7 @@ from sklearn.cluster import KMeans
 
 from recoglib.tasknet.grasps import FEATURE_COLUMNS
 from recoglib.tasknet.labels import TASKS
-from recoglib.tasknet.models import CATEGORIES
+from recoglib.tasknet.models import TASKNET_CATEGORIES
 
 __all__ = ["STATES", "Discretiser", "fit_discretiser"]
 
@@ -50,7 +50,7 @@ class Discretiser:
     @property
     def state_names(self) -> dict[str, list]:
         """The states of every network variable: task and category names, cluster indices of the features."""
-        names = {"task": list(TASKS), "obcl": list(CATEGORIES)}
+        names = {"task": list(TASKS), "obcl": list(TASKNET_CATEGORIES)}
         names.update({f: list(range(len(c))) for f, c in self.centres.items()})
         return names
 
@@ -75,7 +75,7 @@ class Discretiser:
     def transform(self, cases: pd.DataFrame) -> pd.DataFrame:
         """The network's data: one column per variable of Table I (task, obcl names; feature states)."""
         bad_t = sorted(set(cases["task"]) - set(TASKS))
-        bad_c = sorted(set(cases["category"]) - set(CATEGORIES))
+        bad_c = sorted(set(cases["category"]) - set(TASKNET_CATEGORIES))
         if bad_t or bad_c:
             raise ValueError(f"unknown tasks {bad_t} or categories {bad_c} in the cases")
         out = {"task": cases["task"].to_numpy(), "obcl": cases["category"].to_numpy()}

@@ -259,7 +259,7 @@ def execute_grasp(model: GraspModel, cand: GraspCandidate, params: GraspParams =
     el = np.radians(cand.elevation_deg)
     for k, az in enumerate(azimuths):
         rig = Rig()
-        obj = rig.add_object(model.spec, params.xy, yaw=_yaw_for(cand.face, az))
+        obj = rig.add_object(model.spec, params.xy, yaw_rad=_yaw_for(cand.face, az))
         T0 = rig.geometry(obj).T_world_obj
         part = ObjectGeometry("box", cand.extents, T0 @ transform(None, cand.centre))
         approach = (

@@ -29,7 +29,7 @@ from recoglib.sim.mesh import Mesh
 from recoglib.sim.objects import MeshSpec, ObjectSpec, category_instance
 
 __all__ = [
-    "CATEGORIES",
+    "TASKNET_CATEGORIES",
     "SHAPES_PER_CATEGORY",
     "SIZE_FACTORS",
     "Box",
@@ -41,7 +41,7 @@ __all__ = [
     "surface_samples",
 ]
 
-CATEGORIES: tuple[str, ...] = ("ball", "bottle", "box", "car", "mug", "screwdriver", "toilet_paper")
+TASKNET_CATEGORIES: tuple[str, ...] = ("ball", "bottle", "box", "car", "mug", "screwdriver", "toilet_paper")
 """The seven object categories (``obcl``), labels of :data:`recoglib.sim.shapes.HOUSEHOLD`: the
 ones of the paper's Fig. 13 discussion (mug, bottle, screwdriver, car, ball) and two that afford
 only hand-over (a box, and a toilet roll, shaped like a mug without its use)."""
@@ -223,9 +223,9 @@ def _opening_radius(v: np.ndarray) -> float:
 
 
 def grasp_model(category: str, shape: int, factor: float, seed: int = 0, params: BoxParams = BoxParams()) -> GraspModel:
-    """The database model of ``category`` (one of :data:`CATEGORIES`), shape ``shape`` at scale ``factor``."""
-    if category not in CATEGORIES:
-        raise ValueError(f"unknown category {category!r}; expected one of {list(CATEGORIES)}")
+    """The database model of ``category`` (one of :data:`TASKNET_CATEGORIES`), shape ``shape`` at scale ``factor``."""
+    if category not in TASKNET_CATEGORIES:
+        raise ValueError(f"unknown category {category!r}; expected one of {list(TASKNET_CATEGORIES)}")
     base = category_instance("household", category, int(shape), seed)
     mesh = MeshSpec("scaled_category", {"base": base.mesh.generator, "factor": float(factor)}, base.mesh.seed)
     spec = dataclasses.replace(base, name=f"{base.name}_x{factor:g}", mesh=mesh)
@@ -256,5 +256,8 @@ def grasp_model(category: str, shape: int, factor: float, seed: int = 0, params:
 def database_models(seed: int = 0, params: BoxParams = BoxParams()) -> list[GraspModel]:
     """All models of the database: every category x :data:`SHAPES_PER_CATEGORY` shapes x two sizes."""
     return [
-        grasp_model(c, k, f, seed, params) for c in CATEGORIES for k in range(SHAPES_PER_CATEGORY) for f in SIZE_FACTORS
+        grasp_model(c, k, f, seed, params)
+        for c in TASKNET_CATEGORIES
+        for k in range(SHAPES_PER_CATEGORY)
+        for f in SIZE_FACTORS
     ]

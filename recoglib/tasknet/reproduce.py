@@ -30,12 +30,12 @@ import pandas as pd
 
 from recoglib.results import reproduce, reproduce_parser, result_paths, write_results
 from recoglib.tasknet.categorise import TaskCategoriserParams, task_categoriser
-from recoglib.tasknet.database import RESULTS_NAME, grasp_jobs, load_grasps, run_grasps
+from recoglib.tasknet.database import TASKNET_GRASPS_RESULTS, grasp_jobs, load_grasps, run_grasps
 from recoglib.tasknet.grasps import GraspParams
 from recoglib.tasknet.labels import cases
 from recoglib.tasknet.models import BoxParams
 from recoglib.tasknet.network import select_network
-from recoglib.tasknet.scenes import SceneParams
+from recoglib.tasknet.scenes import TaskSceneParams
 from recoglib.tasknet.taskgrasp import EXECUTION_NAME, execution_trials
 
 
@@ -67,7 +67,7 @@ def build_database(seed: int = 0, n_jobs: int = -1, chunk: int = 56, limit: int 
         parts.append(run_grasps(jobs[start : start + chunk], params, n_jobs=n_jobs))
         df = pd.concat(parts, ignore_index=True)
         elapsed = time.time() - t0
-        write_results(RESULTS_NAME, df, run_params(params, box_params, len(jobs)), {"seed": seed}, elapsed)
+        write_results(TASKNET_GRASPS_RESULTS, df, run_params(params, box_params, len(jobs)), {"seed": seed}, elapsed)
         summary = {"grasps": len(df), "of": len(jobs), "stable": int(df["lifted"].sum()), "cases": len(cases(df))}
         print(json.dumps({**summary, "elapsed_s": round(elapsed, 1)}), flush=True)
     return df
@@ -87,7 +87,7 @@ def run_execution(n_scenes: int = 24, seed: int = 0, n_jobs: int = -1) -> pd.Dat
     categoriser = task_categoriser(cat_params)
     trials, skipped = execution_trials(choice.net, choice.disc, grasps, seeds, categoriser=categoriser, n_jobs=n_jobs)
     params = {
-        "scene_params": dataclasses.asdict(SceneParams()),
+        "scene_params": dataclasses.asdict(TaskSceneParams()),
         "categoriser_params": dataclasses.asdict(cat_params),
         "network": choice.chosen,
         "edges": [list(e) for e in choice.edges],
@@ -117,7 +117,7 @@ def _run(args: argparse.Namespace) -> list[Path]:
     paths = []
     if args.stage in ("grasps", "all"):
         build_database(args.seed, args.jobs, args.chunk, args.limit)
-        paths.append(result_paths(RESULTS_NAME)[0])
+        paths.append(result_paths(TASKNET_GRASPS_RESULTS)[0])
     if args.stage in ("execution", "all"):
         run_execution(args.scenes, args.seed, args.jobs)
         paths.append(result_paths(EXECUTION_NAME)[0])

@@ -34,10 +34,10 @@ from recoglib.scenes import (
 )
 from recoglib.sim.camera import StereoCamera
 from recoglib.sim.scene import SKY
-from recoglib.tasknet.models import CATEGORIES, GraspModel, grasp_model
+from recoglib.tasknet.models import TASKNET_CATEGORIES, GraspModel, grasp_model
 from recoglib.tasknet.transfer import filter_cloud, minimum_bounding_sphere
 
-__all__ = ["SCENE_FAILURES", "SCENE_SHAPES", "Scene", "SceneParams", "object_clouds", "task_scene"]
+__all__ = ["SCENE_FAILURES", "SCENE_SHAPES", "Scene", "TaskSceneParams", "object_clouds", "task_scene"]
 
 SCENE_FAILURES = register_codes(
     "tasknet_scene",
@@ -53,7 +53,7 @@ SCENE_SHAPES = (4, 5, 6, 7)
 
 
 @dataclass(frozen=True)
-class SceneParams:
+class TaskSceneParams:
     """``n_objects`` per scene; ``factor``: the objects' scale; ``region_x``, ``region_y``: the part
     of the table (m, world) the objects stand in (their bounding boxes inside); ``clutter``:
     :func:`recoglib.scenes.draw_placements`'s, 0.5 keeps 2 cm between two objects' collision shapes
@@ -70,8 +70,8 @@ class SceneParams:
     target: tuple[float, float] = (0.6, 0.0)
 
     def __post_init__(self):
-        if not 1 <= self.n_objects <= len(CATEGORIES):
-            raise ValueError(f"n_objects must be in [1, {len(CATEGORIES)}], got {self.n_objects}")
+        if not 1 <= self.n_objects <= len(TASKNET_CATEGORIES):
+            raise ValueError(f"n_objects must be in [1, {len(TASKNET_CATEGORIES)}], got {self.n_objects}")
 
     @property
     def region(self) -> TableRegion:
@@ -118,12 +118,12 @@ def object_clouds(found: SceneCandidates, xy, max_offset: float = 0.08) -> list:
     return out
 
 
-def task_scene(seed: int, params: SceneParams = SceneParams()) -> Scene:
+def task_scene(seed: int, params: TaskSceneParams = TaskSceneParams()) -> Scene:
     """Build, render and measure the scene of ``seed``. Raises :class:`MeasurementError`
     (``object_not_segmented``) when the table-top pipeline misses a placed object, and ValueError
     when the region cannot hold the scene's objects at its clutter."""
     g = recoglib.rng(seed)
-    cats = [CATEGORIES[i] for i in g.permutation(len(CATEGORIES))[: params.n_objects]]
+    cats = [TASKNET_CATEGORIES[i] for i in g.permutation(len(TASKNET_CATEGORIES))[: params.n_objects]]
     shapes = g.choice(SCENE_SHAPES, params.n_objects)
     models = tuple(grasp_model(c, int(k), params.factor) for c, k in zip(cats, shapes))
     idx, placements = draw_placements(

@@ -42,9 +42,9 @@ from recoglib.tasknet.grasps import (
     grasp_candidates,
 )
 from recoglib.tasknet.labels import AFFORDS, TASKS, task_rules
-from recoglib.tasknet.models import CATEGORIES, GraspModel, grasp_model
+from recoglib.tasknet.models import TASKNET_CATEGORIES, GraspModel, grasp_model
 from recoglib.tasknet.network import TaskNetwork
-from recoglib.tasknet.scenes import SceneParams, task_scene
+from recoglib.tasknet.scenes import TaskSceneParams, task_scene
 from recoglib.tasknet.transfer import grasp_order, grasp_order_vector
 
 __all__ = [
@@ -92,8 +92,8 @@ def transfer_candidates(grasps: pd.DataFrame, category: str) -> pd.DataFrame:
     frame (``t_cx, t_cy, t_cz``: centre, ``t_ex, t_ey, t_ez``: extents, divided by the model's
     largest dimension), the hand's spread ``t_spread`` (rad) and the approach tilt
     ``t_elevation`` (deg)."""
-    if category not in CATEGORIES:
-        raise ValueError(f"unknown category {category!r}; expected one of {list(CATEGORIES)}")
+    if category not in TASKNET_CATEGORIES:
+        raise ValueError(f"unknown category {category!r}; expected one of {list(TASKNET_CATEGORIES)}")
     g = grasps[(grasps["category"] == category) & grasps["lifted"].astype(bool)].copy()
     targets = []
     for _, r in g.iterrows():
@@ -196,7 +196,7 @@ def scene_trials(
     grasps: pd.DataFrame,
     seed: int,
     tasks=TASKS,
-    params: SceneParams | None = None,
+    params: TaskSceneParams | None = None,
     categoriser=None,
 ) -> pd.DataFrame:
     """The executed trials of the scene ``seed``: for every task of ``tasks`` and every scene
@@ -215,7 +215,7 @@ def scene_trials(
     bad = [t for t in tasks if t not in TASKS]
     if bad:
         raise ValueError(f"unknown tasks {bad}; expected some of {list(TASKS)}")
-    scene = task_scene(seed, params or SceneParams())
+    scene = task_scene(seed, params or TaskSceneParams())
     ranks = {}
     if categoriser is not None:
         S, answers = scene_confidences(scene, categoriser)
@@ -271,7 +271,7 @@ def execution_trials(
     grasps: pd.DataFrame,
     seeds,
     tasks=TASKS,
-    params: SceneParams | None = None,
+    params: TaskSceneParams | None = None,
     categoriser=None,
     n_jobs: int = 1,
 ) -> tuple[pd.DataFrame, list[str]]:

@@ -31,7 +31,7 @@ from scipy.spatial import cKDTree
 from recoglib.tasknet.discretise import Discretiser
 from recoglib.tasknet.grasps import FEATURE_COLUMNS, object_to_world
 from recoglib.tasknet.labels import TASKS
-from recoglib.tasknet.models import CATEGORIES
+from recoglib.tasknet.models import TASKNET_CATEGORIES
 from recoglib.tasknet.network import TaskNetwork
 
 __all__ = [
@@ -97,8 +97,8 @@ def pos_ellipsoid(grasps: pd.DataFrame, category: str, quantile: float = 0.9) ->
     """Semi-axes of the ellipsoid of ``category``'s grasp positions (normalised object frame,
     centred on the object): per axis the ``quantile`` of the absolute ``pos`` coordinate over the
     category's stable grasps (at least 0.3)."""
-    if category not in CATEGORIES:
-        raise ValueError(f"unknown category {category!r}; expected one of {list(CATEGORIES)}")
+    if category not in TASKNET_CATEGORIES:
+        raise ValueError(f"unknown category {category!r}; expected one of {list(TASKNET_CATEGORIES)}")
     g = grasps[(grasps["category"] == category) & grasps["lifted"].astype(bool)]
     if g.empty:
         raise ValueError(f"no stable grasps of category {category!r} in the table")
@@ -162,13 +162,13 @@ def grasp_map(
 
 
 def _p_obcl_task(net: TaskNetwork, task: str) -> np.ndarray:
-    """``P(obcl = c, task)`` for every category ``c`` of :data:`CATEGORIES`, in that order."""
+    """``P(obcl = c, task)`` for every category ``c`` of :data:`TASKNET_CATEGORIES`, in that order."""
     if task not in TASKS:
         raise ValueError(f"unknown task {task!r}; expected one of {list(TASKS)}")
     joint = net.query(["obcl", "task"])  # P(obcl, task)
     cats = net.state_names["obcl"]
     p = joint[:, net.state_names["task"].index(task)]
-    return np.array([p[cats.index(c)] for c in CATEGORIES])
+    return np.array([p[cats.index(c)] for c in TASKNET_CATEGORIES])
 
 
 def margin_confidence(supports) -> np.ndarray:
@@ -189,7 +189,7 @@ def grasp_order(net: TaskNetwork, categories, confidence, task: str) -> tuple[np
     their scores ``P(obcl = k_i, task) . C_i``, with ``categories`` the category ``k_i`` the
     categoriser assigns to object ``i`` and ``confidence`` its scalar eq. 1 confidence ``C_i``
     (>= 0; :func:`margin_confidence`). A category the network does not know (not in
-    :data:`CATEGORIES`, e.g. :data:`recoglib.evaluation.UNKNOWN`) has ``P = 0``. Ties keep the
+    :data:`TASKNET_CATEGORIES`, e.g. :data:`recoglib.evaluation.UNKNOWN`) has ``P = 0``. Ties keep the
     objects' order."""
     p = _p_obcl_task(net, task)
     k = np.asarray(categories, dtype=object).ravel()
@@ -198,24 +198,24 @@ def grasp_order(net: TaskNetwork, categories, confidence, task: str) -> tuple[np
         raise ValueError(f"categories and confidence must be one per object, got {k.shape} and {C.shape}")
     if not np.all(np.isfinite(C)) or np.any(C < 0):
         raise ValueError(f"confidence must be finite and >= 0 (eq. 1's margin), got {C.tolist()}")
-    score = np.array([p[CATEGORIES.index(c)] if c in CATEGORIES else 0.0 for c in k]) * C
+    score = np.array([p[TASKNET_CATEGORIES.index(c)] if c in TASKNET_CATEGORIES else 0.0 for c in k]) * C
     return np.argsort(-score, kind="stable"), score
 
 
 def grasp_order_vector(net: TaskNetwork, supports, task: str) -> tuple[np.ndarray, np.ndarray]:
     """A variant of :func:`grasp_order`, not the paper's: the scores ``sum_c P(obcl = c, task) S_c``
-    of every object (rows of ``supports``, n x 7, in :data:`CATEGORIES` order, each eq. 2's
+    of every object (rows of ``supports``, n x 7, in :data:`TASKNET_CATEGORIES` order, each eq. 2's
     support vector or another non-negative confidence vector), and the indices best first."""
     p = _p_obcl_task(net, task)
     C = np.atleast_2d(np.asarray(supports, dtype=float))
-    if C.shape[1] != len(CATEGORIES) or not np.all(np.isfinite(C)) or np.any(C < 0):
-        raise ValueError(f"supports must be non-negative, shape (n, {len(CATEGORIES)}), got shape {C.shape}")
+    if C.shape[1] != len(TASKNET_CATEGORIES) or not np.all(np.isfinite(C)) or np.any(C < 0):
+        raise ValueError(f"supports must be non-negative, shape (n, {len(TASKNET_CATEGORIES)}), got shape {C.shape}")
     score = C @ p
     return np.argsort(-score, kind="stable"), score
 
 
 def size_confidence(net: TaskNetwork, disc: Discretiser, cloud) -> np.ndarray:
-    """A confidence vector over :data:`CATEGORIES` from an object's size alone:
+    """A confidence vector over :data:`TASKNET_CATEGORIES` from an object's size alone:
     ``P(obcl | size = s)`` by the network, ``s`` the state of the cloud's axis-aligned extents
     (world axes; the objects stand in the models' orientation)."""
     pts = np.asarray(cloud, dtype=float)
@@ -224,4 +224,4 @@ def size_confidence(net: TaskNetwork, disc: Discretiser, cloud) -> np.ndarray:
     s = int(disc.states_of("size", np.ptp(pts, axis=0)[None])[0])
     p = net.query(["obcl"], {"size": s})
     cats = net.state_names["obcl"]
-    return np.array([p[cats.index(c)] for c in CATEGORIES])
+    return np.array([p[cats.index(c)] for c in TASKNET_CATEGORIES])

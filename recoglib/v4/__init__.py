@@ -19,7 +19,7 @@ leaves open: what "slant" means, the deviation floor), :mod:`~recoglib.v4.figure
 under ``make reproduce``); the chapter imports all of it from ``recoglib.v4``.
 """
 
-from recoglib.v4.catalogue import FIELDS as CATALOGUE_FIELDS
+from recoglib.v4.catalogue import V4_FIELDS as CATALOGUE_FIELDS
 from recoglib.v4.catalogue import V4Object, load_v4_catalogue
 from recoglib.v4.chain_code import (
     FREEMAN_STEPS,
@@ -46,7 +46,14 @@ from recoglib.v4.experiment import (
     rebuild_table_8_1,
     thesis_outcomes,
 )
-from recoglib.v4.explore import ExplorationPolicy, ExplorationResult, ExplorationStep, Observation, Viewpoint, explore
+from recoglib.v4.explore import (
+    ExplorationPolicy,
+    ExplorationResult,
+    ExplorationStep,
+    Observation,
+    Viewpoint,
+    explore_viewpoints,
+)
 from recoglib.v4.figures import (
     plot_agreement,
     plot_confidence,
@@ -72,7 +79,7 @@ from recoglib.v4.protocol import (
     rebuild_all,
 )
 from recoglib.v4.segmentation import (
-    SEGMENTATION_FAILURES,
+    V4_SEGMENTATION_FAILURES,
     BorderContactError,
     ContourTooSmallError,
     EmptyMaskError,
@@ -85,7 +92,14 @@ from recoglib.v4.segmentation import (
 )
 from recoglib.v4.stored import readings_frame, stored_cells
 from recoglib.v4.synthetic import validation_table
-from recoglib.v4.views import TEST_AZIMUTH_DEG, TEST_SLANTS_DEG, View, ViewSource, slant_viewpoints, training_viewpoints
+from recoglib.v4.views import (
+    TEST_AZIMUTH_DEG,
+    TEST_SLANTS_DEG,
+    V4View,
+    V4ViewSource,
+    slant_viewpoints,
+    training_viewpoints,
+)
 
 __all__ = [
     "CLASSES",
@@ -110,13 +124,13 @@ __all__ = [
     "ExplorationStep",
     "Observation",
     "Viewpoint",
-    "explore",
+    "explore_viewpoints",
     "CATALOGUE_FIELDS",
     "V4Object",
     "load_v4_catalogue",
-    "SEGMENTATION_FAILURES",
-    "View",
-    "ViewSource",
+    "V4_SEGMENTATION_FAILURES",
+    "V4View",
+    "V4ViewSource",
     "slant_viewpoints",
     "training_viewpoints",
     "grey_margins",

@@ -14,7 +14,7 @@
 
 :func:`load_v4_catalogue` reads the file with the shared loader
 (:func:`recoglib.catalogue.load_catalogue`, one format for every chapter), declaring those
-fields in :data:`FIELDS`.
+fields in :data:`V4_FIELDS`.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from recoglib.sim.generators import GENERATORS, loft, register_generator
 from recoglib.sim.mesh import Mesh
 from recoglib.v4.classifier import CLASSES
 
-__all__ = ["DEFAULT_CATALOGUE", "FIELDS", "V4Object", "load_v4_catalogue", "catalogue_digest", "half_cylinder"]
+__all__ = ["DEFAULT_CATALOGUE", "V4_FIELDS", "V4Object", "load_v4_catalogue", "catalogue_digest", "half_cylinder"]
 
 #: The chapter's catalogue.
 DEFAULT_CATALOGUE = DATA_DIR / "catalogues" / "v4_shapes.toml"
@@ -64,7 +64,7 @@ if GENERATORS.get("half_cylinder") is not half_cylinder:
     register_generator("half_cylinder")(half_cylinder)
 
 #: The chapter's own catalogue fields (the rest of each table are ObjectSpec fields).
-FIELDS = (
+V4_FIELDS = (
     Field("number", int, minimum=1, doc="the object's number in Table 8.1 (19-21: objects the table does not print)"),
     Field("set", str, choices=("train", "test"), doc="pure training shape or regular test object"),
     Field("shape_class", str, choices=CLASSES, doc="the answer V4 should give"),
@@ -102,7 +102,7 @@ def catalogue_digest(path: str | Path = DEFAULT_CATALOGUE) -> str:
 
 
 def load_v4_catalogue(path: str | Path = DEFAULT_CATALOGUE) -> list[V4Object]:
-    """Read the chapter's catalogue (:func:`recoglib.catalogue.load_catalogue` with :data:`FIELDS`);
+    """Read the chapter's catalogue (:func:`recoglib.catalogue.load_catalogue` with :data:`V4_FIELDS`);
     returns the objects sorted by number.
 
     Raises ``ValueError`` naming the object and field for a missing or bad chapter field, a
@@ -120,7 +120,7 @@ def load_v4_catalogue(path: str | Path = DEFAULT_CATALOGUE) -> list[V4Object]:
             e["note"],
             e.spec,
         )
-        for e in load_catalogue(p, FIELDS)
+        for e in load_catalogue(p, V4_FIELDS)
     ]
     numbers = [o.number for o in objects]
     if len(set(numbers)) != len(numbers):

@@ -32,9 +32,9 @@ from recoglib.v4.chain_code import chain_code, chain_code_features
 from recoglib.v4.classifier import CLASSES, decide
 from recoglib.v4.curvedness import curvedness_index
 from recoglib.v4.evaluation import LETTERS, OUTCOMES, outcome, outcome_from_percentages, score_views, thesis_mark
-from recoglib.v4.explore import ExplorationPolicy, Viewpoint, explore
+from recoglib.v4.explore import ExplorationPolicy, Viewpoint, explore_viewpoints
 from recoglib.v4.segmentation import ContourTooSmallError, SegmentationError, segment
-from recoglib.v4.views import TEST_AZIMUTH_DEG, ViewSource, slant_viewpoints, training_viewpoints
+from recoglib.v4.views import TEST_AZIMUTH_DEG, V4ViewSource, slant_viewpoints, training_viewpoints
 
 __all__ = [
     "N_FEATURE_SAMPLES",
@@ -58,7 +58,7 @@ N_FEATURE_SAMPLES = 64
 @dataclass(frozen=True)
 class Measurement:
     """What V4 gets from one image: the curvedness index and chain-code features, or the
-    ``failure`` (a code of :data:`recoglib.v4.segmentation.SEGMENTATION_FAILURES`) that left none."""
+    ``failure`` (a code of :data:`recoglib.v4.segmentation.V4_SEGMENTATION_FAILURES`) that left none."""
 
     curvedness: float
     features: np.ndarray
@@ -102,7 +102,7 @@ def _viewpoints(obj: V4Object, kind: str) -> list[Viewpoint]:
     raise ValueError(f"kind must be 'train', 'slants' or 'sweep', got {kind!r}")
 
 
-def measure_views(source: ViewSource, objects: Sequence[V4Object], kind: str) -> tuple[pd.DataFrame, np.ndarray]:
+def measure_views(source: V4ViewSource, objects: Sequence[V4Object], kind: str) -> tuple[pd.DataFrame, np.ndarray]:
     """Render (or load) and measure every view of ``kind`` of ``objects``.
 
     Returns a table with one row per view -- ``number``, ``label``, ``set``, ``shape_class``,
@@ -118,7 +118,7 @@ def measure_views(source: ViewSource, objects: Sequence[V4Object], kind: str) ->
 
 
 def measure_viewpoints(
-    source: ViewSource,
+    source: V4ViewSource,
     objects: Sequence[V4Object],
     viewpoints_of: Callable[[V4Object], Sequence[Viewpoint]],
     desc: str = "views",
@@ -214,7 +214,7 @@ def count_comparison(ours: pd.DataFrame, thesis: pd.DataFrame) -> pd.DataFrame:
 
 
 def explore_unclassified(
-    source: ViewSource,
+    source: V4ViewSource,
     objects: Sequence[V4Object],
     scored: pd.DataFrame,
     classifier,
@@ -233,7 +233,7 @@ def explore_unclassified(
     rows = []
     for r in scored[scored["answer"] == "unclassified"].itertuples():
         obj = by_number[int(getattr(r, key))]
-        res = explore(source.observer(obj), classifier, Viewpoint(r.azimuth_deg, r.slant_deg), policy)
+        res = explore_viewpoints(source.observer(obj), classifier, Viewpoint(r.azimuth_deg, r.slant_deg), policy)
         last = res.steps[-1]
         final = res.answer
         p = last.proba if last.proba is not None else np.full(3, 1 / 3)

@@ -17,7 +17,7 @@ elliptical rim. The azimuth swing helps boxes seen face-on and moves off a viewp
 arm could not reach. A view that fails -- unreachable pose, object cut by the image border,
 contour too small -- counts as unclassified and the next move is tried.
 
-:func:`explore` runs the loop with any ``observe(viewpoint)`` function (the simulated rig in the
+:func:`explore_viewpoints` runs the loop with any ``observe(viewpoint)`` function (the simulated rig in the
 chapter, synthetic images in the tests) and any fitted classifier of curvedness indices.
 """
 
@@ -34,7 +34,14 @@ from recoglib.v4.curvedness import curvedness_index
 from recoglib.v4.segmentation import segment
 from recoglib.views import Viewpoint
 
-__all__ = ["Viewpoint", "Observation", "ExplorationPolicy", "ExplorationStep", "ExplorationResult", "explore"]
+__all__ = [
+    "Viewpoint",
+    "Observation",
+    "ExplorationPolicy",
+    "ExplorationStep",
+    "ExplorationResult",
+    "explore_viewpoints",
+]
 
 
 @dataclass(frozen=True)
@@ -114,7 +121,7 @@ class ExplorationResult:
         return len(self.steps) - 1
 
 
-def explore(
+def explore_viewpoints(
     observe: Callable[[Viewpoint], Observation],
     classifier,
     start: Viewpoint,

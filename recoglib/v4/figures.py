@@ -162,7 +162,7 @@ def plot_slant_view(
 ) -> plt.Figure:
     """One test view and the decision on it: the explorer of chapter 2 (``recoglib.widgets.explore``).
 
-    Object ``number`` of ``objects`` seen by ``source`` (a :class:`~recoglib.v4.views.ViewSource`)
+    Object ``number`` of ``objects`` seen by ``source`` (a :class:`~recoglib.v4.views.V4ViewSource`)
     from the test azimuth at elevation ``slant_deg``: its contour's straight/curved split (left)
     and, on the percentages of eq. 8.4 along the curvedness index, where the view falls and the
     answer the rules give with the class threshold ``threshold_pct`` (in percent, the thesis's

@@ -44,7 +44,7 @@ from recoglib.v4.catalogue import V4Object
 from recoglib.v4.evaluation import OUTCOMES
 from recoglib.v4.experiment import measure_viewpoints, rebuild_table_8_1
 from recoglib.v4.explore import Viewpoint
-from recoglib.v4.views import TEST_AZIMUTH_DEG, TEST_SLANTS_DEG, ViewSource
+from recoglib.v4.views import TEST_AZIMUTH_DEG, TEST_SLANTS_DEG, V4ViewSource
 
 __all__ = [
     "SLANT_READINGS",
@@ -121,7 +121,7 @@ SLANT_READINGS = {
 }
 
 
-def measure_reading(source: ViewSource, objects: Sequence[V4Object], reading: SlantReading) -> pd.DataFrame:
+def measure_reading(source: V4ViewSource, objects: Sequence[V4Object], reading: SlantReading) -> pd.DataFrame:
     """Measure the test views of ``objects`` under ``reading``, in the format of Table 8.1's slant views.
 
     The table is that of :func:`recoglib.v4.experiment.measure_views` with ``slant_deg`` the

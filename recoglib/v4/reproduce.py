@@ -13,7 +13,7 @@ and without the deviation floor, and writes
 
 each with its manifest (:func:`recoglib.results.write_results`). The eight tables are
 independent tasks of :func:`recoglib.results.run_parallel`, each with its own cached
-:class:`~recoglib.v4.views.ViewSource`. Rendering is deterministic (no seed is involved: the
+:class:`~recoglib.v4.views.V4ViewSource`. Rendering is deterministic (no seed is involved: the
 views are noise-free renders cached by content), and chapter 2 rebuilds both tables live and
 asserts that they equal the stored rows.
 """
@@ -32,7 +32,7 @@ from recoglib.v4.classifier import CurvednessClassifier
 from recoglib.v4.experiment import measure_views, rebuild_table_8_1
 from recoglib.v4.protocol import SLANT_READINGS, measure_reading
 from recoglib.v4.stored import FLOORS, READINGS_NAME, STORED_COLUMNS, TABLE_NAME, readings_frame, stored_cells
-from recoglib.v4.views import ViewSource
+from recoglib.v4.views import V4ViewSource
 
 __all__ = [
     "FLOORS",
@@ -51,7 +51,7 @@ def reading_table(task: tuple[str, str]) -> pd.DataFrame:
     """Table 8.1 for ``(reading name, floor name)``: fit on the training views, score that reading's views."""
     reading, floor = task
     objects = load_v4_catalogue()
-    source = ViewSource()
+    source = V4ViewSource()
     try:
         train, _ = measure_views(source, objects, "train")
         clf = CurvednessClassifier(sigma_floor=FLOORS[floor]).fit(train["curvedness"], train["shape_class"])

@@ -23,7 +23,7 @@ simulated rig:
 
 A view that gives no usable silhouette raises a :class:`SegmentationError`, the package's
 :class:`~recoglib.failures.MeasurementError` (a ``ValueError``) with a reason code of
-:data:`SEGMENTATION_FAILURES`: :class:`EmptyMaskError` (``empty_mask``: no object pixels),
+:data:`V4_SEGMENTATION_FAILURES`: :class:`EmptyMaskError` (``empty_mask``: no object pixels),
 :class:`BorderContactError` (``border_contact``: the object touches the image border, so its
 outline is not the object's), :class:`ContourTooSmallError` (``contour_too_small``: too few
 pixels to classify). Wrong input (an image of the wrong shape) is a plain ``ValueError``.
@@ -42,7 +42,7 @@ __all__ = [
     "DEFAULT_THRESHOLD",
     "MIN_CONTOUR_POINTS",
     "MIN_AREA",
-    "SEGMENTATION_FAILURES",
+    "V4_SEGMENTATION_FAILURES",
     "SegmentationError",
     "EmptyMaskError",
     "BorderContactError",
@@ -64,7 +64,7 @@ MIN_AREA = 200
 
 
 #: Reason codes of a view that gives no usable silhouette (see :mod:`recoglib.failures`).
-SEGMENTATION_FAILURES = register_codes(
+V4_SEGMENTATION_FAILURES = register_codes(
     "v4_segmentation",
     {
         "empty_mask": "no pixel of the image is brighter than the threshold",
@@ -76,7 +76,7 @@ SEGMENTATION_FAILURES = register_codes(
 
 class SegmentationError(MeasurementError):
     """The image does not give a usable object silhouette; ``code`` is one of
-    :data:`SEGMENTATION_FAILURES` (each subclass has its own)."""
+    :data:`V4_SEGMENTATION_FAILURES` (each subclass has its own)."""
 
     domain = "v4_segmentation"
     code = ""

@@ -30,10 +30,10 @@ def _rotate(points: np.ndarray, angle: float) -> np.ndarray:
     return points @ np.array([[c, s], [-s, c]])
 
 
-def rectangle_outline(width: float, height: float, angle: float = 0.0) -> np.ndarray:
-    """The 4 corners of a ``width`` x ``height`` rectangle centred at the origin, rotated by ``angle`` rad."""
+def rectangle_outline(width: float, height: float, angle_rad: float = 0.0) -> np.ndarray:
+    """The 4 corners of a ``width`` x ``height`` rectangle centred at the origin, rotated by ``angle_rad`` rad."""
     w, h = positive("width", width) / 2, positive("height", height) / 2
-    return _rotate(np.array([[-w, -h], [w, -h], [w, h], [-w, h]]), angle)
+    return _rotate(np.array([[-w, -h], [w, -h], [w, h], [-w, h]]), angle_rad)
 
 
 def circle_outline(radius: float, n: int = 720) -> np.ndarray:
@@ -43,7 +43,7 @@ def circle_outline(radius: float, n: int = 720) -> np.ndarray:
     return np.column_stack([r * np.cos(t), r * np.sin(t)])
 
 
-def stadium_outline(diameter: float, length: float, angle: float = 0.0, n: int = 2000) -> np.ndarray:
+def stadium_outline(diameter: float, length: float, angle_rad: float = 0.0, n: int = 2000) -> np.ndarray:
     """``n`` points, equally spaced in length, of a stadium: straight sides ``length``, end diameter ``diameter``."""
     d = positive("diameter", diameter)
     L = float(length)
@@ -64,7 +64,7 @@ def stadium_outline(diameter: float, length: float, angle: float = 0.0, n: int =
     x[top], y[top] = L / 2 - (s[top] - L - arc), r
     a = (s[left] - 2 * L - arc) / r
     x[left], y[left] = -L / 2 - r * np.sin(a), r * np.cos(a)
-    return _rotate(np.column_stack([x, y]), angle)
+    return _rotate(np.column_stack([x, y]), angle_rad)
 
 
 def stadium_curved_fraction(diameter: float, length: float) -> float:
@@ -95,7 +95,7 @@ def rasterise(
     return img
 
 
-def validation_table(scales=(60, 120, 240), angles=(0.0, 0.5, 1.2), **params):
+def validation_table(scales=(60, 120, 240), angles_rad=(0.0, 0.5, 1.2), **params):
     """Curvedness index of rasterised outlines of known curved fraction, as a table.
 
     For every ``scale`` (pixels: the square's half side, the circle's radius, the stadium's end
@@ -111,7 +111,7 @@ def validation_table(scales=(60, 120, 240), angles=(0.0, 0.5, 1.2), **params):
 
     rows = []
     for scale in scales:
-        for angle in angles:
+        for angle in angles_rad:
             shapes = [
                 ("square", rectangle_outline(2 * scale, 2 * scale, angle), 0.0),
                 ("circle", circle_outline(scale), 1.0),

@@ -25,7 +25,7 @@ when the arm cannot reach it (the inverse kinematics raises ``ValueError``: out 
 hand would touch the table) or settles more than 3 mm / 0.5 deg away from the requested camera
 pose, the same viewpoint is rendered from a free camera
 (:meth:`recoglib.sim.Rig.free_camera_capture`).
-Every :class:`View` records which (``source``), so the chapter can say which views used it.
+Every :class:`V4View` records which (``source``), so the chapter can say which views used it.
 
 **Camera.** The rig's Videre-like head (640 x 480 pixels, 50 deg horizontal field of view), left
 image only, with Gaussian pixel noise of 2 grey levels drawn from a seed made from the view, and
@@ -55,11 +55,11 @@ __all__ = [
     "TEST_AZIMUTH_DEG",
     "OBJECT_XY",
     "PIXEL_NOISE",
-    "View",
-    "view_distance",
+    "V4View",
+    "camera_distance",
     "training_viewpoints",
     "slant_viewpoints",
-    "ViewSource",
+    "V4ViewSource",
 ]
 
 #: Azimuths of the 19 training viewpoints (deg): 90 deg in 5 deg steps, centred on the robot.
@@ -80,7 +80,7 @@ MAX_ANGLE_ERROR_DEG = 0.5
 
 
 @dataclass(frozen=True)
-class View:
+class V4View:
     """One rendered left image of an object: where from, how (``"arm"``/``"free camera"``), the image."""
 
     number: int
@@ -95,7 +95,7 @@ class View:
         return Observation(self.rgb, self.source)
 
 
-def view_distance(obj: V4Object) -> float:
+def camera_distance(obj: V4Object) -> float:
     """Camera distance (m) for ``obj``: ``R / tan(11 deg)`` clipped to [0.30, 0.60] (module docstring)."""
     return framing_distance(obj.spec)
 
@@ -111,7 +111,7 @@ def slant_viewpoints(obj: V4Object) -> list[Viewpoint]:
     return [Viewpoint(TEST_AZIMUTH_DEG, s) for s in slants]
 
 
-class ViewSource:
+class V4ViewSource:
     """The chapter's views of catalogue objects: :class:`recoglib.views.ViewSource` with the
     protocol of the module docstring (black background, :data:`PIXEL_NOISE`, :data:`OBJECT_XY`,
     each object turned by its ``yaw_deg``). Use as a context manager, or call :meth:`close`."""
@@ -147,7 +147,7 @@ class ViewSource:
         """Close the wrapped source (and its rig, if one was started)."""
         self.source.close()
 
-    def __enter__(self) -> ViewSource:
+    def __enter__(self) -> V4ViewSource:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -157,15 +157,15 @@ class ViewSource:
         """The point the camera looks at: the centre of the object's bounding box as it stands."""
         return self.source.target(obj.spec)
 
-    def view(self, obj: V4Object, vp: Viewpoint) -> View:
+    def view(self, obj: V4Object, vp: Viewpoint) -> V4View:
         """The left image of ``obj`` from ``vp``: from the cache, or rendered (arm first, else free camera)."""
         v = self.source.view(obj.spec, vp, yaw_deg=obj.yaw_deg)
-        return View(obj.number, vp, v.distance, v.source, v.rgb)
+        return V4View(obj.number, vp, v.distance, v.source, v.rgb)
 
-    def views(self, obj: V4Object, viewpoints: Iterable[Viewpoint]) -> list[View]:
+    def views(self, obj: V4Object, viewpoints: Iterable[Viewpoint]) -> list[V4View]:
         """The :meth:`view` of ``obj`` from each of ``viewpoints``, in order."""
         return [self.view(obj, vp) for vp in viewpoints]
 
     def observer(self, obj: V4Object) -> Callable[[Viewpoint], Observation]:
-        """``observe(viewpoint)`` for :func:`recoglib.v4.explore.explore` on ``obj``."""
+        """``observe(viewpoint)`` for :func:`recoglib.v4.explore.explore_viewpoints` on ``obj``."""
         return lambda vp: self.view(obj, vp).observation

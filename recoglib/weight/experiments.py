@@ -115,7 +115,7 @@ def weigh_once(trial: Trial):
     """Run ``trial`` (measured planner) without the cache and return its full
     :class:`~recoglib.weight.weigh.WeighOutcome`, force trace included."""
     with Rig(seed=trial.seed) as rig:
-        obj = rig.add_object(trial.spec, trial.xy, yaw=np.radians(trial.yaw_deg))
+        obj = rig.add_object(trial.spec, trial.xy, yaw_rad=np.radians(trial.yaw_deg))
         target = (trial.xy[0], trial.xy[1], rig.table_top_z + 0.06)
         with sensor_noise(rig, trial.noise, seed=trial.seed):
             return weigh_object(
@@ -141,7 +141,7 @@ def _run(trial: Trial) -> dict:
         attempts, refusals, code = len(out.attempts), len(out.refusals), out.code
     else:
         with Rig(seed=trial.seed) as rig:
-            obj = rig.add_object(trial.spec, trial.xy, yaw=np.radians(trial.yaw_deg))
+            obj = rig.add_object(trial.spec, trial.xy, yaw_rad=np.radians(trial.yaw_deg))
             target = (trial.xy[0], trial.xy[1], rig.table_top_z + 0.06)
             with sensor_noise(rig, trial.noise, seed=trial.seed):
                 m, _, refused = look_and_measure(rig, obj, target, _viewpoints(trial.first_view), seed=trial.seed)
