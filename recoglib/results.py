@@ -149,6 +149,13 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "the 96-run parameter sweep of Kasaei et al. Table 1, one row per (VS, IW, SL, CT)",
     ),
     StoredResult(
+        "openended_transfer",
+        "recoglib.openended.reproduce",
+        "06_open_ended",
+        "chapter 6's two memories asked on never-seen objects of the v1, v2 and held-out object worlds, "
+        "one row per (test world, memory, CT)",
+    ),
+    StoredResult(
         "openended_teacher",
         "recoglib.openended.reproduce",
         "07_simulated_teacher",

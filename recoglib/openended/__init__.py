@@ -19,7 +19,7 @@
 Chapters import everything from this namespace (``from recoglib.openended import ...``).
 """
 
-from recoglib.openended.ablation import SENSORS, TRANSFER_WORLDS, sensor_ablation, transfer_scores
+from recoglib.openended.ablation import SENSORS, TRANSFER_NAME, TRANSFER_WORLDS, sensor_ablation, transfer_scores
 from recoglib.openended.distances import (
     UNKNOWN,
     classify,
@@ -123,6 +123,7 @@ __all__ = [
     "CATALOGUE",
     "DEPTH_STD_M",
     "SENSORS",
+    "TRANSFER_NAME",
     "TRANSFER_WORLDS",
     "depth_error_at_1m",
     "prism_floor",

@@ -45,7 +45,7 @@ from recoglib.sim.appearance import ObjectWorld
 from recoglib.sim.sensors import IdealDepth, StructuredLight
 from recoglib.validation import count
 
-__all__ = ["SENSORS", "TRANSFER_WORLDS", "sensor_ablation", "transfer_scores"]
+__all__ = ["SENSORS", "TRANSFER_NAME", "TRANSFER_WORLDS", "sensor_ablation", "transfer_scores"]
 
 SENSORS = {
     "exact depth (IdealDepth)": IdealDepth(),
@@ -56,6 +56,8 @@ SENSORS = {
 :func:`recoglib.openended.views.render_scene_views` (None: the exact depth plus a 0.3 mm Gaussian)."""
 
 TRANSFER_WORLDS = ("v1", "v2", "heldout")
+#: the stored result of :func:`transfer_scores` (``python -m recoglib.openended.reproduce --stage transfer``)
+TRANSFER_NAME = "openended_transfer"
 """The object worlds :func:`transfer_scores` tests on (v1: the memory's own generators)."""
 
 

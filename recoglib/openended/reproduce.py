@@ -16,8 +16,11 @@ protocol of :data:`~recoglib.openended.teacher.PROTOCOLS`, on the learner of cha
 recogniser in the paper's default setting, CT = 1, an empty memory per run), and writes
 ``data/results/openended_teacher.csv`` (one row per run, the Table 3 measures) and
 ``openended_teacher_phases.csv`` (one row per run and introduction). Chapter 7 recomputes the
-rows of seed e for experiment e live. ``--stage sweep`` or ``--stage teacher`` runs one stage
-(default: both).
+rows of seed e for experiment e live. The ``transfer`` stage runs
+:func:`~recoglib.openended.ablation.transfer_scores` (chapter 6's memories asked on never-seen
+objects of the v1, v2 and held-out worlds) into ``data/results/openended_transfer.csv``; the
+chapter recomputes its v1 rows live. ``--stage sweep``, ``teacher`` or ``transfer`` runs one
+stage (default: all).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from pathlib import Path
 import pandas as pd
 
 from recoglib import paper
+from recoglib.openended.ablation import TRANSFER_NAME, TRANSFER_WORLDS, transfer_scores
 from recoglib.openended.distances import UNKNOWN
 from recoglib.openended.evaluation import SWEEP_GRID, SWEEP_NAME, describe_views, descriptor_sweep
 from recoglib.openended.recogniser import OpenEndedRecogniser
@@ -48,6 +52,8 @@ __all__ = ["NAME", "SEED", "main", "parser", "run", "run_teacher"]
 
 NAME = SWEEP_NAME
 SEED = 0
+#: the CTs of the stored transfer table (chapter 6 shows CT = 1)
+TRANSFER_THRESHOLDS = (1.0,)
 
 
 def run(seed: int = SEED, n_jobs: int = -1, depth_sensor=None) -> tuple[pd.DataFrame, dict]:
@@ -104,9 +110,11 @@ def run_teacher(seed: int = SEED, seeds=TEACHER_SEEDS, n_jobs: int = -1) -> tupl
 
 def parser() -> argparse.ArgumentParser:
     """The command line: :func:`recoglib.results.reproduce_parser`'s ``--jobs`` and ``--scheduler``,
-    and ``--stage`` (``sweep``, ``teacher`` or ``all``)."""
+    and ``--stage`` (``sweep``, ``teacher``, ``transfer`` or ``all``)."""
     ap = reproduce_parser(__doc__)
-    ap.add_argument("--stage", choices=("sweep", "teacher", "all"), default="all", help="which stored results")
+    ap.add_argument(
+        "--stage", choices=("sweep", "teacher", "transfer", "all"), default="all", help="which stored results"
+    )
     return ap
 
 
@@ -125,6 +133,12 @@ def _run(args: argparse.Namespace) -> list[Path]:
         paths.append(write_results(TEACHER_NAME, runs, params, seeds=seeds, elapsed=time.time() - t0))
         paths.append(write_results(TEACHER_PHASES_NAME, phases, params, seeds=seeds, elapsed=time.time() - t0))
         print(f"{len(runs)} teacher runs, {time.time() - t0:.0f} s")
+    if args.stage in ("transfer", "all"):
+        t0 = time.time()
+        transfer = transfer_scores(thresholds=TRANSFER_THRESHOLDS)
+        params = {"worlds": list(TRANSFER_WORLDS), "n_scenes": 60, "thresholds": list(TRANSFER_THRESHOLDS)}
+        paths.append(write_results(TRANSFER_NAME, transfer, params, seeds={"views": SEED}, elapsed=time.time() - t0))
+        print(f"{len(transfer)} transfer rows, {time.time() - t0:.0f} s")
     return paths
 
 
