@@ -194,6 +194,19 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "every candidate of the ten natural scenes, categorised by the best integration of repetition 0",
     ),
     StoredResult(
+        "cues_sensor_ablation",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "the sensor ablation: depth measured, segmentation and test views right per depth sensor",
+    ),
+    StoredResult(
+        "cues_reduced_table2",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "the reduced Table II on the v1 and v2 objects, each method's test views right on its own world's test "
+        "objects and on the held-out family",
+    ),
+    StoredResult(
         "tasknet_grasps",
         "recoglib.tasknet.reproduce",
         "09_task_grasping",

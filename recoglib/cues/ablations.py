@@ -55,14 +55,21 @@ from recoglib.cues.segmentation import segment_view, segmentation_quality
 from recoglib.paths import cache_dir
 from recoglib.sim import CameraIntrinsics
 from recoglib.sim.camera import VIDERE_BASELINE_M, DepthSensor
-from recoglib.sim.sensors import StereoMatching
+from recoglib.sim.sensors import IdealDepth, StereoMatching
 from recoglib.validation import ArgumentTypeError
 from recoglib.views import ViewSource
 
 __all__ = [
     "ABLATION_CATEGORIES",
     "ABLATION_ROLES",
+    "REDUCED_METHODS",
     "REDUCED_VIEWS",
+    "REDUCED_WORLDS",
+    "STORED_ABLATIONS",
+    "ablation_sensors",
+    "ablation_task",
+    "ablation_tasks",
+    "ablation_tables",
     "reduced_table2",
     "ablation_objects",
     "sensor_ablation",
@@ -81,6 +88,79 @@ ABLATION_ROLES = {"train": (0, 1), "single": (2,), "fused": (3,), "test": (4, 5)
 
 #: Views per object of :func:`reduced_table2` (the paper: 16): view 0 and the view from the far side.
 REDUCED_VIEWS = 2
+
+#: The methods of :func:`reduced_table2`: each single cue, and the product rule on HoG + FPFH.
+REDUCED_METHODS = (*((d,) for d in DESCRIPTORS), ("HoG", "FPFH"))
+
+#: The object worlds of the stored reduced Table II (``cues_reduced_table2``).
+REDUCED_WORLDS = ("v1", "v2")
+
+#: The stored results of the chapter's costly ablations (:func:`ablation_tables`), as the
+#: reproduce module writes them: ``cues_sensor_ablation`` and ``cues_reduced_table2``.
+STORED_ABLATIONS = ("cues_sensor_ablation", "cues_reduced_table2")
+
+#: The stereo matcher's nearest depth in the ablations, from the rig's geometry (:func:`stereo_working_range`).
+ABLATION_MIN_DEPTH_M = 0.2
+
+#: The sensor of the stored ablation that is measured without categorisers.
+_DEPTH_ONLY = "StereoMatching, OpenCV's band"
+
+
+def ablation_sensors() -> dict[str, DepthSensor]:
+    """The rows of the stored sensor ablation: the exact depth (``IdealDepth``), the stereo matcher
+    (``StereoMatching``, nearest depth 0.2 m) and its first version (``StereoMatching, OpenCV's
+    band``: ``full_width=False``, measured without categorisers)."""
+    return {
+        "IdealDepth": IdealDepth(),
+        "StereoMatching": StereoMatching(min_depth_m=ABLATION_MIN_DEPTH_M),
+        _DEPTH_ONLY: StereoMatching(min_depth_m=ABLATION_MIN_DEPTH_M, full_width=False),
+    }
+
+
+def ablation_tasks() -> list[tuple[str, str]]:
+    """The tasks of :func:`ablation_tables`, each ``(table, part)``: ``("sensor", name)`` for a
+    sensor of :func:`ablation_sensors`, ``("reduced", "world/cues")`` for a world of
+    :data:`REDUCED_WORLDS` and a method of :data:`REDUCED_METHODS` (``"v1/HoG+FPFH"``)."""
+    return [
+        *(("sensor", name) for name in ablation_sensors()),
+        *(("reduced", f"{w}/{'+'.join(m)}") for w in REDUCED_WORLDS for m in REDUCED_METHODS),
+    ]
+
+
+def ablation_task(task: tuple[str, str]) -> pd.DataFrame:
+    """The stored rows of one task of :func:`ablation_tasks`.
+
+    ``("sensor", name)``: :func:`sensor_ablation` of that sensor alone with its default methods
+    (the old matcher without categorisers), its index as the column ``depth sensor``;
+    ``("reduced", "world/cues")``: :func:`reduced_table2` of one world and method. A row depends
+    on its task alone (each categoriser is fitted anew), so the tasks may run in any order and on
+    any worker.
+    """
+    kind, part = task
+    if kind == "sensor":
+        sensors = ablation_sensors()
+        if part not in sensors:
+            raise ValueError(f"task: the sensor must be one of {list(sensors)}, got {part!r}")
+        methods = {"methods": ()} if part == _DEPTH_ONLY else {}
+        return sensor_ablation({part: sensors[part]}, **methods).rename_axis("depth sensor").reset_index()
+    if kind == "reduced":
+        world, _, cues = part.partition("/")
+        if not cues:
+            raise ValueError(f"task: a reduced Table II part must be 'world/cues', got {part!r}")
+        return reduced_table2(world, methods=(tuple(cues.split("+")),))
+    raise ValueError(f"task: the table must be 'sensor' or 'reduced', got {kind!r}")
+
+
+def ablation_tables(tasks: Sequence[tuple[str, str]], frames: Sequence[pd.DataFrame]) -> dict[str, pd.DataFrame]:
+    """The tables of :data:`STORED_ABLATIONS` from the tasks of :func:`ablation_tasks` and their
+    rows (:func:`ablation_task`), each table's rows in task order."""
+    if len(tasks) != len(frames):
+        raise ValueError(f"frames must hold one table per task: {len(tasks)} tasks, {len(frames)} frames")
+    kinds = dict(zip(STORED_ABLATIONS, ("sensor", "reduced")))
+    return {
+        name: pd.concat([f for (k, _), f in zip(tasks, frames) if k == kind], ignore_index=True)
+        for name, kind in kinds.items()
+    }
 
 
 def ablation_objects(
@@ -305,7 +385,7 @@ def user_mesh_evaluation(
 
 def reduced_table2(
     world="v1",
-    methods: Sequence[tuple[str, ...]] = (*((d,) for d in DESCRIPTORS), ("HoG", "FPFH")),
+    methods: Sequence[tuple[str, ...]] = REDUCED_METHODS,
     n_views: int = REDUCED_VIEWS,
     heldout_instances: int = 2,
 ) -> pd.DataFrame:

@@ -1,12 +1,15 @@
 """The paper-scale run of chapter 8 (Madry et al. 2012, sections IV-B to IV-D):
-``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS] [--scenes-only]`` (or ``make reproduce``;
-``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
+``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS] [--scenes-only | --ablations-only]``
+(or ``make reproduce``; ``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
 
 1. The database: every view of the 140 objects rendered, segmented and described once
    (:func:`recoglib.cues.object_views`, cached on disk).
 2. The five repetitions of the protocol (:func:`recoglib.cues.run_repetition`) through
    :func:`recoglib.results.run_parallel`, each worker reading the database from the cache.
 3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0.
+4. The chapter's costly ablations (:mod:`recoglib.cues.ablations`): the sensor ablation and the
+   reduced Table II on the v1 and v2 objects with held-out transfer, one task per sensor and per
+   (world, method) (:func:`recoglib.cues.ablation_tasks`).
 
 The chapter recomputes the segmentation rows and the encodings of
 :data:`recoglib.cues.LIVE_OBJECTS` live, and the second stage of repetition 0 from its stored
@@ -18,7 +21,9 @@ repetition), ``cues_predictions`` (Setup-50 test predictions, for confusion matr
 ``cues_encodings`` and ``cues_vocabularies`` (repetition 0's vocabularies and the word counts of
 every view: the first stage of the repetition, from which the chapter reruns the second),
 ``cues_scenes`` (every candidate of the ten natural scenes, categorised by the best integration
-trained in repetition 0).
+trained in repetition 0); ``cues_sensor_ablation`` and
+``cues_reduced_table2`` (the ablations' rows, of which the chapter recomputes one sensor's
+depth and segmentation columns and one world's rows of one method live).
 """
 
 from __future__ import annotations
@@ -30,6 +35,14 @@ from pathlib import Path
 
 import pandas as pd
 
+from recoglib.cues.ablations import (
+    ABLATION_CATEGORIES,
+    REDUCED_VIEWS,
+    STORED_ABLATIONS,
+    ablation_tables,
+    ablation_task,
+    ablation_tasks,
+)
 from recoglib.cues.catalogue import load_cue_catalogue
 from recoglib.cues.dataset import ViewParams
 from recoglib.cues.encodings import encodings_tables
@@ -38,7 +51,7 @@ from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_r
 from recoglib.cues.scenes import SceneParams, natural_scenes
 from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, run_parallel, write_results
 
-__all__ = ["main", "parser", "scenes"]
+__all__ = ["ablations", "main", "parser", "scenes"]
 
 
 def _repetition(task):
@@ -78,11 +91,31 @@ def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None
     return out
 
 
+def ablations(n_jobs: int = 1) -> list[Path]:
+    """The tasks of :func:`recoglib.cues.ablation_tasks` on ``n_jobs`` workers, written as
+    :data:`recoglib.cues.STORED_ABLATIONS`; returns the CSV paths."""
+    t = time.perf_counter()
+    tasks = ablation_tasks()
+    frames = run_parallel(ablation_task, tasks, n_jobs=n_jobs, desc="ablations")
+    elapsed = time.perf_counter() - t
+    params = {
+        "categories": list(ABLATION_CATEGORIES),
+        "reduced_views": REDUCED_VIEWS,
+        "view_params": asdict(ViewParams()),
+        "tasks": [list(task) for task in tasks],
+    }
+    seeds = {"views": "zlib.crc32(name/view)", "split": "instances by role (ABLATION_ROLES)"}
+    tables = ablation_tables(tasks, frames)
+    return [write_results(name, tables[name], params, seeds, elapsed) for name in STORED_ABLATIONS]
+
+
 def parser() -> argparse.ArgumentParser:
-    """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`) and
-    ``--scenes-only``."""
+    """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`),
+    ``--scenes-only`` and ``--ablations-only``."""
     ap = reproduce_parser(__doc__)
-    ap.add_argument("--scenes-only", action="store_true", help="only the natural scenes (repetition 0 retrained)")
+    only = ap.add_mutually_exclusive_group()
+    only.add_argument("--scenes-only", action="store_true", help="only the natural scenes (repetition 0 retrained)")
+    only.add_argument("--ablations-only", action="store_true", help="only the ablations (recoglib.cues.ablations)")
     return ap
 
 
@@ -91,6 +124,8 @@ def _run(args: argparse.Namespace) -> list[Path]:
     if args.scenes_only:
         scenes(params)
         return [result_paths("cues_scenes")[0]]
+    if args.ablations_only:
+        return ablations(args.jobs)
     t0 = time.perf_counter()
     db = database(None, view_params, n_jobs=args.jobs)
     seg = segmentation_table(db)
@@ -114,7 +149,7 @@ def _run(args: argparse.Namespace) -> list[Path]:
     ]
     scenes(params, rows, out[0][2])
     print(f"database {t_db:.0f} s, repetitions {elapsed:.0f} s")
-    return [*paths, result_paths("cues_scenes")[0]]
+    return [*paths, result_paths("cues_scenes")[0], *ablations(args.jobs)]
 
 
 def main(argv=None) -> list[Path]:
