@@ -3,16 +3,25 @@ the sensor ablation's sensing columns and the table-texture experiment."""
 
 from __future__ import annotations
 
+import pandas as pd
 import pytest
 
 from recoglib.cues import (
     ABLATION_ROLES,
+    REDUCED_METHODS,
+    REDUCED_WORLDS,
+    STORED_ABLATIONS,
     ablation_objects,
+    ablation_sensors,
+    ablation_tables,
+    ablation_task,
+    ablation_tasks,
     reduced_table2,
     sensor_ablation,
     stereo_working_range,
     table_texture_ablation,
 )
+from recoglib.results import load_results
 from recoglib.sim.sensors import IdealDepth, StereoMatching
 from recoglib.validation import ArgumentTypeError
 
@@ -61,3 +70,37 @@ def test_a_textured_table_gives_the_matcher_something_to_match():
 def test_reduced_table2_refuses_an_unknown_world():
     with pytest.raises(ValueError, match="v9"):
         reduced_table2("v9")
+
+
+def test_ablation_tasks_cover_the_stored_tables():
+    tasks = ablation_tasks()
+    assert [p for k, p in tasks if k == "sensor"] == list(ablation_sensors())
+    assert len([t for t in tasks if t[0] == "reduced"]) == len(REDUCED_WORLDS) * len(REDUCED_METHODS)
+    stored = {name: load_results(name) for name in STORED_ABLATIONS}
+    assert stored["cues_sensor_ablation"]["depth sensor"].tolist() == list(ablation_sensors())
+    reduced = stored["cues_reduced_table2"]
+    assert len(reduced) == 2 * len(tasks[3:]) and (reduced["views"] == 56).all()
+    methods = ["+".join(m) for m in REDUCED_METHODS]
+    assert reduced.groupby("world")["method"].unique().map(list).to_dict() == dict.fromkeys(REDUCED_WORLDS, methods)
+    # the old matcher is measured without categorisers
+    old = stored["cues_sensor_ablation"].set_index("depth sensor").loc["StereoMatching, OpenCV's band"]
+    assert old[["FPFH right", "HoG+FPFH right"]].isna().all() and old["FPFH computed"] == 11
+
+
+def test_ablation_task_and_tables_refuse_bad_input():
+    with pytest.raises(ValueError, match="sensor must be one of"):
+        ablation_task(("sensor", "Kinect"))
+    with pytest.raises(ValueError, match="world/cues"):
+        ablation_task(("reduced", "v1"))
+    with pytest.raises(ValueError, match="'sensor' or 'reduced'"):
+        ablation_task(("texture", "StereoMatching"))
+    with pytest.raises(ValueError, match="one table per task"):
+        ablation_tables(ablation_tasks(), [])
+
+
+def test_ablation_tables_group_rows_by_table_in_task_order():
+    tasks = [("reduced", "v1/HoG"), ("sensor", "IdealDepth"), ("reduced", "v2/HoG")]
+    frames = [pd.DataFrame({"x": [i]}) for i in range(3)]
+    tables = ablation_tables(tasks, frames)
+    assert tables["cues_sensor_ablation"]["x"].tolist() == [1]
+    assert tables["cues_reduced_table2"]["x"].tolist() == [0, 2]
