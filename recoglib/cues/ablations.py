@@ -63,6 +63,7 @@ __all__ = [
     "ABLATION_CATEGORIES",
     "ABLATION_ROLES",
     "REDUCED_METHODS",
+    "REDUCED_SUBSET",
     "REDUCED_VIEWS",
     "REDUCED_WORLDS",
     "STORED_ABLATIONS",
@@ -95,6 +96,10 @@ REDUCED_METHODS = (*((d,) for d in DESCRIPTORS), ("HoG", "FPFH"))
 #: The object worlds of the stored reduced Table II (``cues_reduced_table2``).
 REDUCED_WORLDS = ("v1", "v2")
 
+#: The categories of the stored reduced Table II's small subset (``categories`` not ``"all"``),
+#: of which the chapter recomputes one world and method live.
+REDUCED_SUBSET = ABLATION_CATEGORIES
+
 #: The stored results of the chapter's costly ablations (:func:`ablation_tables`), as the
 #: reproduce module writes them: ``cues_sensor_ablation`` and ``cues_reduced_table2``.
 STORED_ABLATIONS = ("cues_sensor_ablation", "cues_reduced_table2")
@@ -120,10 +125,13 @@ def ablation_sensors() -> dict[str, DepthSensor]:
 def ablation_tasks() -> list[tuple[str, str]]:
     """The tasks of :func:`ablation_tables`, each ``(table, part)``: ``("sensor", name)`` for a
     sensor of :func:`ablation_sensors`, ``("reduced", "world/cues")`` for a world of
-    :data:`REDUCED_WORLDS` and a method of :data:`REDUCED_METHODS` (``"v1/HoG+FPFH"``)."""
+    :data:`REDUCED_WORLDS` and a method of :data:`REDUCED_METHODS` (``"v1/HoG+FPFH"``) on all
+    categories, and ``("reduced", "world/cues/categories")`` for the same on :data:`REDUCED_SUBSET`."""
+    small = "+".join(REDUCED_SUBSET)
     return [
         *(("sensor", name) for name in ablation_sensors()),
         *(("reduced", f"{w}/{'+'.join(m)}") for w in REDUCED_WORLDS for m in REDUCED_METHODS),
+        *(("reduced", f"{w}/{'+'.join(m)}/{small}") for w in REDUCED_WORLDS for m in REDUCED_METHODS),
     ]
 
 
@@ -132,7 +140,8 @@ def ablation_task(task: tuple[str, str]) -> pd.DataFrame:
 
     ``("sensor", name)``: :func:`sensor_ablation` of that sensor alone with its default methods
     (the old matcher without categorisers), its index as the column ``depth sensor``;
-    ``("reduced", "world/cues")``: :func:`reduced_table2` of one world and method. A row depends
+    ``("reduced", "world/cues[/categories]")``: :func:`reduced_table2` of one world and method
+    (on the categories joined by ``+``, default all). A row depends
     on its task alone (each categoriser is fitted anew), so the tasks may run in any order and on
     any worker.
     """
@@ -144,10 +153,11 @@ def ablation_task(task: tuple[str, str]) -> pd.DataFrame:
         methods = {"methods": ()} if part == _DEPTH_ONLY else {}
         return sensor_ablation({part: sensors[part]}, **methods).rename_axis("depth sensor").reset_index()
     if kind == "reduced":
-        world, _, cues = part.partition("/")
-        if not cues:
-            raise ValueError(f"task: a reduced Table II part must be 'world/cues', got {part!r}")
-        return reduced_table2(world, methods=(tuple(cues.split("+")),))
+        fields = part.split("/")
+        if len(fields) not in (2, 3) or not all(fields):
+            raise ValueError(f"task: a reduced Table II part must be 'world/cues[/categories]', got {part!r}")
+        subset = {"categories": tuple(fields[2].split("+"))} if len(fields) == 3 else {}
+        return reduced_table2(fields[0], methods=(tuple(fields[1].split("+")),), **subset)
     raise ValueError(f"task: the table must be 'sensor' or 'reduced', got {kind!r}")
 
 
@@ -388,6 +398,7 @@ def reduced_table2(
     methods: Sequence[tuple[str, ...]] = REDUCED_METHODS,
     n_views: int = REDUCED_VIEWS,
     heldout_instances: int = 2,
+    categories: Sequence[str] = CATEGORIES,
 ) -> pd.DataFrame:
     """Table II in small on the objects of ``world``, and the same categorisers on the held-out family.
 
@@ -400,16 +411,24 @@ def reduced_table2(
     integrated by the product rule) is fitted with :func:`~recoglib.cues.fit_categoriser` and
     answers the world's test objects and the first ``heldout_instances`` instances of each
     category of the ``heldout`` world (a generator family held out of training, with new
-    proportions and decorations: :class:`recoglib.sim.ObjectWorld`).
+    proportions and decorations: :class:`recoglib.sim.ObjectWorld`). ``categories`` (default all
+    14) names a subset of categories to fit and test on instead (the chapter's live check, on
+    :data:`REDUCED_SUBSET`).
 
     Returns
     -------
     pandas.DataFrame
-        One row per method and test set: ``world``, ``method``, ``test objects`` (``"<world>
-        test"`` or ``"heldout"``), ``views``, ``views right``, ``rate (%)``.
+        One row per method and test set: ``world``, ``categories`` (``"all"``, or the subset's
+        names joined by ``+``), ``method``, ``test objects`` (``"<world> test"`` or
+        ``"heldout"``), ``views``, ``views right``, ``rate (%)``.
     """
-    part = ablation_objects(CATEGORIES, ABLATION_ROLES, cue_objects(world))
-    heldout = cue_objects("heldout", instances=heldout_instances)
+    categories = tuple(categories)
+    unknown = sorted(set(categories) - set(CATEGORIES))
+    if unknown or len(set(categories)) < 2 or len(set(categories)) != len(categories):
+        raise ValueError(f"categories must be at least two distinct categories of CATEGORIES, got {categories!r}")
+    part = ablation_objects(categories, ABLATION_ROLES, cue_objects(world))
+    heldout = [o for o in cue_objects("heldout", instances=heldout_instances) if o.category in categories]
+    subset = "all" if set(categories) == set(CATEGORIES) else "+".join(categories)
     views = ViewParams(n_views=n_views)
     name = world.version if hasattr(world, "version") else str(world)
     rows = []
@@ -425,6 +444,7 @@ def reduced_table2(
             rows.append(
                 {
                     "world": name,
+                    "categories": subset,
                     "method": "+".join(cues),
                     "test objects": label,
                     "views": total,
