@@ -9,6 +9,7 @@ import pytest
 from recoglib.cues import (
     ABLATION_ROLES,
     REDUCED_METHODS,
+    REDUCED_SUBSET,
     REDUCED_WORLDS,
     STORED_ABLATIONS,
     ablation_objects,
@@ -75,13 +76,16 @@ def test_reduced_table2_refuses_an_unknown_world():
 def test_ablation_tasks_cover_the_stored_tables():
     tasks = ablation_tasks()
     assert [p for k, p in tasks if k == "sensor"] == list(ablation_sensors())
-    assert len([t for t in tasks if t[0] == "reduced"]) == len(REDUCED_WORLDS) * len(REDUCED_METHODS)
+    assert len([t for t in tasks if t[0] == "reduced"]) == 2 * len(REDUCED_WORLDS) * len(REDUCED_METHODS)
     stored = {name: load_results(name) for name in STORED_ABLATIONS}
     assert stored["cues_sensor_ablation"]["depth sensor"].tolist() == list(ablation_sensors())
     reduced = stored["cues_reduced_table2"]
-    assert len(reduced) == 2 * len(tasks[3:]) and (reduced["views"] == 56).all()
+    assert len(reduced) == 2 * len(tasks[3:])
+    small = reduced["categories"] == "+".join(REDUCED_SUBSET)
+    assert (reduced["views"] == 56).where(~small, reduced["views"] == 16).all() and small.sum() == len(reduced) // 2
     methods = ["+".join(m) for m in REDUCED_METHODS]
-    assert reduced.groupby("world")["method"].unique().map(list).to_dict() == dict.fromkeys(REDUCED_WORLDS, methods)
+    full = reduced[~small].groupby("world")["method"].unique().map(list).to_dict()
+    assert (reduced[~small]["categories"] == "all").all() and full == dict.fromkeys(REDUCED_WORLDS, methods)
     # the old matcher is measured without categorisers
     old = stored["cues_sensor_ablation"].set_index("depth sensor").loc["StereoMatching, OpenCV's band"]
     assert old[["FPFH right", "HoG+FPFH right"]].isna().all() and old["FPFH computed"] == 11
@@ -92,6 +96,10 @@ def test_ablation_task_and_tables_refuse_bad_input():
         ablation_task(("sensor", "Kinect"))
     with pytest.raises(ValueError, match="world/cues"):
         ablation_task(("reduced", "v1"))
+    with pytest.raises(ValueError, match="world/cues"):
+        ablation_task(("reduced", "v1/HoG/box/can"))
+    with pytest.raises(ValueError, match="at least two distinct categories"):
+        reduced_table2("v1", categories=("box", "sofa"))
     with pytest.raises(ValueError, match="'sensor' or 'reduced'"):
         ablation_task(("texture", "StereoMatching"))
     with pytest.raises(ValueError, match="one table per task"):
