@@ -55,7 +55,7 @@ def test_summary_counts_failures_and_errors():
 
 
 def test_face_angles_bins_and_percent_tables():
-    from recoglib.dorsal.survey import face_angle_deg, percent_table, sensor_ablation, success_by_angle
+    from recoglib.dorsal.survey import box_sensor_ablation, face_angle_deg, percent_table, success_by_angle
 
     df = pd.DataFrame(
         {
@@ -70,7 +70,7 @@ def test_face_angles_bins_and_percent_tables():
     shown = percent_table(pd.DataFrame({"views": [4], "success_rate": [0.756789]}), decimals=1)
     assert list(shown.columns) == ["views", "success_rate (%)"] and shown.iloc[0, 1] == 75.7
     with pytest.raises(ValueError, match="ablation=True"):
-        sensor_ablation(df)
+        box_sensor_ablation(df)
 
 
 @pytest.fixture(scope="module")

@@ -7,9 +7,9 @@ from recoglib.openended import (
     DEPTH_STD_M,
     ScenePlan,
     depth_error_at_1m,
+    openended_sensor_ablation,
     prism_floor,
     scene_stereo,
-    sensor_ablation,
     tabletop_params,
     transfer_scores,
 )
@@ -44,15 +44,17 @@ def test_bad_sensors_are_refused():
     with pytest.raises(ValueError, match="no depth error for StereoMatching"):
         depth_error_at_1m(StereoMatching())
     with pytest.raises(ValueError, match="n_scenes"):
-        sensor_ablation(n_scenes=2)
+        openended_sensor_ablation(n_scenes=2)
     with pytest.raises(ValueError, match="at least one depth sensor"):
-        sensor_ablation({})
+        openended_sensor_ablation({})
     with pytest.raises(ValueError, match="world"):
         transfer_scores(worlds=("v9",))
 
 
 def test_sensor_ablation_scores_each_sensor_on_the_same_scenes():
-    table = sensor_ablation({"ideal": IdealDepth(), "kinect": StructuredLight()}, n_scenes=4, thresholds=(0.5, 1.0))
+    table = openended_sensor_ablation(
+        {"ideal": IdealDepth(), "kinect": StructuredLight()}, n_scenes=4, thresholds=(0.5, 1.0)
+    )
     assert list(table.sensor) == ["ideal", "ideal", "kinect", "kinect"] and list(table.CT) == [0.5, 1.0] * 2
     ideal, kinect = table[table.CT == 1.0].set_index("sensor").loc[["ideal", "kinect"]].to_dict("records")
     assert ideal["placements"] == kinect["placements"] > 0  # the same scenes

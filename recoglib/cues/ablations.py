@@ -6,7 +6,7 @@ categoriser is fitted anew (:func:`~recoglib.cues.fit_categoriser`) under each c
 the instances of :data:`ABLATION_ROLES` (0-1 to train, 2 and 3 for the two validation sets, 4
 and 5 to test), and answers every test view (threshold 0: no reject option).
 
-- :func:`sensor_ablation`: the same objects, views and categorisers under each named depth
+- :func:`cue_sensor_ablation`: the same objects, views and categorisers under each named depth
   sensor (:mod:`recoglib.sim.sensors`): how much depth each measures on and off the object, how
   well the table-top pipeline then segments (IoU against the simulator's mask), on how many
   views FPFH can be computed, and how many test views FPFH alone and the product rule on HoG +
@@ -55,17 +55,25 @@ from recoglib.cues.segmentation import segment_view, segmentation_quality
 from recoglib.paths import cache_dir
 from recoglib.sim import CameraIntrinsics
 from recoglib.sim.camera import VIDERE_BASELINE_M, DepthSensor
-from recoglib.sim.sensors import StereoMatching
+from recoglib.sim.sensors import IdealDepth, StereoMatching
 from recoglib.validation import ArgumentTypeError
 from recoglib.views import ViewSource
 
 __all__ = [
     "ABLATION_CATEGORIES",
     "ABLATION_ROLES",
+    "REDUCED_METHODS",
+    "REDUCED_SUBSET",
     "REDUCED_VIEWS",
+    "REDUCED_WORLDS",
+    "STORED_ABLATIONS",
+    "ablation_sensors",
+    "ablation_task",
+    "ablation_tasks",
+    "ablation_tables",
     "reduced_table2",
     "ablation_objects",
-    "sensor_ablation",
+    "cue_sensor_ablation",
     "stereo_working_range",
     "table_texture_ablation",
     "user_mesh_evaluation",
@@ -81,6 +89,88 @@ ABLATION_ROLES = {"train": (0, 1), "single": (2,), "fused": (3,), "test": (4, 5)
 
 #: Views per object of :func:`reduced_table2` (the paper: 16): view 0 and the view from the far side.
 REDUCED_VIEWS = 2
+
+#: The methods of :func:`reduced_table2`: each single cue, and the product rule on HoG + FPFH.
+REDUCED_METHODS = (*((d,) for d in DESCRIPTORS), ("HoG", "FPFH"))
+
+#: The object worlds of the stored reduced Table II (``cues_reduced_table2``).
+REDUCED_WORLDS = ("v1", "v2")
+
+#: The categories of the stored reduced Table II's small subset (``categories`` not ``"all"``),
+#: of which the chapter recomputes one world and method live.
+REDUCED_SUBSET = ABLATION_CATEGORIES
+
+#: The stored results of the chapter's costly ablations (:func:`ablation_tables`), as the
+#: reproduce module writes them: ``cues_sensor_ablation`` and ``cues_reduced_table2``.
+STORED_ABLATIONS = ("cues_sensor_ablation", "cues_reduced_table2")
+
+#: The stereo matcher's nearest depth in the ablations, from the rig's geometry (:func:`stereo_working_range`).
+ABLATION_MIN_DEPTH_M = 0.2
+
+#: The sensor of the stored ablation that is measured without categorisers.
+_DEPTH_ONLY = "StereoMatching, OpenCV's band"
+
+
+def ablation_sensors() -> dict[str, DepthSensor]:
+    """The rows of the stored sensor ablation: the exact depth (``IdealDepth``), the stereo matcher
+    (``StereoMatching``, nearest depth 0.2 m) and its first version (``StereoMatching, OpenCV's
+    band``: ``full_width=False``, measured without categorisers)."""
+    return {
+        "IdealDepth": IdealDepth(),
+        "StereoMatching": StereoMatching(min_depth_m=ABLATION_MIN_DEPTH_M),
+        _DEPTH_ONLY: StereoMatching(min_depth_m=ABLATION_MIN_DEPTH_M, full_width=False),
+    }
+
+
+def ablation_tasks() -> list[tuple[str, str]]:
+    """The tasks of :func:`ablation_tables`, each ``(table, part)``: ``("sensor", name)`` for a
+    sensor of :func:`ablation_sensors`, ``("reduced", "world/cues")`` for a world of
+    :data:`REDUCED_WORLDS` and a method of :data:`REDUCED_METHODS` (``"v1/HoG+FPFH"``) on all
+    categories, and ``("reduced", "world/cues/categories")`` for the same on :data:`REDUCED_SUBSET`."""
+    small = "+".join(REDUCED_SUBSET)
+    return [
+        *(("sensor", name) for name in ablation_sensors()),
+        *(("reduced", f"{w}/{'+'.join(m)}") for w in REDUCED_WORLDS for m in REDUCED_METHODS),
+        *(("reduced", f"{w}/{'+'.join(m)}/{small}") for w in REDUCED_WORLDS for m in REDUCED_METHODS),
+    ]
+
+
+def ablation_task(task: tuple[str, str]) -> pd.DataFrame:
+    """The stored rows of one task of :func:`ablation_tasks`.
+
+    ``("sensor", name)``: :func:`cue_sensor_ablation` of that sensor alone with its default methods
+    (the old matcher without categorisers), its index as the column ``depth sensor``;
+    ``("reduced", "world/cues[/categories]")``: :func:`reduced_table2` of one world and method
+    (on the categories joined by ``+``, default all). A row depends
+    on its task alone (each categoriser is fitted anew), so the tasks may run in any order and on
+    any worker.
+    """
+    kind, part = task
+    if kind == "sensor":
+        sensors = ablation_sensors()
+        if part not in sensors:
+            raise ValueError(f"task: the sensor must be one of {list(sensors)}, got {part!r}")
+        methods = {"methods": ()} if part == _DEPTH_ONLY else {}
+        return cue_sensor_ablation({part: sensors[part]}, **methods).rename_axis("depth sensor").reset_index()
+    if kind == "reduced":
+        fields = part.split("/")
+        if len(fields) not in (2, 3) or not all(fields):
+            raise ValueError(f"task: a reduced Table II part must be 'world/cues[/categories]', got {part!r}")
+        subset = {"categories": tuple(fields[2].split("+"))} if len(fields) == 3 else {}
+        return reduced_table2(fields[0], methods=(tuple(fields[1].split("+")),), **subset)
+    raise ValueError(f"task: the table must be 'sensor' or 'reduced', got {kind!r}")
+
+
+def ablation_tables(tasks: Sequence[tuple[str, str]], frames: Sequence[pd.DataFrame]) -> dict[str, pd.DataFrame]:
+    """The tables of :data:`STORED_ABLATIONS` from the tasks of :func:`ablation_tasks` and their
+    rows (:func:`ablation_task`), each table's rows in task order."""
+    if len(tasks) != len(frames):
+        raise ValueError(f"frames must hold one table per task: {len(tasks)} tasks, {len(frames)} frames")
+    kinds = dict(zip(STORED_ABLATIONS, ("sensor", "reduced")))
+    return {
+        name: pd.concat([f for (k, _), f in zip(tasks, frames) if k == kind], ignore_index=True)
+        for name, kind in kinds.items()
+    }
 
 
 def ablation_objects(
@@ -131,7 +221,7 @@ def _check_sensors(sensors) -> dict:
     return dict(sensors)
 
 
-def sensor_ablation(
+def cue_sensor_ablation(
     sensors: Mapping[str, DepthSensor],
     categories: Sequence[str] = ABLATION_CATEGORIES,
     n_views: int = 3,
@@ -215,7 +305,7 @@ def table_texture_ablation(
     -------
     pandas.DataFrame
         Index ``table top`` (``flat colour``, ``random texture``); columns ``object depth (%)``,
-        ``other depth (%)`` and ``IoU``, as in :func:`sensor_ablation`.
+        ``other depth (%)`` and ``IoU``, as in :func:`cue_sensor_ablation`.
     """
     if not isinstance(sensor, DepthSensor):
         raise ArgumentTypeError(f"sensor must be a recoglib.sim.sensors depth sensor, got {sensor!r}")
@@ -305,9 +395,10 @@ def user_mesh_evaluation(
 
 def reduced_table2(
     world="v1",
-    methods: Sequence[tuple[str, ...]] = (*((d,) for d in DESCRIPTORS), ("HoG", "FPFH")),
+    methods: Sequence[tuple[str, ...]] = REDUCED_METHODS,
     n_views: int = REDUCED_VIEWS,
     heldout_instances: int = 2,
+    categories: Sequence[str] = CUE_CATEGORIES,
 ) -> pd.DataFrame:
     """Table II in small on the objects of ``world``, and the same categorisers on the held-out family.
 
@@ -320,16 +411,24 @@ def reduced_table2(
     integrated by the product rule) is fitted with :func:`~recoglib.cues.fit_categoriser` and
     answers the world's test objects and the first ``heldout_instances`` instances of each
     category of the ``heldout`` world (a generator family held out of training, with new
-    proportions and decorations: :class:`recoglib.sim.ObjectWorld`).
+    proportions and decorations: :class:`recoglib.sim.ObjectWorld`). ``categories`` (default all
+    14) names a subset of categories to fit and test on instead (the chapter's live check, on
+    :data:`REDUCED_SUBSET`).
 
     Returns
     -------
     pandas.DataFrame
-        One row per method and test set: ``world``, ``method``, ``test objects`` (``"<world>
-        test"`` or ``"heldout"``), ``views``, ``views right``, ``rate (%)``.
+        One row per method and test set: ``world``, ``categories`` (``"all"``, or the subset's
+        names joined by ``+``), ``method``, ``test objects`` (``"<world> test"`` or
+        ``"heldout"``), ``views``, ``views right``, ``rate (%)``.
     """
-    part = ablation_objects(CUE_CATEGORIES, ABLATION_ROLES, cue_objects(world))
-    heldout = cue_objects("heldout", instances=heldout_instances)
+    categories = tuple(categories)
+    unknown = sorted(set(categories) - set(CUE_CATEGORIES))
+    if unknown or len(set(categories)) < 2 or len(set(categories)) != len(categories):
+        raise ValueError(f"categories must be at least two distinct categories of CATEGORIES, got {categories!r}")
+    part = ablation_objects(categories, ABLATION_ROLES, cue_objects(world))
+    heldout = [o for o in cue_objects("heldout", instances=heldout_instances) if o.category in categories]
+    subset = "all" if set(categories) == set(CUE_CATEGORIES) else "+".join(categories)
     views = ViewParams(n_views=n_views)
     name = world.version if hasattr(world, "version") else str(world)
     rows = []
@@ -345,6 +444,7 @@ def reduced_table2(
             rows.append(
                 {
                     "world": name,
+                    "categories": subset,
                     "method": "+".join(cues),
                     "test objects": label,
                     "views": total,

@@ -61,12 +61,12 @@ from recoglib.dorsal.stereo_box import (
 )
 from recoglib.dorsal.survey import (
     BoxItem,
+    box_sensor_ablation,
     face_angle_deg,
     load_boxes,
     percent_table,
     run_survey,
     sample_views,
-    sensor_ablation,
     success_by_angle,
     summarise,
     unchanged_by_sensor,
@@ -115,7 +115,7 @@ __all__ = [
     "render_box_stereo",
     "run_survey",
     "sample_views",
-    "sensor_ablation",
+    "box_sensor_ablation",
     "sort_dimensions",
     "sos_activation",
     "spread_table",

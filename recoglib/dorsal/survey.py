@@ -45,7 +45,7 @@ __all__ = [
     "run_survey",
     "summarise",
     "survey_methods",
-    "sensor_ablation",
+    "box_sensor_ablation",
     "percent_table",
     "face_angle_deg",
     "success_by_angle",
@@ -256,7 +256,7 @@ ABLATION_ROWS = {
 }
 
 
-def sensor_ablation(survey: pd.DataFrame, within: float = 0.05) -> pd.DataFrame:
+def box_sensor_ablation(survey: pd.DataFrame, within: float = 0.05) -> pd.DataFrame:
     """:func:`summarise` of the four methods of a survey with its ablation, one row per method and sensor.
 
     The rows (:data:`ABLATION_ROWS`) are the corners and the cloud on the pair as the stereo head

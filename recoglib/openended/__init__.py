@@ -19,7 +19,13 @@
 Chapters import everything from this namespace (``from recoglib.openended import ...``).
 """
 
-from recoglib.openended.ablation import SENSORS, TRANSFER_NAME, TRANSFER_WORLDS, sensor_ablation, transfer_scores
+from recoglib.openended.ablation import (
+    SENSORS,
+    TRANSFER_NAME,
+    TRANSFER_WORLDS,
+    openended_sensor_ablation,
+    transfer_scores,
+)
 from recoglib.openended.distances import (
     UNKNOWN,
     classify,
@@ -129,7 +135,7 @@ __all__ = [
     "prism_floor",
     "restaurant_plans",
     "scene_stereo",
-    "sensor_ablation",
+    "openended_sensor_ablation",
     "tabletop_params",
     "transfer_scores",
     "RESTAURANT_CATEGORIES",

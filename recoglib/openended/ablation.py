@@ -1,6 +1,6 @@
 """What the world does to chapter 6's results: the depth sensor, and objects of another generator family.
 
-**Sensor ablation** (:func:`sensor_ablation`). The same protocol -- the data set's scenes
+**Sensor ablation** (:func:`openended_sensor_ablation`). The same protocol -- the data set's scenes
 (:func:`recoglib.openended.views.restaurant_plans`), segmentation, the evaluation database of
 section 6.1 (:func:`~recoglib.openended.views.select_dataset`), Algorithm 1 in the paper's default
 setting (VS 0.06 m, IW 8, SL 0.1 m) -- run once per depth sensor of :data:`SENSORS`: the exact
@@ -45,14 +45,14 @@ from recoglib.sim.appearance import ObjectWorld
 from recoglib.sim.sensors import IdealDepth, StructuredLight
 from recoglib.validation import count
 
-__all__ = ["SENSORS", "TRANSFER_NAME", "TRANSFER_WORLDS", "sensor_ablation", "transfer_scores"]
+__all__ = ["SENSORS", "TRANSFER_NAME", "TRANSFER_WORLDS", "openended_sensor_ablation", "transfer_scores"]
 
 SENSORS = {
     "exact depth (IdealDepth)": IdealDepth(),
     "exact + 0.3 mm Gaussian": None,
     "structured light (Kinect-class)": StructuredLight(),
 }
-"""The depth sensors of :func:`sensor_ablation`: name -> ``depth_sensor`` of
+"""The depth sensors of :func:`openended_sensor_ablation`: name -> ``depth_sensor`` of
 :func:`recoglib.openended.views.render_scene_views` (None: the exact depth plus a 0.3 mm Gaussian)."""
 
 TRANSFER_WORLDS = ("v1", "v2", "heldout")
@@ -61,7 +61,7 @@ TRANSFER_NAME = "openended_transfer"
 """The object worlds :func:`transfer_scores` tests on (v1: the memory's own generators)."""
 
 
-def sensor_ablation(
+def openended_sensor_ablation(
     sensors: Mapping | None = None,
     n_scenes: int = 30,
     seed: int = 0,
