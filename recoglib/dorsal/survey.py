@@ -276,7 +276,10 @@ FRACTIONS = ("success_rate", "median_abs_err", "p95_abs_err", "max_abs_err", "wi
 
 
 def percent_table(summary: pd.DataFrame, decimals: int = 2) -> pd.DataFrame:
-    """A :func:`summarise` table for a reader: its fractions in per cent, rounded to ``decimals``, named ``... (%)``."""
+    """A :func:`summarise` table for a reader, its fractions in per cent.
+
+    Each fraction column is multiplied by 100, rounded to ``decimals`` and renamed with a
+    ``" (%)"`` suffix."""
     cols = [c for c in FRACTIONS if c in summary.columns]
     out = summary.assign(**{c: (100 * summary[c]).round(decimals) for c in cols})
     return out.rename(columns={c: c + " (%)" for c in cols})
