@@ -211,6 +211,13 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "the sensor ablation: depth measured, segmentation and test views right per depth sensor",
     ),
     StoredResult(
+        "cues_variation",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "the mean within- and between-category descriptor distances and their ratio, per object world, "
+        "descriptor and category",
+    ),
+    StoredResult(
         "cues_reduced_table2",
         "recoglib.cues.reproduce",
         "08_cue_integration",

@@ -22,7 +22,7 @@ repetition), ``cues_predictions`` (Setup-50 test predictions, for confusion matr
 every view: the first stage of the repetition, from which the chapter reruns the second),
 ``cues_scenes`` (every candidate of the ten natural scenes, categorised by the best integration
 trained in repetition 0); ``cues_sensor_ablation`` and
-``cues_reduced_table2`` (the ablations' rows, of which the chapter recomputes one sensor's
+``cues_reduced_table2`` and ``cues_variation`` (the ablations' rows, of which the chapter recomputes one sensor's
 depth and segmentation columns and one world's rows of one method live).
 """
 
@@ -49,9 +49,14 @@ from recoglib.cues.encodings import encodings_tables
 from recoglib.cues.experiments import N_SCENES, REPETITIONS, best_integration, database, segmentation_table
 from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
 from recoglib.cues.scenes import CueSceneParams, natural_scenes
+from recoglib.cues.variation import VariationParams, variation_ratios
 from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, run_parallel, write_results
 
-__all__ = ["ablations", "main", "parser", "scenes"]
+__all__ = ["VARIATION_NAME", "VARIATION_WORLDS", "ablations", "main", "parser", "scenes"]
+
+#: the stored within/between ratios of chapter 8 (written by :func:`ablations`)
+VARIATION_NAME = "cues_variation"
+VARIATION_WORLDS = ("v1", "v2")
 
 
 def _repetition(task):
@@ -106,7 +111,14 @@ def ablations(n_jobs: int = 1) -> list[Path]:
     }
     seeds = {"views": "zlib.crc32(name/view)", "split": "instances by role (ABLATION_ROLES)"}
     tables = ablation_tables(tasks, frames)
-    return [write_results(name, tables[name], params, seeds, elapsed) for name in STORED_ABLATIONS]
+    paths = [write_results(name, tables[name], params, seeds, elapsed) for name in STORED_ABLATIONS]
+    # the within/between descriptor-distance ratios of the v1 and v2 objects (after the tasks, whose
+    # renders it reuses from the cache)
+    t = time.perf_counter()
+    ratios = variation_ratios(VARIATION_WORLDS)
+    ratio_params = {"worlds": list(VARIATION_WORLDS), "variation": asdict(VariationParams())}
+    paths.append(write_results(VARIATION_NAME, ratios, ratio_params, seeds, time.perf_counter() - t))
+    return paths
 
 
 def parser() -> argparse.ArgumentParser:
