@@ -50,11 +50,19 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
+
 from recoglib.paths import temporary_sibling
+
+#: zlib level of the cache's compressed ``.npz`` entries (:func:`save_npz`): level 1 writes a
+#: rendered view in about half the time of numpy's default (6), for files some 4 % larger
+#: (benchmarks/bench_cache.py prints the ratio).
+NPZ_COMPRESSLEVEL = 1
 
 __all__ = [
     "CacheWarning",
     "RECORD_SUFFIX",
+    "NPZ_COMPRESSLEVEL",
     "RACY_SECONDS",
     "cached",
     "entry_problem",
@@ -63,6 +71,7 @@ __all__ = [
     "read_entry",
     "record_path",
     "remove_entry",
+    "save_npz",
     "write_entry",
 ]
 
@@ -320,3 +329,37 @@ def cached(
     if sound:
         return value
     return _write(path, origin, build, load)
+
+
+def save_npz(file: str | os.PathLike | Any, arrays: Mapping[str, Any], compress: bool = True) -> None:
+    """Write ``arrays`` as one ``.npz`` archive (the format :func:`numpy.load` reads), the one way
+    the cache writes array entries.
+
+    Parameters
+    ----------
+    file
+        The path (written as given: no ``.npz`` is appended, unlike :func:`numpy.savez`) or an
+        open binary file.
+    arrays
+        The arrays by name; each is stored as ``<name>.npy`` without pickling (an object array is
+        refused).
+    compress
+        Deflate each array at :data:`NPZ_COMPRESSLEVEL` (False: stored as they are, faster to write
+        and larger on disk).
+
+    Raises
+    ------
+    ValueError
+        If ``arrays`` is empty or an array holds Python objects (it would need pickle to be read).
+    """
+    if not arrays:
+        raise ValueError("save_npz: arrays is empty: an archive needs at least one array")
+    method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
+    level = NPZ_COMPRESSLEVEL if compress else None
+    with zipfile.ZipFile(file, "w", compression=method, compresslevel=level, allowZip64=True) as archive:
+        for name, value in arrays.items():
+            array = np.asanyarray(value)
+            if array.dtype.hasobject:
+                raise ValueError(f"save_npz: array {name!r} holds Python objects, which only pickle could store")
+            with archive.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, array, allow_pickle=False)

@@ -91,7 +91,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from recoglib import rng
-from recoglib.cache import cached
+from recoglib.cache import cached, save_npz
 from recoglib.failures import Failure
 from recoglib.paths import cache_dir, safe_name
 from recoglib.sim.camera import CameraImage, StereoCamera
@@ -558,16 +558,18 @@ def capture(
         with scene_rig(scene, camera, texture_seed=texture_seed, settle_s=settle_s) as (rig, bodies):
             got = look(rig, camera, seed, bodies)
         im, failure = got.image, got.failure
-        np.savez_compressed(
+        save_npz(
             tmp,
-            rgb=im.rgb,
-            depth=im.depth,
-            segmentation=im.segmentation,
-            link_index=im.link_index,
-            T_world_cam=im.T_world_cam,
-            source=np.array(got.source),
-            failure=np.array(json.dumps(None if failure is None else [failure.code, failure.message])),
-            bodies=np.array(got.bodies, dtype=np.int64),
+            {
+                "rgb": im.rgb,
+                "depth": im.depth,
+                "segmentation": im.segmentation,
+                "link_index": im.link_index,
+                "T_world_cam": im.T_world_cam,
+                "source": np.array(got.source),
+                "failure": np.array(json.dumps(None if failure is None else [failure.code, failure.message])),
+                "bodies": np.array(got.bodies, dtype=np.int64),
+            },
         )
 
     def load(p) -> SceneLook:

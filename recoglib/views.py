@@ -81,7 +81,7 @@ from typing import Any
 
 import numpy as np
 
-from recoglib.cache import cached, read_entry, write_entry
+from recoglib.cache import cached, read_entry, save_npz, write_entry
 from recoglib.paths import cache_dir, safe_name
 from recoglib.sim.camera import CameraImage, Lighting, SensorNoise, StereoCamera
 from recoglib.sim.kinematics import ReachError
@@ -455,8 +455,10 @@ class ViewSource:
             if self.with_truth:
                 stored["segmentation"] = np.asarray(image.segmentation, np.int16)
                 stored["object_id"] = np.array(object_id)
-            (np.savez_compressed if self.compress else np.savez)(
-                tmp, crop=crop, origin=origin, shape=np.array(rgb.shape), source=np.array(source), **stored
+            save_npz(
+                tmp,
+                {"crop": crop, "origin": origin, "shape": np.array(rgb.shape), "source": np.array(source), **stored},
+                compress=self.compress,
             )
             built.append(True)
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from recoglib import cache as C
-from recoglib.cache import CacheWarning, cached, read_entry, record_path, write_entry
+from recoglib.cache import CacheWarning, cached, read_entry, record_path, save_npz, write_entry
 
 # ----------------------------------------------------------------------------------------------
 # helpers
@@ -171,6 +171,28 @@ def test_bad_arguments_are_refused_by_name(tmp_path):
     with pytest.raises(OSError, match="disk full"):
         cached(tmp_path / "e", {}, failing)
     assert list(tmp_path.iterdir()) == []  # no temporary file left, no entry
+
+
+@pytest.mark.parametrize("compress", [True, False])
+def test_save_npz_writes_what_numpy_reads_at_the_given_path(tmp_path, compress):
+    arrays = {"rgb": np.arange(60, dtype=np.uint8).reshape(4, 5, 3), "name": np.array("arm"), "T": np.eye(4)}
+    path = tmp_path / "entry.tmp"  # no .npz appended
+    save_npz(path, arrays, compress=compress)
+    assert path.is_file() and not (tmp_path / "entry.tmp.npz").exists()
+    with np.load(path, allow_pickle=False) as z:
+        assert sorted(z.files) == sorted(arrays)
+        assert all(np.array_equal(z[k], v) and z[k].dtype == np.asarray(v).dtype for k, v in arrays.items())
+
+
+def test_save_npz_compresses_and_refuses_what_needs_pickle(tmp_path):
+    flat = {"zeros": np.zeros((200, 200))}
+    save_npz(tmp_path / "small.npz", flat)
+    save_npz(tmp_path / "large.npz", flat, compress=False)
+    assert (tmp_path / "small.npz").stat().st_size < 0.05 * (tmp_path / "large.npz").stat().st_size
+    with pytest.raises(ValueError, match="'bad' holds Python objects"):
+        save_npz(tmp_path / "bad.npz", {"bad": np.array([{"a": 1}], dtype=object)})
+    with pytest.raises(ValueError, match="arrays is empty"):
+        save_npz(tmp_path / "empty.npz", {})
 
 
 def test_source_digests_are_memoised_only_for_files_not_modified_lately(tmp_path, monkeypatch):

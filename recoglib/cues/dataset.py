@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from recoglib import rng
-from recoglib.cache import cached
+from recoglib.cache import cached, save_npz
 from recoglib.cues.catalogue import CueObject
 from recoglib.cues.descriptors import (
     DescriptorError,
@@ -347,7 +347,7 @@ def _save(path: Path, result: dict) -> None:
         arrays[f"{name}/failures"] = np.array(result["fails"][name])
     for q, values in result["quality"].items():
         arrays[f"quality/{q}"] = np.asarray(values)
-    np.savez_compressed(path, **arrays)
+    save_npz(path, arrays)
 
 
 def _load(path: Path, obj: CueObject) -> ObjectViews:

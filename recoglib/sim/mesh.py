@@ -55,7 +55,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError
 
-from recoglib.cache import cached
+from recoglib.cache import cached, save_npz
 from recoglib.paths import cache_dir, inside
 from recoglib.validation import ArgumentTypeError, positive
 
@@ -1099,8 +1099,7 @@ def load_mesh_file(path: str | os.PathLike) -> MeshFileContent:
         for k, image in enumerate(c.images):
             if image is not None:
                 arrays[f"image_{k}"] = image
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, **arrays)
+        save_npz(tmp, arrays)
 
     def load(entry: Path) -> MeshFileContent:
         with np.load(entry, allow_pickle=False) as z:
