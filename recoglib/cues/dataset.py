@@ -59,8 +59,11 @@ from recoglib.cues.descriptors import (
 )
 from recoglib.cues.segmentation import SegmentationParams, segment_view, segmentation_quality
 from recoglib.paths import cache_dir, safe_name
-from recoglib.sim.camera import DepthSensor
+from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
+from recoglib.sim.camera import DepthSensor, Lighting
+from recoglib.sim.scene import SKY
 from recoglib.validation import ArgumentTypeError
+from recoglib.views import Viewpoint, ViewSource, content_digest
 
 __all__ = [
     "database_views",
@@ -151,8 +154,6 @@ def random_lighting(seed: int):
     depth, which a shadow does not change, and TinyRenderer's shadow pass would double the
     rendering time). The database views and the natural scenes draw their lights from this one
     distribution."""
-    from recoglib.sim.camera import Lighting
-
     g = rng(seed)
     direction = (float(g.uniform(-1, 1)), float(g.uniform(-1, 1)), float(g.uniform(0.5, 1.5)))
     tint = tuple(float(c) for c in np.clip(1.0 + g.normal(0, 0.08, 3), 0.8, 1.15))
@@ -169,10 +170,6 @@ _SOURCES: dict = {}
 
 def _view_source(params: ViewParams):
     """One :class:`~recoglib.views.ViewSource` per process and camera setting (the rig starts once)."""
-    from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
-    from recoglib.sim.scene import SKY
-    from recoglib.views import ViewSource
-
     sensor = params.depth_sensor
     key = (params.image_width, params.image_height, params.hfov_deg, params.disparity_std_px, params.pixel_std, sensor)
     if key not in _SOURCES:
@@ -210,8 +207,6 @@ def object_place(obj: CueObject, params: ViewParams = ViewParams()) -> tuple[flo
 
 
 def _viewpoint(obj: CueObject, params: ViewParams):
-    from recoglib.views import Viewpoint
-
     fov_half = np.arctan(0.5 * params.image_height / _view_source(params).camera.intrinsics.fy)
     radius = 0.5 * float(np.linalg.norm(obj.spec.extents))
     distance = float(np.clip(radius / np.tan(params.fill * fov_half), params.min_distance, params.max_distance))
@@ -263,8 +258,6 @@ def view_segmentation(obj: CueObject, k: int, params: ViewParams = ViewParams())
 def descriptor_key(obj: CueObject, params: ViewParams = ViewParams()) -> str:
     """The descriptor cache key of ``obj``: a hash of its views' content keys (:func:`view_keys`), the
     segmentation and descriptor parameters and :data:`DESCRIPTOR_VERSION`; no rendering."""
-    from recoglib.views import content_digest
-
     return content_digest(
         {
             "version": DESCRIPTOR_VERSION,

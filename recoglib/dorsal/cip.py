@@ -79,6 +79,9 @@ from typing import Literal
 import numpy as np
 import pandas as pd
 
+from recoglib import rng
+from recoglib.dorsal.survey import load_boxes
+
 __all__ = [
     "cip_table",
     "HAND_OPENING_MM",
@@ -261,7 +264,6 @@ def activation_spread(
         raise ValueError(f"rel_sigma must be in [0, 0.3), got {np.asarray(rel_sigma).tolist()}")
     if int(n) <= 0:
         raise ValueError(f"n must be positive, got {n}")
-    from recoglib import rng
 
     draws = D * (1.0 + sig * rng(seed).standard_normal((int(n), 3)))
     return cip_activations(draws, aos=aos, hand_opening_mm=hand_opening_mm)
@@ -305,8 +307,6 @@ def spread_table(
 
 def cip_table(boxes=None) -> pd.DataFrame:
     """Each catalogue box: ``box``, ``kind``, true ``D1``-``D3`` (mm), ``SOS``, ``AOS`` (corrected), ``AOS_printed``."""
-    from recoglib.dorsal.survey import load_boxes
-
     rows = []
     for b in boxes if boxes is not None else load_boxes():
         sos, aos = cip_activations(b.dims_mm)

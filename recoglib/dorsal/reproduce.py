@@ -35,6 +35,7 @@ from recoglib.dorsal.cip import cip_table
 from recoglib.dorsal.head import DEPTH_SENSOR, IMAGE_NOISE
 from recoglib.dorsal.survey import load_boxes, run_survey, sample_views
 from recoglib.results import reproduce, reproduce_parser, run_parallel, write_results
+from recoglib.sim import Rig
 
 __all__ = [
     "CIP_NAME",
@@ -59,8 +60,6 @@ _CHUNK = 30
 
 def survey_chunk(task: tuple[int, pd.DataFrame]) -> pd.DataFrame:
     """``run_survey`` of one chunk ``(first view number, views)`` in a fresh rig (``Rig(seed=0)``)."""
-    from recoglib.sim import Rig
-
     start, views = task
     with Rig(seed=0) as rig:
         out = run_survey(

@@ -88,6 +88,8 @@ from dataclasses import dataclass, field, fields, replace
 
 import cv2
 import numpy as np
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
 
 from recoglib.failures import Failure, MeasurementError, register_codes
 from recoglib.validation import positive
@@ -612,9 +614,6 @@ def refine_box_reprojection(P_left, P_right, uv_left, uv_right, signs, dims, R, 
     Returns ``(dims, R, centre, rms reprojection error in px)``, and with ``return_jacobian`` also
     the Jacobian of the residuals at the solution (columns: rotation vector, centre, log half-edges).
     """
-    from scipy.optimize import least_squares
-    from scipy.spatial.transform import Rotation
-
     S = np.asarray(signs, float).copy()
     R0 = np.asarray(R, float).copy()
     if np.linalg.det(R0) < 0:  # mirrored labelling: flip one axis of the frame and the signs

@@ -33,6 +33,7 @@ from recoglib.dorsal.head import DEPTH_SENSOR, IMAGE_NOISE, record_pair
 from recoglib.dorsal.stereo_box import measure_box_stereo
 from recoglib.paths import DATA_DIR
 from recoglib.progress import progress
+from recoglib.sim import ObjectSpec
 
 __all__ = [
     "ABLATION_ROWS",
@@ -186,8 +187,6 @@ def run_survey(
     Raises ``ValueError`` when the rig's camera has a depth sensor, image noise or sensor noise
     (the survey records the pair itself).
     """
-    from recoglib.sim import ObjectSpec
-
     camera = rig.camera
     if camera.depth_sensor is not None or camera.image_noise is not None or camera.noise is not None:
         raise ValueError(
