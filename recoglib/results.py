@@ -123,6 +123,13 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "the cells of Table 8.1 under every reading of slant, with and without the deviation floor",
     ),
     StoredResult(
+        "v4_views",
+        "recoglib.v4.reproduce",
+        "02_v4_shape",
+        "every view chapter 2 measures (training, slant, sweep and each reading's views): its table row, "
+        "chain-code features and grey margins; one row per kind and view",
+    ),
+    StoredResult(
         "dorsal_survey",
         "recoglib.dorsal.reproduce",
         "03_dorsal_cip",

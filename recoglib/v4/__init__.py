@@ -90,7 +90,16 @@ from recoglib.v4.segmentation import (
     segment,
     silhouette,
 )
-from recoglib.v4.stored import readings_frame, stored_cells
+from recoglib.v4.stored import (
+    VIEW_KEYS,
+    VIEW_KINDS,
+    load_views,
+    measure_view_rows,
+    readings_frame,
+    remeasure,
+    stored_cells,
+    views_of,
+)
 from recoglib.v4.synthetic import validation_table
 from recoglib.v4.views import (
     TEST_AZIMUTH_DEG,
@@ -170,6 +179,12 @@ __all__ = [
     "segment",
     "silhouette",
     "stored_cells",
+    "VIEW_KEYS",
+    "VIEW_KINDS",
+    "load_views",
+    "measure_view_rows",
+    "remeasure",
+    "views_of",
     "table_frame",
     "thesis_outcomes",
     "thumbnail",

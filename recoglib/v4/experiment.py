@@ -46,6 +46,7 @@ __all__ = [
     "measure_viewpoints",
     "measure_views",
     "rebuild_table_8_1",
+    "view_kind_viewpoints",
     "thesis_outcomes",
 ]
 
@@ -92,7 +93,10 @@ def measure(rgb: np.ndarray) -> Measurement:
     return Measurement(float(c), f, sil.contour)
 
 
-def _viewpoints(obj: V4Object, kind: str) -> list[Viewpoint]:
+def view_kind_viewpoints(obj: V4Object, kind: str) -> list[Viewpoint]:
+    """The viewpoints of ``obj`` for a kind of :func:`measure_views` (``"train"``: the training
+    viewpoints of a training object, none for a test object; ``"slants"``; ``"sweep"``: none for a
+    sphere)."""
     if kind == "train":
         return training_viewpoints() if obj.set == "train" else []
     if kind == "slants":
@@ -113,8 +117,8 @@ def measure_views(source: V4ViewSource, objects: Sequence[V4Object], kind: str) 
     (:func:`recoglib.progress.progress`; silenced by ``TQDM_DISABLE=1``, as the harness sets it).
     """
     for obj in objects:
-        _viewpoints(obj, kind)  # a wrong kind fails before anything is rendered
-    return measure_viewpoints(source, objects, lambda obj: _viewpoints(obj, kind), desc=f"{kind} views")
+        view_kind_viewpoints(obj, kind)  # a wrong kind fails before anything is rendered
+    return measure_viewpoints(source, objects, lambda obj: view_kind_viewpoints(obj, kind), desc=f"{kind} views")
 
 
 def measure_viewpoints(

@@ -7,6 +7,7 @@ colours of :data:`recoglib.plotting.CLASS_COLORS`, so the chapter's cells stay o
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 
 import cv2
@@ -170,8 +171,6 @@ def plot_slant_view(
     :class:`~recoglib.v4.classifier.CurvednessClassifier`; it is not changed. ``axes``: two axes
     to draw on (default: a new figure). Returns the figure.
     """
-    import copy
-
     by_number = {o.number: o for o in objects}
     if number not in by_number:
         raise ValueError(f"no object number {number}; the objects are {sorted(by_number)}")

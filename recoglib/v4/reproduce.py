@@ -1,6 +1,7 @@
-"""Chapter 2's stored results: ``python -m recoglib.v4.reproduce [--jobs N] [--scheduler ADDRESS]``.
+"""Chapter 2's stored results: ``python -m recoglib.v4.reproduce [--jobs N] [--scheduler ADDRESS] [--views-only]``.
 
-Also run by ``make reproduce``; the options are :func:`recoglib.results.reproduce_parser`'s.
+Also run by ``make reproduce``; the options are :func:`recoglib.results.reproduce_parser`'s and
+``--views-only`` (write ``v4_views`` alone).
 
 Rebuilds the thesis's Table 8.1 (section 8.5.2) with the curvedness classifier of eqs. 8.3-8.4
 under every reading of "slant" the chapter tests (:data:`recoglib.v4.SLANT_READINGS`) and with
@@ -10,6 +11,10 @@ and without the deviation floor, and writes
   elevation, exact side and top views; deviation floor 0.05), one row per object and slant;
 - ``data/results/v4_slant_readings.csv``: the same cells for each ``reading`` and ``floor``
   (``"floor 0.05"`` or ``"no floor"``), 8 tables in all;
+
+- ``data/results/v4_views.csv``: every view the chapter measures, one row per kind and view
+  (:mod:`recoglib.v4.stored`: its table row, chain-code features and grey margins), one task per
+  kind of :data:`~recoglib.v4.stored.VIEW_KINDS`;
 
 each with its manifest (:func:`recoglib.results.write_results`). The eight tables are
 independent tasks of :func:`recoglib.results.run_parallel`, each with its own cached
@@ -31,7 +36,17 @@ from recoglib.v4.catalogue import load_v4_catalogue
 from recoglib.v4.classifier import CurvednessClassifier
 from recoglib.v4.experiment import measure_views, rebuild_table_8_1
 from recoglib.v4.protocol import SLANT_READINGS, measure_reading
-from recoglib.v4.stored import FLOORS, READINGS_NAME, STORED_COLUMNS, TABLE_NAME, readings_frame, stored_cells
+from recoglib.v4.stored import (
+    FLOORS,
+    READINGS_NAME,
+    STORED_COLUMNS,
+    TABLE_NAME,
+    VIEW_KINDS,
+    VIEWS_NAME,
+    measure_view_rows,
+    readings_frame,
+    stored_cells,
+)
 from recoglib.v4.views import V4ViewSource
 
 __all__ = [
@@ -39,11 +54,13 @@ __all__ = [
     "READINGS_NAME",
     "STORED_COLUMNS",
     "TABLE_NAME",
+    "VIEWS_NAME",
     "main",
     "parser",
     "reading_table",
     "readings_frame",
     "stored_cells",
+    "view_rows",
 ]
 
 
@@ -62,12 +79,29 @@ def reading_table(task: tuple[str, str]) -> pd.DataFrame:
     return readings_frame({floor: {reading: table}})
 
 
+def view_rows(kind: str) -> pd.DataFrame:
+    """The stored rows of every view of ``kind`` (:func:`recoglib.v4.stored.measure_view_rows`)."""
+    source = V4ViewSource()
+    try:
+        return measure_view_rows(source, load_v4_catalogue(), kind)
+    finally:
+        source.close()
+
+
 def parser() -> argparse.ArgumentParser:
-    """The command line: :func:`recoglib.results.reproduce_parser`'s ``--jobs`` and ``--scheduler``."""
-    return reproduce_parser(__doc__)
+    """The command line: :func:`recoglib.results.reproduce_parser`'s ``--jobs`` and ``--scheduler``,
+    and ``--views-only``."""
+    ap = reproduce_parser(__doc__)
+    ap.add_argument("--views-only", action="store_true", help="only the measured views (v4_views)")
+    return ap
 
 
 def _run(args: argparse.Namespace) -> list[Path]:
+    t0 = time.time()
+    rows = pd.concat(run_parallel(view_rows, list(VIEW_KINDS), n_jobs=args.jobs, desc="views"), ignore_index=True)
+    views = write_results(VIEWS_NAME, rows, {"kinds": list(VIEW_KINDS)}, seeds={"source": 0}, elapsed=time.time() - t0)
+    if args.views_only:
+        return [views]
     t0 = time.time()
     tasks = [(r, f) for r in SLANT_READINGS for f in FLOORS]
     readings = pd.concat(run_parallel(reading_table, tasks, n_jobs=args.jobs, desc="Table 8.1"), ignore_index=True)
@@ -77,11 +111,12 @@ def _run(args: argparse.Namespace) -> list[Path]:
     return [
         write_results(TABLE_NAME, chosen.drop(columns=["reading", "floor"]), params, seeds=None, elapsed=elapsed),
         write_results(READINGS_NAME, readings, params, seeds=None, elapsed=elapsed),
+        views,
     ]
 
 
 def main(argv=None) -> list[Path]:
-    """Rebuild both tables and store them; returns the CSV paths written."""
+    """Rebuild the tables and store them; returns the CSV paths written."""
     return reproduce(parser(), argv, _run)
 
 

@@ -12,7 +12,10 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+import pandas as pd
 
+from recoglib.v4.curvedness import curvedness_split
+from recoglib.v4.segmentation import segment
 from recoglib.validation import positive
 
 __all__ = [
@@ -104,11 +107,6 @@ def validation_table(scales=(60, 120, 240), angles_rad=(0.0, 0.5, 1.2), **params
     Columns: ``shape``, ``scale_px``, ``angle_rad``, ``perimeter_px``, ``exact``, ``measured``,
     ``error``. Keyword ``params`` go to :func:`recoglib.v4.curvedness.curvedness_split`.
     """
-    import pandas as pd
-
-    from recoglib.v4.curvedness import curvedness_split
-    from recoglib.v4.segmentation import segment
-
     rows = []
     for scale in scales:
         for angle in angles_rad:
