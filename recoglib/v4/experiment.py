@@ -126,15 +126,20 @@ def measure_viewpoints(
     objects: Sequence[V4Object],
     viewpoints_of: Callable[[V4Object], Sequence[Viewpoint]],
     desc: str = "views",
+    only: set | None = None,
 ) -> tuple[pd.DataFrame, np.ndarray]:
     """Render (or load) and measure the views ``viewpoints_of(obj)`` of each object.
 
     The table and the feature matrix are those of :func:`measure_views`; ``slant_deg`` is the
-    camera elevation of the view.
+    camera elevation of the view. ``only``, a set of ``(number, azimuth_deg, elevation_deg)``,
+    keeps those views alone (None: every view).
     """
     rows, feats = [], []
     for obj in progress(objects, desc=desc, unit="object"):
-        for view in source.views(obj, viewpoints_of(obj)):
+        vps = [
+            vp for vp in viewpoints_of(obj) if only is None or (obj.number, vp.azimuth_deg, vp.elevation_deg) in only
+        ]
+        for view in source.views(obj, vps):
             m = measure(view.rgb)
             rows.append(
                 {

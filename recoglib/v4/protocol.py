@@ -121,16 +121,19 @@ SLANT_READINGS = {
 }
 
 
-def measure_reading(source: V4ViewSource, objects: Sequence[V4Object], reading: SlantReading) -> pd.DataFrame:
+def measure_reading(
+    source: V4ViewSource, objects: Sequence[V4Object], reading: SlantReading, only: set | None = None
+) -> pd.DataFrame:
     """Measure the test views of ``objects`` under ``reading``, in the format of Table 8.1's slant views.
 
     The table is that of :func:`recoglib.v4.experiment.measure_views` with ``slant_deg`` the
     printed slant and ``elevation_deg`` the camera elevation actually used, so that
-    :func:`recoglib.v4.experiment.rebuild_table_8_1` rebuilds the table from it.
+    :func:`recoglib.v4.experiment.rebuild_table_8_1` rebuilds the table from it. ``only`` keeps
+    some views alone (:func:`~recoglib.v4.experiment.measure_viewpoints`).
     """
     if not isinstance(reading, SlantReading):
         raise TypeError(f"reading must be a SlantReading, got {reading!r}")
-    df, _ = measure_viewpoints(source, objects, reading.viewpoints, desc=f"slant read as {reading.name}")
+    df, _ = measure_viewpoints(source, objects, reading.viewpoints, desc=f"slant read as {reading.name}", only=only)
     df["elevation_deg"] = df["slant_deg"]
     df["slant_deg"] = [reading.slant(e) for e in df["elevation_deg"]]
     return df

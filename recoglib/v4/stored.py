@@ -26,7 +26,7 @@ from recoglib.results import load_results
 from recoglib.v4.catalogue import V4Object
 from recoglib.v4.experiment import N_FEATURE_SAMPLES, measure_viewpoints, view_kind_viewpoints
 from recoglib.v4.explore import Viewpoint
-from recoglib.v4.protocol import SLANT_READINGS
+from recoglib.v4.protocol import SLANT_READINGS, measure_reading
 from recoglib.v4.segmentation import grey_margins, segment
 from recoglib.v4.views import V4ViewSource
 from recoglib.validation import count
@@ -122,18 +122,22 @@ def measure_view_rows(
     :data:`MARGIN_COLUMNS` (NaN outside :data:`MARGIN_KINDS`).
     """
     reading = SLANT_READINGS.get(_check_kind(kind))
-
-    def viewpoints_of(obj: V4Object) -> list[Viewpoint]:
-        vps = reading.viewpoints(obj) if reading is not None else view_kind_viewpoints(obj, kind)
-        return [vp for vp in vps if only is None or (obj.number, vp.azimuth_deg, vp.elevation_deg) in only]
-
-    table, features = measure_viewpoints(source, objects, viewpoints_of, desc=f"{kind} views")
-    if not len(table):
-        raise ValueError(f"no view of kind {kind!r} of these objects is in only={only!r}")
-    table["elevation_deg"] = table["slant_deg"]
+    if only is not None:
+        views = {
+            (o.number, vp.azimuth_deg, vp.elevation_deg)
+            for o in objects
+            for vp in (reading.viewpoints(o) if reading is not None else view_kind_viewpoints(o, kind))
+        }
+        if not views & set(only):
+            raise ValueError(f"no view of kind {kind!r} of these objects is in only={only!r}")
     if reading is not None:
-        table["slant_deg"] = [reading.slant(e) for e in table["elevation_deg"]]
-        features = np.full_like(features, np.nan)  # no table reads a reading's features
+        table = measure_reading(source, objects, reading, only)
+        features = np.full((len(table), len(FEATURE_COLUMNS)), np.nan)  # no table reads a reading's features
+    else:
+        table, features = measure_viewpoints(
+            source, objects, lambda obj: view_kind_viewpoints(obj, kind), desc=f"{kind} views", only=only
+        )
+        table["elevation_deg"] = table["slant_deg"]
     margins = np.full((len(table), 2), np.nan)
     if kind in MARGIN_KINDS:
         by = {o.number: o for o in objects}
@@ -161,7 +165,7 @@ def load_views() -> pd.DataFrame:
     back as NaN)."""
     stored = load_results(VIEWS_NAME)
     stored["failure"] = _failure_codes(stored["failure"])
-    return stored
+    return stored.copy()  # one block per dtype (the CSV reader gives one per column)
 
 
 def views_of(stored: pd.DataFrame, kind: str) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
