@@ -18,9 +18,10 @@ and without the deviation floor, and writes
 
 each with its manifest (:func:`recoglib.results.write_results`). The eight tables are
 independent tasks of :func:`recoglib.results.run_parallel`, each with its own cached
-:class:`~recoglib.v4.views.V4ViewSource`. Rendering is deterministic (no seed is involved: the
-views are noise-free renders cached by content), and chapter 2 rebuilds both tables live and
-asserts that they equal the stored rows.
+:class:`~recoglib.v4.views.V4ViewSource`. Rendering is deterministic: a view's pixel noise (2 grey
+levels) is drawn from a seed made from the view, and views are cached by content; chapter 2
+rebuilds both tables live and re-measures a seeded subset of ``v4_views``, and asserts that they
+equal the stored rows.
 """
 
 from __future__ import annotations
