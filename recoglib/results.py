@@ -237,6 +237,32 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "task-aware and task-blind grasps executed on the seeded scenes",
     ),
     StoredResult(
+        "capstone_vocabularies",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the capstone categoriser's visual vocabularies, one row per cue and word (float32 centres)",
+    ),
+    StoredResult(
+        "capstone_encodings",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the word counts of every view of the capstone categoriser's 46 database objects, one row per view and cue",
+    ),
+    StoredResult(
+        "capstone_validation",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the candidates of the reject rule's validation tables, one row per validation seed, table, look and "
+        "candidate, with its category and histogram (%.17g)",
+    ),
+    StoredResult(
+        "capstone_silhouettes",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "V4's silhouettes of the capstone's primitive-shaped training and validation objects, one row per object, "
+        "spot and look pose, with the curvedness index (%.17g)",
+    ),
+    StoredResult(
         "capstone_objects",
         "recoglib.capstone.reproduce",
         "10_capstone",

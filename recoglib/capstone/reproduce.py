@@ -1,6 +1,21 @@
-"""The capstone's stored run: ``python -m recoglib.capstone.reproduce [--jobs N] [--scheduler ADDRESS]``.
+"""The capstone's stored run: ``python -m recoglib.capstone.reproduce [--stage S] [--jobs N] [--scheduler ADDRESS]``.
 
-Also run by ``make reproduce``; the options are :func:`recoglib.results.reproduce_parser`'s.
+Also run by ``make reproduce`` (every stage); the options are :func:`recoglib.results.reproduce_parser`'s
+and ``--stage``: ``knowledge``, ``episodes`` or ``all`` (the default, both in that order).
+
+**knowledge**: what the robot knows before it meets the table
+(:func:`recoglib.capstone.knowledge_tables`), the tables of
+:data:`~recoglib.capstone.robot.KNOWLEDGE_TABLES` -- ``capstone_vocabularies`` and
+``capstone_encodings`` (the categoriser's first stage: one vocabulary per cue and the word counts
+of every view of its 46 database objects, as chapter 8 stores its own), ``capstone_validation``
+(the validation tables' candidates: histogram and category) and ``capstone_silhouettes`` (V4's) --,
+their manifests recording :func:`recoglib.capstone.knowledge_params`.
+:func:`recoglib.capstone.robot_knowledge` builds from them; the stage checks that what it builds
+is the knowledge trained live (the same reject threshold and operating points, fusion weights,
+SVMs' answers on the validation candidates and V4 class means), and the chapter recomputes a
+seeded subset live (:func:`recoglib.capstone.live_knowledge`) and checks it against the stored rows.
+
+**episodes**:
 
 :data:`~recoglib.capstone.episodes.SEEDS` episodes (:func:`recoglib.capstone.run_episode`) with
 the teacher, and :data:`~recoglib.capstone.episodes.ALONE_SEEDS` again with no teacher at all,
@@ -21,25 +36,69 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from recoglib.capstone.episodes import ALONE_SEEDS, SEEDS, run_episodes
 from recoglib.capstone.pipeline import PipelineParams
-from recoglib.capstone.robot import robot_knowledge
+from recoglib.capstone.robot import KNOWLEDGE_TABLES, knowledge_params, knowledge_tables, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams
 from recoglib.results import reproduce, reproduce_parser, write_results
 
 __all__ = ["main", "parser"]
 
 
+#: The stages of the run, in the order ``--stage all`` runs them.
+STAGES = ("knowledge", "episodes")
+
+
 def parser() -> argparse.ArgumentParser:
-    """The command line: :func:`recoglib.results.reproduce_parser`'s ``--jobs`` and ``--scheduler``."""
-    return reproduce_parser(__doc__)
+    """The command line: :func:`recoglib.results.reproduce_parser`'s ``--jobs`` and ``--scheduler``, and ``--stage``."""
+    ap = reproduce_parser(__doc__)
+    ap.add_argument("--stage", choices=(*STAGES, "all"), default="all", help="what to compute (default: all)")
+    return ap
+
+
+def _same_knowledge(stored, live) -> None:
+    """``AssertionError`` unless the knowledge built from the stored tables is the live one."""
+    a, b = stored.categoriser, live.categoriser
+    assert a.threshold_ == b.threshold_, f"threshold {a.threshold_} != {b.threshold_}"
+    assert np.array_equal(a.fusion_.weights_, b.fusion_.weights_), "fusion weights differ"
+    for s, curve in live.reject_curves.items():
+        pd.testing.assert_frame_equal(stored.reject_curves[s], curve, check_exact=True)
+    pd.testing.assert_frame_equal(stored.operating_points, live.operating_points, check_exact=True)
+    pd.testing.assert_frame_equal(stored.silhouettes, live.silhouettes, check_exact=True)
+    assert np.array_equal(stored.v4.mu_, live.v4.mu_), "V4 class means differ"
+    for s, (X, y) in live.validation.items():
+        Xs, ys = stored.validation[s]
+        assert np.array_equal(X, Xs) and list(y) == list(ys), f"validation seed {s}: histograms or categories differ"
+        for f in (a.predict_proba, a.confidence, a.predict):
+            assert np.array_equal(f(X), getattr(b, f.__name__)(X)), f"validation seed {s}: {f.__name__} differs"
+
+
+def _knowledge_stage(scene_params: CapstoneSceneParams, t0: float) -> list[Path]:
+    tables = knowledge_tables(scene_params)
+    params = knowledge_params(scene_params)
+    seeds = {"validation_seeds": params["validation_seeds"]}
+    paths = [write_results(name, tables[name], params, seeds, time.time() - t0) for name in KNOWLEDGE_TABLES]
+    live = robot_knowledge(scene_params, stored=False)
+    stored = robot_knowledge(scene_params, stored=True)
+    _same_knowledge(stored, live)
+    print(f"knowledge stored in {time.time() - t0:.0f} s; built from the stored tables it is the live one", flush=True)
+    return paths
 
 
 def _run(args: argparse.Namespace) -> list[Path]:
-    scene_params, params = CapstoneSceneParams(), PipelineParams()
+    scene_params = CapstoneSceneParams()
     t0 = time.time()
+    paths = _knowledge_stage(scene_params, t0) if args.stage in ("knowledge", "all") else []
+    if args.stage in ("episodes", "all"):
+        paths += _episodes_stage(args, scene_params, t0)
+    return paths
+
+
+def _episodes_stage(args: argparse.Namespace, scene_params: CapstoneSceneParams, t0: float) -> list[Path]:
+    params = PipelineParams()
     knowledge = robot_knowledge(scene_params)  # fills the caches before the workers start
     manifest = {
         "scene": asdict(scene_params),
@@ -71,7 +130,7 @@ def _run(args: argparse.Namespace) -> list[Path]:
 
 
 def main(argv=None) -> list[Path]:
-    """Run the :data:`~recoglib.capstone.episodes.SEEDS` episodes and store their tables; returns the CSV paths."""
+    """Run the stages of ``--stage`` (module docstring) and store their tables; returns the CSV paths."""
     return reproduce(parser(), argv, _run)
 
 

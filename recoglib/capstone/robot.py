@@ -42,10 +42,21 @@ from recoglib.capstone.scene import (
     training_objects,
     validation_scenes,
 )
-from recoglib.cues import CueCategoriser, bow, descriptors, fit_categoriser
+from recoglib.cues import (
+    CueCategoriser,
+    bow,
+    descriptors,
+    encode_database,
+    encodings_from_tables,
+    encodings_tables,
+    fit_categoriser,
+)
 from recoglib.cues import categoriser as categoriser_module
+from recoglib.cues.categoriser import CategoriserParams, categoriser_encodings, categoriser_from_encodings
+from recoglib.cues.dataset import object_views
 from recoglib.evaluation import UNKNOWN
 from recoglib.paths import cache_dir
+from recoglib.results import load_manifest, load_results, result_paths
 from recoglib.scenes import Placement, TableScene, candidates, capture, scene_key
 from recoglib.tabletop import TabletopParams
 from recoglib.tasknet import cases, load_grasps, selected_network
@@ -53,11 +64,16 @@ from recoglib.v4 import CurvednessClassifier, SegmentationError, curvedness_inde
 from recoglib.views import content_digest
 
 __all__ = [
+    "KNOWLEDGE_TABLES",
+    "LIVE_KNOWLEDGE_OBJECTS",
     "SHAPE_OF",
     "RejectRule",
     "RobotKnowledge",
     "operating_point",
     "reject_curve",
+    "knowledge_params",
+    "knowledge_tables",
+    "live_knowledge",
     "robot_knowledge",
     "silhouette_curvedness",
     "v4_learning_curve",
@@ -71,6 +87,20 @@ _V4_TRAIN = ("ball", "box", "toilet_paper")
 # them do not hide one another from the look poses.
 _V4_SPOTS = ((0.45, -0.22), (0.45, 0.0), (0.45, 0.22), (0.7, -0.22), (0.7, 0.0), (0.7, 0.22))
 _V4_CELL_SETS = ((0, 4, 2), (3, 1, 5))
+
+#: The stored tables of what the robot knows (``python -m recoglib.capstone.reproduce --stage
+#: knowledge``), each with the columns that identify its rows: the categoriser's vocabularies and
+#: the word counts of every database view (the form of :func:`recoglib.cues.encodings_tables`,
+#: repetition 0), the validation tables' candidates (histogram and category) and V4's silhouettes.
+KNOWLEDGE_TABLES = {
+    "capstone_vocabularies": ("repetition", "descriptor", "word"),
+    "capstone_encodings": ("repetition", "object", "view", "descriptor"),
+    "capstone_validation": ("validation seed", "table", "look", "candidate"),
+    "capstone_silhouettes": ("object", "cell", "pose"),
+}
+#: The database objects whose views chapter 10 renders, describes and encodes live (a training
+#: object and an untaught one) to check them against the stored word counts.
+LIVE_KNOWLEDGE_OBJECTS = ("mug_00", "tube_00")
 
 
 @dataclass(frozen=True)
@@ -102,7 +132,8 @@ class RobotKnowledge:
     ``net`` with its discretiser ``disc`` and the stored ``grasps`` (chapter 9); and how two of
     them were chosen: the reject curve of every validation seed (``reject_curves``, seed ->
     :func:`reject_curve`), the operating point on each (``operating_points``, one row per seed,
-    the first used) and V4's silhouettes (``silhouettes``, :func:`v4_silhouettes`)."""
+    the first used), V4's silhouettes (``silhouettes``, :func:`v4_silhouettes`) and the validation
+    candidates the curves are drawn on (``validation``, seed -> ``(X, y)``: histograms and categories)."""
 
     categoriser: CueCategoriser
     v4: CurvednessClassifier
@@ -112,6 +143,7 @@ class RobotKnowledge:
     reject_curves: dict = field(default_factory=dict, repr=False)
     operating_points: pd.DataFrame | None = field(default=None, repr=False)
     silhouettes: pd.DataFrame | None = field(default=None, repr=False)
+    validation: dict = field(default_factory=dict, repr=False)
 
 
 def silhouette_curvedness(mask) -> float:
@@ -135,10 +167,17 @@ def v4_silhouettes(params: CapstoneSceneParams | None = None) -> pd.DataFrame:
     def build(tmp) -> None:
         _silhouette_rows(params).to_csv(tmp, index=False, float_format="%.17g")
 
-    return cached(cache_dir("capstone") / f"v4_{name}.csv", key, build, sources=[__file__], load=pd.read_csv)
+    return cached(cache_dir("capstone") / f"v4_{name}.csv", key, build, sources=[__file__], load=_read_exact)
 
 
-def _silhouette_rows(params: CapstoneSceneParams) -> pd.DataFrame:
+def _read_exact(path) -> pd.DataFrame:
+    """A table written with ``%.17g`` floats read back to the same floats (Python's own parser)."""
+    return pd.read_csv(path, float_precision="round_trip", keep_default_na=False)
+
+
+def _silhouette_rows(params: CapstoneSceneParams, only: tuple[str, int, int] | None = None) -> pd.DataFrame:
+    """:func:`v4_silhouettes`' rows; ``only = (role, group, turn)`` keeps one look of one group of
+    three objects (``group`` its first object's index in the role's list), as the chapter checks."""
     roles = training_objects(params)
     pools = {
         "train": [o for o in roles["train"] if o.category in _V4_TRAIN],
@@ -150,6 +189,8 @@ def _silhouette_rows(params: CapstoneSceneParams) -> pd.DataFrame:
             group = objs[g0 : g0 + 3]
             cells = _V4_CELL_SETS[(g0 // 3) % len(_V4_CELL_SETS)]
             for turn in range(3):
+                if only is not None and only != (role, g0, turn):
+                    continue
                 at = [cells[(k + turn) % 3] for k in range(len(group))]
                 g = rng(np.random.SeedSequence([g0, turn, 0 if role == "train" else 1]))
                 yaw = tuple(float(g.uniform(0.0, 2.0 * np.pi)) for _ in group)
@@ -217,15 +258,71 @@ def _histogram_digest(categoriser: CueCategoriser) -> str:
     return content_digest(list(categoriser.cues), categoriser.descriptors, vocab)
 
 
+def _sparse_floats(x: np.ndarray) -> str:
+    """A histogram as ``"index:value"`` pairs of its non-zero bins, each value ``%.17g`` (exact)."""
+    return " ".join(f"{i}:{x[i]:.17g}" for i in np.flatnonzero(x))
+
+
+def _dense_floats(text: str, n: int) -> np.ndarray:
+    """The histogram of :func:`_sparse_floats` (``n`` bins), the same floats bit for bit."""
+    out = np.zeros(n)
+    for pair in str(text).split():
+        i, v = pair.split(":")
+        if not 0 <= int(i) < n:
+            raise ValueError(f"histogram bin {i} outside [0, {n})")
+        out[int(i)] = float(v)
+    return out
+
+
+def _validation_rows(
+    categoriser: CueCategoriser, params: CapstoneSceneParams, seed: int = 0, tables=None
+) -> pd.DataFrame:
+    """The candidates of the validation tables of ``seed`` (of those numbered in ``tables``, all by
+    default) matched to their object (:func:`recoglib.scenes.candidates`), from both look poses
+    (:func:`recoglib.scenes.capture`): one row per candidate (``validation seed``, ``table``,
+    ``look``, ``candidate`` -- its index among the look's matched candidates --, ``object``,
+    ``category`` -- :data:`~recoglib.evaluation.UNKNOWN` for an untaught one -- and ``histogram``,
+    the categoriser's bags of words as :func:`_sparse_floats`)."""
+    cams = [scene_camera(params, v) for v in range(2)]
+    rows = []
+    for t_i, table in enumerate(validation_scenes(params, seed=seed)):
+        if tables is not None and t_i not in tables:
+            continue
+        for v, cam in enumerate(cams):
+            seen = capture(table.scene, cam, seed=v, cache_name="capstone")
+            found = candidates(seen, params=TabletopParams(), seed=v)
+            at = seen.image.T_world_cam[:3, 3]
+            for c_i, cand in enumerate(found.matched):
+                obj = table.objects[cand.object]
+                x, _ = categoriser.histograms(seen.image.rgb, cand.mask, cand.points, at)
+                rows.append(
+                    {
+                        "validation seed": int(seed),
+                        "table": t_i,
+                        "look": v,
+                        "candidate": c_i,
+                        "object": obj.name,
+                        "category": obj.category if obj.category in params.taught else UNKNOWN,
+                        "histogram": _sparse_floats(x[0]),
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def _validation_arrays(rows: pd.DataFrame, n_features: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(X, y)`` of :func:`_validation_rows`' rows, in table, look and candidate order."""
+    rows = rows.sort_values(["table", "look", "candidate"])
+    X = np.array([_dense_floats(h, n_features) for h in rows["histogram"]], dtype=float).reshape(len(rows), n_features)
+    return X, np.array([str(v) for v in rows["category"]], dtype=object)
+
+
 def _scene_validation(
     categoriser: CueCategoriser, params: CapstoneSceneParams, seed: int = 0
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Histograms and categories (UNKNOWN for untaught ones) of the candidates of the validation
-    tables of ``seed`` matched to their object (:func:`recoglib.scenes.candidates`), from both look
-    poses (:func:`recoglib.scenes.capture`). Cached (``cache_dir("capstone")``), keyed by content:
-    every look's :func:`recoglib.scenes.scene_key`, the table-top parameters, the categoriser's
-    histogram digest (cues, descriptors, vocabularies' bytes), the taught categories, and the
-    bytes of the code that segments and describes."""
+    """Histograms and categories (UNKNOWN for untaught ones) of :func:`_validation_rows`. Cached
+    (``cache_dir("capstone")``), keyed by content: every look's :func:`recoglib.scenes.scene_key`,
+    the table-top parameters, the categoriser's histogram digest (cues, descriptors, vocabularies'
+    bytes), the taught categories, and the bytes of the code that segments and describes."""
     tables = validation_scenes(params, seed=seed)
     cams = [scene_camera(params, v) for v in range(2)]
     key = content_digest(
@@ -238,20 +335,11 @@ def _scene_validation(
         }
     )
     sources = [__file__, *(m.__file__ for m in (table_scenes, tabletop, bow, categoriser_module, descriptors))]
+    n_features = sum(v.length for v in categoriser.vocabularies)
 
     def build(tmp) -> None:
-        X, y = [], []
-        for table in tables:
-            for v, cam in enumerate(cams):
-                seen = capture(table.scene, cam, seed=v, cache_name="capstone")
-                found = candidates(seen, params=TabletopParams(), seed=v)
-                at = seen.image.T_world_cam[:3, 3]
-                for cand in found.matched:
-                    obj = table.objects[cand.object]
-                    x, _ = categoriser.histograms(seen.image.rgb, cand.mask, cand.points, at)
-                    X.append(x[0])
-                    y.append(obj.category if obj.category in params.taught else UNKNOWN)
-        np.savez(tmp, X=np.array(X, dtype=float), y=np.array(y, dtype=str))
+        X, y = _validation_arrays(_validation_rows(categoriser, params, seed), n_features)
+        np.savez(tmp, X=X, y=np.array(y, dtype=str))
 
     def load(path) -> tuple[np.ndarray, np.ndarray]:
         with np.load(path, allow_pickle=False) as z:
@@ -295,27 +383,149 @@ def operating_point(curve: pd.DataFrame, max_untaught_accepted: float = 5.0) -> 
     return ok.sort_values("threshold (nats)").iloc[0]
 
 
-def robot_knowledge(params: CapstoneSceneParams | None = None, reject: RejectRule | None = None) -> RobotKnowledge:
-    """Train (or load from the caches) everything the robot knows (module docstring)."""
+def knowledge_params(params: CapstoneSceneParams | None = None, reject: RejectRule | None = None) -> dict:
+    """What the stored knowledge tables depend on, as their manifests record it: the scene
+    parameters (which objects play which role), the categoriser's parameters and the validation
+    seeds."""
+    params = params or CapstoneSceneParams()
+    reject = reject or RejectRule()
+    out = {
+        "scene": asdict(params),
+        "categoriser": asdict(CategoriserParams()),
+        "validation_seeds": [int(s) for s in reject.validation_seeds],
+    }
+    return json.loads(json.dumps(out, default=repr))
+
+
+def knowledge_tables(params: CapstoneSceneParams | None = None, reject: RejectRule | None = None) -> dict:
+    """The tables of :data:`KNOWLEDGE_TABLES`, computed live (what ``python -m
+    recoglib.capstone.reproduce --stage knowledge`` stores): the categoriser's first stage
+    (:func:`recoglib.cues.categoriser.categoriser_encodings`: vocabularies and every database
+    view's word counts), the candidates of the validation tables of every validation seed
+    (histograms as ``%.17g`` text, categories) and V4's silhouettes (:func:`v4_silhouettes`,
+    curvedness ``%.17g``)."""
     params = params or CapstoneSceneParams()
     reject = reject or RejectRule()
     roles = training_objects(params)
-    categoriser = fit_categoriser(roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
+    groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
+    enc = categoriser_encodings(*groups)
+    counts, vocabularies = encodings_tables(enc)
+    categoriser = categoriser_from_encodings(enc, *groups)
+    validation = pd.concat(
+        [_validation_rows(categoriser, params, int(s)) for s in reject.validation_seeds], ignore_index=True
+    )
+    silhouettes = v4_silhouettes(params)
+    silhouettes = silhouettes.assign(curvedness=[f"{c:.17g}" for c in silhouettes["curvedness"]])
+    return {
+        "capstone_vocabularies": vocabularies,
+        "capstone_encodings": counts,
+        "capstone_validation": validation,
+        "capstone_silhouettes": silhouettes,
+    }
+
+
+def _stored_tables(params: CapstoneSceneParams, reject: RejectRule, required: bool) -> dict | None:
+    """The stored knowledge tables (each checked against its manifest, floats read back exactly),
+    or None when one is missing or was stored for other parameters (``ValueError`` then if
+    ``required``)."""
+    want = knowledge_params(params, reject)
+    for name in KNOWLEDGE_TABLES:
+        csv, manifest = result_paths(name)
+        if not (csv.is_file() and manifest.is_file()):
+            if required:
+                raise FileNotFoundError(
+                    f"stored results {name!r} not found at {csv}: run "
+                    "`python -m recoglib.capstone.reproduce --stage knowledge`"
+                )
+            return None
+        if load_manifest(name).get("params") != want:
+            if required:
+                raise ValueError(f"the stored {name} were computed for other parameters than {want}")
+            return None
+    tables = {}
+    for name in KNOWLEDGE_TABLES:
+        load_results(name)  # the manifest's check (rows, columns, digest)
+        tables[name] = _read_exact(result_paths(name)[0])
+    return tables
+
+
+def live_knowledge(knowledge: RobotKnowledge, params: CapstoneSceneParams | None = None) -> dict:
+    """A seeded subset of :func:`knowledge_tables` computed live, to be checked against the stored
+    rows (:func:`recoglib.results.assert_matches_stored` with the keys of :data:`KNOWLEDGE_TABLES`):
+    the word counts of the views of :data:`LIVE_KNOWLEDGE_OBJECTS` (rendered, segmented and
+    described now, encoded with ``knowledge``'s vocabularies), the candidates of the first
+    validation table of the first validation seed (``knowledge.operating_points``' first row) and
+    the silhouettes of one look of V4's first group of training objects."""
+    params = params or CapstoneSceneParams()
+    roles = training_objects(params)
+    by_name = {o.name: o for objs in roles.values() for o in objs}
+    missing = [n for n in LIVE_KNOWLEDGE_OBJECTS if n not in by_name]
+    if missing:
+        raise ValueError(f"LIVE_KNOWLEDGE_OBJECTS {missing} are not objects of the categoriser's roles")
+    cat = knowledge.categoriser
+    vocabs = dict(zip(cat.cues, cat.vocabularies))
+    views = CategoriserParams().views
+    database = {n: object_views(by_name[n], views) for n in LIVE_KNOWLEDGE_OBJECTS}
+    counts, _ = encodings_tables(encode_database(database, vocabs, 0))
+    seed = int(knowledge.operating_points["validation seed"].iloc[0])
+    silhouettes = _silhouette_rows(params, only=("train", 0, 0))
+    return {
+        "capstone_encodings": counts,
+        "capstone_validation": _validation_rows(cat, params, seed, tables=(0,)),
+        "capstone_silhouettes": silhouettes,
+    }
+
+
+def _operating_points(categoriser: CueCategoriser, validation: dict, reject: RejectRule) -> tuple[dict, list]:
+    """The reject curve and operating point of every validation seed (``seed -> (X, y)``)."""
     curves, points = {}, []
-    for s in reject.validation_seeds:
-        X, y = _scene_validation(categoriser, params, seed=int(s))
+    for s, (X, y) in validation.items():
         curves[int(s)] = reject_curve(categoriser, X, y)
         point = operating_point(curves[int(s)], reject.max_untaught_accepted)
         n_unknown = int(sum(str(v) == UNKNOWN for v in y))
         points.append(
             {"validation seed": int(s), **point.to_dict(), "taught": len(y) - n_unknown, "untaught": n_unknown}
         )
+    return curves, points
+
+
+def robot_knowledge(
+    params: CapstoneSceneParams | None = None, reject: RejectRule | None = None, stored: bool | None = None
+) -> RobotKnowledge:
+    """Everything the robot knows (module docstring), built from the stored tables of
+    :data:`KNOWLEDGE_TABLES` (``stored=True``; ``None``, the default: when they are stored for
+    these parameters, :func:`knowledge_params`) or trained live from the rendered views
+    (``stored=False``, or ``None`` without them; the caches hold what it computes). The two are
+    bit for bit the same: the stored word counts give the live histograms' floats, the stored
+    histograms and curvedness indices are exact (``%.17g``)."""
+    params = params or CapstoneSceneParams()
+    reject = reject or RejectRule()
+    if stored not in (None, True, False):
+        raise ValueError(f"stored must be True, False or None, got {stored!r}")
+    roles = training_objects(params)
+    groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
+    tables = None if stored is False else _stored_tables(params, reject, required=stored is True)
+    if tables is None:
+        categoriser = fit_categoriser(*groups)
+        validation = {int(s): _scene_validation(categoriser, params, seed=int(s)) for s in reject.validation_seeds}
+        silhouettes = v4_silhouettes(params)
+    else:
+        objects = [o for objs in groups for o in objs]
+        enc = encodings_from_tables(tables["capstone_encodings"], tables["capstone_vocabularies"], objects)
+        categoriser = categoriser_from_encodings(enc, *groups)
+        n_features = sum(v.length for v in categoriser.vocabularies)
+        rows = tables["capstone_validation"]
+        validation = {
+            int(s): _validation_arrays(rows[rows["validation seed"] == int(s)], n_features)
+            for s in reject.validation_seeds
+        }
+        silhouettes = tables["capstone_silhouettes"]
+    curves, points = _operating_points(categoriser, validation, reject)
     # The categoriser's own rule (the balanced one of chapter 8) is replaced by the operating point
     # chosen on the curve of the first validation seed.
     categoriser.threshold_ = float(points[0]["threshold (nats)"])
-    silhouettes = v4_silhouettes(params)
     train = silhouettes[silhouettes["role"] == "train"]
     v4 = CurvednessClassifier().fit(train["curvedness"].to_numpy(), list(train["shape"]))
     grasps, _ = load_grasps()
     net, disc = selected_network(cases(grasps), seed=0)
-    return RobotKnowledge(categoriser, v4, net, disc, grasps, curves, pd.DataFrame(points), silhouettes)
+    return RobotKnowledge(categoriser, v4, net, disc, grasps, curves, pd.DataFrame(points), silhouettes, validation)

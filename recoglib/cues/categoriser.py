@@ -63,8 +63,9 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from recoglib.cues.bow import Vocabulary
 from recoglib.cues.catalogue import CueObject
 from recoglib.cues.classifiers import RULES, ChiSquareSVM, EvidenceFusion, confidence, fit_temperature
-from recoglib.cues.dataset import DESCRIPTORS, ObjectViews, ViewParams, object_views
+from recoglib.cues.dataset import DESCRIPTORS, ViewParams, object_views
 from recoglib.cues.descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
+from recoglib.cues.encodings import Encodings, encode_database
 from recoglib.evaluation import UNKNOWN, reject_label_for
 from recoglib.paths import cache_dir, temporary_sibling
 
@@ -73,6 +74,8 @@ __all__ = [
     "CategoriserParams",
     "CueCategoriser",
     "candidate_histograms",
+    "categoriser_encodings",
+    "categoriser_from_encodings",
     "fit_categoriser",
 ]
 
@@ -422,13 +425,22 @@ def _source_digest() -> str:
     return h.hexdigest()
 
 
-def _encode_views(views: ObjectViews, cue: str, vocab: Vocabulary) -> np.ndarray:
-    return np.array(
-        [
-            vocab.encode(d) if views.failures[cue][k] == "" and len(d) else np.zeros(vocab.length)
-            for k, d in enumerate(views.descriptors[cue])
-        ]
-    )
+def _roles(train, val_single, val_integration, unknown) -> tuple[dict, list]:
+    """The objects per role (``train``, ``val_single``, ``val_integration``) and the unknown ones,
+    checked: every role holds an object, the unknown objects are of categories never taught and
+    an object plays one role only."""
+    groups = {"train": list(train), "val_single": list(val_single), "val_integration": list(val_integration)}
+    for name, objs in groups.items():
+        if not objs:
+            raise ValueError(f"{name} needs at least one object, got none")
+    taught = {o.category for o in groups["train"]}
+    clash = sorted({o.name for o in unknown if o.category in taught})
+    if clash:
+        raise ValueError(f"unknown objects must be of categories never taught, got {clash}")
+    names = [o.name for objs in (*groups.values(), unknown) for o in objs]
+    if len(set(names)) != len(names):
+        raise ValueError("an object may play only one role (train, validation, unknown)")
+    return groups, list(unknown)
 
 
 def fit_categoriser(
@@ -442,17 +454,7 @@ def fit_categoriser(
     (``unknown``: objects of categories never taught, with the integration validation views, to
     choose the reject threshold). Every category of ``val_single`` and ``val_integration`` must have
     training objects. Cached on disk (module docstring)."""
-    groups = {"train": list(train), "val_single": list(val_single), "val_integration": list(val_integration)}
-    for name, objs in groups.items():
-        if not objs:
-            raise ValueError(f"{name} needs at least one object, got none")
-    taught = {o.category for o in groups["train"]}
-    clash = sorted({o.name for o in unknown if o.category in taught})
-    if clash:
-        raise ValueError(f"unknown objects must be of categories never taught, got {clash}")
-    names = [o.name for objs in (*groups.values(), unknown) for o in objs]
-    if len(set(names)) != len(names):
-        raise ValueError("an object may play only one role (train, validation, unknown)")
+    groups, unknown = _roles(train, val_single, val_integration, unknown)
     payload = {
         "objects": {r: [o.spec.to_dict() | {"name": o.name} for o in objs] for r, objs in groups.items()},
         "unknown": [o.spec.to_dict() | {"name": o.name} for o in unknown],
@@ -464,9 +466,46 @@ def fit_categoriser(
     stem = cache_dir("capstone") / f"categoriser-{key}"
     encodings = _load_encodings(stem, key, params)
     if encodings is None:
-        encodings = _encodings(groups, list(unknown), params)
+        encodings = _fit_rows(_database_encodings(groups, unknown, params), groups, unknown, params)
         _save_encodings(stem, key, encodings)
     return _build(params, encodings)
+
+
+def categoriser_encodings(
+    train: list[CueObject],
+    val_single: list[CueObject],
+    val_integration: list[CueObject],
+    unknown: list[CueObject] = (),
+    params: CategoriserParams = CategoriserParams(),
+) -> Encodings:
+    """The first stage of :func:`fit_categoriser` as data (:class:`recoglib.cues.Encodings`, the form
+    chapter 8 stores, repetition 0): one vocabulary per cue of ``params``, fitted on the training
+    objects' views, and the word counts and failure codes of every view of every object given.
+    :func:`categoriser_from_encodings` fits on them the categoriser :func:`fit_categoriser` fits,
+    bit for bit."""
+    groups, unknown = _roles(train, val_single, val_integration, unknown)
+    return _database_encodings(groups, unknown, params)
+
+
+def categoriser_from_encodings(
+    encodings: Encodings,
+    train: list[CueObject],
+    val_single: list[CueObject],
+    val_integration: list[CueObject],
+    unknown: list[CueObject] = (),
+    params: CategoriserParams = CategoriserParams(),
+) -> CueCategoriser:
+    """The :class:`CueCategoriser` of :func:`fit_categoriser` fitted on ``encodings``
+    (:func:`categoriser_encodings`, or :func:`recoglib.cues.encodings_from_tables` of its stored
+    tables) instead of the rendered views: the bags of words are the pyramid histograms of the
+    stored word counts (eq. of :func:`~recoglib.cues.bow.pyramid_histogram`), the same floats as
+    the live encoding's. ``ValueError`` if a cue of ``params`` has no vocabulary or a view of an
+    object given has no counts."""
+    groups, unknown = _roles(train, val_single, val_integration, unknown)
+    missing = [c for c in params.cues if c not in encodings.vocabularies]
+    if missing:
+        raise ValueError(f"encodings has no vocabulary of the cues {missing}")
+    return _build(params, _fit_rows(encodings, groups, unknown, params))
 
 
 #: Version of the cached categoriser's files (``categoriser-<key>.npz`` and ``.json``).
@@ -559,35 +598,42 @@ def _read_encodings(npz: Path, meta: Path, key: str, params: CategoriserParams) 
     return _Encodings(vocabs, X, y.astype(object), role.astype(object))
 
 
-def _encodings(groups: dict, unknown: list, params: CategoriserParams) -> _Encodings:
-    """The vocabularies fitted on the training views and every view's bags of words, with its
-    category (:data:`~recoglib.evaluation.UNKNOWN` for the unknown objects) and role."""
+def _database_encodings(groups: dict, unknown: list, params: CategoriserParams) -> Encodings:
+    """The vocabularies fitted on the training views and every view's word counts and failure
+    codes (:class:`recoglib.cues.Encodings`, repetition 0)."""
     db = {o.name: object_views(o, params.views) for objs in (*groups.values(), unknown) for o in objs}
     words = dict(params.words)
-    vocabs = []
+    vocabs = {}
     for i, cue in enumerate(params.cues):
         descs = [
             d for o in groups["train"] for d, f in zip(db[o.name].descriptors[cue], db[o.name].failures[cue]) if f == ""
         ]
         levels = 1 if cue == "FPFH" else params.pyramid_levels
-        vocabs.append(
-            Vocabulary.fit(
-                descs, words[cue], levels, params.vocabulary_sample, seed=np.random.SeedSequence([params.seed, i])
-            )
+        vocabs[cue] = Vocabulary.fit(
+            descs, words[cue], levels, params.vocabulary_sample, seed=np.random.SeedSequence([params.seed, i])
         )
+    return encode_database(db, vocabs, 0)
+
+
+def _fit_rows(enc: Encodings, groups: dict, unknown: list, params: CategoriserParams) -> _Encodings:
+    """The rows the categoriser is fitted on: every view's bags of words (``enc``'s histograms), with
+    its category (:data:`~recoglib.evaluation.UNKNOWN` for the unknown objects) and role."""
     X, y, role = [], [], []
     members = [(r, o) for r, objs in groups.items() for o in objs] + [("unknown", o) for o in unknown]
     for r, o in members:
-        H = np.hstack([_encode_views(db[o.name], cue, v) for cue, v in zip(params.cues, vocabs)])
+        fails = {c: enc.failures[c] for c in params.cues}
+        views = sorted(k for name, k in fails[params.cues[0]] if name == o.name)
+        if not views:
+            raise ValueError(f"encodings holds no view of {o.name!r}")
+        samples = [(o.name, k) for k in views]
+        H = np.hstack([enc.histograms(c, samples) for c in params.cues])
         if r == "train":  # a view with a failed cue is left out of training
-            ok = np.all([np.array(db[o.name].failures[c]) == "" for c in params.cues], axis=0)
-            H = H[ok]
+            H = H[[all(fails[c][x] == "" for c in params.cues) for x in samples]]
         X.append(H)
         y += [UNKNOWN if r == "unknown" else o.category] * len(H)
         role += ["val_integration" if r == "unknown" else r] * len(H)
-    return _Encodings(
-        tuple(vocabs), np.vstack(X).astype(np.float64), np.array(y, dtype=object), np.array(role, dtype=object)
-    )
+    vocabs = tuple(enc.vocabularies[c] for c in params.cues)
+    return _Encodings(vocabs, np.vstack(X).astype(np.float64), np.array(y, dtype=object), np.array(role, dtype=object))
 
 
 def _build(params: CategoriserParams, enc: _Encodings) -> CueCategoriser:
