@@ -7,7 +7,8 @@
 - :mod:`recoglib.capstone.pipeline` -- the steps: look, categorise, learn what is unknown, serve a request.
 - :mod:`recoglib.capstone.episodes` -- one episode end to end, many seeded ones, their tables and rates.
 - :mod:`recoglib.capstone.figures` -- the chapter's figures.
-- :mod:`recoglib.capstone.reproduce` -- ``python -m recoglib.capstone.reproduce``: the stored episodes.
+- :mod:`recoglib.capstone.reproduce` -- ``python -m recoglib.capstone.reproduce``: the stored knowledge
+  (``--stage knowledge``) and episodes.
 """
 
 from recoglib.capstone.episodes import (
@@ -47,9 +48,14 @@ from recoglib.capstone.pipeline import (
     serve_request,
 )
 from recoglib.capstone.robot import (
+    KNOWLEDGE_TABLES,
+    LIVE_KNOWLEDGE_OBJECTS,
     SHAPE_OF,
     RejectRule,
     RobotKnowledge,
+    knowledge_params,
+    knowledge_tables,
+    live_knowledge,
     operating_point,
     reject_curve,
     robot_knowledge,
@@ -71,6 +77,11 @@ from recoglib.capstone.scene import (
 
 __all__ = [
     "ALONE_SEEDS",
+    "KNOWLEDGE_TABLES",
+    "LIVE_KNOWLEDGE_OBJECTS",
+    "knowledge_params",
+    "knowledge_tables",
+    "live_knowledge",
     "LOSS_STAGES",
     "TARGETS",
     "RejectRule",

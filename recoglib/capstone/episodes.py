@@ -39,6 +39,9 @@ from recoglib.capstone.pipeline import (
 from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable, capstone_scene_rig, make_scene, scene_camera
 from recoglib.evaluation import accuracy
+from recoglib.loc import EpisodicMemory
+from recoglib.openended import OpenEndedRecogniser
+from recoglib.results import run_parallel
 from recoglib.tasknet import AFFORDS, TASKS
 
 __all__ = [
@@ -111,9 +114,6 @@ def run_episode(
     """Run episode ``seed`` (module docstring)."""
     scene_params = scene_params or CapstoneSceneParams()
     params = params or PipelineParams()
-    from recoglib.loc import EpisodicMemory
-    from recoglib.openended import OpenEndedRecogniser
-
     scene = make_scene(seed, scene_params)
     cams = [scene_camera(scene_params, i) for i in range(2)]
     memory = OpenEndedRecogniser(classification_threshold=params.classification_threshold)
@@ -217,8 +217,6 @@ def run_episodes(
     """The episodes ``seeds``, through :func:`recoglib.results.run_parallel`: ``(objects, requests)`` tables."""
     scene_params = scene_params or CapstoneSceneParams()
     params = params or PipelineParams()
-    from recoglib.results import run_parallel
-
     out = run_parallel(_episode_task, [(int(s), scene_params, params) for s in seeds], n_jobs=n_jobs, desc="episodes")
     return pd.concat([o for o, _ in out], ignore_index=True), pd.concat([r for _, r in out], ignore_index=True)
 

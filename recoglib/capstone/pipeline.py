@@ -58,12 +58,29 @@ from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness
 from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
+from recoglib.loc import grip_force
 from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view
 from recoglib.scenes import SceneCamera, SceneCandidates, select
 from recoglib.scenes import candidates as scene_candidates
 from recoglib.scenes import look as scene_look
-from recoglib.tasknet import TASKNET_CATEGORIES, grasp_order, grasp_order_vector
+from recoglib.tabletop import TabletopParams
+from recoglib.tasknet import (
+    AFFORDS,
+    TASKNET_CATEGORIES,
+    GraspModel,
+    box_decomposition,
+    choose_grasp,
+    execute_choice,
+    filter_cloud,
+    grasp_order,
+    grasp_order_vector,
+    minimum_bounding_sphere,
+    surface_samples,
+    task_success,
+    transfer_candidates,
+)
 from recoglib.v4 import SegmentationError
+from recoglib.weight import ROBOTIQ_FT300, sensor_noise
 
 __all__ = [
     "CAPSTONE_FAILURES",
@@ -180,8 +197,6 @@ def look_and_recognise(rig, bodies: dict, camera, knowledge: RobotKnowledge, see
     :func:`recoglib.capstone.scene_camera`) by :func:`recoglib.scenes.look`, find and match the
     candidates by :func:`recoglib.scenes.candidates`, categorise and shape-classify every candidate.
     ``bodies`` maps the table's body ids (in the order of its objects) to their catalogue objects."""
-    from recoglib.tabletop import TabletopParams
-
     if not isinstance(camera, SceneCamera):
         raise ValueError(f"camera must be a recoglib.scenes.SceneCamera, got {type(camera).__name__}")
     pose = (camera.azimuth_deg, camera.elevation_deg, camera.distance)
@@ -263,8 +278,6 @@ def grasp_model_of(obj):
     the radius of its opening, by the rule of :func:`recoglib.tasknet.models.grasp_model` (the top
     ring of the vertices within 8 cm of the main box's axis, so that a mug's handle is not taken
     for the rim), and for a screwdriver its handle box (the thickest)."""
-    from recoglib.tasknet import GraspModel, box_decomposition, surface_samples
-
     spec = obj.spec
     lo, hi = np.asarray(spec.local_bounds)
     centre = (lo + hi) / 2
@@ -351,18 +364,6 @@ def serve_request(
     seed: int = 0,
 ) -> RequestOutcome:
     """Step 3 (module docstring): choose, recall, grasp, weigh and remember, for ``task``."""
-    from recoglib.loc import grip_force
-    from recoglib.tasknet import (
-        AFFORDS,
-        choose_grasp,
-        execute_choice,
-        filter_cloud,
-        minimum_bounding_sphere,
-        task_success,
-        transfer_candidates,
-    )
-    from recoglib.weight import ROBOTIQ_FT300, sensor_noise
-
     empty = dict(candidate=None, believed=None, name=None, truth=None, affords=False, score=0.0, grasp=None)
     none = dict(lifted=False, task_success=False, recalled=False, weight_before=None, grip_force=None)
     if not view.candidates:
