@@ -171,8 +171,9 @@ def v4_silhouettes(params: CapstoneSceneParams | None = None) -> pd.DataFrame:
 
 
 def _read_exact(path) -> pd.DataFrame:
-    """A table written with ``%.17g`` floats read back to the same floats (Python's own parser)."""
-    return pd.read_csv(path, float_precision="round_trip", keep_default_na=False)
+    """A table written with ``%.17g`` floats read back to the same floats (pandas' parser rounds
+    correctly; ``tests/test_capstone_knowledge.py`` checks it), empty cells as empty strings."""
+    return pd.read_csv(path, keep_default_na=False)
 
 
 def _silhouette_rows(params: CapstoneSceneParams, only: tuple[str, int, int] | None = None) -> pd.DataFrame:
