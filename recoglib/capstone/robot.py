@@ -22,6 +22,16 @@ sources built, trained once.
   :data:`recoglib.tasknet.SELECTED_STRUCTURE`, hill climbing with BDeu and the links of
   :data:`recoglib.tasknet.network.GRASP_QUESTION_EDGES` kept), discretiser, structure and
   parameters learnt on the stored grasp database ``data/results/tasknet_grasps.csv``.
+
+**Stored, as paper-scale work is** (CONTRIBUTING.md, as chapter 8 stores its own first stage):
+rendering, segmenting and describing the 46 database objects' views, the validation tables and
+V4's silhouettes is beyond a chapter's budget, so ``python -m recoglib.capstone.reproduce --stage
+knowledge`` stores them as text in ``data/results`` (:data:`KNOWLEDGE_TABLES`: the categoriser's
+vocabularies and every view's word counts, the validation candidates' histograms and categories,
+the silhouettes' curvedness; floats ``%.17g``, read back bit for bit). :func:`robot_knowledge`
+builds from them the categoriser, reject rule and V4 it would train live -- the same threshold,
+fusion weights and answers -- and chapter 10 recomputes a seeded subset (:func:`live_knowledge`)
+and checks it against the stored rows.
 """
 
 from __future__ import annotations
