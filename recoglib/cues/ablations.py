@@ -256,6 +256,12 @@ def cue_sensor_ablation(
             raise ValueError(f"methods: rule must be one of {RULES}, got {rule!r}")
     part = ablation_objects(categories, ABLATION_ROLES, objects)
     truth_of = {o.name: o.category for o in part["test"]}
+    # Every test view's camera pose is solved first by its exact-depth view (the first sensor of
+    # the stored run), so that each sensor's views render from the arm's kept joints whichever views
+    # the cache already holds: the view that first solves a pose is solved afresh, the others from
+    # kept joints about a micrometre apart (recoglib.views), which moves the stereo matcher's IoU.
+    for o in part["test"]:
+        database_views(o, ViewParams(n_views=n_views, depth_sensor=IdealDepth()))
     rows = {}
     for name, sensor in sensors.items():
         sv = ViewParams(n_views=n_views, depth_sensor=sensor)
