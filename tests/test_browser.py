@@ -427,6 +427,43 @@ def check_page(browser, url: str, base_url: str, root: Path, **options) -> list[
 SIDEBAR_SLIDE_MS, SIDEBAR_POLL_MS = 2000, 50
 
 
+# In the page: whether an element is shown as Playwright's ``is_visible`` has it (a non-empty box, not
+# ``visibility: hidden``), starts inside the screen (left edge at x >= 0) and is wider than ``minWidth``
+# px; the sidebar checks run it in one evaluate instead of a round trip per property.
+_SHOWN_JS = r"""
+const shown = (el, minWidth) => {
+  if (!el) return false;
+  const box = el.getBoundingClientRect();
+  return box.width > 0 && box.height > 0 && getComputedStyle(el).visibility !== "hidden"
+         && box.x >= 0 && box.width > minWidth;
+};
+"""
+# The state the sidebar button acts on: the page's width against the screen's, and whether the
+# sidebar is shown (before a click).
+_SIDEBAR_STATE_JS = (
+    "() => {"
+    + _SHOWN_JS
+    + """
+  return [document.documentElement.scrollWidth, window.innerWidth,
+          shown(document.querySelector("#pst-primary-sidebar"), -1)];
+}"""
+)
+# The chapter list (the sidebar's nav, or the phone's dialog's when open), looked at every ``pollMs``
+# for at most ``slideMs`` until it is shown (or hidden) as wanted, in the page: whether it got there.
+_CHAPTER_LIST_JS = (
+    "async ([want, slideMs, pollMs]) => {"
+    + _SHOWN_JS
+    + """
+  const selector = "#pst-primary-sidebar-modal[open] nav, #pst-primary-sidebar nav";
+  for (let waited = 0; waited < slideMs; waited += pollMs) {
+    await new Promise((resolve) => setTimeout(resolve, pollMs));
+    if (shown(document.querySelector(selector), 50) === want) return true;
+  }
+  return false;
+}"""
+)
+
+
 def sidebar_before_click(page, name: str, want_visible: bool) -> list[str]:
     """What is wrong with a freshly loaded page before its sidebar button is clicked.
 
@@ -434,36 +471,26 @@ def sidebar_before_click(page, name: str, want_visible: bool) -> list[str]:
     state the click is to change (shown on a desktop, hidden on a phone).
     """
     problems = []
-    page_width, screen_width = page.evaluate("[document.documentElement.scrollWidth, window.innerWidth]")
+    page_width, screen_width, before = page.evaluate(_SIDEBAR_STATE_JS)
     if page_width > screen_width + 1:
         problems.append(f"{name}: the page is {page_width} px wide on a {screen_width} px screen")
-    sidebar = page.locator("#pst-primary-sidebar")
-    before = sidebar.is_visible() and (sidebar.bounding_box() or {"x": -1})["x"] >= 0
     if before == want_visible:
         problems.append(f"{name}: the chapter list is {'already shown' if before else 'hidden'} before the click")
     return problems
-
-
-def _chapter_list_shown(page) -> bool:
-    nav = page.locator("#pst-primary-sidebar-modal[open] nav, #pst-primary-sidebar nav").first
-    box = nav.bounding_box() if nav.count() else None
-    return bool(box) and nav.is_visible() and box["x"] >= 0 and box["width"] > 50
 
 
 def sidebar_click(page, name: str, want_visible: bool) -> list[str]:
     """Click the primary sidebar button: it must collapse the chapter list on a desktop, open it on a phone.
 
     The list is looked at every ``SIDEBAR_POLL_MS`` until it is in the wanted state, for at most
-    ``SIDEBAR_SLIDE_MS`` (the sidebar slides).
+    ``SIDEBAR_SLIDE_MS`` (the sidebar slides), in the page (one evaluate, :data:`_CHAPTER_LIST_JS`).
     """
     buttons = page.locator(".primary-toggle:visible")
     if buttons.count() == 0:
         return [f"{name}: no visible button to toggle the chapter list"]
     buttons.first.click()
-    for _ in range(SIDEBAR_SLIDE_MS // SIDEBAR_POLL_MS):
-        page.wait_for_timeout(SIDEBAR_POLL_MS)
-        if _chapter_list_shown(page) == want_visible:
-            return []
+    if page.evaluate(_CHAPTER_LIST_JS, [want_visible, SIDEBAR_SLIDE_MS, SIDEBAR_POLL_MS]):
+        return []
     return [f"{name}: the button did not {'open' if want_visible else 'collapse'} the chapter list"]
 
 
@@ -536,6 +563,9 @@ def inspect_book(browser, html: Path) -> BookReport:
             for rel in pages:
                 url = base + rel + (f"?q={SEARCH_WORD}" if rel == "search.html" else "")
                 shot = SCREENSHOTS / (Path(rel).stem + ".png") if rel in report.chapters else None
+                # the previous page left first: resized with it still open, it would be laid out
+                # again at desktop width for nothing (seconds of CPU for an API page)
+                page.goto("about:blank")
                 page.set_viewport_size(DESKTOP)
                 del events[:]  # the previous page's
                 page.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
