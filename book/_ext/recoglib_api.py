@@ -19,6 +19,15 @@ Docstrings may use the book's MyST role syntax (``{cite}`key```, ``{math}`x```);
 ``autodoc-process-docstring`` hook turns it into the reST roles autodoc needs (``{cite}`` becomes
 ``:cite:p:``).
 
+Two costs of autodoc this page set does not need are cut at ``builder-inited`` (:func:`fewer_signature_passes`):
+every object's signature is formatted more than once (in the summary table and in its entry, and a class's
+``__init__`` with the class), and each time ``autodoc_preserve_defaults`` re-reads and re-parses the object's
+source; it now does so once per object (the defaults it writes into the signature are the same every time).
+``sphinx.ext.autodoc.type_comment`` reads every object's source again for ``# type:`` comments, which recoglib
+does not write (annotations only): its hook is dropped. And an unresolved cross-reference (``float`` in a
+typehint) made the Python domain compare the name with every documented object: :class:`PythonDomain` answers
+from an index of the names' dotted endings instead, with the same result.
+
 At ``env-check-consistency`` every name in the ``__all__`` of a documented module is checked: it
 must be defined in a documented module (followed through ``from ... import`` chains); one that is
 not is a warning (an error under ``-W``), so every public name stays reachable.
@@ -36,6 +45,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from sphinx.domains.python import PythonDomain as SphinxPythonDomain
+from sphinx.ext.autodoc import preserve_defaults, type_comment
 from sphinx.util import logging
 
 logger = logging.getLogger(__name__)
@@ -277,6 +288,69 @@ def check_reachable(app, env) -> None:
         logger.warning(f"API reference: {problem} is exported but documented nowhere", type="recoglib_api")
 
 
+def fewer_signature_passes(app) -> None:
+    """builder-inited: ``autodoc_preserve_defaults`` once per object, no ``# type:`` comment reading."""
+    done: dict[int, object] = {}  # id -> the object, kept alive so that its id is not reused
+
+    def update_defaults_once(app, obj, bound_method) -> None:
+        key = id(getattr(obj, "__func__", obj))
+        if key not in done:
+            done[key] = getattr(obj, "__func__", obj)
+            preserve_defaults.update_defvalue(app, obj, bound_method)
+
+    event = "autodoc-before-process-signature"
+    for listener in list(app.events.listeners.get(event, [])):
+        if listener.handler is type_comment.update_annotations_using_type_comments:
+            app.disconnect(listener.id)
+        elif listener.handler is preserve_defaults.update_defvalue:
+            app.disconnect(listener.id)
+            app.connect(event, update_defaults_once, priority=listener.priority)
+
+
+class PythonDomain(SphinxPythonDomain):
+    """Sphinx's Python domain, with a name no object's dotted name ends in answered at once.
+
+    ``find_obj`` in search mode 1 (the mode of autodoc's cross-references) falls back to comparing
+    ``.name`` with the end of every object's name when no exact name matches; for a name that is
+    no such ending and no object's whole name (``float``, ``np.ndarray``), it finds nothing. The
+    endings are indexed (dropped whenever an object is noted or a document's objects cleared), so
+    that case costs one look-up.
+    """
+
+    _endings_cache: frozenset[str] | None = None
+
+    def _endings(self) -> frozenset[str]:
+        if self._endings_cache is None:
+            endings = set()
+            for full in self.objects:
+                parts = full.split(".")
+                endings.update("." + ".".join(parts[i:]) for i in range(1, len(parts)))
+            self._endings_cache = frozenset(endings)
+        return self._endings_cache
+
+    def note_object(self, *args, **kwargs) -> None:
+        """Note an object (Sphinx's), dropping the index of endings."""
+        self._endings_cache = None
+        super().note_object(*args, **kwargs)
+
+    def clear_doc(self, docname: str) -> None:
+        """Forget a document's objects (Sphinx's), dropping the index of endings."""
+        self._endings_cache = None
+        super().clear_doc(docname)
+
+    def merge_domaindata(self, docnames, otherdata) -> None:
+        """Merge a parallel reader's objects (Sphinx's), dropping the index of endings."""
+        self._endings_cache = None
+        super().merge_domaindata(docnames, otherdata)
+
+    def find_obj(self, env, modname, classname, name, type, searchmode=0):
+        """Sphinx's ``find_obj``; nothing at once for a name no object is or ends in (search mode 1)."""
+        bare = name.removesuffix("()")  # as the domain strips it
+        if searchmode == 1 and bare and bare not in self.objects and "." + bare not in self._endings():
+            return []
+        return super().find_obj(env, modname, classname, name, type, searchmode)
+
+
 def setup(app):
     app.add_config_value("recoglib_api_packages", [], "env")
     app.connect("config-inited", write_pages)
@@ -284,5 +358,7 @@ def setup(app):
     app.connect("autodoc-process-docstring", drop_type_docstrings, priority=400)  # before napoleon
     app.connect("autodoc-skip-member", skip_foreign_members)
     app.connect("env-check-consistency", check_reachable)
+    app.connect("builder-inited", fewer_signature_passes)
+    app.add_domain(PythonDomain, override=True)
     app.add_css_file("recoglib_api.css")  # in book/_ext/static, which recoglib_book serves
     return {"parallel_read_safe": True, "parallel_write_safe": True}
