@@ -119,6 +119,18 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
     def log_message(self, *args) -> None:
         pass
 
+    def end_headers(self) -> None:
+        # the built files do not change while they are served: the theme's files, plotly.js and MathJax
+        # are fetched once for all pages (not revalidated on every page, a request each); an error status
+        # (a missing file, which the checks report) is not cached
+        if self.command == "GET" and not hasattr(self, "_error_sent"):
+            self.send_header("Cache-Control", "max-age=3600")
+        super().end_headers()
+
+    def send_error(self, *args, **kwargs) -> None:
+        self._error_sent = True
+        super().send_error(*args, **kwargs)
+
 
 @contextlib.contextmanager
 def serve(directory: Path):
