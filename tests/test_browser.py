@@ -59,6 +59,7 @@ from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
 import pytest
+from bs4 import BeautifulSoup
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "tests" / "fixtures" / "browser"
@@ -680,8 +681,6 @@ def _plain(text: str) -> str:
 
 
 def test_citations_match_the_reference_list(book):
-    from bs4 import BeautifulSoup
-
     bibliography = BeautifulSoup((book / "book" / "bibliography.html").read_text(encoding="utf-8"), "html.parser")
     entries = {
         div["id"]: (div.select_one(".label").get_text().strip("[]"), div.get_text(" ", strip=True))
