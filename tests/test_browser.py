@@ -260,7 +260,10 @@ async ([buildPath, minScale]) => {
     .map((el) => el.textContent.trim().slice(0, 60));
   const article = document.querySelector("article.bd-article, article, main") || document.body;
   const clone = article.cloneNode(true);
-  clone.querySelectorAll("pre, code, mjx-container, script, style, .math").forEach((el) => el.remove());
+  // the search page's excerpts (p.context, fetched one by one after the results are listed) quote
+  // a page's text as it is served, TeX source and all; the page itself is checked where it is shown
+  clone.querySelectorAll("pre, code, mjx-container, script, style, .math, #search-results .context")
+    .forEach((el) => el.remove());
   const text = clone.textContent;
   const rawText = (text.match(/\\\(|\\\[|\$\$|\\begin\{|\$[^$\n]{1,80}[\\^_][^$\n]{0,80}\$/g) || [])
     .map((m) => m.slice(0, 60));
