@@ -340,30 +340,70 @@ def test_no_known_function_level_imports_remain():
 
 _IMPORT_EACH = """
 import importlib, json, sys
-failed = {}
-for name in json.loads(sys.stdin.read()):
-    for m in [m for m in sys.modules if m == "recoglib" or m.startswith("recoglib.")]:
+package, names = json.loads(sys.stdin.read())
+failed, covered, runs = {}, set(), 0
+for name in sorted(names):
+    if name in covered:
+        continue
+    for m in [m for m in sys.modules if m == package or m.startswith(package + ".")]:
         del sys.modules[m]
+    runs += 1
     try:
         importlib.import_module(name)
     except Exception as exc:
         failed[name] = f"{type(exc).__name__}: {exc}"
-print(json.dumps(failed))
+        continue
+    # importing a module below `name` alone imports `name` alone first (its parents, then it), then
+    # each package down to the module, and finds in sys.modules what those already imported
+    depth = name.count(".") + 1
+    for other in names:
+        parts = other.split(".")
+        if other.startswith(name + ".") and all(
+            ".".join(parts[:k]) in sys.modules for k in range(depth + 1, len(parts) + 1)
+        ):
+            covered.add(other)
+print(json.dumps({"failed": failed, "runs": runs}))
 """
 
 
-def test_every_module_imports_alone():
-    """Each module imported with no recoglib module in ``sys.modules``: one interpreter imports
-    the modules in turn and drops every recoglib module before each (third-party modules stay
-    loaded), so none relies on another having been imported before it. About 40 s of CPU."""
+def import_each_alone(package: str, names, cwd: Path) -> tuple[dict[str, str], int]:
+    """Import every module of ``names`` (of the package ``package``) with none of the package's
+    modules in ``sys.modules``: one interpreter imports them in turn (sorted, so a package comes
+    before its modules) and drops every module of the package before each; third-party modules
+    stay loaded. A module the import of a package just loaded is not imported again: importing it
+    alone would run exactly that import (Python imports a module's packages first, each of them
+    alone, and takes from ``sys.modules`` what they imported), so it imports alone when that
+    import succeeded. Returns the modules that failed (name -> error) and the imports run."""
     out = subprocess.run(
         [sys.executable, "-c", _IMPORT_EACH],
-        input=json.dumps(sorted(MODULES)),
+        input=json.dumps([package, sorted(names)]),
         capture_output=True,
         text=True,
-        cwd=ROOT,
+        cwd=cwd,
         timeout=600,
         check=True,
     )
-    failed = json.loads(out.stdout.strip().splitlines()[-1])
+    report = json.loads(out.stdout.strip().splitlines()[-1])
+    return report["failed"], report["runs"]
+
+
+def test_the_import_check_fails_a_module_that_imports_only_after_another(tmp_path):
+    pkg = tmp_path / "layerprobe"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("from layerprobe import a\n")
+    (pkg / "a.py").write_text("X = 1\n")
+    (pkg / "b.py").write_text("Y = 2\n")
+    (pkg / "c.py").write_text("import layerprobe\nZ = layerprobe.b.Y\n")  # relies on b imported before it
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "d.py").write_text("import layerprobe.b\n")
+    names = ["layerprobe", "layerprobe.a", "layerprobe.b", "layerprobe.c", "layerprobe.sub", "layerprobe.sub.d"]
+    failed, runs = import_each_alone("layerprobe", names, tmp_path)
+    assert set(failed) == {"layerprobe.c"} and "AttributeError" in failed["layerprobe.c"]
+    assert runs == 5  # layerprobe.a came in with its package and is not imported again
+
+
+def test_every_module_imports_alone():
+    """Each module imported with no recoglib module in ``sys.modules`` (:func:`import_each_alone`),
+    so none relies on another having been imported before it. About 9 s of CPU."""
+    failed, _ = import_each_alone("recoglib", MODULES, ROOT)
     assert not failed, failed
