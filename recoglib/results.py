@@ -137,6 +137,13 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "every catalogue box: true dimensions, kind and its SOS and AOS responses (eqs. 8.1-8.2)",
     ),
     StoredResult(
+        "weight_trials",
+        "recoglib.weight.reproduce",
+        "04_weight",
+        "the weighing chapter's grasp-lift-weigh trials, one row per trial of its five sweeps (repeat, nine, "
+        "by_mass, true_pose, motion)",
+    ),
+    StoredResult(
         "loc_samples",
         "recoglib.loc.reproduce",
         "05_loc",

@@ -71,6 +71,7 @@ LAYERS: dict[str, str] = {
     "recoglib.v4": "perception",
     "recoglib.dorsal": "perception",
     "recoglib.weight": "perception",
+    "recoglib.weight.reproduce": "learning",  # the script of the chapter's stored trials reads the LOC catalogue
     "recoglib.cues.descriptors": "perception",
     "recoglib.cues.segmentation": "perception",
     "recoglib.cues.catalogue": "perception",

@@ -9,6 +9,8 @@ procedure of thesis section 8.4.3.
   retry from another approach; failures by reason code.
 - :mod:`recoglib.weight.experiments` -- the chapter's repeated-grasp experiments, cached on disk,
   and the measured spread of the estimate.
+- :mod:`recoglib.weight.stored` -- the chapter's sweeps of trials, stored by
+  ``python -m recoglib.weight.reproduce``, and the subset re-simulated live.
 - :mod:`recoglib.weight.figures` -- the force trace with its windows, whole and close up.
 
 ``Viewpoint`` is the shared :class:`recoglib.views.Viewpoint`; ``GRASP_FAILURES``,
@@ -37,6 +39,15 @@ from recoglib.weight.noise import (
     NoisyForceTorqueSensor,
     sensor_noise,
 )
+from recoglib.weight.stored import (
+    LIVE_SUBSET,
+    SWEEPS,
+    WEIGHT_TRIALS_RESULTS,
+    chapter_trials,
+    check_live_subset,
+    stored_sweep,
+    sweep_table,
+)
 from recoglib.weight.trace import TraceAnalysis, analyse_trace, gravity_in_palm
 from recoglib.weight.weigh import (
     GRASP_FAILURES,
@@ -55,6 +66,13 @@ from recoglib.weight.weigh import (
 )
 
 __all__ = [
+    "LIVE_SUBSET",
+    "SWEEPS",
+    "WEIGHT_TRIALS_RESULTS",
+    "chapter_trials",
+    "check_live_subset",
+    "stored_sweep",
+    "sweep_table",
     "CANONICAL_VIEWPOINTS",
     "GRASP_FAILURES",
     "HANG_TILT_DEG",
