@@ -28,6 +28,7 @@ from recoglib.results import (
     package_versions,
     parallel_session,
     reproduce_modules,
+    result_paths,
     run_parallel,
     upgrade_manifests,
     write_results,
@@ -153,26 +154,27 @@ def test_every_reproduce_module_has_the_same_command_line(module, capsys):
 
 
 def test_a_reproduce_module_gives_the_same_rows_on_a_two_process_dask_cluster(tmp_path, monkeypatch):
-    """Chapter 3's survey, its first four seeded views in two tasks, on joblib and on a LocalCluster."""
+    """Chapter 3's survey, its first four seeded views in two tasks, on a LocalCluster: the same bytes
+    as the stored tables' first rows, which the default backend (joblib's loky processes) wrote (each
+    view's row depends on its seed alone, so the stored run of all views in larger tasks begins with
+    the rows of this subset). Running the subset on joblib as well would check nothing more."""
     distributed = pytest.importorskip("distributed")
     from recoglib.dorsal import reproduce as dorsal
 
-    stored = load_results("dorsal_survey")
+    stored_meta = load_manifest("dorsal_survey")
+    assert stored_meta["backend"] == "joblib loky (processes)" and stored_meta["workers"] == 2
+    stored = {name: result_paths(name)[0].read_bytes() for name in ("dorsal_survey", "dorsal_cip")}
     subset = ["--views", "4", "--chunk", "2"]
-    monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path / "joblib"))
-    default = dorsal.main([*subset, "--jobs", "2"])
-    assert load_manifest("dorsal_survey")["backend"] == "joblib loky (processes)"
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path / "dask"))
         on_dask = dorsal.main([*subset, "--scheduler", cluster.scheduler_address])
-    assert [p.name for p in on_dask] == [p.name for p in default] == ["dorsal_survey.csv", "dorsal_cip.csv"]
-    for a, b in zip(default, on_dask):
-        assert a.read_bytes() == b.read_bytes()
+    assert [p.name for p in on_dask] == ["dorsal_survey.csv", "dorsal_cip.csv"]
+    survey_head = b"".join(stored["dorsal_survey"].splitlines(keepends=True)[:5])
+    assert on_dask[0].read_bytes() == survey_head
+    assert on_dask[1].read_bytes() == stored["dorsal_cip"]
     meta = load_manifest("dorsal_survey")
     assert meta["workers"] == 2 and meta["backend"] == f"dask distributed ({cluster.scheduler_address})"
-    live = load_results("dorsal_survey")
-    assert list(live["view"]) == [0, 1, 2, 3]
-    assert_matches_stored(live, stored, keys=["view"])
+    assert list(load_results("dorsal_survey")["view"]) == [0, 1, 2, 3]  # the manifest's digest checked
 
 
 # --- manifests ----------------------------------------------------------------------------------
