@@ -9,6 +9,8 @@ import pytest
 
 from recoglib.dorsal import BoxMeasurement
 from recoglib.failures import Failure
+from recoglib.loc import load_loc_catalogue
+from recoglib.results import load_results
 from recoglib.sim import ObjectSpec, Rig
 from recoglib.sim.grasp import ForceTrace, GraspPlan, WeighResult
 from recoglib.weight import (
@@ -17,14 +19,20 @@ from recoglib.weight import (
     NO_NOISE,
     READING_FAILURES,
     ROBOTIQ_FT300,
+    SWEEPS,
+    WEIGHT_TRIALS_RESULTS,
     FTNoiseSpec,
     Viewpoint,
     analyse_trace,
+    chapter_trials,
+    check_live_subset,
     grasp_failure_code,
     hanging_check,
     measured_geometry,
     plot_weighing,
     sensor_noise,
+    stored_sweep,
+    sweep_table,
     weigh_object,
 )
 from recoglib.weight.cache import record_key
@@ -232,3 +240,43 @@ def test_still_force_spread_follows_the_noise():
             assert np.mean(draws.std(axis=1) < spread) > 0.95
         with pytest.raises(ValueError, match="seconds"):
             rig.ft.still_force_spread(0.0)
+
+
+def _loc_objects():
+    return load_loc_catalogue()
+
+
+def test_the_stored_trials_are_the_chapter_sweeps_trials():
+    trials = chapter_trials(_loc_objects())
+    assert tuple(trials) == SWEEPS and {s: len(t) for s, t in trials.items()} == {
+        "repeat": 18,
+        "nine": 18,
+        "by_mass": 7,
+        "true_pose": 9,
+        "motion": 9,
+    }
+    stored = load_results(WEIGHT_TRIALS_RESULTS)
+    assert list(stored.columns[:2]) == ["sweep", "trial"] and len(stored) == 61
+    for sweep, ts in trials.items():
+        rows = stored_sweep(sweep)
+        assert "sweep" not in rows.columns and len(rows) == len(ts)
+        # each stored row was made from its trial (a changed sweep makes the table stale)
+        assert list(rows["seed"]) == [t.seed for t in ts]
+        assert list(rows["yaw_deg"]) == [t.yaw_deg for t in ts]
+        assert list(rows["planner"]) == [t.planner for t in ts]
+        assert list(rows["noise"]) == [t.noise.name for t in ts]
+        assert list(rows["true_mass"]) == [float(t.spec.true_mass) for t in ts]
+        assert list(rows["lift"]) == [t.lift for t in ts] and list(rows["settle"]) == [t.settle for t in ts]
+
+
+def test_stored_trials_refuse_unknown_sweeps_and_trials():
+    with pytest.raises(ValueError, match="sweep must be one of"):
+        stored_sweep("nines")
+    with pytest.raises(ValueError, match="unknown sweeps"):
+        sweep_table({"nines": []})
+    with pytest.raises(ValueError, match="no trial 18 in sweep 'nine'"):
+        check_live_subset(_loc_objects(), subset=[("nine", 18)])
+    with pytest.raises(ValueError, match="object number 1"):
+        chapter_trials([o for o in _loc_objects() if o.number != 1])
+    with pytest.raises(ValueError, match="non-empty list of catalogue objects"):
+        chapter_trials([])
