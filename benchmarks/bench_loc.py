@@ -8,7 +8,12 @@
 3. learning a stream one sample at a time by Welford (``partial_fit``) against recomputing the
    batch statistics (``fit``) on everything seen after every sample;
 4. recall in the SQLite episodic memory (label index, distances at once) against a linear scan
-   in Python over every stored encounter.
+   in Python over every stored encounter;
+5. the camera-error fit's grid (``camera_error_sweep``, cells 4 and 22 of the chapter): eq. 8.5
+   cross-validated from the fold statistics on arrays checked once (``cross_val_deviations``)
+   against the code it replaced, ``cross_val_answers`` with the classifier (scikit-learn's input
+   validation in every fit and predict), kept below; the two tables must be equal to the last bit.
+   Timed in CPU seconds (``time.process_time``), so a shared machine does not skew the ratio.
 """
 
 import time
@@ -17,17 +22,22 @@ import numpy as np
 import pandas as pd
 
 from recoglib import rng
+from recoglib.evaluation import answer_rates
 from recoglib.loc import (
+    CAMERA_ERROR_SEEDS,
     COLLECTION,
     FEATURE_SETS,
     TOLERANCE_GRID,
     EpisodicMemory,
     LinearToleranceClassifier,
+    camera_error_sweep,
     cross_val_answers,
     feature_matrix,
     load_samples,
     rates_over_n,
+    with_camera_error,
 )
+from recoglib.loc.evaluation import FITTED_ROWS
 
 
 def best_of(fn, repeats=3):
@@ -65,6 +75,36 @@ def loop_answers(clf: LinearToleranceClassifier, X: np.ndarray) -> list:
                 best, best_dev = label, dev
         out.append(best if matched else "unclassified")
     return out
+
+
+def best_cpu_of(fn, repeats=2):
+    """Like :func:`best_of`, in CPU seconds."""
+    times = []
+    for _ in range(repeats):
+        t = time.process_time()
+        out = fn()
+        times.append(time.process_time() - t)
+    return min(times), out
+
+
+def sweep_through_classifier(s, scale_sigmas, rel_sigmas, seeds, n=3.0, folds=5) -> pd.DataFrame:
+    """``camera_error_sweep`` before (without ``target``): every grid point and seed scored by
+    ``cross_val_answers`` with a ``LinearToleranceClassifier``."""
+    rows = []
+    for sc in scale_sigmas:
+        for rel in rel_sigmas:
+            rates = {name: [] for name in FITTED_ROWS}
+            for seed in seeds:
+                noisy = with_camera_error(s, rel, sc, seed=seed)
+                for name in FITTED_ROWS:
+                    X, y = feature_matrix(noisy, FEATURE_SETS[name])
+                    pred = cross_val_answers(LinearToleranceClassifier(n=n), X, y, folds, seed)
+                    rates[name].append(answer_rates(y, pred)["C"])
+            row = {"scale_sigma": float(sc), "rel_sigma": float(rel)}
+            row.update({name: float(np.mean(v)) for name, v in rates.items()})
+            row.update({f"{name} sd": float(np.std(v, ddof=1)) if len(v) > 1 else 0.0 for name, v in rates.items()})
+            rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def main():
@@ -144,6 +184,17 @@ def main():
     print(
         f"recall, {len(queries)} look-ups among {n_enc} encounters of 9 objects: SQLite label index + numpy "
         f"{1000 * t_sql:.1f} ms, linear scan {1000 * t_scan:.1f} ms, ratio {t_sql / t_scan:.3f}"
+    )
+
+    grid = ((0.0, 0.10, 0.20), (0.02, 0.05, 0.08), CAMERA_ERROR_SEEDS)
+    t_new, new = best_cpu_of(lambda: camera_error_sweep(s, grid[0], grid[1], seeds=grid[2]))
+    t_old, old = best_cpu_of(lambda: sweep_through_classifier(s, *grid))
+    pd.testing.assert_frame_equal(new, old, check_exact=True)
+    points = len(grid[0]) * len(grid[1]) * len(grid[2])
+    print(
+        f"camera-error sweep, {points} grid points x seeds, 2 feature sets, 5 folds: fold statistics on "
+        f"checked arrays {t_new:.2f} s CPU, classifier with scikit-learn validation {t_old:.2f} s CPU, "
+        f"ratio {t_new / t_old:.3f}"
     )
 
 

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from sklearn.model_selection import StratifiedKFold
 
 from recoglib import rng
 from recoglib.loc import (
@@ -80,6 +81,14 @@ def test_rates_over_n_equal_table_8_2():
     assert (tolerance_answers(dev, classes, 3.0) == cross_val_answers(LinearToleranceClassifier(), X, y)).all()
     with pytest.raises(ValueError, match="same non-zero length"):
         cross_val_deviations(X, y[:-1])
+    # the fold statistics are the classifier's, to the last bit (cross_val_deviations does not call it)
+    train, test = next(StratifiedKFold(5, shuffle=True, random_state=0).split(X, y))
+    fold = cross_val_deviations(X, y)[0][test]
+    assert np.array_equal(fold, LinearToleranceClassifier().fit(X[train], y[train]).deviation(X[test]))
+    with pytest.raises(ValueError, match="finite features"):
+        cross_val_deviations(np.where(np.arange(len(X))[:, None] == 3, np.nan, X), y)
+    with pytest.raises(ValueError, match="min_sigma must be >= 0"):
+        cross_val_deviations(X, y, min_sigma=-1.0)
 
 
 def test_tolerance_table_and_slider():

@@ -22,7 +22,13 @@ from sklearn.model_selection import StratifiedKFold
 from recoglib import paper
 from recoglib.evaluation import accuracy, answer_rates
 from recoglib.loc.classifiers import TABLE_8_3_CLASSIFIERS, make_classifier
-from recoglib.loc.linear import UNCERTAIN, LinearToleranceClassifier, tolerance_answers
+from recoglib.loc.linear import (
+    UNCERTAIN,
+    band_deviations,
+    class_statistics,
+    floored_sigma,
+    tolerance_answers,
+)
 from recoglib.loc.samples import FEATURE_SETS, with_camera_error
 
 __all__ = [
@@ -82,13 +88,20 @@ def cross_val_deviations(X, y, folds: int = 5, seed: int = 0, min_sigma: float =
     X, y = np.asarray(X, float), np.asarray(y)
     if len(X) != len(y) or len(X) == 0:
         raise ValueError(f"X and y must have the same non-zero length, got {len(X)} and {len(y)}")
+    if X.ndim != 2 or not np.isfinite(X).all():
+        raise ValueError(f"X must be a 2-D array of finite features, got shape {X.shape} with non-finite values")
+    if not (np.isfinite(min_sigma) and min_sigma >= 0):
+        raise ValueError(f"min_sigma must be >= 0, got {float(min_sigma)}")
     classes = np.unique(y)
     dev = np.empty((len(y), len(classes)))
+    # the classifier's fit and deviation on the fold (the same operations, without re-validating
+    # the arrays checked above for every fold: most of the time of the camera-error sweep's 2700 fits)
     for train, test in StratifiedKFold(folds, shuffle=True, random_state=seed).split(X, y):
-        model = LinearToleranceClassifier(min_sigma=min_sigma).fit(X[train], y[train])
-        if len(model.classes_) != len(classes):
+        Xt, yt = X[train], y[train]
+        if len(np.unique(yt)) != len(classes):
             raise ValueError("every object needs samples in every training fold; use fewer folds")
-        dev[test] = model.deviation(X[test])
+        count, mean, m2 = class_statistics(Xt, yt, classes)
+        dev[test] = band_deviations(X[test], mean, floored_sigma(count, m2, Xt.std(axis=0), min_sigma))
     return dev, classes
 
 
@@ -129,7 +142,8 @@ def table_8_2(
     for n in ns:
         for name, feats in FEATURE_SETS.items():
             X, y = feature_matrix(samples, feats)
-            pred = cross_val_answers(LinearToleranceClassifier(n=n, several=several), X, y, folds, seed)
+            # = cross_val_answers(LinearToleranceClassifier(n=n, several=several), X, y, folds, seed)
+            pred = tolerance_answers(*cross_val_deviations(X, y, folds, seed), n, several)
             rows.append(
                 {
                     "feature_set": name,
@@ -213,7 +227,8 @@ def camera_error_sweep(
                 noisy = with_camera_error(samples, rel, sc, seed=seed)
                 for name in FITTED_ROWS:
                     X, y = feature_matrix(noisy, FEATURE_SETS[name])
-                    pred = cross_val_answers(LinearToleranceClassifier(n=n), X, y, folds, seed)
+                    # = cross_val_answers(LinearToleranceClassifier(n=n), X, y, folds, seed)
+                    pred = tolerance_answers(*cross_val_deviations(X, y, folds, seed), n)
                     rates[name].append(answer_rates(y, pred)["C"])
             row = {"scale_sigma": float(sc), "rel_sigma": float(rel)}
             row.update({name: float(np.mean(v)) for name, v in rates.items()})

@@ -39,7 +39,14 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from recoglib.evaluation import UNKNOWN, with_reject
 
-__all__ = ["UNCERTAIN", "LinearToleranceClassifier", "tolerance_answers"]
+__all__ = [
+    "UNCERTAIN",
+    "LinearToleranceClassifier",
+    "band_deviations",
+    "class_statistics",
+    "floored_sigma",
+    "tolerance_answers",
+]
 
 UNCERTAIN = UNKNOWN
 """The linear classifier's *uncertain* answer for string labels: the project's reject label."""
@@ -67,6 +74,35 @@ def tolerance_answers(deviation, classes, n: float, several: str = "closest", re
     count = (d <= n).sum(axis=1)
     rejected = (count == 0) | ((count > 1) if several == "uncertain" else False)
     return with_reject(best, rejected, classes)
+
+
+def class_statistics(X: np.ndarray, y: np.ndarray, classes: np.ndarray):
+    """Batch statistics of eq. 8.5 per class: ``(count, mean, m2)``, the number of samples, the mean
+    and the sum of squared deviations from it of every feature, one row per class of ``classes``
+    (in that order), from the checked arrays ``X`` (n_samples, n_features) and labels ``y``."""
+    k = len(classes)
+    count, mean, m2 = np.zeros(k), np.zeros((k, X.shape[1])), np.zeros((k, X.shape[1]))
+    for i, c in enumerate(classes):
+        Xi = X[y == c]
+        count[i] = len(Xi)
+        mean[i] = Xi.mean(axis=0)
+        m2[i] = ((Xi - mean[i]) ** 2).sum(axis=0)
+    return count, mean, m2
+
+
+def floored_sigma(count: np.ndarray, m2: np.ndarray, scale: np.ndarray, min_sigma: float) -> np.ndarray:
+    """Per class and feature: the sample standard deviation (ddof = 1) ``sqrt(m2 / (count - 1))``,
+    at least ``min_sigma`` times the feature's overall standard deviation ``scale`` (1 where that is 0)."""
+    var = m2 / np.maximum(count - 1, 1)[:, None]
+    floor = min_sigma * np.where(scale > 0, scale, 1.0)
+    return np.maximum(np.sqrt(var), floor)
+
+
+def band_deviations(X: np.ndarray, mean: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """Eq. 8.5's deviations ``max_k |x_k - mu_ik| / sigma_ik`` (n_samples, n_classes): the smallest
+    tolerance ``n`` at which each sample of ``X`` matches each class."""
+    z = np.abs(X[:, None, :] - mean[None]) / sigma[None]
+    return z.max(axis=2)
 
 
 class LinearToleranceClassifier(ClassifierMixin, BaseEstimator):
@@ -113,15 +149,7 @@ class LinearToleranceClassifier(ClassifierMixin, BaseEstimator):
         self._check_params()
         X, y = validate_data(self, X, y)
         self.classes_ = unique_labels(y)
-        k = len(self.classes_)
-        self.count_ = np.zeros(k)
-        self.mean_ = np.zeros((k, X.shape[1]))
-        self.m2_ = np.zeros((k, X.shape[1]))
-        for i, c in enumerate(self.classes_):
-            Xi = X[y == c]
-            self.count_[i] = len(Xi)
-            self.mean_[i] = Xi.mean(axis=0)
-            self.m2_[i] = ((Xi - self.mean_[i]) ** 2).sum(axis=0)
+        self.count_, self.mean_, self.m2_ = class_statistics(X, y, self.classes_)
         self._scale = X.std(axis=0)
         self._update_sigma()
         return self
@@ -159,9 +187,7 @@ class LinearToleranceClassifier(ClassifierMixin, BaseEstimator):
         self.m2_ = np.vstack([self.m2_, np.zeros((1, d))])[order]
 
     def _update_sigma(self):
-        var = self.m2_ / np.maximum(self.count_ - 1, 1)[:, None]
-        floor = self.min_sigma * np.where(self._scale > 0, self._scale, 1.0)
-        self.sigma_ = np.maximum(np.sqrt(var), floor)
+        self.sigma_ = floored_sigma(self.count_, self.m2_, self._scale, self.min_sigma)
 
     @property
     def variance_(self) -> np.ndarray:
@@ -174,8 +200,7 @@ class LinearToleranceClassifier(ClassifierMixin, BaseEstimator):
         """``max_k |x_k - mu_ik| / sigma_ik`` per sample and object: the smallest n at which x matches i."""
         check_is_fitted(self)
         X = validate_data(self, X, reset=False)
-        z = np.abs(X[:, None, :] - self.mean_[None]) / self.sigma_[None]
-        return z.max(axis=2)
+        return band_deviations(X, self.mean_, self.sigma_)
 
     def matches(self, X, n: float | None = None) -> np.ndarray:
         """Boolean (n_samples, n_classes): whether each sample falls in each object's band (eq. 8.5)."""
