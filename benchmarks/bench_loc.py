@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 import pandas as pd
+from cpu_timing import best_cpu_of
 
 from recoglib import rng
 from recoglib.evaluation import answer_rates
@@ -75,16 +76,6 @@ def loop_answers(clf: LinearToleranceClassifier, X: np.ndarray) -> list:
                 best, best_dev = label, dev
         out.append(best if matched else "unclassified")
     return out
-
-
-def best_cpu_of(fn, repeats=2):
-    """Like :func:`best_of`, in CPU seconds."""
-    times = []
-    for _ in range(repeats):
-        t = time.process_time()
-        out = fn()
-        times.append(time.process_time() - t)
-    return min(times), out
 
 
 def sweep_through_classifier(s, scale_sigmas, rel_sigmas, seeds, n=3.0, folds=5) -> pd.DataFrame:

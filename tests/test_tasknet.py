@@ -239,6 +239,15 @@ def test_minimum_bounding_sphere_and_ellipsoid():
     assert r == pytest.approx(0.1, rel=2e-3)
     with pytest.raises(ValueError, match="finite"):
         minimum_bounding_sphere(np.array([[np.nan, 0, 0]]))
+    with pytest.raises(ValueError, match="iterations must be a non-negative integer"):
+        minimum_bounding_sphere(pts, iterations=-1)
+    # the column-wise steps are the row-wise formula's, to the last bit (ties included: rounded points)
+    cloud = np.round(np.random.default_rng(3).normal(size=(700, 3)) * [0.03, 0.05, 0.02] + [0.5, 0.1, 0.8], 3)
+    c_ref = cloud.mean(0)
+    for k in range(1, 301):
+        c_ref = c_ref + (cloud[np.argmax(((cloud - c_ref) ** 2).sum(1))] - c_ref) / (k + 1)
+    c, r = minimum_bounding_sphere(cloud, iterations=300)
+    assert np.array_equal(c, c_ref) and r == float(np.sqrt(((cloud - c_ref) ** 2).sum(1).max()))
 
 
 def test_box_decomposition_of_an_l_shape():

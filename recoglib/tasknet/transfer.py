@@ -55,15 +55,27 @@ def minimum_bounding_sphere(points, iterations: int = 2000) -> tuple[np.ndarray,
     ``1 / (k + 1)`` of the way at step ``k``; after ``k`` steps the radius is within a factor
     ``1 + 1/sqrt(k)`` of the optimum. The radius returned is the distance to the farthest point,
     so the sphere encloses every point.
+
+    The squared distances of a step are summed over the three coordinate columns into one
+    buffer, ``(dx^2 + dy^2) + dz^2``: the same additions, in the same order, as
+    ``((pts - c) ** 2).sum(1)``, without its slow reduction over rows of three
+    (``benchmarks/bench_grasp_map.py``).
     """
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 1:
         raise ValueError(f"points must be an (N, 3) array with N >= 1, got shape {pts.shape}")
     if not np.all(np.isfinite(pts)):
         raise ValueError("points must be finite")
+    if not (isinstance(iterations, int | np.integer) and iterations >= 0):
+        raise ValueError(f"iterations must be a non-negative integer, got {iterations!r}")
     c = pts.mean(0)
+    columns = [np.ascontiguousarray(pts[:, j]) for j in range(3)]
+    d2, term = np.empty(len(pts)), np.empty(len(pts))
     for k in range(1, iterations + 1):
-        far = pts[np.argmax(((pts - c) ** 2).sum(1))]
+        np.square(np.subtract(columns[0], c[0], out=d2), out=d2)
+        for j in (1, 2):
+            d2 += np.square(np.subtract(columns[j], c[j], out=term), out=term)
+        far = pts[np.argmax(d2)]
         c = c + (far - c) / (k + 1)
     return c, float(np.sqrt(((pts - c) ** 2).sum(1).max()))
 
