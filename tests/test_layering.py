@@ -18,7 +18,8 @@ perception  ``views``, ``scenes``, ``tabletop``, ``v4``, ``dorsal``, ``weight`` 
             measures: views, segmentation, shape, box dimensions, mass), ``cues.descriptors``,
             ``cues.segmentation``, ``cues.catalogue``, ``cues.scenes``, ``cues.dataset``
 learning    ``evaluation``, ``memory``, ``openended``, ``loc``, the rest of ``cues`` (classifiers,
-            vocabularies, encodings, the categoriser and its experiments)
+            vocabularies, encodings, the categoriser and its experiments), ``weight.reproduce`` (the
+            script of the weighing chapter's stored trials, which weighs the LOC catalogue's objects)
 grasping    ``tasknet``
 capstone    ``capstone``
 book        ``book`` (book-level code: the results-at-a-glance page, which reads every chapter's
