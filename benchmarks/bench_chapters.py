@@ -15,7 +15,8 @@ chapter under nbval, so this is also what bounds the test loop. Every notebook r
 Nothing is written back into the notebooks. The script prints one line per chapter (wall time,
 budget, ratio) and the five slowest cells of the whole book, and, unlike the side-by-side
 benchmarks, it takes about 20-25 minutes (run it alone: ``python benchmarks/bench_chapters.py``,
-or a subset, ``python benchmarks/bench_chapters.py notebooks/02_v4_shape.ipynb``).
+or a subset, ``python benchmarks/bench_chapters.py notebooks/02_v4_shape.ipynb``; ``--every-cell``
+prints every code cell of each chapter too).
 """
 
 import argparse
@@ -124,6 +125,7 @@ def main(argv=None) -> int:
     parser.add_argument("notebooks", nargs="*", type=Path, help="notebooks to time (default: every chapter)")
     parser.add_argument("--core", type=int, default=None, help="the core to pin to (default: the first allowed)")
     parser.add_argument("--timeout", type=float, default=1800.0, help="seconds a cell may run before it fails")
+    parser.add_argument("--every-cell", action="store_true", help="also print every code cell's CPU and wall seconds")
     args = parser.parse_args(argv)
     paths = args.notebooks or sorted(NOTEBOOKS.glob("*.ipynb"))
     missing = [str(p) for p in paths if not p.is_file()]
@@ -152,6 +154,9 @@ def main(argv=None) -> int:
             f"{path.name:32s} {wall:7.1f} s ({cpu:.1f} s CPU), budget {BUDGET_S:.0f} s, ratio {wall / BUDGET_S:.2f}",
             flush=True,
         )
+        if args.every_cell:
+            for s, i, line, c in cells:
+                print(f"  Cell {i:2d} {c:7.1f} s CPU {s:7.1f} s  {line}", flush=True)
     print(f"{'all chapters':32s} {total:7.1f} s ({total_cpu:.1f} s CPU)")
     print("five slowest cells (nbval's Cell N: the N-th code cell from 0; wall, then CPU seconds):")
     for s, name, i, line, c in sorted((c for c in every_cell if c[0] == c[0]), reverse=True)[:5]:
