@@ -48,6 +48,10 @@ from scipy.optimize import linear_sum_assignment
 from recoglib.openended.distances import UNKNOWN
 from recoglib.openended.recogniser import OpenEndedRecogniser
 from recoglib.openended.spin_image import SpinImageParams, describe_view
+from recoglib.openended.views import DOWNSAMPLE, load_openended_catalogue, scene_stereo, tabletop_params
+from recoglib.sim import Rig
+from recoglib.sim.instructor import Instructor
+from recoglib.tabletop import segment_tabletop, voxel_grid
 
 __all__ = [
     "SECOND_MUG",
@@ -173,9 +177,6 @@ _LOOK = ((0.72, 0.0), 0.0, 62.0, 0.85)  # table point, azimuth, elevation (deg),
 
 
 def _session_rig(seed: int):
-    from recoglib.openended.views import scene_stereo
-    from recoglib.sim import Rig
-
     rig = Rig(seed=seed, camera=scene_stereo())
     (x, y), az, el, dist = _LOOK
     rig.look_at((x, y, rig.table_top_z), azimuth_deg=az, elevation_deg=el, distance=dist, seed=seed)
@@ -196,9 +197,6 @@ def _candidates(image, seed: int, skeleton=None, arm_radius: float = 0.06, min_p
     """Segment one frame: (candidate indices standing on the table, indices of the instructor's
     arm, the segmentation). With the ``skeleton`` (the tracked arm's joints, world m), a candidate
     most of whose points lie within ``arm_radius`` m of it is the instructor's arm."""
-    from recoglib.openended.views import tabletop_params
-    from recoglib.tabletop import segment_tabletop
-
     seg = segment_tabletop(image, tabletop_params(), seed=seed)
     objects, arm = [], []
     for k, c in enumerate(seg.objects):
@@ -210,9 +208,7 @@ def _candidates(image, seed: int, skeleton=None, arm_radius: float = 0.06, min_p
 
 
 def _describe(points, params: SpinImageParams, eye) -> np.ndarray:
-    from recoglib.tabletop import voxel_grid
-
-    pts, _ = voxel_grid(points, 0.005)
+    pts, _ = voxel_grid(points, DOWNSAMPLE)
     return describe_view(pts, params, eye).images
 
 
@@ -245,9 +241,6 @@ def replay_session(
     """Replay ``frames`` in the rig (module docstring) and return what the robot saw and did.
     ``params`` defaults to the paper's setting, ``SpinImageParams()``; ``memory`` may be an SQLite
     path, which then holds what was taught (reopen it with :class:`OpenEndedRecogniser`)."""
-    from recoglib.openended.views import load_openended_catalogue
-    from recoglib.sim.instructor import Instructor
-
     params = SpinImageParams() if params is None else params
     if views_per_label is not None and (int(views_per_label) != views_per_label or views_per_label < 1):
         raise ValueError(f"views_per_label must be a positive integer or None, got {views_per_label!r}")
@@ -350,8 +343,6 @@ def replay_session(
 def session_distances(session: list[FrameResult]) -> pd.DataFrame:
     """One row per frame and track of a replayed session: frame (from 1), TID, the object (its
     catalogue name), its category, the answer, the nearest category and its normalised distance."""
-    from recoglib.openended.views import load_openended_catalogue
-
     cat = load_openended_catalogue()
     rows = [
         {
@@ -381,8 +372,6 @@ def probe_objects(
     """Put each of ``names`` alone at ``xy`` with each of ``yaws_rad``, view it with the session's
     camera and recognise it against the memory in the SQLite file ``memory`` (nothing is taught).
     One row per view: object, its category, yaw, answer, nearest category, normalised distance."""
-    from recoglib.openended.views import load_openended_catalogue
-
     params = SpinImageParams() if params is None else params
     catalogue = load_openended_catalogue()
     names = list(names)
