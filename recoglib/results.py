@@ -156,6 +156,20 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "one row per (test world, memory, CT)",
     ),
     StoredResult(
+        "openended_sensor_ablation",
+        "recoglib.openended.reproduce",
+        "06_open_ended",
+        "Algorithm 1 in the paper's default setting under each depth sensor on the data set's first 30 scenes, "
+        "one row per (sensor, CT)",
+    ),
+    StoredResult(
+        "openended_harder",
+        "recoglib.openended.reproduce",
+        "06_open_ended",
+        "chapter 6's two memories asked on the harder variant's never-taught objects (60 scenes, and the "
+        "6-scene subset the chapter recomputes), one row per (scenes, memory, CT)",
+    ),
+    StoredResult(
         "openended_teacher",
         "recoglib.openended.reproduce",
         "07_simulated_teacher",

@@ -7,6 +7,7 @@ from recoglib.openended import (
     DEPTH_STD_M,
     ScenePlan,
     depth_error_at_1m,
+    harder_scores,
     openended_sensor_ablation,
     prism_floor,
     scene_stereo,
@@ -66,3 +67,19 @@ def test_sensor_ablation_scores_each_sensor_on_the_same_scenes():
         assert r["known rejected %"] * r["object views"] / 100 <= r["FN"] + 1e-9
     lo, hi = table[table.sensor == "ideal"].to_dict("records")
     assert lo["known rejected %"] >= hi["known rejected %"]  # a lower CT rejects more
+    # the lost categories: those whose every placement has no usable view, "none" where there is none
+    for r in table.to_dict("records"):
+        lost = [] if r["lost categories"] == "none" else r["lost categories"].split(", ")
+        assert lost == sorted(lost) and "(household)" not in lost
+        assert r["failures"] >= len(lost) and (r["failures"] > 0 or not lost)
+
+
+def test_harder_scores_are_the_v1_transfer_rows_at_every_threshold():
+    table = harder_scores(2, thresholds=(0.75, 1.0))
+    assert list(table.columns[:2]) == ["scenes", "test world"] and (table.scenes == 2).all()
+    assert list(table.memory) == ["one object per category"] * 2 + ["three objects per category"] * 2
+    assert list(table.CT) == [0.75, 1.0] * 2 and (table["test world"] == "v1").all()
+    one, three = table[table.CT == 1.0].to_dict("records")
+    assert three["views in memory"] > one["views in memory"] and one["test views"] == three["test views"] > 0
+    with pytest.raises(ValueError, match="n_scenes"):
+        harder_scores(0)

@@ -20,9 +20,17 @@ Chapters import everything from this namespace (``from recoglib.openended import
 """
 
 from recoglib.openended.ablation import (
+    HARDER_LIVE_SCENES,
+    HARDER_NAME,
+    HARDER_SCENES,
+    LIVE_SENSOR,
+    SENSOR_ABLATION_NAME,
+    SENSOR_ABLATION_SCENES,
+    SENSOR_ABLATION_THRESHOLDS,
     SENSORS,
     TRANSFER_NAME,
     TRANSFER_WORLDS,
+    harder_scores,
     openended_sensor_ablation,
     transfer_scores,
 )
@@ -128,6 +136,13 @@ from recoglib.openended.widgets import ct_explorer, ct_figure, plot_ct_decisions
 __all__ = [
     "CATALOGUE",
     "DEPTH_STD_M",
+    "HARDER_LIVE_SCENES",
+    "HARDER_NAME",
+    "HARDER_SCENES",
+    "LIVE_SENSOR",
+    "SENSOR_ABLATION_NAME",
+    "SENSOR_ABLATION_SCENES",
+    "SENSOR_ABLATION_THRESHOLDS",
     "SENSORS",
     "TRANSFER_NAME",
     "TRANSFER_WORLDS",
@@ -135,6 +150,7 @@ __all__ = [
     "prism_floor",
     "restaurant_plans",
     "scene_stereo",
+    "harder_scores",
     "openended_sensor_ablation",
     "tabletop_params",
     "transfer_scores",

@@ -29,7 +29,13 @@ import pandas as pd
 
 from recoglib.evaluation import UNKNOWN, threshold_rule, threshold_sweep
 from recoglib.openended.distances import view_distance_matrix
-from recoglib.openended.evaluation import describe_views, holdout_scores, leave_one_out_nearest, teach_memory
+from recoglib.openended.evaluation import (
+    SWEEP_GRID,
+    describe_views,
+    holdout_scores,
+    leave_one_out_nearest,
+    teach_memory,
+)
 from recoglib.openended.spin_image import SpinImageParams
 from recoglib.openended.views import (
     harder_views,
@@ -45,7 +51,21 @@ from recoglib.sim.appearance import ObjectWorld
 from recoglib.sim.sensors import IdealDepth, StructuredLight
 from recoglib.validation import count
 
-__all__ = ["SENSORS", "TRANSFER_NAME", "TRANSFER_WORLDS", "openended_sensor_ablation", "transfer_scores"]
+__all__ = [
+    "HARDER_LIVE_SCENES",
+    "HARDER_NAME",
+    "HARDER_SCENES",
+    "LIVE_SENSOR",
+    "SENSORS",
+    "SENSOR_ABLATION_NAME",
+    "SENSOR_ABLATION_SCENES",
+    "SENSOR_ABLATION_THRESHOLDS",
+    "TRANSFER_NAME",
+    "TRANSFER_WORLDS",
+    "harder_scores",
+    "openended_sensor_ablation",
+    "transfer_scores",
+]
 
 SENSORS = {
     "exact depth (IdealDepth)": IdealDepth(),
@@ -54,6 +74,25 @@ SENSORS = {
 }
 """The depth sensors of :func:`openended_sensor_ablation`: name -> ``depth_sensor`` of
 :func:`recoglib.openended.views.render_scene_views` (None: the exact depth plus a 0.3 mm Gaussian)."""
+
+SENSOR_ABLATION_NAME = "openended_sensor_ablation"
+"""The stored :func:`openended_sensor_ablation` of chapter 6 (``python -m recoglib.openended.reproduce --stage
+sensor``): every sensor of :data:`SENSORS` on :data:`SENSOR_ABLATION_SCENES` scenes at
+:data:`SENSOR_ABLATION_THRESHOLDS`."""
+SENSOR_ABLATION_SCENES = 30
+SENSOR_ABLATION_THRESHOLDS = (0.75, 1.0)
+LIVE_SENSOR = "exact + 0.3 mm Gaussian"
+"""The sensor whose rows of the stored ablation the chapter recomputes live: the data set's own depth,
+whose looks :func:`recoglib.openended.views.restaurant_views` has already taken (only the segmentation
+and the descriptors are recomputed)."""
+
+HARDER_NAME = "openended_harder"
+"""The stored harder test of chapter 6 (:func:`harder_scores`, ``--stage harder``): one row per number of
+scenes of :data:`HARDER_SCENES`, memory and CT."""
+HARDER_SCENES = (60, 6)
+"""The harder variant's scene counts of the stored table: the chapter's 60 scenes, and the seeded
+subset of :data:`HARDER_LIVE_SCENES` scenes the chapter recomputes live."""
+HARDER_LIVE_SCENES = 6
 
 TRANSFER_WORLDS = ("v1", "v2", "heldout")
 #: the stored result of :func:`transfer_scores` (``python -m recoglib.openended.reproduce --stage transfer``)
@@ -78,8 +117,10 @@ def openended_sensor_ablation(
     Returns one row per sensor and threshold: ``sensor``, ``prism floor (mm)``, ``placements``,
     ``failures`` (catalogue placements without a usable view), ``object views``, ``unknown views``
     (in the database), ``CT``, Algorithm 1's ``TP``, ``FP``, ``FN``, ``precision``, ``recall``,
-    ``F1``, ``unknown answers``, and the unknown rule's ``unknown rejected %`` (unknown views
-    answered unknown) and ``known rejected %`` (known views answered unknown).
+    ``F1``, ``unknown answers``, the unknown rule's ``unknown rejected %`` (unknown views
+    answered unknown) and ``known rejected %`` (known views answered unknown), and ``lost
+    categories``: the categories every placement of which has no usable view (comma-separated,
+    in alphabetical order; ``"none"``).
     """
     sensors = dict(SENSORS if sensors is None else sensors)
     if not sensors:
@@ -95,6 +136,7 @@ def openended_sensor_ablation(
         D = view_distance_matrix(describe_views(views, params, cache_key=f"{viewset.key}-{len(views)}"))
         nearest, nd = leave_one_out_nearest(D, labels)
         seg = segmentation_summary(viewset)
+        lost = seg[(seg.category != "(household)") & (seg.failures == seg.placements)].category.tolist()
         known = labels != UNKNOWN
         base = {
             "sensor": name,
@@ -103,6 +145,7 @@ def openended_sensor_ablation(
             "failures": int(len(viewset.failures)),
             "object views": int(known.sum()),
             "unknown views": int((~known).sum()),
+            "lost categories": ", ".join(lost) if lost else "none",
         }
         for ct, r in zip(thresholds, threshold_sweep(labels, nearest, nd, thresholds).to_dict("records"), strict=True):
             rejected = threshold_rule(nearest, nd, ct) == UNKNOWN
@@ -173,3 +216,16 @@ def transfer_scores(
         table["test views"] = len(test)
         tables.append(table)
     return pd.DataFrame(pd.concat(tables, ignore_index=True))
+
+
+def harder_scores(
+    n_scenes: int = 60, seed: int = 0, params: SpinImageParams | None = None, thresholds: Sequence[float] | None = None
+) -> pd.DataFrame:
+    """Chapter 6's harder test: the v1 rows of :func:`transfer_scores` (the memories of one and of
+    three objects per category asked on the harder variant's never-taught ``test`` objects in
+    ``n_scenes`` scenes) at every CT of ``thresholds`` (default the sweep's, 0.5, 0.75 and 1),
+    with a ``scenes`` column first."""
+    n = count("n_scenes", n_scenes, minimum=1)
+    table = transfer_scores(("v1",), seed, n, params, SWEEP_GRID["CT"] if thresholds is None else thresholds)
+    table.insert(0, "scenes", n)
+    return table

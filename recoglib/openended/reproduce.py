@@ -19,8 +19,13 @@ recogniser in the paper's default setting, CT = 1, an empty memory per run), and
 rows of seed e for experiment e live. The ``transfer`` stage runs
 :func:`~recoglib.openended.ablation.transfer_scores` (chapter 6's memories asked on never-seen
 objects of the v1, v2 and held-out worlds) into ``data/results/openended_transfer.csv``; the
-chapter recomputes its v1 rows live. ``--stage sweep``, ``teacher`` or ``transfer`` runs one
-stage (default: all).
+chapter recomputes its v1 rows live. The ``sensor`` stage runs
+:func:`~recoglib.openended.ablation.openended_sensor_ablation` (every depth sensor on the first 30
+scenes) into ``openended_sensor_ablation.csv``; the chapter recomputes the rows of the data set's
+own depth live. The ``harder`` stage runs :func:`~recoglib.openended.ablation.harder_scores` on the
+harder variant's 60 scenes and on a seeded subset of 6 into ``openended_harder.csv``; the chapter
+shows the first and recomputes the second live. ``--stage sweep``, ``teacher``, ``transfer``,
+``sensor`` or ``harder`` runs one stage (default: all).
 """
 
 from __future__ import annotations
@@ -33,7 +38,19 @@ from pathlib import Path
 import pandas as pd
 
 from recoglib import paper
-from recoglib.openended.ablation import TRANSFER_NAME, TRANSFER_WORLDS, transfer_scores
+from recoglib.openended.ablation import (
+    HARDER_NAME,
+    HARDER_SCENES,
+    SENSOR_ABLATION_NAME,
+    SENSOR_ABLATION_SCENES,
+    SENSOR_ABLATION_THRESHOLDS,
+    SENSORS,
+    TRANSFER_NAME,
+    TRANSFER_WORLDS,
+    harder_scores,
+    openended_sensor_ablation,
+    transfer_scores,
+)
 from recoglib.openended.distances import UNKNOWN
 from recoglib.openended.evaluation import SWEEP_GRID, SWEEP_NAME, describe_views, descriptor_sweep
 from recoglib.openended.recogniser import OpenEndedRecogniser
@@ -108,13 +125,14 @@ def run_teacher(seed: int = SEED, seeds=TEACHER_SEEDS, n_jobs: int = -1) -> tupl
     return runs, phases, params
 
 
+_STAGES = ("sweep", "teacher", "transfer", "sensor", "harder")
+
+
 def parser() -> argparse.ArgumentParser:
     """The command line: :func:`recoglib.results.reproduce_parser`'s ``--jobs`` and ``--scheduler``,
-    and ``--stage`` (``sweep``, ``teacher``, ``transfer`` or ``all``)."""
+    and ``--stage`` (one of :data:`_STAGES` or ``all``)."""
     ap = reproduce_parser(__doc__)
-    ap.add_argument(
-        "--stage", choices=("sweep", "teacher", "transfer", "all"), default="all", help="which stored results"
-    )
+    ap.add_argument("--stage", choices=(*_STAGES, "all"), default="all", help="which stored results")
     return ap
 
 
@@ -139,6 +157,24 @@ def _run(args: argparse.Namespace) -> list[Path]:
         params = {"worlds": list(TRANSFER_WORLDS), "n_scenes": 60, "thresholds": list(TRANSFER_THRESHOLDS)}
         paths.append(write_results(TRANSFER_NAME, transfer, params, seeds={"views": SEED}, elapsed=time.time() - t0))
         print(f"{len(transfer)} transfer rows, {time.time() - t0:.0f} s")
+    if args.stage in ("sensor", "all"):
+        t0 = time.time()
+        ablation = openended_sensor_ablation(n_scenes=SENSOR_ABLATION_SCENES, thresholds=SENSOR_ABLATION_THRESHOLDS)
+        params = {
+            "sensors": list(SENSORS),
+            "n_scenes": SENSOR_ABLATION_SCENES,
+            "thresholds": list(SENSOR_ABLATION_THRESHOLDS),
+            "descriptor": "SpinImageParams() (VS 0.06 m, IW 8, SL 0.1 m)",
+        }
+        seeds = {"views": SEED, "unknown_draw": SEED}
+        paths.append(write_results(SENSOR_ABLATION_NAME, ablation, params, seeds=seeds, elapsed=time.time() - t0))
+        print(f"{len(ablation)} sensor ablation rows, {time.time() - t0:.0f} s")
+    if args.stage in ("harder", "all"):
+        t0 = time.time()
+        harder = pd.concat([harder_scores(n) for n in HARDER_SCENES], ignore_index=True)
+        params = {"n_scenes": list(HARDER_SCENES), "thresholds": list(SWEEP_GRID["CT"]), "world": "v1"}
+        paths.append(write_results(HARDER_NAME, harder, params, seeds={"views": SEED}, elapsed=time.time() - t0))
+        print(f"{len(harder)} harder rows, {time.time() - t0:.0f} s")
     return paths
 
 
