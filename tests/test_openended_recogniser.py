@@ -42,6 +42,14 @@ def test_blocked_distance_matrix_equals_the_pairwise_definition():
     np.testing.assert_allclose(view_distance_matrix(views, block_rows=7), slow, atol=1e-6)
     np.testing.assert_allclose(view_distance_matrix(views[:5], views[5:]), slow[:5, 5:], atol=1e-6)
     assert (np.diag(view_distance_matrix(views)) == 0).all()
+    # A against itself multiplies each pair of blocks once: the numbers of A against a copy of A
+    for block_rows in (7, 20, 2048):
+        np.testing.assert_allclose(
+            view_distance_matrix(views, block_rows=block_rows),
+            view_distance_matrix(views, [v.copy() for v in views], block_rows=block_rows),
+            rtol=1e-14,
+            atol=1e-15,
+        )
 
 
 def test_icd_ocd_nd_and_unknown_on_a_toy_memory():

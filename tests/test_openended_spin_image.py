@@ -85,6 +85,41 @@ def test_voxel_keypoints_take_the_point_nearest_each_voxel_centre():
     assert voxel_keypoints(pts, 0.1).tolist() == [1, 3]
 
 
+def _keypoints_by_unique(pts, voxel_size):
+    """The keypoints as numbered voxels (np.unique of the voxel indices): the reference."""
+    cell = np.floor(pts / voxel_size).astype(np.int64)
+    d2 = ((pts - (cell + 0.5) * voxel_size) ** 2).sum(axis=1)
+    _, voxel = np.unique(cell, axis=0, return_inverse=True)
+    order = np.lexsort((np.arange(len(pts)), d2, voxel.ravel()))
+    first = np.r_[True, voxel.ravel()[order[1:]] != voxel.ravel()[order[:-1]]]
+    return order[first]
+
+
+@pytest.mark.parametrize("voxel_size", [0.003, 0.01, 0.02, 0.06])
+def test_voxel_keypoints_are_those_of_numbered_voxels_in_lexicographic_order(bunny, voxel_size):
+    g = np.random.default_rng(1)
+    for cloud in (bunny, bunny - 0.05, np.round(g.uniform(-0.2, 0.2, (3000, 3)), 2)):  # negative, on voxel faces
+        np.testing.assert_array_equal(voxel_keypoints(cloud, voxel_size), _keypoints_by_unique(cloud, voxel_size))
+
+
+def test_a_views_normals_are_fitted_once_per_view(bunny, monkeypatch):
+    from recoglib.openended import spin_image
+
+    monkeypatch.setattr(spin_image, "_NORMALS", type(spin_image._NORMALS)())  # nothing kept yet
+    fits = []
+    real_fit = spin_image.estimate_normals
+    monkeypatch.setattr(spin_image, "estimate_normals", lambda *a: fits.append(1) or real_fit(*a))
+    vp = (0.0, 0.0, 1.0)
+    d1 = describe_view(bunny, SpinImageParams(voxel_size=0.02), vp)
+    d2 = describe_view(bunny.copy(), SpinImageParams(voxel_size=0.04, image_width=4), vp)
+    assert len(fits) == 1  # the same view at another setting: its normals are reused
+    np.testing.assert_array_equal(d1.normals, real_fit(bunny, 10, vp)[voxel_keypoints(bunny, 0.02)])
+    np.testing.assert_array_equal(d2.normals, real_fit(bunny, 10, vp)[voxel_keypoints(bunny, 0.04)])
+    describe_view(bunny, SpinImageParams(voxel_size=0.02), (0.0, 0.0, -1.0))
+    describe_view(bunny[1:], SpinImageParams(voxel_size=0.02), vp)
+    assert len(fits) == 3  # another viewpoint, another cloud: fitted anew
+
+
 def test_normals_face_the_viewpoint():
     g = np.random.default_rng(0)
     plane = np.c_[g.uniform(-0.1, 0.1, (200, 2)), np.zeros(200)]

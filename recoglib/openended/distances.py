@@ -82,13 +82,29 @@ def _stack(views: Sequence, what: str, n_features: int | None) -> tuple[np.ndarr
     return np.concatenate(arrays), starts
 
 
+def _view_blocks(starts: np.ndarray, sizes: np.ndarray, block_rows: int) -> list[tuple[int, int]]:
+    """Consecutive groups of whole views ``(first, last)`` of about ``block_rows`` descriptors each."""
+    blocks, first = [], 0
+    while first < len(starts):
+        last = first + 1
+        while last < len(starts) and starts[last] + sizes[last] - starts[first] <= block_rows:
+            last += 1
+        blocks.append((first, last))
+        first = last
+    return blocks
+
+
 def view_distance_matrix(views_a: Sequence, views_b: Sequence | None = None, block_rows: int = 2048) -> np.ndarray:
     """The matrix ``M[i, j] = D(A_i, B_j)`` (eq. 3) for two lists of views (B defaults to A).
 
     Rows of A are processed in blocks of whole views of about ``block_rows`` descriptors: for each
     block, the squared distances to all of B's descriptors are one matrix product, the minimum over
     each B view's columns one ``np.minimum.reduceat`` and the sum over each A view's rows one
-    ``np.add.reduceat``. Accuracy: about 1e-6 of the descriptors' norm (see the floor below).
+    ``np.add.reduceat``. With B = A the squared distances are symmetric, so each pair of blocks
+    is multiplied once and its product serves both: its minima over the second block's views
+    (columns) give the first block's rows, those over the first block's views (rows) the
+    second's -- half the products, the same numbers. Accuracy: about 1e-6 of the descriptors'
+    norm (see the floor below).
     """
     A, a_starts = _stack(views_a, "views_a", None)
     B, b_starts = (A, a_starts) if views_b is None else _stack(views_b, "views_b", A.shape[1])
@@ -98,18 +114,34 @@ def view_distance_matrix(views_a: Sequence, views_b: Sequence | None = None, blo
     # distances below 1e-12 of the largest squared norm are taken as 0 (identical views get D = 0)
     floor = 1e-12 * max(float((A**2).sum(axis=1).max()), float(b_sq.max()))
     out = np.empty((len(a_starts), len(b_starts)))
-    first = 0
-    while first < len(a_starts):
-        last = first + 1
-        while last < len(a_starts) and a_starts[last] + a_sizes[last] - a_starts[first] <= block_rows:
-            last += 1
-        r0, r1 = a_starts[first], a_starts[last - 1] + a_sizes[last - 1]
-        blk = A[r0:r1]
-        d2 = (blk**2).sum(axis=1)[:, None] + b_sq[None, :] - 2.0 * (blk @ B.T)
-        m2 = np.minimum.reduceat(d2, b_starts, axis=1)
+    blocks = _view_blocks(a_starts, a_sizes, block_rows)
+
+    def rows_of(first: int, last: int) -> tuple[int, int]:
+        return a_starts[first], a_starts[last - 1] + a_sizes[last - 1]
+
+    def view_means(m2: np.ndarray, first: int, last: int) -> np.ndarray:
+        # m2: each row's smallest squared distance to each view (rows of views first..last-1)
         nearest = np.sqrt(np.where(m2 < floor, 0.0, m2))
-        out[first:last] = np.add.reduceat(nearest, a_starts[first:last] - r0, axis=0) / a_sizes[first:last, None]
-        first = last
+        return np.add.reduceat(nearest, a_starts[first:last] - a_starts[first], axis=0) / a_sizes[first:last, None]
+
+    if views_b is not None:
+        for first, last in blocks:
+            r0, r1 = rows_of(first, last)
+            blk = A[r0:r1]
+            d2 = (blk**2).sum(axis=1)[:, None] + b_sq[None, :] - 2.0 * (blk @ B.T)
+            out[first:last] = view_means(np.minimum.reduceat(d2, b_starts, axis=1), first, last)
+        return out
+    for bi, (first, last) in enumerate(blocks):
+        r0, r1 = rows_of(first, last)
+        blk = A[r0:r1]
+        for f2, l2 in blocks[bi:]:
+            c0, c1 = rows_of(f2, l2)
+            d2 = b_sq[r0:r1, None] + b_sq[None, c0:c1] - 2.0 * (blk @ A[c0:c1].T)
+            out[first:last, f2:l2] = view_means(np.minimum.reduceat(d2, a_starts[f2:l2] - c0, axis=1), first, last)
+            if f2 != first:
+                # C order, as in the first case: a sum over a contiguous axis would be pairwise
+                m2 = np.ascontiguousarray(np.minimum.reduceat(d2, a_starts[first:last] - r0, axis=0).T)
+                out[f2:l2, first:last] = view_means(m2, f2, l2)
     return out
 
 

@@ -43,6 +43,8 @@ pairs from a k-d tree, then array arithmetic and one ``bincount``; no per-point 
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -140,11 +142,11 @@ def voxel_keypoints(points, voxel_size: float) -> np.ndarray:
     cell = np.floor(pts / voxel_size).astype(np.int64)
     centre = (cell + 0.5) * voxel_size
     d2 = ((pts - centre) ** 2).sum(axis=1)
-    _, voxel = np.unique(cell, axis=0, return_inverse=True)
-    voxel = voxel.ravel()
-    order = np.lexsort((np.arange(len(pts)), d2, voxel))
+    # one sort by voxel (x, y, z index, lexicographic), distance to its centre, index
+    order = np.lexsort((np.arange(len(pts)), d2, cell[:, 2], cell[:, 1], cell[:, 0]))
+    sorted_cells = cell[order]
     first = np.ones(len(order), dtype=bool)
-    first[1:] = voxel[order[1:]] != voxel[order[:-1]]
+    first[1:] = (sorted_cells[1:] != sorted_cells[:-1]).any(axis=1)
     return order[first]
 
 
@@ -304,12 +306,40 @@ def spin_image_support(points, normals, keypoint: int, params: SpinImageParams =
     return SpinSupport(int(keypoint), j, alpha, beta)
 
 
+_NORMALS: OrderedDict[bytes, np.ndarray] = OrderedDict()
+_NORMALS_KEPT = 2048
+"""How many views' normals :func:`_view_normals` keeps (about 24 kB each for a view of 1000 points)."""
+
+
+def _view_normals(pts: np.ndarray, k: int, viewpoint) -> np.ndarray:
+    """:func:`estimate_normals` of a checked view, kept in memory (read-only) for the last
+    :data:`_NORMALS_KEPT` views by a digest of the points, ``k`` and the viewpoint: the normals do
+    not depend on VS, IW or SL, so a sweep over descriptor settings fits each view's normals once."""
+    try:
+        vp = np.asarray(viewpoint, dtype=float)
+    except (TypeError, ValueError):
+        return estimate_normals(pts, k, viewpoint)  # which says what is wrong with it
+    key = hashlib.blake2b(
+        b"".join((pts.tobytes(), repr(pts.shape).encode(), str(int(k)).encode(), vp.tobytes())), digest_size=20
+    ).digest()
+    hit = _NORMALS.get(key)
+    if hit is not None:
+        _NORMALS.move_to_end(key)
+        return hit
+    normals = estimate_normals(pts, k, viewpoint)
+    normals.setflags(write=False)
+    _NORMALS[key] = normals
+    while len(_NORMALS) > _NORMALS_KEPT:
+        _NORMALS.popitem(last=False)
+    return normals
+
+
 def describe_view(points, params: SpinImageParams = SpinImageParams(), viewpoint=(0.0, 0.0, 0.0)) -> ViewDescriptor:
     """Keypoints (voxel grid VS), normals (facing ``viewpoint``) and spin images of one object view."""
     if not isinstance(params, SpinImageParams):
         raise TypeError(f"params must be a SpinImageParams, got {type(params).__name__}")
     pts = check_cloud(points, "object view", min_points=max(3, params.min_neighbours))
-    normals = estimate_normals(pts, params.normal_neighbours, viewpoint)
+    normals = _view_normals(pts, params.normal_neighbours, viewpoint)
     kp = voxel_keypoints(pts, params.voxel_size)
     images = spin_images(
         pts,
