@@ -52,6 +52,21 @@ def test_blocked_distance_matrix_equals_the_pairwise_definition():
         )
 
 
+def test_a_memory_grows_its_distances_as_the_public_function_computes_them():
+    g = np.random.default_rng(3)
+    views = [g.random((int(g.integers(1, 12)), 9)) for _ in range(40)]
+    rec = OpenEndedRecogniser().fit(views, ["a", "b", "c", "d"] * 10)
+    ref = np.zeros((40, 40))
+    for n in range(1, 40):  # view by view, as teach() adds them: bit for bit
+        ref[n, :n] = view_distance_matrix([views[n]], views[:n])[0]
+        ref[:n, n] = view_distance_matrix(views[:n], [views[n]])[:, 0]
+    np.testing.assert_array_equal(rec._D, ref)
+    asked = [g.random((5, 9)) for _ in range(3)]
+    d = view_distance_matrix(asked, views)
+    for r, row in zip(rec._recognise_many(asked), d, strict=True):
+        np.testing.assert_array_equal(r.ocd, [row[k::4].min() for k in range(4)])
+
+
 def test_icd_ocd_nd_and_unknown_on_a_toy_memory():
     views = [A1, A2, B1, B2]
     labels = ["A", "A", "B", "B"]

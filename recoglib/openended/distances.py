@@ -42,6 +42,7 @@ __all__ = [
     "intra_category_distance",
     "normalised_distance",
     "object_category_distance",
+    "stacked_distances",
     "view_distance",
     "view_distance_matrix",
 ]
@@ -107,12 +108,34 @@ def view_distance_matrix(views_a: Sequence, views_b: Sequence | None = None, blo
     norm (see the floor below).
     """
     A, a_starts = _stack(views_a, "views_a", None)
-    B, b_starts = (A, a_starts) if views_b is None else _stack(views_b, "views_b", A.shape[1])
+    a_sq = (A**2).sum(axis=1)
+    if views_b is None:
+        return stacked_distances(A, a_starts, a_sq, block_rows=block_rows)
+    B, b_starts = _stack(views_b, "views_b", A.shape[1])
+    return stacked_distances(A, a_starts, a_sq, B, b_starts, (B**2).sum(axis=1), block_rows)
+
+
+def stacked_distances(
+    A: np.ndarray,
+    a_starts: np.ndarray,
+    a_sq: np.ndarray,
+    B: np.ndarray | None = None,
+    b_starts: np.ndarray | None = None,
+    b_sq: np.ndarray | None = None,
+    block_rows: int = 2048,
+) -> np.ndarray:
+    """:func:`view_distance_matrix` of views already checked and stacked: ``A`` (all of A's
+    descriptors, one row each), ``a_starts`` (each view's first row) and ``a_sq`` (each row's
+    squared norm), and the same of B (None: B is A). For a memory that keeps its views stacked
+    (:class:`~recoglib.openended.recogniser.OpenEndedRecogniser`), so that a new view is not
+    checked and stacked with all the others again; the same numbers, bit for bit."""
+    same = B is None
+    if same:
+        B, b_starts, b_sq = A, a_starts, a_sq
     a_sizes = np.diff(np.append(a_starts, len(A)))
-    b_sq = (B**2).sum(axis=1)
     # |a|^2 + |b|^2 - 2 a.b cancels to rounding noise for (near) equal descriptors: squared
     # distances below 1e-12 of the largest squared norm are taken as 0 (identical views get D = 0)
-    floor = 1e-12 * max(float((A**2).sum(axis=1).max()), float(b_sq.max()))
+    floor = 1e-12 * max(float(a_sq.max()), float(b_sq.max()))
     out = np.empty((len(a_starts), len(b_starts)))
     blocks = _view_blocks(a_starts, a_sizes, block_rows)
 
@@ -124,11 +147,11 @@ def view_distance_matrix(views_a: Sequence, views_b: Sequence | None = None, blo
         nearest = np.sqrt(np.where(m2 < floor, 0.0, m2))
         return np.add.reduceat(nearest, a_starts[first:last] - a_starts[first], axis=0) / a_sizes[first:last, None]
 
-    if views_b is not None:
+    if not same:
         for first, last in blocks:
             r0, r1 = rows_of(first, last)
             blk = A[r0:r1]
-            d2 = (blk**2).sum(axis=1)[:, None] + b_sq[None, :] - 2.0 * (blk @ B.T)
+            d2 = a_sq[r0:r1, None] + b_sq[None, :] - 2.0 * (blk @ B.T)
             out[first:last] = view_means(np.minimum.reduceat(d2, b_starts, axis=1), first, last)
         return out
     for bi, (first, last) in enumerate(blocks):
@@ -136,7 +159,7 @@ def view_distance_matrix(views_a: Sequence, views_b: Sequence | None = None, blo
         blk = A[r0:r1]
         for f2, l2 in blocks[bi:]:
             c0, c1 = rows_of(f2, l2)
-            d2 = b_sq[r0:r1, None] + b_sq[None, c0:c1] - 2.0 * (blk @ A[c0:c1].T)
+            d2 = a_sq[r0:r1, None] + a_sq[None, c0:c1] - 2.0 * (blk @ A[c0:c1].T)
             out[first:last, f2:l2] = view_means(np.minimum.reduceat(d2, a_starts[f2:l2] - c0, axis=1), first, last)
             if f2 != first:
                 # C order, as in the first case: a sum over a contiguous axis would be pairwise

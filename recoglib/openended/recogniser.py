@@ -40,7 +40,7 @@ from recoglib.openended.distances import (
     classify,
     fill_single_instance,
     intra_category_distance,
-    view_distance_matrix,
+    stacked_distances,
 )
 from recoglib.openended.spin_image import ViewDescriptor
 
@@ -172,12 +172,21 @@ class OpenEndedRecogniser(ClassifierMixin, BaseEstimator):
         return rid
 
     def _grow(self, V: np.ndarray) -> None:
+        """Add the distances of a new, checked view ``V`` to and from every view in memory to the
+        matrix ``_D`` (eq. 3, :func:`~recoglib.openended.distances.view_distance_matrix`'s numbers),
+        and ``V`` to the stacked descriptors the memory keeps for it (rows, first rows, squared norms)."""
         n = len(self._views)
         D = np.zeros((n + 1, n + 1))
         D[:n, :n] = self._D
+        V = np.asarray(V, dtype=float)
+        v_sq = (V**2).sum(axis=1)
         if n:
-            D[n, :n] = view_distance_matrix([V], self._views)[0]
-            D[:n, n] = view_distance_matrix(self._views, [V])[:, 0]
+            M, starts, sq = self._stacked
+            D[n, :n] = stacked_distances(V, np.zeros(1, dtype=np.int64), v_sq, M, starts, sq)[0]
+            D[:n, n] = stacked_distances(M, starts, sq, V, np.zeros(1, dtype=np.int64), v_sq)[:, 0]
+            self._stacked = (np.concatenate([M, V]), np.append(starts, len(M)), np.concatenate([sq, v_sq]))
+        else:
+            self._stacked = (V.copy(), np.zeros(1, dtype=np.int64), v_sq)
         self._D = D
 
     def icd(self) -> dict:
@@ -198,7 +207,9 @@ class OpenEndedRecogniser(ClassifierMixin, BaseEstimator):
         views = [check_view(v, f"view {i}", nf) for i, v in enumerate(views)]
         keys = list(dict.fromkeys(self._labels))
         labels = np.array(self._labels)
-        d = view_distance_matrix(views, self._views)
+        sizes = np.array([len(v) for v in views])
+        Q = np.concatenate(views)
+        d = stacked_distances(Q, np.cumsum(sizes) - sizes, (Q**2).sum(axis=1), *self._stacked)
         ocd = np.stack([d[:, labels == c].min(axis=1) for c in keys], axis=1)
         icd = np.array([intra_category_distance(self._D[np.ix_(labels == c, labels == c)]) for c in keys])
         names, nd = classify(ocd, icd, keys, float(self.classification_threshold))
