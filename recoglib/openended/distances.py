@@ -95,6 +95,15 @@ def _view_blocks(starts: np.ndarray, sizes: np.ndarray, block_rows: int) -> list
     return blocks
 
 
+def _squared_distances(a_sq: np.ndarray, b_sq: np.ndarray, gram: np.ndarray) -> np.ndarray:
+    """``|a|^2 + |b|^2 - 2 a.b`` for every row pair, ``(a_sq[:, None] + b_sq[None, :]) - 2 gram`` in
+    that order (the same numbers), with one temporary: ``gram`` is overwritten."""
+    d2 = np.add.outer(a_sq, b_sq)
+    gram *= 2.0
+    d2 -= gram
+    return d2
+
+
 def view_distance_matrix(views_a: Sequence, views_b: Sequence | None = None, block_rows: int = 2048) -> np.ndarray:
     """The matrix ``M[i, j] = D(A_i, B_j)`` (eq. 3) for two lists of views (B defaults to A).
 
@@ -151,7 +160,7 @@ def stacked_distances(
         for first, last in blocks:
             r0, r1 = rows_of(first, last)
             blk = A[r0:r1]
-            d2 = a_sq[r0:r1, None] + b_sq[None, :] - 2.0 * (blk @ B.T)
+            d2 = _squared_distances(a_sq[r0:r1], b_sq, blk @ B.T)
             out[first:last] = view_means(np.minimum.reduceat(d2, b_starts, axis=1), first, last)
         return out
     for bi, (first, last) in enumerate(blocks):
@@ -159,7 +168,7 @@ def stacked_distances(
         blk = A[r0:r1]
         for f2, l2 in blocks[bi:]:
             c0, c1 = rows_of(f2, l2)
-            d2 = a_sq[r0:r1, None] + a_sq[None, c0:c1] - 2.0 * (blk @ A[c0:c1].T)
+            d2 = _squared_distances(a_sq[r0:r1], a_sq[c0:c1], blk @ A[c0:c1].T)
             out[first:last, f2:l2] = view_means(np.minimum.reduceat(d2, a_starts[f2:l2] - c0, axis=1), first, last)
             if f2 != first:
                 # C order, as in the first case: a sum over a contiguous axis would be pairwise
