@@ -42,6 +42,7 @@ __all__ = [
     "intra_category_distance",
     "normalised_distance",
     "object_category_distance",
+    "stacked_distances",
     "view_distance",
     "view_distance_matrix",
 ]
@@ -82,34 +83,97 @@ def _stack(views: Sequence, what: str, n_features: int | None) -> tuple[np.ndarr
     return np.concatenate(arrays), starts
 
 
+def _view_blocks(starts: np.ndarray, sizes: np.ndarray, block_rows: int) -> list[tuple[int, int]]:
+    """Consecutive groups of whole views ``(first, last)`` of about ``block_rows`` descriptors each."""
+    blocks, first = [], 0
+    while first < len(starts):
+        last = first + 1
+        while last < len(starts) and starts[last] + sizes[last] - starts[first] <= block_rows:
+            last += 1
+        blocks.append((first, last))
+        first = last
+    return blocks
+
+
+def _squared_distances(a_sq: np.ndarray, b_sq: np.ndarray, gram: np.ndarray) -> np.ndarray:
+    """``|a|^2 + |b|^2 - 2 a.b`` for every row pair, ``(a_sq[:, None] + b_sq[None, :]) - 2 gram`` in
+    that order (the same numbers), with one temporary: ``gram`` is overwritten."""
+    d2 = np.add.outer(a_sq, b_sq)
+    gram *= 2.0
+    d2 -= gram
+    return d2
+
+
 def view_distance_matrix(views_a: Sequence, views_b: Sequence | None = None, block_rows: int = 2048) -> np.ndarray:
     """The matrix ``M[i, j] = D(A_i, B_j)`` (eq. 3) for two lists of views (B defaults to A).
 
     Rows of A are processed in blocks of whole views of about ``block_rows`` descriptors: for each
     block, the squared distances to all of B's descriptors are one matrix product, the minimum over
     each B view's columns one ``np.minimum.reduceat`` and the sum over each A view's rows one
-    ``np.add.reduceat``. Accuracy: about 1e-6 of the descriptors' norm (see the floor below).
+    ``np.add.reduceat``. With B = A the squared distances are symmetric, so each pair of blocks
+    is multiplied once and its product serves both: its minima over the second block's views
+    (columns) give the first block's rows, those over the first block's views (rows) the
+    second's -- half the products, the same numbers. Accuracy: about 1e-6 of the descriptors'
+    norm (see the floor below).
     """
     A, a_starts = _stack(views_a, "views_a", None)
-    B, b_starts = (A, a_starts) if views_b is None else _stack(views_b, "views_b", A.shape[1])
+    a_sq = (A**2).sum(axis=1)
+    if views_b is None:
+        return stacked_distances(A, a_starts, a_sq, block_rows=block_rows)
+    B, b_starts = _stack(views_b, "views_b", A.shape[1])
+    return stacked_distances(A, a_starts, a_sq, B, b_starts, (B**2).sum(axis=1), block_rows)
+
+
+def stacked_distances(
+    A: np.ndarray,
+    a_starts: np.ndarray,
+    a_sq: np.ndarray,
+    B: np.ndarray | None = None,
+    b_starts: np.ndarray | None = None,
+    b_sq: np.ndarray | None = None,
+    block_rows: int = 2048,
+) -> np.ndarray:
+    """:func:`view_distance_matrix` of views already checked and stacked: ``A`` (all of A's
+    descriptors, one row each), ``a_starts`` (each view's first row) and ``a_sq`` (each row's
+    squared norm), and the same of B (None: B is A). For a memory that keeps its views stacked
+    (:class:`~recoglib.openended.recogniser.OpenEndedRecogniser`), so that a new view is not
+    checked and stacked with all the others again; the same numbers, bit for bit."""
+    same = B is None
+    if same:
+        B, b_starts, b_sq = A, a_starts, a_sq
     a_sizes = np.diff(np.append(a_starts, len(A)))
-    b_sq = (B**2).sum(axis=1)
     # |a|^2 + |b|^2 - 2 a.b cancels to rounding noise for (near) equal descriptors: squared
     # distances below 1e-12 of the largest squared norm are taken as 0 (identical views get D = 0)
-    floor = 1e-12 * max(float((A**2).sum(axis=1).max()), float(b_sq.max()))
+    floor = 1e-12 * max(float(a_sq.max()), float(b_sq.max()))
     out = np.empty((len(a_starts), len(b_starts)))
-    first = 0
-    while first < len(a_starts):
-        last = first + 1
-        while last < len(a_starts) and a_starts[last] + a_sizes[last] - a_starts[first] <= block_rows:
-            last += 1
-        r0, r1 = a_starts[first], a_starts[last - 1] + a_sizes[last - 1]
-        blk = A[r0:r1]
-        d2 = (blk**2).sum(axis=1)[:, None] + b_sq[None, :] - 2.0 * (blk @ B.T)
-        m2 = np.minimum.reduceat(d2, b_starts, axis=1)
+    blocks = _view_blocks(a_starts, a_sizes, block_rows)
+
+    def rows_of(first: int, last: int) -> tuple[int, int]:
+        return a_starts[first], a_starts[last - 1] + a_sizes[last - 1]
+
+    def view_means(m2: np.ndarray, first: int, last: int) -> np.ndarray:
+        # m2: each row's smallest squared distance to each view (rows of views first..last-1)
         nearest = np.sqrt(np.where(m2 < floor, 0.0, m2))
-        out[first:last] = np.add.reduceat(nearest, a_starts[first:last] - r0, axis=0) / a_sizes[first:last, None]
-        first = last
+        return np.add.reduceat(nearest, a_starts[first:last] - a_starts[first], axis=0) / a_sizes[first:last, None]
+
+    if not same:
+        for first, last in blocks:
+            r0, r1 = rows_of(first, last)
+            blk = A[r0:r1]
+            d2 = _squared_distances(a_sq[r0:r1], b_sq, blk @ B.T)
+            out[first:last] = view_means(np.minimum.reduceat(d2, b_starts, axis=1), first, last)
+        return out
+    for bi, (first, last) in enumerate(blocks):
+        r0, r1 = rows_of(first, last)
+        blk = A[r0:r1]
+        for f2, l2 in blocks[bi:]:
+            c0, c1 = rows_of(f2, l2)
+            d2 = _squared_distances(a_sq[r0:r1], a_sq[c0:c1], blk @ A[c0:c1].T)
+            out[first:last, f2:l2] = view_means(np.minimum.reduceat(d2, a_starts[f2:l2] - c0, axis=1), first, last)
+            if f2 != first:
+                # C order, as in the first case: a sum over a contiguous axis would be pairwise
+                m2 = np.ascontiguousarray(np.minimum.reduceat(d2, a_starts[first:last] - r0, axis=0).T)
+                out[f2:l2, first:last] = view_means(m2, f2, l2)
     return out
 
 
