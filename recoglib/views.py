@@ -531,7 +531,11 @@ class ViewSource:
             self._arm_solutions[memo] = (np.asarray(pose.q, dtype=float), key)
             if read_entry(stored, {"arm": memo}) is None:
                 q = self._arm_solutions[memo][0]
-                write_entry(stored, {"arm": memo}, lambda tmp: np.savez(tmp, q=q, first_view=np.array(key)))
+                write_entry(
+                    stored,
+                    {"arm": memo},
+                    lambda tmp: save_npz(tmp, {"q": q, "first_view": np.array(key)}, compress=False),
+                )
         return True
 
     def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, key: str, xy, lighting):

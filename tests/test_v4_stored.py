@@ -10,7 +10,7 @@ from recoglib.v4.catalogue import load_v4_catalogue
 from recoglib.v4.experiment import measure_views
 from recoglib.v4.protocol import SLANT_READINGS, measure_reading
 from recoglib.v4.stored import (
-    FEATURE_COLUMNS,
+    CHAIN_CODE_COLUMNS,
     VIEW_KEYS,
     VIEW_KINDS,
     load_views,
@@ -48,7 +48,7 @@ def test_a_seeded_subset_measured_live_equals_the_stored_rows(objects, stored, t
     assert len(live) == 3
     results.assert_matches_stored(live, stored, keys=VIEW_KEYS)
     changed = live.copy()
-    changed.loc[0, FEATURE_COLUMNS[5]] += 1e-6
+    changed.loc[0, CHAIN_CODE_COLUMNS[5]] += 1e-6
     with pytest.raises(AssertionError, match="f005"):
         results.assert_matches_stored(changed, stored, keys=VIEW_KEYS)
 

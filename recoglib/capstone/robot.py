@@ -45,7 +45,7 @@ import pandas as pd
 
 from recoglib import rng, tabletop
 from recoglib import scenes as table_scenes
-from recoglib.cache import cached
+from recoglib.cache import cached, save_npz
 from recoglib.capstone.scene import (
     CapstoneSceneParams,
     scene_camera,
@@ -350,7 +350,7 @@ def _scene_validation(
 
     def build(tmp) -> None:
         X, y = _validation_arrays(_validation_rows(categoriser, params, seed), n_features)
-        np.savez(tmp, X=X, y=np.array(y, dtype=str))
+        save_npz(tmp, {"X": X, "y": np.array(y, dtype=str)}, compress=False)
 
     def load(path) -> tuple[np.ndarray, np.ndarray]:
         with np.load(path, allow_pickle=False) as z:

@@ -36,7 +36,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from recoglib.cache import cached
+from recoglib.cache import cached, save_npz
 from recoglib.evaluation import UNKNOWN, reject_scores, threshold_rule, threshold_sweep
 from recoglib.openended.distances import view_distance_matrix
 from recoglib.openended.recogniser import OpenEndedRecogniser
@@ -87,7 +87,8 @@ def describe_views(views, params: SpinImageParams, cache_key: str | None = None)
 
     def build(tmp) -> None:
         out = [describe_view(v.points, params, v.viewpoint).images for v in views]
-        np.savez(tmp, images=np.concatenate(out), offsets=np.concatenate([[0], np.cumsum([len(a) for a in out])]))
+        offsets = np.concatenate([[0], np.cumsum([len(a) for a in out])])
+        save_npz(tmp, {"images": np.concatenate(out), "offsets": offsets}, compress=False)
 
     def load(path) -> list[np.ndarray]:
         with np.load(path, allow_pickle=False) as z:

@@ -53,7 +53,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib import rng
-from recoglib.cache import cached
+from recoglib.cache import cached, save_npz
 from recoglib.catalogue import Field, load_catalogue, load_specs
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
@@ -625,12 +625,14 @@ def render_scene_views(
                 {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in s.items()} for s in scores
             ],
         }
-        np.savez_compressed(
+        save_npz(
             tmp,
-            points=np.concatenate([v.points for v in views]),
-            offsets=offsets,
-            viewpoints=np.array([v.viewpoint for v in views]),
-            meta=json.dumps(meta),
+            {
+                "points": np.concatenate([v.points for v in views]),
+                "offsets": offsets,
+                "viewpoints": np.array([v.viewpoint for v in views]),
+                "meta": np.array(json.dumps(meta)),
+            },
         )
 
     def load(path) -> ViewSet:

@@ -6,7 +6,7 @@ them live and compares).
 :func:`~recoglib.v4.experiment.measure_views` (``"train"``, ``"slants"``, ``"sweep"``) and the
 test views of every reading of "slant" (:data:`~recoglib.v4.protocol.SLANT_READINGS`, kind =
 the reading's name) -- one row per kind and view, with the view's table row, its chain-code
-feature vector (columns :data:`FEATURE_COLUMNS`, exact floats as text; NaN for a reading's view,
+feature vector (columns :data:`CHAIN_CODE_COLUMNS`, exact floats as text; NaN for a reading's view,
 whose features no table reads) and, for the training and slant views, the grey margins of its
 silhouette (:func:`~recoglib.v4.segmentation.grey_margins`). Rendering those 402 distinct views
 costs minutes of CPU from an empty cache, so the chapter reads the rows
@@ -32,7 +32,7 @@ from recoglib.v4.views import V4ViewSource
 from recoglib.validation import count
 
 __all__ = [
-    "FEATURE_COLUMNS",
+    "CHAIN_CODE_COLUMNS",
     "FLOORS",
     "MARGIN_COLUMNS",
     "MARGIN_KINDS",
@@ -81,7 +81,7 @@ MARGIN_KINDS = ("train", "slants")
 #: What identifies a stored view: its kind, the object and the camera's azimuth and elevation.
 VIEW_KEYS = ["kind", "number", "azimuth_deg", "elevation_deg"]
 #: The chain-code feature vector's columns.
-FEATURE_COLUMNS = [f"f{i:03d}" for i in range(2 * N_FEATURE_SAMPLES)]
+CHAIN_CODE_COLUMNS = [f"f{i:03d}" for i in range(2 * N_FEATURE_SAMPLES)]
 #: The grey margins' columns (background maximum, object's low percentile), NaN outside MARGIN_KINDS.
 MARGIN_COLUMNS = ["background_max", "object_low"]
 
@@ -118,7 +118,7 @@ def measure_view_rows(
     it keeps none). The table is
     :func:`~recoglib.v4.experiment.measure_views`'s (for a reading
     :func:`~recoglib.v4.protocol.measure_reading`'s, ``slant_deg`` the printed slant) with the
-    columns ``kind``, ``elevation_deg``, :data:`FEATURE_COLUMNS` (NaN for a reading) and
+    columns ``kind``, ``elevation_deg``, :data:`CHAIN_CODE_COLUMNS` (NaN for a reading) and
     :data:`MARGIN_COLUMNS` (NaN outside :data:`MARGIN_KINDS`).
     """
     reading = SLANT_READINGS.get(_check_kind(kind))
@@ -132,7 +132,7 @@ def measure_view_rows(
             raise ValueError(f"no view of kind {kind!r} of these objects is in only={only!r}")
     if reading is not None:
         table = measure_reading(source, objects, reading, only)
-        features = np.full((len(table), len(FEATURE_COLUMNS)), np.nan)  # no table reads a reading's features
+        features = np.full((len(table), len(CHAIN_CODE_COLUMNS)), np.nan)  # no table reads a reading's features
     else:
         table, features = measure_viewpoints(
             source, objects, lambda obj: view_kind_viewpoints(obj, kind), desc=f"{kind} views", only=only
@@ -147,7 +147,7 @@ def measure_view_rows(
     return pd.concat(
         [
             table.assign(kind=kind),
-            pd.DataFrame(features, columns=FEATURE_COLUMNS),
+            pd.DataFrame(features, columns=CHAIN_CODE_COLUMNS),
             pd.DataFrame(margins, columns=MARGIN_COLUMNS),
         ],
         axis=1,
@@ -176,12 +176,12 @@ def views_of(stored: pd.DataFrame, kind: str) -> tuple[pd.DataFrame, np.ndarray,
     rows = stored[stored["kind"] == _check_kind(kind)].reset_index(drop=True)
     if not len(rows):
         raise ValueError(f"the stored views hold no view of kind {kind!r}: re-run `python -m recoglib.v4.reproduce`")
-    extra = {"kind", *FEATURE_COLUMNS, *MARGIN_COLUMNS}
+    extra = {"kind", *CHAIN_CODE_COLUMNS, *MARGIN_COLUMNS}
     if kind not in SLANT_READINGS:
         extra.add("elevation_deg")
     table = rows[[c for c in rows.columns if c not in extra]].copy()
     table["failure"] = _failure_codes(table["failure"])
-    return table, rows[FEATURE_COLUMNS].to_numpy(dtype=float), rows[MARGIN_COLUMNS].to_numpy(dtype=float)
+    return table, rows[CHAIN_CODE_COLUMNS].to_numpy(dtype=float), rows[MARGIN_COLUMNS].to_numpy(dtype=float)
 
 
 def remeasure(

@@ -40,7 +40,7 @@ from recoglib.weight.noise import (
     sensor_noise,
 )
 from recoglib.weight.stored import (
-    LIVE_SUBSET,
+    LIVE_TRIALS,
     SWEEPS,
     WEIGHT_TRIALS_RESULTS,
     chapter_trials,
@@ -66,7 +66,7 @@ from recoglib.weight.weigh import (
 )
 
 __all__ = [
-    "LIVE_SUBSET",
+    "LIVE_TRIALS",
     "SWEEPS",
     "WEIGHT_TRIALS_RESULTS",
     "chapter_trials",

@@ -6,7 +6,7 @@ Runs the chapter's five sweeps (:func:`recoglib.weight.stored.chapter_trials` on
 catalogue: 61 grasp-lift-weigh trials, each a look, a stereo measurement and a weighing in a
 fresh seeded rig) and writes ``data/results/weight_trials.csv`` with its manifest (parameters,
 seeds, package versions, elapsed seconds). The chapter re-simulates
-:data:`~recoglib.weight.stored.LIVE_SUBSET` and asserts that it equals the stored rows.
+:data:`~recoglib.weight.stored.LIVE_TRIALS` and asserts that it equals the stored rows.
 
 Layer: this script reads the LOC catalogue (:mod:`recoglib.loc`), so it sits in the learning layer
 (``tests/test_layering.py``); the rest of :mod:`recoglib.weight` does not import it.

@@ -8,7 +8,7 @@ seeded rig, so its record is a function of the trial alone, and a cell of the ch
 spend 10-35 s of CPU re-simulating what a stored table holds. ``python -m recoglib.weight.reproduce``
 (:mod:`recoglib.weight.reproduce`) writes them all to ``data/results/weight_trials.csv``, one
 row per trial: :func:`run_trials`'s record with the ``sweep`` and the trial's index in it; the
-chapter reads a sweep with :func:`stored_sweep` and re-simulates :data:`LIVE_SUBSET` live
+chapter reads a sweep with :func:`stored_sweep` and re-simulates :data:`LIVE_TRIALS` live
 (:func:`check_live_subset`), so a stale stored table fails the chapter.
 
 Kept apart from the reproduce module (which reads the LOC catalogue, a higher layer's), so that
@@ -27,7 +27,7 @@ from recoglib.weight.experiments import Trial, repeat_trials, run_trials
 from recoglib.weight.noise import NO_NOISE, ROBOTIQ_FT300
 
 __all__ = [
-    "LIVE_SUBSET",
+    "LIVE_TRIALS",
     "MASSES",
     "SWEEPS",
     "WEIGHT_TRIALS_RESULTS",
@@ -46,7 +46,7 @@ SWEEPS = ("repeat", "nine", "by_mass", "true_pose", "motion")
 MASSES = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0, 5.0)
 """The masses (kg) object 1 is given in the ``by_mass`` sweep."""
 
-LIVE_SUBSET = (("repeat", 0), ("nine", 0), ("true_pose", 0), ("motion", 8))
+LIVE_TRIALS = (("repeat", 0), ("nine", 0), ("true_pose", 0), ("motion", 8))
 """The trials the chapter re-simulates live, ``(sweep, trial)``: one with the sensor noise, one
 with its own seeded yaw, one planned on the true pose and one without noise at the slowest lift."""
 
@@ -114,7 +114,7 @@ def stored_sweep(sweep: str) -> pd.DataFrame:
     return rows.drop(columns=["sweep", "trial"]).reset_index(drop=True)
 
 
-def check_live_subset(objects, subset=LIVE_SUBSET) -> pd.DataFrame:
+def check_live_subset(objects, subset=LIVE_TRIALS) -> pd.DataFrame:
     """Re-simulate ``subset`` (``(sweep, trial)`` pairs) and assert that the records equal the
     stored ones (:func:`recoglib.results.assert_matches_stored`); returns the live records."""
     trials = chapter_trials(objects)
