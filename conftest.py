@@ -40,21 +40,19 @@ for var, value in pinned_environment().items():
 # else in collection order (unit test files of seconds each). Renaming a notebook needs its entry
 # here renamed too; a file not listed just runs later.
 LONGEST_FIRST = (
-    "notebooks/02_v4_shape.ipynb",
-    "notebooks/03_dorsal_cip.ipynb",
-    # chapter 10 renders and describes chapter 8's object views (the shared cache), so chapter 8,
-    # started after it, finds them cached
-    "notebooks/10_capstone.ipynb",
-    "notebooks/06_open_ended.ipynb",
-    # chapter 4 after 3, 10 and 6 since its weighings were sped up (its two trial cells, 57 s of
-    # the clean-clone run, are now shorter than chapter 3's cell 17 or chapter 10's cell 1 alone)
-    "notebooks/04_weight.ipynb",
-    "notebooks/09_task_grasping.ipynb",
-    "notebooks/08_cue_integration.ipynb",
-    "notebooks/07_simulated_teacher.ipynb",
+    # the book's build and every page loaded in Chromium (about 130 s of CPU): the longest file
     "tests/test_browser.py",
-    "notebooks/05_loc.ipynb",
+    "notebooks/08_cue_integration.ipynb",
+    "notebooks/09_task_grasping.ipynb",
+    # chapter 7 after chapter 6, which renders the restaurant scenes both chapters read (cached)
+    "notebooks/06_open_ended.ipynb",
+    "notebooks/03_dorsal_cip.ipynb",
     "notebooks/01_rig.ipynb",
+    "notebooks/05_loc.ipynb",
+    "notebooks/07_simulated_teacher.ipynb",
+    "notebooks/10_capstone.ipynb",
+    "notebooks/02_v4_shape.ipynb",
+    "notebooks/04_weight.ipynb",
     "notebooks/results_at_a_glance.ipynb",
 )
 
