@@ -28,7 +28,8 @@ import numpy as np
 import pandas as pd
 
 from recoglib.cues.bow import Vocabulary, pyramid_histogram
-from recoglib.cues.catalogue import CueObject
+from recoglib.cues.catalogue import CueObject, load_cue_catalogue
+from recoglib.results import load_results
 
 __all__ = ["Encodings", "encode_database", "encodings_from_tables", "encodings_tables", "load_encodings"]
 
@@ -163,8 +164,5 @@ def encodings_from_tables(counts: pd.DataFrame, vocabularies: pd.DataFrame, obje
 def load_encodings(objects=None) -> Encodings:
     """The stored first stage of repetition 0 (``cues_encodings`` and ``cues_vocabularies`` in
     ``data/results``, written by ``python -m recoglib.cues.reproduce``)."""
-    from recoglib.cues.catalogue import load_cue_catalogue
-    from recoglib.results import load_results
-
     objects = load_cue_catalogue() if objects is None else objects
     return encodings_from_tables(load_results("cues_encodings"), load_results("cues_vocabularies"), objects)
