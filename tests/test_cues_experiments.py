@@ -4,7 +4,18 @@ on counts of views right, ties kept as ties, and the learnt weights of eq. 2."""
 import pandas as pd
 import pytest
 
-from recoglib.cues import best_integration, best_integrations, fusion_weights, integration_counts, views_right
+from recoglib.cues import (
+    DESCRIPTORS,
+    SEGMENT_OUTCOMES,
+    best_integration,
+    best_integrations,
+    fusion_weights,
+    integration_counts,
+    rate_by_segment,
+    scene_cue_rates,
+    segment_outcomes,
+    views_right,
+)
 
 
 def _rates(rows):
@@ -94,3 +105,40 @@ def test_fusion_weights_per_repetition_and_cue():
         fusion_weights(r, "sum: HoG+FPFH")
     with pytest.raises(ValueError, match="one weight per cue"):
         fusion_weights(r.assign(weights=["0.5", "0.4 0.6", ""]), "product: HoG+FPFH")
+
+
+def _candidates(opc, precision, recall, correct):
+    return pd.DataFrame({"objects_per_candidate": opc, "precision": precision, "recall": recall, "correct": correct})
+
+
+def test_segment_outcomes_take_the_first_condition_that_holds():
+    c = _candidates(
+        [2, 2, 1, 1, 1], [0.5, 0.95, 0.8, 0.95, 0.9], [0.9, 0.5, 0.5, 0.6, 0.7], [True, False, True, False, True]
+    )
+    assert segment_outcomes(c).tolist() == [
+        "merged with a neighbour",
+        "merged with a neighbour",
+        "table included",
+        "split or partly lost",
+        "clean",  # the thresholds themselves are clean
+    ]
+    assert set(segment_outcomes(c)) <= set(SEGMENT_OUTCOMES)
+    table = rate_by_segment(c)
+    assert table.loc["merged with a neighbour"].tolist() == [2, 50.0]
+    assert table["objects"].sum() == len(c)
+    with pytest.raises(ValueError, match=r"lacks the score columns \['recall'\]"):
+        segment_outcomes(c.drop(columns="recall"))
+
+
+def test_scene_cue_rates_per_view_and_cue():
+    scored = pd.DataFrame({"view": ["overview", "overview", "fixated", "fixated"], "category": ["mug"] * 4})
+    for k, d in enumerate(DESCRIPTORS):
+        scored[f"predicted_{d}"] = ["mug", "can", "mug", "mug"] if k == 0 else ["can"] * 4
+    database = pd.Series({**{d: 50.0 for d in DESCRIPTORS}, "best integration": 60.0})
+    out = scene_cue_rates(scored, pd.Series({"overview": 40.0, "fixated": 70.0}), database)
+    assert list(out.index) == [*DESCRIPTORS, "best integration"]
+    assert out.loc[DESCRIPTORS[0]].tolist() == [50.0, 50.0, 100.0]
+    assert out.loc[DESCRIPTORS[1], "scenes, fixated"] == 0.0
+    assert out.loc["best integration"].tolist() == [60.0, 40.0, 70.0]
+    with pytest.raises(ValueError, match="database lacks the rates of"):
+        scene_cue_rates(scored, pd.Series({"overview": 40.0, "fixated": 70.0}), database.drop("best integration"))

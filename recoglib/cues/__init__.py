@@ -113,13 +113,20 @@ from recoglib.cues.experiments import (
     views_right,
 )
 from recoglib.cues.figures import (
+    CLEAN_PRECISION,
+    CLEAN_RECALL,
+    SEGMENT_OUTCOMES,
     confusion_matrix,
     fusion_weights,
     mask_overlay,
     plot_confusions,
     plot_integration_methods,
     plot_rate_vs_unknown,
+    plot_scene_rates,
+    rate_by_segment,
     rate_summary,
+    scene_cue_rates,
+    segment_outcomes,
 )
 from recoglib.cues.kernels import chi_square_distance, chi_square_kernel, histogram_intersection_kernel
 from recoglib.cues.mesh_evaluation import evaluate_meshes
@@ -261,6 +268,13 @@ __all__ = [
     "simplex_grid",
     "split_objects",
     "rate_summary",
+    "CLEAN_PRECISION",
+    "CLEAN_RECALL",
+    "SEGMENT_OUTCOMES",
+    "plot_scene_rates",
+    "rate_by_segment",
+    "scene_cue_rates",
+    "segment_outcomes",
     "transfer_accuracy",
     "variation_ratios",
     "variation_table",

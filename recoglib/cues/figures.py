@@ -1,6 +1,7 @@
 """Summaries and figures of chapter 8 (Madry et al. 2012): Table II, Fig. 8 (rate against unknown
 views), Fig. 9 (confusion matrices), Fig. 10 (cue combinations and integration methods), the learnt
-weights of eq. 2, and segmentation overlays. Every function takes the stored (or live) result tables of
+weights of eq. 2, segmentation overlays, and the natural scenes' rates by segmentation outcome and
+by cue. Every function takes the stored (or live) result tables of
 :mod:`recoglib.cues.reproduce`."""
 
 from __future__ import annotations
@@ -14,14 +15,29 @@ from recoglib.cues.dataset import DESCRIPTORS
 from recoglib.evaluation import confusion_table
 
 __all__ = [
+    "CLEAN_PRECISION",
+    "CLEAN_RECALL",
+    "SEGMENT_OUTCOMES",
     "confusion_matrix",
     "fusion_weights",
     "mask_overlay",
     "plot_confusions",
     "plot_integration_methods",
     "plot_rate_vs_unknown",
+    "plot_scene_rates",
+    "rate_by_segment",
     "rate_summary",
+    "scene_cue_rates",
+    "segment_outcomes",
 ]
+
+#: A scene candidate is "clean" when it holds one object, at least this share of its pixels are
+#: the object's (precision) and it keeps at least :data:`CLEAN_RECALL` of the object's pixels.
+CLEAN_PRECISION = 0.9
+#: See :data:`CLEAN_PRECISION`.
+CLEAN_RECALL = 0.7
+#: What the segmentation made of a scored object (:func:`segment_outcomes`), first match wins.
+SEGMENT_OUTCOMES = ("merged with a neighbour", "table included", "split or partly lost", "clean")
 
 
 def rate_summary(rates: pd.DataFrame, setup: int | None = 4) -> pd.DataFrame:
@@ -140,3 +156,95 @@ def mask_overlay(rgb: np.ndarray, mask: np.ndarray, truth: np.ndarray | None = N
         out[t & ~m] = 0.4 * out[t & ~m] + 0.6 * np.array([230, 30, 30])
         out[m & ~t] = 0.4 * out[m & ~t] + 0.6 * np.array([30, 60, 230])
     return out.astype(np.uint8)
+
+
+def segment_outcomes(candidates: pd.DataFrame) -> pd.Series:
+    """What the segmentation made of each scored candidate of the natural scenes.
+
+    Parameters
+    ----------
+    candidates
+        Rows of ``cues_scenes`` matched to an object, with the score vocabulary of
+        :mod:`recoglib.scenes`: ``objects_per_candidate``, ``precision``, ``recall``.
+
+    Returns
+    -------
+    pandas.Series
+        One of :data:`SEGMENT_OUTCOMES` per row, the first that holds: "merged with a neighbour"
+        (more than one object in the candidate), "table included" (precision under
+        :data:`CLEAN_PRECISION`), "split or partly lost" (recall under :data:`CLEAN_RECALL`), else
+        "clean".
+    """
+    missing = sorted({"objects_per_candidate", "precision", "recall"} - set(candidates.columns))
+    if missing:
+        raise ValueError(f"candidates lacks the score columns {missing}")
+    outcome = np.select(
+        [
+            candidates["objects_per_candidate"] > 1,
+            candidates["precision"] < CLEAN_PRECISION,
+            candidates["recall"] < CLEAN_RECALL,
+        ],
+        list(SEGMENT_OUTCOMES[:3]),
+        SEGMENT_OUTCOMES[3],
+    )
+    return pd.Series(outcome, index=candidates.index, name="segment")
+
+
+def rate_by_segment(found: pd.DataFrame) -> pd.DataFrame:
+    """The fixated objects' categorisation rate by :func:`segment_outcomes`: columns ``objects``
+    and ``rate`` (%, one decimal), one row per outcome that occurs (``found`` needs ``correct``)."""
+    by = found.assign(segment=segment_outcomes(found)).groupby("segment")
+    out = by.agg(objects=("correct", "size"), rate=("correct", "mean"))
+    out["rate"] = (100 * out["rate"]).round(1)
+    return out
+
+
+def scene_cue_rates(scored: pd.DataFrame, view_rates: pd.Series, database: pd.Series) -> pd.DataFrame:
+    """Each cue's rate (%) on the database and in the scenes, from one overview image and fixated.
+
+    Parameters
+    ----------
+    scored
+        The ``cues_scenes`` rows matched to an object, with ``view`` (``"overview"`` or
+        ``"fixated"``), ``category`` and ``predicted_<cue>`` for each cue of ``DESCRIPTORS``.
+    view_rates
+        The best integration's rate (%) per view (index ``"overview"``, ``"fixated"``).
+    database
+        The database rates (%) at Setup-50: one per cue of ``DESCRIPTORS`` and ``"best integration"``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index the cues and ``"best integration"``; columns ``"database, Setup-50"``, ``"scenes,
+        overview image"``, ``"scenes, fixated"``; rounded to one decimal.
+    """
+    rows = [*DESCRIPTORS, "best integration"]
+    missing = [r for r in rows if r not in database.index]
+    if missing:
+        raise ValueError(f"database lacks the rates of {missing}")
+    columns = {"database, Setup-50": [float(database[r]) for r in rows]}
+    for view, name in (("overview", "scenes, overview image"), ("fixated", "scenes, fixated")):
+        g = scored[scored["view"] == view]
+        per_cue = [100 * float((g[f"predicted_{d}"] == g["category"]).mean()) for d in DESCRIPTORS]
+        columns[name] = [*per_cue, float(view_rates[view])]
+    return pd.DataFrame(columns, index=rows).round(1)
+
+
+def plot_scene_rates(by_segment: pd.DataFrame, cue_rates: pd.DataFrame):
+    """Two panels: (a) the fixated rate by segmentation outcome (:func:`rate_by_segment`, each bar
+    labelled with its number of objects), (b) each cue on the database and in the scenes
+    (:func:`scene_cue_rates`). Returns the figure."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6), gridspec_kw={"width_ratios": [1, 1.6]})
+    ax1.barh(by_segment.index, by_segment["rate"], color="#4c72b0")
+    for y, (n, r) in enumerate(zip(by_segment["objects"], by_segment["rate"])):
+        ax1.text(r + 1, y, f"{n} object{'s' * (n != 1)}", va="center", fontsize=8)
+    ax1.set_xlim(0, 118)
+    ax1.set_xlabel("categorisation rate, fixated (%)")
+    ax1.set_title("(a) by what the segmentation made of the object", fontsize=9)
+    cue_rates.plot.bar(ax=ax2, rot=20, color=["#999999", "#dd8452", "#4c72b0"])
+    ax2.set_ylabel("categorisation rate (%)")
+    ax2.set_ylim(0, 100)
+    ax2.legend(fontsize=8)
+    ax2.set_title("(b) each cue on the database and in the scenes", fontsize=9)
+    fig.tight_layout()
+    return fig
