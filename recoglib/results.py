@@ -291,6 +291,14 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "spot and look pose, with the curvedness index (%.17g)",
     ),
     StoredResult(
+        "capstone_v4_ablation",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "V4 on the scene silhouettes of the capstone's held-out primitive-shaped objects, one row per condition "
+        "(segmentation's mask, simulator's mask, object alone), object, spot and look pose, with the curvedness "
+        "index or V4's failure code",
+    ),
+    StoredResult(
         "capstone_objects",
         "recoglib.capstone.reproduce",
         "10_capstone",

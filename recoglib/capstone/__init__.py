@@ -6,6 +6,7 @@
   V4's shape classifier (chapter 2) and the chapter 9 task network.
 - :mod:`recoglib.capstone.pipeline` -- the steps: look, categorise, learn what is unknown, serve a request.
 - :mod:`recoglib.capstone.episodes` -- one episode end to end, many seeded ones, their tables and rates.
+- :mod:`recoglib.capstone.v4_ablation` -- V4 on the scene silhouettes: segmentation's mask, simulator's, object alone.
 - :mod:`recoglib.capstone.figures` -- the chapter's figures.
 - :mod:`recoglib.capstone.reproduce` -- ``python -m recoglib.capstone.reproduce``: the stored knowledge
   (``--stage knowledge``) and episodes.
@@ -60,6 +61,7 @@ from recoglib.capstone.robot import (
     reject_curve,
     robot_knowledge,
     silhouette_curvedness,
+    v4_fitted,
     v4_learning_curve,
     v4_silhouettes,
 )
@@ -74,6 +76,7 @@ from recoglib.capstone.scene import (
     validation_scenes,
     view_margin,
 )
+from recoglib.capstone.v4_ablation import ABLATION_CONDITIONS, LIVE_V4_ABLATION, v4_ablation_table, v4_scene_ablation
 
 __all__ = [
     "ALONE_SEEDS",
@@ -91,7 +94,12 @@ __all__ = [
     "reject_curve",
     "request_losses",
     "target_counts",
+    "ABLATION_CONDITIONS",
+    "LIVE_V4_ABLATION",
+    "v4_ablation_table",
+    "v4_fitted",
     "v4_learning_curve",
+    "v4_scene_ablation",
     "v4_silhouettes",
     "CAPSTONE_FAILURES",
     "CATEGORY_COLOURS",

@@ -1,7 +1,7 @@
 """The capstone's stored run: ``python -m recoglib.capstone.reproduce [--stage S] [--jobs N] [--scheduler ADDRESS]``.
 
 Also run by ``make reproduce`` (every stage); the options are :func:`recoglib.results.reproduce_parser`'s
-and ``--stage``: ``knowledge``, ``episodes`` or ``all`` (the default, both in that order).
+and ``--stage``: ``knowledge``, ``episodes``, ``v4_ablation`` or ``all`` (the default, all three in that order).
 
 **knowledge**: what the robot knows before it meets the table
 (:func:`recoglib.capstone.knowledge_tables`), the tables of
@@ -27,6 +27,12 @@ the reject rule's operating point on each validation seed
 (:attr:`recoglib.capstone.RobotKnowledge.operating_points`). The chapter re-runs the episodes
 :data:`~recoglib.capstone.episodes.LIVE_SEEDS` within its time budget and checks that their rows
 equal the stored ones.
+
+**v4_ablation**: V4 on the scene silhouettes of its held-out objects under three conditions
+(:func:`recoglib.capstone.v4_scene_ablation`: the segmentation's mask, the simulator's mask, the
+object alone), stored as ``capstone_v4_ablation`` with a manifest recording the scene parameters.
+The chapter recomputes one table (:data:`recoglib.capstone.v4_ablation.LIVE_V4_ABLATION`) live and
+checks it against the stored rows.
 """
 
 from __future__ import annotations
@@ -43,13 +49,14 @@ from recoglib.capstone.episodes import ALONE_SEEDS, SEEDS, run_episodes
 from recoglib.capstone.pipeline import PipelineParams
 from recoglib.capstone.robot import KNOWLEDGE_TABLES, knowledge_params, knowledge_tables, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams
+from recoglib.capstone.v4_ablation import v4_scene_ablation
 from recoglib.results import reproduce, reproduce_parser, write_results
 
 __all__ = ["main", "parser"]
 
 
 #: The stages of the run, in the order ``--stage all`` runs them.
-STAGES = ("knowledge", "episodes")
+STAGES = ("knowledge", "episodes", "v4_ablation")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -94,7 +101,19 @@ def _run(args: argparse.Namespace) -> list[Path]:
     paths = _knowledge_stage(scene_params, t0) if args.stage in ("knowledge", "all") else []
     if args.stage in ("episodes", "all"):
         paths += _episodes_stage(args, scene_params, t0)
+    if args.stage in ("v4_ablation", "all"):
+        paths.append(_v4_ablation_stage(scene_params, t0))
     return paths
+
+
+def _v4_ablation_stage(scene_params: CapstoneSceneParams, t0: float) -> Path:
+    t1 = time.time()
+    rows = v4_scene_ablation(scene_params)
+    path = write_results(
+        "capstone_v4_ablation", rows, {"scene": asdict(scene_params)}, {"ransac_seed": 0}, time.time() - t1
+    )
+    print(f"V4 ablation: {len(rows)} rows stored in {time.time() - t0:.0f} s", flush=True)
+    return path
 
 
 def _episodes_stage(args: argparse.Namespace, scene_params: CapstoneSceneParams, t0: float) -> list[Path]:

@@ -86,6 +86,7 @@ __all__ = [
     "live_knowledge",
     "robot_knowledge",
     "silhouette_curvedness",
+    "v4_fitted",
     "v4_learning_curve",
     "v4_silhouettes",
 ]
@@ -186,16 +187,24 @@ def _read_exact(path) -> pd.DataFrame:
     return pd.read_csv(path, keep_default_na=False)
 
 
-def _silhouette_rows(params: CapstoneSceneParams, only: tuple[str, int, int] | None = None) -> pd.DataFrame:
-    """:func:`v4_silhouettes`' rows; ``only = (role, group, turn)`` keeps one look of one group of
-    three objects (``group`` its first object's index in the role's list), as the chapter checks."""
+def _v4_pools(params: CapstoneSceneParams) -> dict:
+    """The primitive-shaped objects of V4's silhouettes by role: ``"train"`` the categoriser's
+    training instances, ``"test"`` its validation ones."""
     roles = training_objects(params)
-    pools = {
+    return {
         "train": [o for o in roles["train"] if o.category in _V4_TRAIN],
         "test": [o for o in roles["val_single"] + roles["val_integration"] if o.category in _V4_TRAIN],
     }
-    rows = []
-    for role, objs in pools.items():
+
+
+def _v4_tables(params: CapstoneSceneParams, only: tuple[str, int, int] | None = None, roles=("train", "test")):
+    """V4's tables (module docstring): for each role of ``roles``, group of three objects (``g0``
+    its first object's index in the role's list) and turn, yield ``(role, g0, turn, group, cells,
+    scene)`` -- the objects, their spots' indices in :data:`_V4_SPOTS` and the
+    :class:`~recoglib.scenes.TableScene`; ``only = (role, g0, turn)`` keeps one."""
+    for role, objs in _v4_pools(params).items():
+        if role not in roles:
+            continue
         for g0 in range(0, len(objs), 3):
             group = objs[g0 : g0 + 3]
             cells = _V4_CELL_SETS[(g0 // 3) % len(_V4_CELL_SETS)]
@@ -206,27 +215,43 @@ def _silhouette_rows(params: CapstoneSceneParams, only: tuple[str, int, int] | N
                 g = rng(np.random.SeedSequence([g0, turn, 0 if role == "train" else 1]))
                 yaw = tuple(float(g.uniform(0.0, 2.0 * np.pi)) for _ in group)
                 places = tuple(Placement(_V4_SPOTS[c], float(np.degrees(y))) for c, y in zip(at, yaw))
-                scene = TableScene(tuple(o.spec for o in group), places, 0)
-                for p_i in range(2):
-                    seen = capture(scene, scene_camera(params, p_i), seed=0, cache_name="capstone")
-                    for body, o, cell in zip(seen.bodies, group, at):
-                        try:
-                            c = silhouette_curvedness(seen.image.mask_of(body))
-                        except SegmentationError:
-                            continue
-                        rows.append(
-                            {
-                                "object": o.name,
-                                "category": o.category,
-                                "instance": int(o.instance),
-                                "role": role,
-                                "cell": int(cell),
-                                "pose": p_i + 1,
-                                "curvedness": c,
-                                "shape": SHAPE_OF[o.category],
-                            }
-                        )
+                yield role, g0, turn, group, at, TableScene(tuple(o.spec for o in group), places, 0)
+
+
+def _silhouette_rows(params: CapstoneSceneParams, only: tuple[str, int, int] | None = None) -> pd.DataFrame:
+    """:func:`v4_silhouettes`' rows; ``only = (role, group, turn)`` keeps one look of one group of
+    three objects (``group`` its first object's index in the role's list), as the chapter checks."""
+    rows = []
+    for role, _, _, group, at, scene in _v4_tables(params, only):
+        for p_i in range(2):
+            seen = capture(scene, scene_camera(params, p_i), seed=0, cache_name="capstone")
+            for body, o, cell in zip(seen.bodies, group, at):
+                try:
+                    c = silhouette_curvedness(seen.image.mask_of(body))
+                except SegmentationError:
+                    continue
+                rows.append(
+                    {
+                        "object": o.name,
+                        "category": o.category,
+                        "instance": int(o.instance),
+                        "role": role,
+                        "cell": int(cell),
+                        "pose": p_i + 1,
+                        "curvedness": c,
+                        "shape": SHAPE_OF[o.category],
+                    }
+                )
     return pd.DataFrame(rows)
+
+
+def v4_fitted(silhouettes: pd.DataFrame) -> CurvednessClassifier:
+    """V4 fitted as the robot fits it (:func:`recoglib.capstone.robot_knowledge`): on every
+    ``"train"`` row of ``silhouettes`` (:func:`recoglib.capstone.v4_silhouettes`)."""
+    train = silhouettes[silhouettes["role"] == "train"]
+    if train.empty:
+        raise ValueError("silhouettes must hold 'train' rows")
+    return CurvednessClassifier().fit(train["curvedness"].to_numpy(), list(train["shape"]))
 
 
 def v4_learning_curve(silhouettes: pd.DataFrame, sizes, repeats: int = 20, seed: int = 0) -> pd.DataFrame:
@@ -535,8 +560,7 @@ def robot_knowledge(
     # The categoriser's own rule (the balanced one of chapter 8) is replaced by the operating point
     # chosen on the curve of the first validation seed.
     categoriser.threshold_ = float(points[0]["threshold (nats)"])
-    train = silhouettes[silhouettes["role"] == "train"]
-    v4 = CurvednessClassifier().fit(train["curvedness"].to_numpy(), list(train["shape"]))
+    v4 = v4_fitted(silhouettes)
     grasps, _ = load_grasps()
     net, disc = selected_network(cases(grasps), seed=0)
     return RobotKnowledge(categoriser, v4, net, disc, grasps, curves, pd.DataFrame(points), silhouettes, validation)

@@ -1,0 +1,162 @@
+"""V4 on the capstone's scene silhouettes, ablated (chapter 10; issue 23, "replace conjectures with
+ablations"): what keeps V4's shape below its target on the table, when its learning curve says the
+fit is not the limit.
+
+For every held-out (role ``"test"``) object of V4's tables (:func:`recoglib.capstone.v4_silhouettes`:
+groups of three primitive-shaped objects on spots of the table, seen from the two look poses
+through :func:`recoglib.scenes.capture`), V4's curvedness index is measured three times, each row
+changing one thing from the one before:
+
+- ``a``: the silhouette as the robot sees it in the episodes -- the mask of the table-top
+  segmentation's candidate matched to the object (:func:`recoglib.scenes.candidates`, the
+  pipeline's :class:`~recoglib.tabletop.TabletopParams` and RANSAC seed 0), neighbours present;
+- ``b``: the segmentation made ideal: the simulator's mask of the same object in the same look
+  (``CameraImage.mask_of``), the neighbours kept (what V4 is trained on);
+- ``c``: the neighbours removed: the same object alone on the table at the same spot, yaw and look
+  pose, the simulator's mask.
+
+**Stored, as paper-scale work is**: the 36 object-looks' three silhouettes take about 20 s (the
+alone captures rendered once, then cached), so ``python -m recoglib.capstone.reproduce --stage
+v4_ablation`` stores the rows as ``capstone_v4_ablation`` (curvedness at full precision) and chapter 10
+recomputes the table :data:`LIVE_V4_ABLATION` live.
+
+Each measured silhouette is named by V4 fitted as the robot fits it
+(:func:`recoglib.capstone.robot_knowledge`: every ``"train"`` silhouette). :func:`v4_scene_ablation`
+gives the per-silhouette rows, :func:`v4_ablation_table` the table.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from recoglib.capstone.robot import SHAPE_OF, _v4_tables, silhouette_curvedness
+from recoglib.capstone.scene import CapstoneSceneParams, scene_camera
+from recoglib.results import load_results
+from recoglib.scenes import TableScene, candidates, capture
+from recoglib.tabletop import TabletopParams
+from recoglib.v4 import V4_SEGMENTATION_FAILURES, CurvednessClassifier, SegmentationError
+
+__all__ = [
+    "ABLATION_CONDITIONS",
+    "LIVE_V4_ABLATION",
+    "NOT_MATCHED",
+    "stored_v4_ablation",
+    "v4_ablation_table",
+    "v4_scene_ablation",
+]
+
+#: The rows of the ablation: what the silhouette is (module docstring).
+ABLATION_CONDITIONS = {
+    "a": "segmentation's mask, neighbours present (the robot now)",
+    "b": "simulator's mask, neighbours present (segmentation ideal)",
+    "c": "simulator's mask, object alone (no neighbours)",
+}
+#: The table of :func:`v4_scene_ablation` chapter 10 recomputes live (``only``) and checks against the
+#: stored rows (``capstone_v4_ablation``, ``python -m recoglib.capstone.reproduce --stage v4_ablation``).
+LIVE_V4_ABLATION = ("test", 3, 1)
+#: The ``failure`` of a row ``a`` whose object no segmentation candidate was matched to.
+NOT_MATCHED = "not_matched"
+
+
+def _measure(mask) -> tuple[float, str]:
+    """The curvedness index of ``mask`` and ``""``, or NaN and V4's failure code."""
+    try:
+        return silhouette_curvedness(mask), ""
+    except SegmentationError as err:
+        return float("nan"), str(err.code)
+
+
+def v4_scene_ablation(
+    params: CapstoneSceneParams | None = None, only: tuple[str, int, int] | None = None
+) -> pd.DataFrame:
+    """The ablation's silhouettes (module docstring): one row per held-out object, look pose and
+    condition.
+
+    Parameters
+    ----------
+    params
+        The capstone's scene parameters (default :class:`~recoglib.capstone.CapstoneSceneParams`).
+    only
+        ``("test", g0, turn)``: one table of :func:`recoglib.capstone.v4_silhouettes` (``g0`` its
+        first object's index among the held-out objects), as the chapter recomputes live.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``condition`` (``a``, ``b``, ``c``), ``object``, ``cell``, ``pose``, ``shape``
+        (the true class), ``curvedness`` (NaN when not measured) and ``failure`` (``""``, a code
+        of :data:`recoglib.v4.V4_SEGMENTATION_FAILURES`, or :data:`NOT_MATCHED`).
+    """
+    params = params or CapstoneSceneParams()
+    if only is not None and (len(only) != 3 or only[0] != "test"):
+        raise ValueError(f"only must be ('test', g0, turn), got {only!r}")
+    rows = []
+    for _, _, _, group, at, scene in _v4_tables(params, only, roles=("test",)):
+        for p_i in range(2):
+            camera = scene_camera(params, p_i)
+            seen = capture(scene, camera, seed=0, cache_name="capstone")
+            found = candidates(seen, params=TabletopParams(), seed=0)
+            for i, (body, o, cell) in enumerate(zip(seen.bodies, group, at)):
+                cand = None if found.segmentation is None else found.of_object(i)
+                alone_scene = TableScene((o.spec,), (scene.placements[i],), 0)
+                alone = capture(alone_scene, camera, seed=0, cache_name="capstone")
+                measured = {
+                    "a": (float("nan"), NOT_MATCHED) if cand is None else _measure(cand.mask),
+                    "b": _measure(seen.image.mask_of(body)),
+                    "c": _measure(alone.image.mask_of(alone.bodies[0])),
+                }
+                for cond, (c, failure) in measured.items():
+                    rows.append(
+                        {
+                            "condition": cond,
+                            "object": o.name,
+                            "cell": int(cell),
+                            "pose": p_i + 1,
+                            "shape": SHAPE_OF[o.category],
+                            "curvedness": c,
+                            "failure": failure,
+                        }
+                    )
+    return pd.DataFrame(rows, columns=["condition", "object", "cell", "pose", "shape", "curvedness", "failure"])
+
+
+def stored_v4_ablation() -> pd.DataFrame:
+    """The stored rows of :func:`v4_scene_ablation` (``capstone_v4_ablation``), with a measured
+    row's empty ``failure`` read back as ``""`` (the CSV reader makes it NaN)."""
+    rows = load_results("capstone_v4_ablation")
+    return rows.assign(failure=rows["failure"].fillna("").astype(str))
+
+
+def v4_ablation_table(rows: pd.DataFrame, v4: CurvednessClassifier) -> pd.DataFrame:
+    """The ablation's table from :func:`v4_scene_ablation`'s ``rows`` and a fitted ``v4``: one row
+    per condition (``a``, ``b``, ``c``, :data:`ABLATION_CONDITIONS`) with ``silhouettes`` (the
+    object-looks tried), ``measured``, ``shape right``, ``right %`` (of the measured: shape right /
+    measured x 100), ``not measured`` and one column per failure code that occurs
+    (:data:`NOT_MATCHED` first, then V4's)."""
+    need = {"condition", "shape", "curvedness", "failure"}
+    if not need <= set(rows.columns):
+        raise ValueError(f"rows must hold the columns {sorted(need)}, got {list(rows.columns)}")
+    codes = [NOT_MATCHED, *V4_SEGMENTATION_FAILURES]
+    unknown = set(rows["failure"]) - {"", *codes}
+    if unknown:
+        raise ValueError(f"rows hold failure codes {sorted(unknown)} that are neither V4's nor {NOT_MATCHED!r}")
+    seen_codes = [k for k in codes if (rows["failure"] == k).any()]
+    out = []
+    for cond, what in ABLATION_CONDITIONS.items():
+        r = rows[rows["condition"] == cond]
+        ok = r[r["failure"] == ""]
+        right = int(np.sum(v4.predict(ok["curvedness"].to_numpy()) == ok["shape"].to_numpy())) if len(ok) else 0
+        out.append(
+            {
+                "row": cond,
+                "silhouette": what,
+                "silhouettes": len(r),
+                "measured": len(ok),
+                "shape right": right,
+                "right %": 100.0 * right / len(ok) if len(ok) else float("nan"),
+                "not measured": len(r) - len(ok),
+                **{k: int((r["failure"] == k).sum()) for k in seen_codes},
+            }
+        )
+    return pd.DataFrame(out)
