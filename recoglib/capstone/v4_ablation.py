@@ -15,8 +15,9 @@ changing one thing from the one before:
 - ``c``: the neighbours removed: the same object alone on the table at the same spot, yaw and look
   pose, the simulator's mask.
 
-**Stored, as paper-scale work is**: the 36 object-looks' three silhouettes take about 20 s (the
-alone captures rendered once, then cached), so ``python -m recoglib.capstone.reproduce --stage
+**Stored, as paper-scale work is**: the 36 object-looks' three silhouettes took 18 s
+with the tables' looks already in the render cache and the 36 alone looks rendered (5 s with all
+cached; more from an empty cache), so ``python -m recoglib.capstone.reproduce --stage
 v4_ablation`` stores the rows as ``capstone_v4_ablation`` (curvedness at full precision) and chapter 10
 recomputes the table :data:`LIVE_V4_ABLATION` live.
 
