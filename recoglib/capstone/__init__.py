@@ -76,7 +76,13 @@ from recoglib.capstone.scene import (
     validation_scenes,
     view_margin,
 )
-from recoglib.capstone.v4_ablation import ABLATION_CONDITIONS, LIVE_V4_ABLATION, v4_ablation_table, v4_scene_ablation
+from recoglib.capstone.v4_ablation import (
+    ABLATION_CONDITIONS,
+    LIVE_V4_ABLATION,
+    stored_v4_ablation,
+    v4_ablation_table,
+    v4_scene_ablation,
+)
 
 __all__ = [
     "ALONE_SEEDS",
@@ -96,6 +102,7 @@ __all__ = [
     "target_counts",
     "ABLATION_CONDITIONS",
     "LIVE_V4_ABLATION",
+    "stored_v4_ablation",
     "v4_ablation_table",
     "v4_fitted",
     "v4_learning_curve",
