@@ -49,9 +49,9 @@ __all__ = [
 
 #: The rows of the ablation: what the silhouette is (module docstring).
 ABLATION_CONDITIONS = {
-    "a": "segmentation's mask, neighbours present (the robot now)",
-    "b": "simulator's mask, neighbours present (segmentation ideal)",
-    "c": "simulator's mask, object alone (no neighbours)",
+    "a": "segmentation's mask, neighbours present",
+    "b": "simulator's mask, neighbours present",
+    "c": "simulator's mask, object alone",
 }
 #: The table of :func:`v4_scene_ablation` chapter 10 recomputes live (``only``) and checks against the
 #: stored rows (``capstone_v4_ablation``, ``python -m recoglib.capstone.reproduce --stage v4_ablation``).
