@@ -29,7 +29,7 @@ book        ``book`` (book-level code: the results-at-a-glance page, which reads
 The tests also check that the module import graph (module-level and function-level imports: one in
 a function only hides a cycle) has no cycle, that every module imports alone in a fresh interpreter, and that
 function-level imports name only the optional heavy dependencies of :data:`DEFERRED_OK` (the
-current exceptions are listed in :data:`KNOWN_FUNCTION_IMPORTS`; the count may only go down).
+standard library excepted).
 """
 
 from __future__ import annotations
@@ -41,8 +41,6 @@ import sys
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "recoglib"
@@ -105,24 +103,6 @@ DEFERRED_OK = frozenset(
 )
 """What a function may import (a top-level package or a module, and what lies below it): optional
 heavy dependencies a module needs only in one function, so importing the module stays light."""
-
-KNOWN_FUNCTION_IMPORTS: dict[str, int] = {
-    "recoglib.capstone.episodes": 4,
-    "recoglib.capstone.pipeline": 6,
-    "recoglib.capstone.robot": 3,
-    "recoglib.capstone.scene": 2,
-    "recoglib.cues.dataset": 6,
-    "recoglib.cues.encodings": 2,
-    "recoglib.dorsal.cip": 2,
-    "recoglib.dorsal.reproduce": 1,
-    "recoglib.dorsal.stereo_box": 2,
-    "recoglib.dorsal.survey": 1,
-    "recoglib.openended.scenario": 9,
-    "recoglib.v4.synthetic": 3,
-}
-"""Module -> number of function-level imports outside :data:`DEFERRED_OK` found when the rule was
-introduced (issue 19); they are to be moved to module level (or the dependency made a deferred one)
-and this table may only shrink."""
 
 
 @dataclass(frozen=True)
@@ -330,14 +310,9 @@ def test_the_module_import_graph_has_no_cycle():
 
 
 def test_function_level_imports_are_only_optional_heavy_dependencies():
+    # the 41 found when the rule was introduced (issue 19) are at module level now
     counts = function_level_imports(IMPORTS)
-    grown = {m: n for m, n in counts.items() if n > KNOWN_FUNCTION_IMPORTS.get(m, 0)}
-    assert not grown, f"function-level imports beyond the known ones (DEFERRED_OK lists what may be deferred): {grown}"
-
-
-@pytest.mark.xfail(reason="issue 19: the known function-level imports are still to be moved", strict=True)
-def test_no_known_function_level_imports_remain():
-    assert not function_level_imports(IMPORTS)
+    assert not counts, f"function-level imports of what DEFERRED_OK does not list (move them up): {dict(counts)}"
 
 
 _IMPORT_EACH = """
