@@ -4,20 +4,11 @@
 with the archive sizes; both archives read back to the same arrays."""
 
 import io
-import time
 
 import numpy as np
+from cpu_timing import best_cpu_of
 
 from recoglib.cache import save_npz
-
-
-def best(f, repeats=5):
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def scene_arrays(seed=0):
@@ -56,9 +47,9 @@ def numpys():
 for make in (ours, numpys):
     with np.load(io.BytesIO(make().getvalue()), allow_pickle=False) as z:
         assert all(np.array_equal(z[k], v) for k, v in arrays.items())
-a, b = best(ours), best(numpys)
+a, b = best_cpu_of(ours, 5)[0], best_cpu_of(numpys, 5)[0]
 print(
-    f"one scene's arrays: save_npz {1000 * a:.1f} ms ({sizes['recoglib'] / 1e3:.0f} kB), "
+    f"one scene's arrays (CPU): save_npz {1000 * a:.1f} ms ({sizes['recoglib'] / 1e3:.0f} kB), "
     f"numpy.savez_compressed {1000 * b:.1f} ms ({sizes['numpy'] / 1e3:.0f} kB), "
     f"time ratio {a / b:.2f}, size ratio {sizes['recoglib'] / sizes['numpy']:.2f}"
 )

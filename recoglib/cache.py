@@ -55,7 +55,7 @@ import numpy as np
 from recoglib.paths import temporary_sibling
 
 #: zlib level of the cache's compressed ``.npz`` entries (:func:`save_npz`): level 1 writes a
-#: rendered view in about half the time of numpy's default (6), for files some 4 % larger
+#: scene's arrays in about 0.6 of the CPU time of numpy's default (6), for files some 3 % larger
 #: (benchmarks/bench_cache.py prints the ratio).
 NPZ_COMPRESSLEVEL = 1
 
