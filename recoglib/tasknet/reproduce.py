@@ -15,7 +15,9 @@ task-aware and task-blind grasps of every task on the seeded scenes ``0 .. --sce
 order with the cue-integration categoriser's confidence
 (:func:`recoglib.tasknet.categorise.task_categoriser`), written to
 ``data/results/tasknet_execution.csv``; scenes the table-top pipeline cannot segment are
-skipped and listed in the manifest.
+skipped and listed in the manifest, which names the grasp table it was made from by that table's
+digest (``grasp_table_digest``, the sha256 of its CSV: a byte-identical regeneration of the grasp
+table keeps the link, a changed one breaks it).
 """
 
 from __future__ import annotations
@@ -91,7 +93,7 @@ def run_execution(n_scenes: int = 24, seed: int = 0, n_jobs: int = -1) -> pd.Dat
         "categoriser_params": dataclasses.asdict(cat_params),
         "network": choice.chosen,
         "edges": [list(e) for e in choice.edges],
-        "grasp_table_written": manifest["written"],
+        "grasp_table_digest": manifest["digest"],
         "skipped_scenes": skipped,
     }
     elapsed = time.time() - t0
