@@ -1,6 +1,7 @@
 """The paper-scale run of chapter 8 (Madry et al. 2012, sections IV-B to IV-D):
-``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS] [--scenes-only | --ablations-only]``
-(or ``make reproduce``; ``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
+``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS]
+[--table2-only | --scenes-only | --ablations-only]`` (or ``make reproduce``; ``--jobs`` and
+``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
 
 1. The database: every view of the 140 objects rendered, segmented and described once
    (:func:`recoglib.cues.object_views`, cached on disk).
@@ -123,9 +124,15 @@ def ablations(n_jobs: int = 1) -> list[Path]:
 
 def parser() -> argparse.ArgumentParser:
     """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`),
-    ``--scenes-only`` and ``--ablations-only``."""
+    ``--table2-only``, ``--scenes-only`` and ``--ablations-only``."""
     ap = reproduce_parser(__doc__)
     only = ap.add_mutually_exclusive_group()
+    only.add_argument(
+        "--table2-only",
+        action="store_true",
+        help="only steps 1-2 (the database and the five repetitions: cues_segmentation, cues_rates, "
+        "cues_predictions, cues_encodings, cues_vocabularies)",
+    )
     only.add_argument("--scenes-only", action="store_true", help="only the natural scenes (repetition 0 retrained)")
     only.add_argument("--ablations-only", action="store_true", help="only the ablations (recoglib.cues.ablations)")
     return ap
@@ -159,8 +166,10 @@ def _run(args: argparse.Namespace) -> list[Path]:
         write_results("cues_encodings", counts, asdict(params), first, elapsed),
         write_results("cues_vocabularies", vocabularies, asdict(params), first, elapsed),
     ]
-    scenes(params, rows, out[0][2])
     print(f"database {t_db:.0f} s, repetitions {elapsed:.0f} s")
+    if args.table2_only:
+        return paths
+    scenes(params, rows, out[0][2])
     return [*paths, result_paths("cues_scenes")[0], *ablations(args.jobs)]
 
 
