@@ -4,6 +4,8 @@
   robot's training split.
 - :mod:`recoglib.capstone.robot` -- what the robot knows beforehand: the chapter 8 categoriser,
   V4's shape classifier (chapter 2) and the chapter 9 task network.
+- :mod:`recoglib.capstone.reject_scores` -- why taught objects are rejected: the reject rule's
+  score beside others on the validation tables, the ceiling and the cross-seed check.
 - :mod:`recoglib.capstone.pipeline` -- the steps: look, categorise, learn what is unknown, serve a request.
 - :mod:`recoglib.capstone.episodes` -- one episode end to end, many seeded ones, their tables and rates.
 - :mod:`recoglib.capstone.v4_ablation` -- V4 on the scene silhouettes: segmentation's mask, simulator's, object alone.
@@ -33,6 +35,7 @@ from recoglib.capstone.figures import (
     draw_force_trace,
     draw_losses,
     draw_reject_curves,
+    draw_reject_score_curves,
     draw_view,
     scene_cloud_figure,
 )
@@ -48,6 +51,18 @@ from recoglib.capstone.pipeline import (
     resolve_unknowns,
     serve_request,
 )
+from recoglib.capstone.reject_scores import (
+    REJECT_SCORES,
+    best_category_ceiling,
+    candidate_scores,
+    cross_seed_table,
+    nearest_view_distance,
+    reject_score_curves,
+    reject_score_table,
+    training_views,
+    two_look_sum,
+    validation_scores,
+)
 from recoglib.capstone.robot import (
     KNOWLEDGE_TABLES,
     LIVE_KNOWLEDGE_OBJECTS,
@@ -60,7 +75,9 @@ from recoglib.capstone.robot import (
     operating_point,
     reject_curve,
     robot_knowledge,
+    score_curve,
     silhouette_curvedness,
+    threshold_column,
     v4_fitted,
     v4_learning_curve,
     v4_silhouettes,
@@ -98,6 +115,19 @@ __all__ = [
     "grasp_scores",
     "operating_point",
     "reject_curve",
+    "REJECT_SCORES",
+    "best_category_ceiling",
+    "candidate_scores",
+    "cross_seed_table",
+    "nearest_view_distance",
+    "reject_score_curves",
+    "reject_score_table",
+    "score_curve",
+    "threshold_column",
+    "training_views",
+    "two_look_sum",
+    "validation_scores",
+    "draw_reject_score_curves",
     "request_losses",
     "target_counts",
     "ABLATION_CONDITIONS",

@@ -7,6 +7,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from recoglib.capstone.episodes import LOSS_STAGES
+from recoglib.capstone.reject_scores import REJECT_SCORES, best_category_ceiling, reject_score_curves
+from recoglib.capstone.robot import operating_point
 from recoglib.evaluation import UNKNOWN
 
 __all__ = [
@@ -14,6 +16,7 @@ __all__ = [
     "draw_force_trace",
     "draw_losses",
     "draw_reject_curves",
+    "draw_reject_score_curves",
     "draw_view",
     "scene_cloud_figure",
 ]
@@ -155,6 +158,42 @@ def draw_reject_curves(curves: dict, points, target: float, ax=None):
     ax.set_ylim(-3, 103)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     return ax
+
+
+def draw_reject_score_curves(scores_by_seed: dict, target: float, axes=None):
+    """The reject scores compared (chapter 10, :mod:`recoglib.capstone.reject_scores`): one panel
+    per validation seed (``scores_by_seed``: seed -> :func:`recoglib.capstone.candidate_scores`),
+    the share of taught candidates named right over the share of untaught candidates accepted as
+    the threshold falls, one line per score of :data:`~recoglib.capstone.REJECT_SCORES`, its
+    operating point marked (at most ``target`` % of the untaught accepted, dotted); the ceiling of
+    one look (the best category right) and of two looks dashed."""
+    if axes is None:
+        axes = plt.subplots(1, len(scores_by_seed), figsize=(6.8, 3.2), sharey=True, layout="constrained")[1]
+    axes = np.atleast_1d(axes)
+    if len(axes) != len(scores_by_seed):
+        raise ValueError(f"axes must hold one panel per seed ({len(scores_by_seed)}), got {len(axes)}")
+    styles = dict(zip(REJECT_SCORES, [("tab:blue", "-", 2.4), ("tab:orange", "--", 1.2), ("tab:green", "-", 1.2)]))
+    styles["two looks summed"] = ("tab:purple", "-", 1.2)
+    for ax, (seed, scores) in zip(axes, scores_by_seed.items()):
+        for name, curve in reject_score_curves(scores).items():
+            colour, ls, lw = styles[name]
+            c = curve.iloc[::-1]  # threshold falling: both shares rise
+            ax.plot(c["untaught accepted %"], c["taught named right %"], color=colour, ls=ls, lw=lw, label=name)
+            p = operating_point(curve, target)
+            ax.plot(p["untaught accepted %"], p["taught named right %"], "o", color=colour, ms=5 if lw > 2 else 3.5)
+        one, two = best_category_ceiling(scores, "eq. 1 margin"), best_category_ceiling(scores, "two looks summed")
+        ax.axhline(one, color="0.3", lw=0.8, ls="--", label="ceiling, one look")
+        ax.axhline(two, color=styles["two looks summed"][0], lw=0.8, ls="--", label="ceiling, two looks")
+        ax.axvline(target, color="black", lw=0.8, ls=":", label=f"target: {target:g} % untaught accepted")
+        ax.set(
+            title=f"validation seed {seed}",
+            xlabel="untaught candidates accepted (%)",
+            xlim=(-2, 102),
+            ylim=(-2, 102),
+        )
+    axes[0].set_ylabel("taught candidates named right (%)")
+    axes[-1].legend(fontsize=6.5, loc="lower right")
+    return axes
 
 
 def draw_losses(losses, ax=None):

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -71,6 +72,7 @@ from recoglib.scenes import Placement, TableScene, candidates, capture, scene_ke
 from recoglib.tabletop import TabletopParams
 from recoglib.tasknet import cases, load_grasps, selected_network
 from recoglib.v4 import CurvednessClassifier, SegmentationError, curvedness_index, outer_contour
+from recoglib.validation import plain, positive
 from recoglib.views import content_digest
 
 __all__ = [
@@ -81,6 +83,8 @@ __all__ = [
     "RobotKnowledge",
     "operating_point",
     "reject_curve",
+    "score_curve",
+    "threshold_column",
     "knowledge_params",
     "knowledge_tables",
     "live_knowledge",
@@ -384,25 +388,35 @@ def _scene_validation(
     return cached(cache_dir("capstone") / f"validation_{key}.npz", {"validation": key}, build, sources, load=load)
 
 
-def reject_curve(categoriser: CueCategoriser, X, y) -> pd.DataFrame:
-    """The reject rule's trade-off on validation candidates ``X`` (histograms) of categories ``y``
+def score_curve(score, best, y, unit: str = "nats", floor: float = -np.inf, step: float = 1e-9) -> pd.DataFrame:
+    """The trade-off of a reject rule that accepts a candidate when its ``score`` (higher: surer)
+    is at least a threshold and then names it ``best``, on candidates of categories ``y``
     (:data:`~recoglib.evaluation.UNKNOWN` for untaught ones): one row per threshold at which an
-    answer changes (every candidate's confidence, just above it, and 0), with the share (%) of
+    answer changes (``floor``, every score and the score plus ``step``), with the share (%) of
     taught candidates accepted (``taught accepted %``), accepted and named right (``taught named
-    right %``) and of untaught candidates accepted (``untaught accepted %``). A candidate is
-    accepted when its confidence (eq. 1's margin, nats) is at least the threshold."""
+    right %``) and of untaught candidates accepted (``untaught accepted %``). The threshold's
+    column is ``threshold (<unit>)``; :func:`operating_point` reads any such curve."""
+    score = _finite_array("score", score, ndim=1)
+    best = np.asarray(best, dtype=object)
     y = np.asarray(y, dtype=object)
+    if best.shape != score.shape or y.shape != score.shape:
+        raise ValueError(
+            f"score, best and y must be one value per candidate, got shapes {score.shape}, {best.shape}, {y.shape}"
+        )
+    if isinstance(floor, (bool, np.bool_)) or not isinstance(floor, (int, float, np.integer, np.floating)):
+        raise ValueError(f"floor must be a number below every score (-inf allowed), got {plain(floor)!r}")
+    if math.isnan(float(floor)) or float(floor) == np.inf:
+        raise ValueError(f"floor must be a number below every score (-inf allowed), got {float(floor)}")
+    step = positive("step", step)
     unknown = np.array([str(v) == UNKNOWN for v in y])
     if unknown.all() or not unknown.any():
         raise ValueError("a reject curve needs taught and untaught (UNKNOWN) candidates")
-    conf = categoriser.confidence(X)
-    best = categoriser.classes_[categoriser.predict_proba(X).argmax(1)]
     right = (best == y) & ~unknown
-    ts = np.unique(np.concatenate([[0.0], conf, conf + 1e-9]))
-    accept = conf[None, :] >= ts[:, None]
+    ts = np.unique(np.concatenate([[float(floor)], score, score + float(step)]))
+    accept = score[None, :] >= ts[:, None]
     return pd.DataFrame(
         {
-            "threshold (nats)": ts,
+            f"threshold ({unit})": ts,
             "taught accepted %": 100.0 * accept[:, ~unknown].mean(1),
             "taught named right %": 100.0 * (accept & right[None, :])[:, ~unknown].mean(1),
             "untaught accepted %": 100.0 * accept[:, unknown].mean(1),
@@ -410,13 +424,46 @@ def reject_curve(categoriser: CueCategoriser, X, y) -> pd.DataFrame:
     )
 
 
+def _finite_array(name: str, value, ndim: int) -> np.ndarray:
+    """``value`` as a float array of ``ndim`` dimensions of finite numbers, or a ``ValueError``
+    naming the argument ``name``."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be finite real numbers, got {plain(value)!r}") from None
+    if arr.ndim != ndim:
+        raise ValueError(f"{name} must be an array of {ndim} dimension(s), got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite numbers (no NaN or infinity)")
+    return arr
+
+
+def reject_curve(categoriser: CueCategoriser, X, y) -> pd.DataFrame:
+    """The reject rule's trade-off on validation candidates ``X`` (histograms) of categories ``y``
+    (:data:`~recoglib.evaluation.UNKNOWN` for untaught ones): :func:`score_curve` of the
+    categoriser's confidence (eq. 1's margin, nats; thresholds from 0) with its best category. A
+    candidate is accepted when its confidence is at least the threshold."""
+    conf = categoriser.confidence(X)
+    best = categoriser.classes_[categoriser.predict_proba(X).argmax(1)]
+    return score_curve(conf, best, y, unit="nats", floor=0.0)
+
+
 def operating_point(curve: pd.DataFrame, max_untaught_accepted: float = 5.0) -> pd.Series:
-    """The row of ``curve`` (:func:`reject_curve`) of the lowest threshold at which at most
-    ``max_untaught_accepted`` per cent of the untaught candidates are accepted."""
+    """The row of ``curve`` (:func:`reject_curve`, :func:`score_curve`) of the lowest threshold at
+    which at most ``max_untaught_accepted`` per cent of the untaught candidates are accepted."""
+    column = threshold_column(curve)
     ok = curve[curve["untaught accepted %"] <= float(max_untaught_accepted) + 1e-12]
     if ok.empty:
         raise ValueError(f"no threshold accepts at most {max_untaught_accepted} % of the untaught candidates")
-    return ok.sort_values("threshold (nats)").iloc[0]
+    return ok.sort_values(column).iloc[0]
+
+
+def threshold_column(curve: pd.DataFrame) -> str:
+    """The name of the threshold's column of a :func:`score_curve` (``threshold (<unit>)``)."""
+    names = [c for c in curve.columns if str(c).startswith("threshold (")]
+    if len(names) != 1:
+        raise ValueError(f"curve must have one 'threshold (<unit>)' column, got columns {list(curve.columns)}")
+    return names[0]
 
 
 def knowledge_params(params: CapstoneSceneParams | None = None, reject: RejectRule | None = None) -> dict:
