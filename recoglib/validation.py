@@ -38,6 +38,7 @@ __all__ = [
     "integer",
     "as_vector",
     "as_point",
+    "finite_array",
     "choice",
 ]
 
@@ -269,6 +270,20 @@ def as_vector(value: Any, size: int, name: str) -> np.ndarray:
         raise ValueError(f"{name} must be {size} finite numbers, got shape {arr.shape}: {plain(value)!r}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be {size} finite numbers, got {tuple(arr.tolist())}")
+    return arr
+
+
+def finite_array(name: str, value: Any, ndim: int) -> np.ndarray:
+    """``value`` as a float64 array of ``ndim`` dimensions of finite numbers, or a ValueError
+    naming the argument ``name``."""
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be finite real numbers, got {plain(value)!r}") from None
+    if arr.ndim != ndim:
+        raise ValueError(f"{name} must be an array of {ndim} dimension(s), got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite numbers (no NaN or infinity)")
     return arr
 
 

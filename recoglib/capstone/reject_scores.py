@@ -35,19 +35,15 @@ import pandas as pd
 from recoglib.capstone.robot import (
     RejectRule,
     RobotKnowledge,
-    _finite_array,
-    _stored_tables,
     operating_point,
     score_curve,
     threshold_column,
 )
-from recoglib.capstone.scene import CapstoneSceneParams, training_objects
-from recoglib.cues import encodings_from_tables
-from recoglib.cues.categoriser import CategoriserParams, _fit_rows, _roles
 from recoglib.cues.classifiers import confidence
 from recoglib.cues.kernels import chi_square_distance
 from recoglib.evaluation import UNKNOWN
-from recoglib.validation import in_range
+from recoglib.results import load_results
+from recoglib.validation import finite_array, in_range
 
 __all__ = [
     "REJECT_SCORES",
@@ -76,11 +72,11 @@ def nearest_view_distance(X, best, train_X, train_y, weights, bounds) -> np.ndar
     nearest training view (rows of ``train_X``, categories ``train_y``) of the category ``best``
     names for it: ``min_t sum_k w_k chi2(x_k, t_k)`` over the cues ``k`` of weight ``w_k > 0``
     (``weights``, eq. 2's), ``x_k`` the columns ``bounds[k] = (a, b)`` of the row."""
-    X = _finite_array("X", X, ndim=2)
-    T = _finite_array("train_X", train_X, ndim=2)
+    X = finite_array("X", X, ndim=2)
+    T = finite_array("train_X", train_X, ndim=2)
     best = np.asarray(best, dtype=object)
     train_y = np.asarray(train_y, dtype=object)
-    w = _finite_array("weights", weights, ndim=1)
+    w = finite_array("weights", weights, ndim=1)
     if X.shape[1] != T.shape[1]:
         raise ValueError(f"X and train_X must be histograms of the same width, got shapes {X.shape} and {T.shape}")
     if best.shape != (len(X),) or train_y.shape != (len(T),):
@@ -103,7 +99,7 @@ def two_look_sum(values, groups) -> np.ndarray:
     """``values`` (n x M, one row per candidate) with each row replaced by the sum of the rows of
     its group (``groups``: one key per row, e.g. the table and object a candidate was matched to,
     so that the object's looks are summed)."""
-    V = _finite_array("values", values, ndim=2)
+    V = finite_array("values", values, ndim=2)
     keys = pd.Index([str(g) for g in groups])
     if len(keys) != len(V):
         raise ValueError(f"values must be n x M with one group per row, got shape {V.shape} and {len(keys)} groups")
@@ -141,35 +137,23 @@ def candidate_scores(categoriser, X, y, groups, train_X, train_y) -> pd.DataFram
     )
 
 
-def training_views(params: CapstoneSceneParams | None = None, reject: RejectRule | None = None):
-    """The categoriser's training views, ``(X, y)``: the histograms it was fitted on (from the stored
-    knowledge tables, :data:`recoglib.capstone.KNOWLEDGE_TABLES`) and their categories."""
-    params = params or CapstoneSceneParams()
-    reject = reject or RejectRule()
-    tables = _stored_tables(params, reject, required=True)
-    roles = training_objects(params)
-    groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
-    enc = encodings_from_tables(
-        tables["capstone_encodings"], tables["capstone_vocabularies"], [o for g in groups for o in g]
-    )
-    rows = _fit_rows(enc, *_roles(*groups), CategoriserParams())
-    train = rows.role == "train"
-    return rows.X[train], rows.y[train]
+def training_views(categoriser) -> tuple[np.ndarray, np.ndarray]:
+    """The training views of the fitted ``categoriser`` (:class:`recoglib.cues.CueCategoriser`),
+    ``(X, y)``: the histograms its single-cue SVMs were fitted on, the cues side by side, and
+    their categories (:attr:`~recoglib.cues.CueCategoriser.training_categories_`)."""
+    X = np.hstack([c.X_fit_ for c in categoriser.classifiers_])
+    return X, np.asarray(categoriser.training_categories_, dtype=object)
 
 
-def validation_scores(knowledge: RobotKnowledge, params: CapstoneSceneParams | None = None) -> dict:
+def validation_scores(knowledge: RobotKnowledge) -> dict:
     """:func:`candidate_scores` of the validation candidates of every validation seed of
     ``knowledge`` (:func:`recoglib.capstone.robot_knowledge`, from the stored tables): seed -> one
     row per candidate, in the order of ``knowledge.validation``, with its ``table`` and ``object``
-    besides. ``ValueError`` if the training views are not those the categoriser was fitted on."""
-    params = params or CapstoneSceneParams()
-    reject = RejectRule(validation_seeds=tuple(int(s) for s in knowledge.validation))
+    (from the stored ``capstone_validation`` rows) besides. ``ValueError`` if the stored rows are
+    not the knowledge's candidates."""
     cat = knowledge.categoriser
-    train_X, train_y = training_views(params, reject)
-    fitted = np.hstack([c.X_fit_ for c in cat.classifiers_])
-    if fitted.shape != train_X.shape or not np.array_equal(fitted, train_X):
-        raise ValueError("the stored training views are not those the knowledge's categoriser was fitted on")
-    rows = _stored_tables(params, reject, required=True)["capstone_validation"]
+    train_X, train_y = training_views(cat)
+    rows = load_results("capstone_validation")
     out = {}
     for s, (X, y) in knowledge.validation.items():
         seen = rows[rows["validation seed"] == int(s)].sort_values(["table", "look", "candidate"])

@@ -72,7 +72,7 @@ from recoglib.scenes import Placement, TableScene, candidates, capture, scene_ke
 from recoglib.tabletop import TabletopParams
 from recoglib.tasknet import cases, load_grasps, selected_network
 from recoglib.v4 import CurvednessClassifier, SegmentationError, curvedness_index, outer_contour
-from recoglib.validation import plain, positive
+from recoglib.validation import finite_array, plain, positive
 from recoglib.views import content_digest
 
 __all__ = [
@@ -396,7 +396,7 @@ def score_curve(score, best, y, unit: str = "nats", floor: float = -np.inf, step
     taught candidates accepted (``taught accepted %``), accepted and named right (``taught named
     right %``) and of untaught candidates accepted (``untaught accepted %``). The threshold's
     column is ``threshold (<unit>)``; :func:`operating_point` reads any such curve."""
-    score = _finite_array("score", score, ndim=1)
+    score = finite_array("score", score, ndim=1)
     best = np.asarray(best, dtype=object)
     y = np.asarray(y, dtype=object)
     if best.shape != score.shape or y.shape != score.shape:
@@ -422,20 +422,6 @@ def score_curve(score, best, y, unit: str = "nats", floor: float = -np.inf, step
             "untaught accepted %": 100.0 * accept[:, unknown].mean(1),
         }
     )
-
-
-def _finite_array(name: str, value, ndim: int) -> np.ndarray:
-    """``value`` as a float array of ``ndim`` dimensions of finite numbers, or a ``ValueError``
-    naming the argument ``name``."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be finite real numbers, got {plain(value)!r}") from None
-    if arr.ndim != ndim:
-        raise ValueError(f"{name} must be an array of {ndim} dimension(s), got shape {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{name} must be finite numbers (no NaN or infinity)")
-    return arr
 
 
 def reject_curve(categoriser: CueCategoriser, X, y) -> pd.DataFrame:

@@ -141,6 +141,15 @@ class CueCategoriser(ClassifierMixin, BaseEstimator):
     threshold : the reject threshold on the integrated confidence (nats, >= 0); ``None`` chooses it
         on the integration validation rows.
     descriptors : the descriptors' parameters :meth:`categorise` uses (those of the training views).
+
+    Attributes
+    ----------
+    classes_ : the taught categories (of the training rows).
+    classifiers_ : one :class:`~recoglib.cues.ChiSquareSVM` per cue, fitted on the training rows
+        (its ``X_fit_`` is that cue's block of them).
+    training_categories_ : the category of each training row, in the order of ``X_fit_``.
+    fusion_ : eq. 2's :class:`~recoglib.cues.EvidenceFusion`, fitted on the integration rows.
+    threshold_ : the reject threshold (nats).
     """
 
     def __init__(
@@ -214,6 +223,7 @@ class CueCategoriser(ClassifierMixin, BaseEstimator):
 
         tr, v1, v2 = rows("train"), rows("val_single"), rows("val_integration")
         self.classes_ = np.unique(y[tr])
+        self.training_categories_ = np.asarray(y[tr], dtype=object)
         if len(self.classes_) < 2:
             raise ValueError(f"a classifier needs at least two classes in y, got 1 class: {self.classes_[0]!r}")
         for name, sel in (("val_single", v1), ("val_integration", v2)):
