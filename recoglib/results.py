@@ -21,7 +21,10 @@ such a run stores:
   of the CSV's bytes, the code's commit (:func:`code_commit`), the workers and the backend, and
   the installed distributions of ``requirements.txt`` (:func:`package_versions`).
 - :func:`load_results` reads a stored table and checks it against its manifest (a CSV edited,
-  cut short or missing a column is refused with the file and the mismatch named).
+  cut short or missing a column is refused with the file and the mismatch named). Each column is
+  read as the kind the manifest records for it (``column_kinds``, from the written DataFrame's
+  dtypes): a text column as text, an empty cell as ``""`` (never NaN), a number column as
+  numbers (or ``True``/``False``), an empty cell as a missing number (NaN).
 
 The chapter re-computes a named, seeded subset live and checks it with
 :func:`assert_matches_stored`, so a stale stored result fails the chapter's test.
@@ -42,6 +45,7 @@ import re
 import subprocess
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from importlib import metadata
@@ -58,6 +62,7 @@ from recoglib.progress import progress
 from recoglib.validation import plain
 
 __all__ = [
+    "COLUMN_KINDS",
     "NOT_RECORDED",
     "RESULTS_DIR",
     "STORED_RESULTS",
@@ -83,6 +88,14 @@ RESULTS_DIR = DATA_DIR / "results"
 
 #: What a manifest says for a field the run that wrote it did not record.
 NOT_RECORDED = "not recorded"
+
+#: The kinds of column a manifest's ``column_kinds`` records (:func:`write_results`): ``"text"``
+#: is read as text with an empty cell as ``""``, ``"number"`` as numbers (integers, floats or
+#: ``True``/``False``) with an empty cell as a missing number (NaN).
+COLUMN_KINDS = ("text", "number")
+
+#: What :func:`pandas.api.types.infer_dtype` says of an object column whose values are all numbers.
+_NUMBER_VALUES = frozenset({"integer", "floating", "mixed-integer-float", "decimal", "boolean"})
 
 
 @dataclass(frozen=True)
@@ -539,11 +552,25 @@ def _write_atomically(path: Path, data: bytes) -> None:
         tmp.unlink(missing_ok=True)
 
 
+def _column_kind(column: pd.Series) -> str:
+    """``"number"`` for a column of a numeric or boolean dtype, or of Python objects that are all
+    numbers or booleans (missing values aside); ``"text"`` for anything else (strings, categories,
+    dates, a mix, and an object column with no value at all)."""
+    if pd.api.types.is_numeric_dtype(column.dtype):  # bool included
+        return "number"
+    if column.dtype == object and pd.api.types.infer_dtype(column, skipna=True) in _NUMBER_VALUES:
+        return "number"
+    return "text"
+
+
 def write_results(name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds: Any, elapsed: float) -> Path:
     """Write ``df`` to ``<results>/<name>.csv`` and its manifest to ``<name>.manifest.json``; return the CSV path.
 
     ``name`` must be registered in :data:`STORED_RESULTS`. The manifest holds ``name``, ``rows``,
-    ``columns``, ``digest`` (``sha256:`` and the hex digest of the CSV's bytes), ``params`` and
+    ``columns``, ``column_kinds`` (each column's kind, :data:`COLUMN_KINDS`, from ``df``'s dtypes:
+    ``"number"`` for a numeric or boolean column, or an object column whose values are all numbers;
+    ``"text"`` otherwise, so that :func:`load_results` reads an empty text cell back as ``""``),
+    ``digest`` (``sha256:`` and the hex digest of the CSV's bytes), ``params`` and
     ``seeds`` (as given, made JSON-able), ``elapsed_s`` (the run's wall time in seconds),
     ``commit`` (:func:`code_commit`), ``workers`` and ``backend`` (of the running
     :func:`parallel_session`, :data:`NOT_RECORDED` outside one), ``versions``
@@ -554,6 +581,10 @@ def write_results(name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds:
     csv, manifest = result_paths(name)
     if not isinstance(df, pd.DataFrame) or df.empty:
         raise ValueError("df must be a non-empty DataFrame")
+    columns = [str(c) for c in df.columns]
+    if len(set(columns)) != len(columns):
+        twice = sorted({c for c in columns if columns.count(c) > 1})
+        raise ValueError(f"df must name each column once, got {twice} more than once")
     if not isinstance(params, Mapping):
         raise ValueError(f"params must be a mapping of parameter names to values, got {type(params).__name__}")
     e = float(elapsed)
@@ -564,7 +595,8 @@ def write_results(name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds:
     meta = {
         "name": name,
         "rows": int(len(df)),
-        "columns": [str(c) for c in df.columns],
+        "columns": columns,
+        "column_kinds": {c: _column_kind(df.iloc[:, i]) for i, c in enumerate(columns)},
         "digest": _digest(data),
         "params": _jsonable(params),
         "seeds": _jsonable(seeds),
@@ -602,17 +634,57 @@ def load_manifest(name: str) -> dict:
         raise ValueError(f"the manifest {path} is not valid JSON ({err}): re-run `make reproduce`") from err
 
 
-def _read_csv(path: Path, data: bytes) -> pd.DataFrame:
+def _read_csv(path: Path, data: bytes, kinds: Mapping[str, str] | None = None) -> pd.DataFrame:
+    """The CSV ``data`` (read from ``path``): the columns ``kinds`` names ``"text"`` as text with an
+    empty cell as ``""``, every other column by pandas' number parser with only an empty cell
+    missing (NaN). Without ``kinds`` every column goes to the number parser, so a column of text
+    comes back as text with NaN for its empty cells (what :func:`_csv_kinds` classifies)."""
+    text = [c for c, k in (kinds or {}).items() if k == "text"]
     try:
-        return pd.read_csv(io.BytesIO(data))
+        df = pd.read_csv(io.BytesIO(data), keep_default_na=False, na_values=[""], nrows=0)
+        numbers = [str(c) for c in df.columns if str(c) not in text]
+        return pd.read_csv(
+            io.BytesIO(data),
+            dtype=dict.fromkeys(text, str),
+            keep_default_na=False,
+            na_values=dict.fromkeys(numbers, [""]),
+        )
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
         raise ValueError(f"the stored results {path} cannot be read as CSV ({err})") from err
+
+
+def _csv_kinds(df: pd.DataFrame) -> tuple[dict[str, str], list[str]]:
+    """Each column's kind as a stored CSV shows it (``df``, read by :func:`_read_csv` without
+    kinds), and the columns empty in every row.
+
+    A column is ``"text"`` if any non-empty cell is not a number (pandas' parser reads it as
+    text), ``"number"`` otherwise; a column empty in every row shows no kind and is called
+    ``"number"`` (a missing number in every row), which is why those columns are returned too.
+    """
+    kinds = {str(c): _column_kind(df[c]) for c in df.columns}
+    return kinds, [str(c) for c in df.columns if df[c].isna().all()]
+
+
+def _kinds_problem(meta: Mapping) -> str | None:
+    """What is wrong with the manifest's ``column_kinds`` (None if it is right or absent)."""
+    if "column_kinds" not in meta:
+        return None
+    kinds = meta["column_kinds"]
+    if not isinstance(kinds, Mapping) or list(kinds) != list(meta.get("columns", [])):
+        return "its manifest's column_kinds do not name its columns, in order"
+    wrong = {c: k for c, k in kinds.items() if k not in COLUMN_KINDS}
+    if wrong:
+        return f"its manifest's column_kinds must be one of {list(COLUMN_KINDS)}, got {wrong}"
+    return None
 
 
 def _mismatch(path: Path, df: pd.DataFrame, data: bytes, meta: Mapping) -> str | None:
     """What in ``df`` (read from ``data``) disagrees with the manifest ``meta``, or None."""
     if "digest" not in meta:
         return "its manifest has no content digest (run `python -m recoglib.results --upgrade-manifests`)"
+    problem = _kinds_problem(meta)
+    if problem:
+        return problem
     columns = [str(c) for c in df.columns]
     if columns != list(meta.get("columns", [])):
         missing = [c for c in meta.get("columns", []) if c not in columns]
@@ -631,63 +703,155 @@ def _mismatch(path: Path, df: pd.DataFrame, data: bytes, meta: Mapping) -> str |
 def load_results(name: str) -> pd.DataFrame:
     """The stored table ``<results>/<name>.csv``, checked against its manifest.
 
+    Each column is read as the kind its manifest's ``column_kinds`` records (:data:`COLUMN_KINDS`):
+    a text column as text, an empty cell as ``""`` (the CSV stores a missing text and an empty
+    one alike), a number column as numbers, an empty cell as NaN. A manifest written before it
+    recorded kinds still loads: each column's kind is then inferred from the CSV as
+    ``python -m recoglib.results --upgrade-manifests`` would record it (text if any non-empty
+    cell is not a number), which cannot tell a text column empty in every row from a number
+    column (such a column reads as NaN until the upgrade names it text).
+
     ``name`` must be registered in :data:`STORED_RESULTS` (``ValueError`` listing the known names
     otherwise). ``FileNotFoundError`` telling to run ``make reproduce`` if the CSV or its manifest
     is absent; ``ValueError`` naming the file and the mismatch if the CSV's columns, number of
-    rows or sha256 digest are not those of its manifest (a file edited, cut short or damaged).
+    rows or sha256 digest are not those of its manifest (a file edited, cut short or damaged), or
+    its ``column_kinds`` do not name its columns.
     """
     path, manifest = result_paths(name)
     if not path.is_file():
         raise _missing(name, path)
     meta = load_manifest(name)
     data = path.read_bytes()
-    df = _read_csv(path, data)
+    kinds = meta.get("column_kinds") if _kinds_problem(meta) is None else None
+    df = _read_csv(path, data, kinds if kinds is not None else _csv_kinds(_read_csv(path, data))[0])
     problem = _mismatch(path, df, data, meta)
     if problem:
         raise ValueError(f"the stored results {path} do not match {manifest.name}: {problem}; re-run `make reproduce`")
     return df
 
 
-def upgrade_manifests(names: Iterable[str] | None = None) -> list[Path]:
-    """Add the content digest to manifests written before it existed, from the stored CSVs as they are.
+def _upgrade_note(what: str) -> str:
+    today = time.strftime("%Y-%m-%d", time.gmtime())
+    return f"{what} on {today} by `python -m recoglib.results --upgrade-manifests`, without re-running"
 
-    For each registered result (or each of ``names``) whose CSV and manifest exist and whose
-    manifest has no ``digest``: checks that the CSV's rows and columns are the manifest's
-    (``ValueError`` naming the file otherwise: a CSV that no longer matches is not blessed),
-    records ``digest``, sets ``commit``, ``workers`` and ``backend`` to :data:`NOT_RECORDED`
-    where missing, and notes the upgrade under ``upgraded``. Never touches a CSV. Returns the
-    manifests it rewrote.
+
+def _digest_upgrade(meta: Mapping, data: bytes) -> tuple[dict, str]:
+    """What a manifest without a digest gains: the digest, the fields the run did not record, the note."""
+    missing = {k: NOT_RECORDED for k in ("commit", "workers", "backend") if k not in meta}
+    note = _upgrade_note("digest of the stored CSV added (its rows and columns checked)")
+    if missing:
+        note += "; the run did not record " + ", ".join(missing)
+    if meta.get("versions", {}).get("opencv-python") == "not installed":
+        note += "; its versions come from a fixed list that did not name opencv-python-headless"
+    return {"digest": _digest(data), **missing}, note
+
+
+def _kinds_upgrade(manifest: Path, df: pd.DataFrame, text: Sequence[str]) -> tuple[dict, str]:
+    """The column kinds of a manifest without them, from the stored table ``df`` (read without
+    kinds), the columns of ``text`` recorded as text; and the note. Warns of a column empty in
+    every row that ``text`` does not name (the CSV cannot show its kind)."""
+    kinds, empty = _csv_kinds(df)
+    kinds.update(dict.fromkeys(text, "text"))
+    note = _upgrade_note("column kinds inferred from the stored CSV (text if a non-empty cell is not a number)")
+    if text:
+        note += f"; {list(text)} recorded as text as the upgrade was told (the CSV cannot show it)"
+    guessed = [c for c in empty if c not in text]
+    if guessed:
+        note += f"; {guessed} empty in every row, recorded as number"
+        warnings.warn(
+            f"{manifest}: the columns {guessed} are empty in every row, so the CSV does not show their kind: "
+            "recorded as number; if the code writes text there, upgrade with --text NAME:COLUMN",
+            stacklevel=3,
+        )
+    return {"column_kinds": kinds}, note
+
+
+def _text_columns(text: Mapping[str, Iterable[str]] | None) -> dict[str, list[str]]:
+    if text is None:
+        return {}
+    if not isinstance(text, Mapping):
+        raise ValueError(f"text must map result names to column names, got {type(text).__name__}")
+    out = {}
+    for name, columns in text.items():
+        stored_result(name)
+        columns = [columns] if isinstance(columns, str) else list(columns)
+        if not all(isinstance(c, str) and c for c in columns):
+            raise ValueError(f"text[{name!r}] must be column names, got {columns!r}")
+        out[name] = columns
+    return out
+
+
+def upgrade_manifests(
+    names: Iterable[str] | None = None, text: Mapping[str, Iterable[str]] | None = None
+) -> list[Path]:
+    """Add what a manifest written before it existed lacks (the content digest, the column
+    kinds), from the stored CSVs as they are.
+
+    For each registered result (or each of ``names``) whose CSV and manifest exist:
+
+    - a manifest without ``digest``: checks that the CSV's rows and columns are the manifest's
+      (``ValueError`` naming the file otherwise: a CSV that no longer matches is not blessed),
+      records ``digest``, sets ``commit``, ``workers`` and ``backend`` to :data:`NOT_RECORDED`
+      where missing;
+    - a manifest without ``column_kinds`` (see :func:`write_results`): checks the CSV as above
+      (and against its digest if the manifest has one), records each column's kind as the CSV
+      shows it: ``"text"`` if any non-empty cell is not a number, ``"number"`` otherwise. A
+      column empty in every row shows no kind: it is recorded as ``"number"`` (with a
+      ``UserWarning`` naming it) unless ``text`` names it. ``text`` maps a result's name to the
+      columns to record as ``"text"`` whatever the CSV shows (what the code that wrote them puts
+      there); ``ValueError`` if it names a column the manifest does not list, or one a manifest
+      that already records its kinds records as a number.
+
+    Each upgrade is noted under ``upgraded`` (after any earlier note). Never touches a CSV.
+    Returns the manifests it rewrote; a manifest that has both is left as it is.
     """
+    text = _text_columns(text)
     done = []
     for name in names if names is not None else [e.name for e in STORED_RESULTS]:
         csv, manifest = result_paths(name)
         if not (csv.is_file() and manifest.is_file()):
             continue
         meta = load_manifest(name)
-        if "digest" in meta:
+        named = text.get(name, [])
+        unknown = [c for c in named if c not in meta.get("columns", [])]
+        if unknown:
+            raise ValueError(f"cannot upgrade {manifest}: it has no columns {unknown} to record as text")
+        if "column_kinds" in meta:
+            numbers = [c for c in named if meta["column_kinds"].get(c) != "text"]
+            if numbers:
+                module = stored_result(name).module
+                raise ValueError(
+                    f"{manifest} already records {numbers} as number columns: run `python -m {module}` "
+                    "to store them anew"
+                )
+        if "digest" in meta and "column_kinds" in meta:
             continue
         data = csv.read_bytes()
         df = _read_csv(csv, data)
-        problem = _mismatch(csv, df, data, {**meta, "digest": _digest(data)})
+        problem = _mismatch(csv, df, data, {"digest": _digest(data), **meta})
         if problem or "rows" not in meta:
             raise ValueError(f"cannot upgrade {manifest}: {problem or 'it records no rows'}")
+        add, notes = {}, [meta["upgraded"]] if "upgraded" in meta else []
+        if "digest" not in meta:
+            more, note = _digest_upgrade(meta, data)
+            add.update(more)
+            notes.append(note)
+        if "column_kinds" not in meta:
+            more, note = _kinds_upgrade(manifest, df, named)
+            add.update(more)
+            notes.append(note)
         head = {k: meta[k] for k in ("name", "rows", "columns") if k in meta}
-        rest = {k: v for k, v in meta.items() if k not in head}
-        missing = {k: NOT_RECORDED for k in ("commit", "workers", "backend") if k not in meta}
-        today = time.strftime("%Y-%m-%d", time.gmtime())
-        note = (
-            f"digest of the stored CSV added (its rows and columns checked) on {today} by "
-            "`python -m recoglib.results --upgrade-manifests`, without re-running"
-        )
-        if missing:
-            note += "; the run did not record " + ", ".join(missing)
-        if meta.get("versions", {}).get("opencv-python") == "not installed":
-            note += "; its versions come from a fixed list that did not name opencv-python-headless"
-        upgraded = {"upgraded": note}
-        new = {**head, "digest": _digest(data), **rest, **missing, **upgraded}
+        first = {k: add.pop(k, meta.get(k)) for k in ("column_kinds", "digest")}
+        rest = {k: v for k, v in meta.items() if k not in (*head, *first, "upgraded")}
+        new = {**head, **first, **rest, **add, "upgraded": "; ".join(notes)}
         _write_atomically(manifest, (json.dumps(new, indent=2) + "\n").encode("utf-8"))
         done.append(manifest)
     return done
+
+
+def _as_text(column: pd.Series) -> pd.Series:
+    """``column`` as text, a missing value as ``""`` (as a CSV stores it)."""
+    return column.astype(object).where(column.notna(), "").astype(str)
 
 
 def assert_matches_stored(
@@ -695,9 +859,11 @@ def assert_matches_stored(
 ) -> None:
     """Assert that every live row equals the stored row with the same ``keys``.
 
-    Numbers must agree to ``rtol`` (relative; ``1e-12`` absolute near zero), everything else
-    exactly, NaN matching NaN. Raises ``AssertionError`` listing the first rows and columns that
-    differ, or live keys that the stored table lacks; ``ValueError`` for missing columns.
+    Numbers must agree to ``rtol`` (relative; ``1e-12`` absolute near zero), NaN matching NaN;
+    everything else as text, exactly, a missing value (None or NaN) matching ``""`` (a CSV stores
+    both alike, and :func:`load_results` reads them as ``""``). Raises ``AssertionError`` listing
+    the first rows and columns that differ, or live keys that the stored table lacks;
+    ``ValueError`` for missing columns.
     """
     keys = list(keys)
     if not keys:
@@ -723,7 +889,7 @@ def assert_matches_stored(
             x, y = a.to_numpy(dtype=float), b.to_numpy(dtype=float)
             same = np.isclose(x, y, rtol=rtol, atol=1e-12) | (np.isnan(x) & np.isnan(y))
         else:
-            same = (a.astype(str) == b.astype(str)).to_numpy()
+            same = (_as_text(a) == _as_text(b)).to_numpy()
         for i in np.flatnonzero(~same)[:3]:
             row = {k: plain(merged[k].iloc[i]) for k in keys}
             problems.append(f"{plain(row)} {c}: live {plain(a.iloc[i])!r} != stored {plain(b.iloc[i])!r}")
@@ -734,7 +900,7 @@ def assert_matches_stored(
 
 
 def _main(argv: Sequence[str] | None = None) -> int:
-    """``python -m recoglib.results --modules | --list | --upgrade-manifests``."""
+    """``python -m recoglib.results --modules | --list | --upgrade-manifests [--text NAME:COLUMN ...]``."""
     ap = argparse.ArgumentParser(prog="python -m recoglib.results", description="The registry of stored results.")
     what = ap.add_mutually_exclusive_group(required=True)
     what.add_argument("--modules", action="store_true", help="the reproduce modules, in order (for make reproduce)")
@@ -742,16 +908,30 @@ def _main(argv: Sequence[str] | None = None) -> int:
     what.add_argument(
         "--upgrade-manifests",
         action="store_true",
-        help="add rows, columns and digest to manifests that lack the digest, from the CSVs as stored",
+        help="add the digest and the column kinds to manifests that lack them, from the CSVs as stored",
+    )
+    ap.add_argument(
+        "--text",
+        metavar="NAME:COLUMN",
+        action="append",
+        default=[],
+        help="with --upgrade-manifests: record the column COLUMN of the result NAME as text (for a column the "
+        "CSV leaves empty in every row, whose kind it cannot show)",
     )
     args = ap.parse_args(argv)
+    text: dict[str, list[str]] = {}
+    for item in args.text:
+        name, sep, column = item.partition(":")
+        if not (args.upgrade_manifests and sep and name and column):
+            ap.error(f"--text takes NAME:COLUMN and goes with --upgrade-manifests, got {item!r}")
+        text.setdefault(name, []).append(column)
     if args.modules:
         print(" ".join(reproduce_modules()))
     elif args.list:
         for e in STORED_RESULTS:
             print(f"{e.name}\t{e.module}\t{e.chapter}\t{e.description}")
     else:
-        for path in upgrade_manifests():
+        for path in upgrade_manifests(text=text):
             print(f"upgraded {path}")
     return 0
 

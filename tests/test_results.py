@@ -289,3 +289,109 @@ def test_thirty_concurrent_writers_of_one_result_all_succeed(toy_results):
         assert pool.map(_write_toy, range(30)) == ["toy_sweep.csv"] * 30
     assert len(load_results("toy_sweep")) == len(TASKS)
     assert sorted(p.name for p in toy_results.iterdir()) == ["toy_sweep.csv", "toy_sweep.manifest.json"]
+
+
+# --- column kinds: text stays text ----------------------------------------------------------------
+
+
+def _mixed_table():
+    """Text with empty and missing cells, numbers with a missing value, booleans, an empty text column."""
+    return pd.DataFrame(
+        {
+            "seed": [0, 1, 2],
+            "label": ["mug", "", None],  # "" and None both stored as an empty cell
+            "code": ["7", "", "007"],  # text that looks like numbers
+            "failure": ["", "", ""],  # text, empty in every row
+            "value": [1.5, np.nan, 2.25],
+            "ok": [True, False, True],
+            "maybe": [True, None, False],  # booleans with a missing one
+        }
+    )
+
+
+def test_a_text_column_with_empty_cells_round_trips_as_empty_strings(toy_results):
+    df = _mixed_table()
+    write_results("toy_sweep", df, {}, seeds=None, elapsed=0.0)
+    kinds = load_manifest("toy_sweep")["column_kinds"]
+    assert kinds == {
+        "seed": "number",
+        "label": "text",
+        "code": "text",
+        "failure": "text",
+        "value": "number",
+        "ok": "number",
+        "maybe": "number",
+    }
+    back = load_results("toy_sweep")
+    assert list(back["label"]) == ["mug", "", ""] and not back["label"].isna().any()
+    assert list(back["code"]) == ["7", "", "007"]  # as written, not the numbers 7 and 7
+    assert list(back["failure"]) == ["", "", ""]
+    assert (back["label"] != "").sum() == 1  # the capstone's bug: a filter on "" must see the empty cells
+    assert back["seed"].dtype == np.int64 and back["ok"].dtype == bool
+    assert back["value"].iloc[0] == 1.5 and np.isnan(back["value"].iloc[1])  # a missing number stays NaN
+    assert list(back["maybe"].iloc[[0, 2]]) == [True, False] and pd.isna(back["maybe"].iloc[1])
+    assert_matches_stored(df, back, keys=["seed"])  # None and "" are one empty cell
+
+
+def _stored_without_kinds():
+    """The mixed table stored, its manifest rewritten as one written before column kinds:
+    ``(csv, manifest, the manifest as written, the manifest without kinds)``."""
+    csv = write_results("toy_sweep", _mixed_table(), {}, seeds=None, elapsed=0.0)
+    manifest = csv.with_name("toy_sweep.manifest.json")
+    meta = json.loads(manifest.read_text())
+    old = {k: v for k, v in meta.items() if k != "column_kinds"}
+    manifest.write_text(json.dumps(old))
+    return csv, manifest, meta, old
+
+
+def test_a_manifest_without_kinds_still_loads_with_the_kinds_the_csv_shows(toy_results):
+    _, manifest, meta, _ = _stored_without_kinds()
+    back = load_results("toy_sweep")
+    assert list(back["label"]) == ["mug", "", ""]  # text: a non-empty cell is not a number
+    assert list(back["code"].iloc[[0, 2]]) == [7.0, 7.0] and np.isnan(back["code"].iloc[1])  # the CSV shows numbers
+    assert back["failure"].isna().all()  # empty in every row: the CSV cannot show it is text
+    # a wrong kinds record is refused
+    manifest.write_text(json.dumps({**meta, "column_kinds": {"seed": "number"}}))
+    with pytest.raises(ValueError, match="column_kinds do not name its columns"):
+        load_results("toy_sweep")
+    manifest.write_text(json.dumps({**meta, "column_kinds": {**meta["column_kinds"], "seed": "int"}}))
+    with pytest.raises(ValueError, match=r"column_kinds must be one of \['text', 'number'\]"):
+        load_results("toy_sweep")
+
+
+def test_upgrading_a_manifest_records_the_column_kinds_and_never_touches_the_csv(toy_results):
+    csv, manifest, _, old = _stored_without_kinds()
+    data = csv.read_bytes()
+    with pytest.raises(ValueError, match=r"has no columns \['nothing'\]"):
+        upgrade_manifests(["toy_sweep"], text={"toy_sweep": ["nothing"]})
+    with pytest.warns(UserWarning, match=r"\['failure'\] are empty in every row"):
+        assert upgrade_manifests(["toy_sweep"]) == [manifest]
+    new = json.loads(manifest.read_text())
+    assert new["column_kinds"]["failure"] == "number" and new["column_kinds"]["label"] == "text"
+    assert new["column_kinds"]["code"] == "number"  # what the CSV shows
+    assert list(new)[:4] == ["name", "rows", "columns", "column_kinds"] and "column kinds" in new["upgraded"]
+    assert {k: new[k] for k in old} == old and csv.read_bytes() == data
+    assert upgrade_manifests(["toy_sweep"]) == []  # once
+    with pytest.raises(ValueError, match=r"already records \['failure'\] as number columns"):
+        upgrade_manifests(["toy_sweep"], text={"toy_sweep": ["failure"]})
+    # told which empty column holds text, the upgrade records it as text, and the CSV reads so
+    manifest.write_text(json.dumps(old))
+    assert results._main(["--upgrade-manifests", "--text", "toy_sweep:failure"]) == 0
+    assert load_manifest("toy_sweep")["column_kinds"]["failure"] == "text"
+    assert list(load_results("toy_sweep")["failure"]) == ["", "", ""]
+    assert upgrade_manifests(["toy_sweep"], text={"toy_sweep": ["failure"]}) == []  # idempotent
+    # a CSV changed since its manifest was written is not blessed
+    manifest.write_text(json.dumps(old))
+    csv.write_bytes(data.replace(b"mug", b"cup"))
+    with pytest.raises(ValueError, match="cannot upgrade .*content digest"):
+        upgrade_manifests(["toy_sweep"])
+    with pytest.raises(SystemExit):
+        results._main(["--list", "--text", "toy_sweep:failure"])
+
+
+def test_every_stored_manifest_records_its_column_kinds_and_text_reads_as_text():
+    for entry in STORED_RESULTS:
+        meta = load_manifest(entry.name)
+        assert list(meta.get("column_kinds", {})) == meta["columns"], entry.name
+    scenes = load_results("cues_scenes")  # candidates matched to no object have an empty object
+    assert scenes["object"].eq("").any() and not scenes["object"].isna().any()
