@@ -1,7 +1,5 @@
 """The capstone's scenes, training split, grasp models, request rules and summary (recoglib.capstone)."""
 
-import tempfile
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -29,6 +27,7 @@ from recoglib.capstone import (
     validation_scenes,
 )
 from recoglib.cues import load_cue_catalogue
+from recoglib.results import load_results, write_results
 from recoglib.tasknet import TASKS, grasp_model
 
 
@@ -136,7 +135,7 @@ def test_a_view_without_candidates_serves_no_request():
     assert "no_task_object" in CAPSTONE_FAILURES
 
 
-def test_summary_counts_each_step():
+def test_summary_counts_each_step(tmp_path, monkeypatch):
     objects = pd.DataFrame(
         {
             "scene": [0] * 4,
@@ -177,11 +176,11 @@ def test_summary_counts_each_step():
     assert s["task successful %"] == pytest.approx(100 / 3) and s["teacher calls in the next view"] == 0
     # V4 is scored on the primitive-shaped objects only (the can, found in view 1): one right of one.
     assert s["V4 shape right %"] == 100.0
-    # The same tables written as stored results and read back (empty cells come back as NaN).
-    with tempfile.TemporaryDirectory() as tmp:
-        objects.to_csv(Path(tmp) / "objects.csv", index=False)
-        requests.to_csv(Path(tmp) / "requests.csv", index=False)
-        back = episode_summary(pd.read_csv(Path(tmp) / "objects.csv"), pd.read_csv(Path(tmp) / "requests.csv"))
+    # The same tables written as stored results and read back (an empty text cell as "", not NaN).
+    monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path))
+    write_results("capstone_objects", objects, {}, seeds=None, elapsed=0.0)
+    write_results("capstone_requests", requests, {}, seeds=None, elapsed=0.0)
+    back = episode_summary(load_results("capstone_objects"), load_results("capstone_requests"))
     assert back["V4 shape right %"] == 100.0
     pd.testing.assert_series_equal(back, s)
 
@@ -291,7 +290,7 @@ def _tables():
             "found": [True, True, True, True, True, True],
             "predicted": ["mug", "unclassified", "unclassified", "unclassified", "ball", "ball"],
             "rejected": [False, True, True, True, False, False],
-            "shape_truth": [np.nan, "cylinder", np.nan, "cylinder", "sphere", "sphere"],
+            "shape_truth": ["", "cylinder", "", "cylinder", "sphere", "sphere"],
             "shape": ["unclassified", "cylinder", "box", "unclassified", "sphere", "sphere"],
         }
     )

@@ -13,6 +13,7 @@ from recoglib.v4.stored import (
     CHAIN_CODE_COLUMNS,
     VIEW_KEYS,
     VIEW_KINDS,
+    VIEWS_NAME,
     load_views,
     measure_view_rows,
     remeasure,
@@ -55,14 +56,15 @@ def test_a_seeded_subset_measured_live_equals_the_stored_rows(objects, stored, t
 
 def test_rows_give_back_the_measured_tables(objects, tmp_path, monkeypatch):
     monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
+    monkeypatch.setenv("RECOGLIB_RESULTS", str(tmp_path / "results"))
     few = [o for o in objects if o.number in (8, 14)]  # a training sphere and a test bottle
     with V4ViewSource() as source:
         rows = pd.concat([measure_view_rows(source, few, k) for k in ("slants", "elevation")], ignore_index=True)
         table, F = measure_views(source, few, "slants")
         reading = measure_reading(source, few, SLANT_READINGS["elevation"])
-    path = tmp_path / "rows.csv"  # through the text the stored table is written as
-    rows.to_csv(path, index=False)
-    back = pd.read_csv(path)
+    # through the stored table: its CSV and its manifest's column kinds (a measured view's failure "")
+    results.write_results(VIEWS_NAME, rows, {}, seeds=None, elapsed=0.0)
+    back = results.load_results(VIEWS_NAME)
     got, got_F, margins = views_of(back, "slants")
     pd.testing.assert_frame_equal(got, table)
     assert np.array_equal(got_F, F)

@@ -235,7 +235,7 @@ class Inputs:
         categorised in the view the arm takes when it fixates the candidate (the chapter's result;
         the overview rows are its first look)."""
         scenes = self.stored("cues_scenes")
-        return scenes[scenes["object"].notna() & (scenes["view"] == "fixated")]
+        return scenes[(scenes["object"] != "") & (scenes["view"] == "fixated")]
 
 
 def _share(cells: pd.DataFrame, outcomes=GOOD) -> float:

@@ -227,9 +227,7 @@ def episode_summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
     taught = objects[~objects["untaught"] & objects["found"]]
     unk1 = v1[v1["untaught"]]
     v2 = objects[(objects["view"] == 2) & objects["untaught"]]
-    # An object without a primitive shape has an empty ``shape_truth``, which a table read back
-    # from CSV holds as NaN: both mean "no shape to score".
-    has_shape = objects["shape_truth"].fillna("").astype(str) != ""
+    has_shape = objects["shape_truth"] != ""  # an object without a primitive shape has none to score
     shaped = objects[has_shape & objects["found"]]
     first = requests[requests["request"] == 1]
     later = requests[requests["request"] > 1]
@@ -276,7 +274,6 @@ def target_counts(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.DataFrame
     objects found and V4's shape right, requests and their task served, repeat requests and
     recalled."""
     o = objects.copy()
-    o["shape_truth"] = o["shape_truth"].fillna("").astype(str)
     taught = o[~o["untaught"].astype(bool) & o["found"].astype(bool)]
     unk1 = o[o["untaught"].astype(bool) & (o["view"] == 1)]
     shaped = o[(o["shape_truth"] != "") & o["found"].astype(bool)]

@@ -478,11 +478,7 @@ def _stored_tables(params: CapstoneSceneParams, reject: RejectRule, required: bo
             if required:
                 raise ValueError(f"the stored {name} were computed for other parameters than {want}")
             return None
-    tables = {}
-    for name in KNOWLEDGE_TABLES:
-        load_results(name)  # the manifest's check (rows, columns, digest)
-        tables[name] = _read_exact(result_paths(name)[0])
-    return tables
+    return {name: load_results(name) for name in KNOWLEDGE_TABLES}  # checked against the manifests
 
 
 def live_knowledge(knowledge: RobotKnowledge, params: CapstoneSceneParams | None = None) -> dict:

@@ -123,10 +123,9 @@ def v4_scene_ablation(
 
 
 def stored_v4_ablation() -> pd.DataFrame:
-    """The stored rows of :func:`v4_scene_ablation` (``capstone_v4_ablation``), with a measured
-    row's empty ``failure`` read back as ``""`` (the CSV reader makes it NaN)."""
-    rows = load_results("capstone_v4_ablation")
-    return rows.assign(failure=rows["failure"].fillna("").astype(str))
+    """The stored rows of :func:`v4_scene_ablation` (``capstone_v4_ablation``), a measured row's
+    ``failure`` ``""`` (:func:`recoglib.results.load_results` reads text as text)."""
+    return load_results("capstone_v4_ablation")
 
 
 def v4_ablation_table(rows: pd.DataFrame, v4: CurvednessClassifier) -> pd.DataFrame:

@@ -150,9 +150,8 @@ def encodings_from_tables(counts: pd.DataFrame, vocabularies: pd.DataFrame, obje
         vocabs[desc] = Vocabulary(centres, int(g["levels"].iloc[0]))
     enc_counts: dict = {d: {} for d in vocabs}
     enc_fails: dict = {d: {} for d in vocabs}
-    fails = counts["failure"].fillna("").astype(str)
-    text = counts["counts"].fillna("").astype(str)
-    for desc, name, k, fail, t in zip(counts["descriptor"], counts["object"], counts["view"], fails, text):
+    columns = (counts[c] for c in ("descriptor", "object", "view", "failure", "counts"))
+    for desc, name, k, fail, t in zip(*columns):
         if desc not in vocabs:
             raise ValueError(f"descriptor {desc!r} of the encodings has no vocabulary")
         v = vocabs[desc]

@@ -46,9 +46,7 @@ def run_grasps(jobs, params: GraspParams | None = None, n_jobs: int = 1) -> pd.D
 
 def load_grasps(name: str = TASKNET_GRASPS_RESULTS) -> tuple[pd.DataFrame, dict]:
     """The stored grasp table (failure reasons as strings, empty for stable grasps) and its manifest."""
-    df = load_results(name)
-    df["reason"] = df["reason"].fillna("")
-    return df, load_manifest(name)
+    return load_results(name), load_manifest(name)
 
 
 def live_check(

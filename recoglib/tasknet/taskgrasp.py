@@ -289,9 +289,7 @@ def execution_trials(
 
 def load_trials(name: str = EXECUTION_NAME) -> tuple[pd.DataFrame, dict]:
     """The stored execution trials (failure reasons as strings, empty for stable grasps) and their manifest."""
-    df = load_results(name)
-    df["reason"] = df["reason"].fillna("")
-    return df, load_manifest(name)
+    return load_results(name), load_manifest(name)
 
 
 #: The end-to-end variants of :func:`execution_summary`: the choices whose grasp serves the object

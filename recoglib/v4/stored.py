@@ -154,18 +154,10 @@ def measure_view_rows(
     )
 
 
-def _failure_codes(column: pd.Series) -> list[str]:
-    # the failure codes as text, "" for a measured view (a CSV's "" reads back as NaN)
-    return ["" if pd.isna(v) else str(v) for v in column]
-
-
 def load_views() -> pd.DataFrame:
     """The stored views (:func:`recoglib.results.load_results` of :data:`VIEWS_NAME`), the
-    ``failure`` of a measured view ``""`` as :func:`measure_view_rows` gives it (the CSV reads it
-    back as NaN)."""
-    stored = load_results(VIEWS_NAME)
-    stored["failure"] = _failure_codes(stored["failure"])
-    return stored.copy()  # one block per dtype (the CSV reader gives one per column)
+    ``failure`` of a measured view ``""`` as :func:`measure_view_rows` gives it."""
+    return load_results(VIEWS_NAME).copy()  # one block per dtype (the CSV reader gives one per column)
 
 
 def views_of(stored: pd.DataFrame, kind: str) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
@@ -180,7 +172,6 @@ def views_of(stored: pd.DataFrame, kind: str) -> tuple[pd.DataFrame, np.ndarray,
     if kind not in SLANT_READINGS:
         extra.add("elevation_deg")
     table = rows[[c for c in rows.columns if c not in extra]].copy()
-    table["failure"] = _failure_codes(table["failure"])
     return table, rows[CHAIN_CODE_COLUMNS].to_numpy(dtype=float), rows[MARGIN_COLUMNS].to_numpy(dtype=float)
 
 
