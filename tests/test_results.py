@@ -331,6 +331,8 @@ def test_a_text_column_with_empty_cells_round_trips_as_empty_strings(toy_results
     assert back["value"].iloc[0] == 1.5 and np.isnan(back["value"].iloc[1])  # a missing number stays NaN
     assert list(back["maybe"].iloc[[0, 2]]) == [True, False] and pd.isna(back["maybe"].iloc[1])
     assert_matches_stored(df, back, keys=["seed"])  # None and "" are one empty cell
+    with pytest.raises(ValueError, match=r"df must name each column once, got \['a'\]"):
+        write_results("toy_sweep", pd.DataFrame([[1, 2]], columns=["a", "a"]), {}, seeds=None, elapsed=0.0)
 
 
 def _stored_without_kinds():
