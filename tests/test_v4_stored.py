@@ -1,6 +1,8 @@
 """Chapter 2's stored views (``v4_views``): rows measured live equal the stored ones, and the
 stored rows give back the tables the chapter's measuring functions give."""
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -65,6 +67,8 @@ def test_rows_give_back_the_measured_tables(objects, tmp_path, monkeypatch):
     # through the stored table: its CSV and its manifest's column kinds (a measured view's failure "")
     results.write_results(VIEWS_NAME, rows, {}, seeds=None, elapsed=0.0)
     back = results.load_results(VIEWS_NAME)
+    committed = json.loads((results.RESULTS_DIR / f"{VIEWS_NAME}.manifest.json").read_text())
+    assert results.load_manifest(VIEWS_NAME)["column_kinds"] == committed["column_kinds"]  # failure: text
     got, got_F, margins = views_of(back, "slants")
     pd.testing.assert_frame_equal(got, table)
     assert np.array_equal(got_F, F)
