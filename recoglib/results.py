@@ -227,6 +227,36 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "repetition 0's visual vocabularies",
     ),
     StoredResult(
+        "cues_segmentation_v2",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "segmentation quality of every database view against the simulator's masks (the v2 objects)",
+    ),
+    StoredResult(
+        "cues_rates_v2",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "categorisation rate of every method, setup and repetition (the v2 objects)",
+    ),
+    StoredResult(
+        "cues_predictions_v2",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "the Setup-50 test predictions of every method (the v2 objects)",
+    ),
+    StoredResult(
+        "cues_encodings_v2",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "repetition 0's word counts of every view (the v2 objects)",
+    ),
+    StoredResult(
+        "cues_vocabularies_v2",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "repetition 0's visual vocabularies (the v2 objects)",
+    ),
+    StoredResult(
         "cues_scenes",
         "recoglib.cues.reproduce",
         "08_cue_integration",

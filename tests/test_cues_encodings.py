@@ -10,6 +10,8 @@ import pytest
 
 from recoglib.cues import (
     DESCRIPTORS,
+    TABLE2_RESULTS,
+    TABLE2_WORLDS,
     CueObject,
     LocalDescriptors,
     ObjectViews,
@@ -22,9 +24,10 @@ from recoglib.cues import (
     load_encodings,
     pyramid_histogram,
     run_repetition,
+    table2_name,
     word_counts,
 )
-from recoglib.results import write_results
+from recoglib.results import STORED_RESULTS, write_results
 
 DIMS = {"SIFT": 8, "opponentSIFT": 12, "HoG": 6, "FPFH": 5}
 PARAMS = ProtocolParams(
@@ -125,6 +128,12 @@ def test_stored_encodings_read_back_exactly_and_give_the_same_repetition(tmp_pat
             assert (c is None and back.counts[d][x] is None) or np.array_equal(back.counts[d][x], c)
     rows2, preds2 = classify_repetition(back, PARAMS)
     assert pd.DataFrame(rows2).equals(pd.DataFrame(rows)) and preds2 == preds
+    # another world's tables are read under their own names, never the v1 ones
+    with pytest.raises(FileNotFoundError):
+        load_encodings(objects, world="v2")
+    write_results("cues_encodings_v2", counts, {}, {}, 0.0)
+    write_results("cues_vocabularies_v2", vocab, {}, {}, 0.0)
+    assert load_encodings(objects, world="v2").counts["SIFT"].keys() == back.counts["SIFT"].keys()
     rates = pd.DataFrame(rows)
     assert sorted(rates.setup.unique()) == [0, 4, 8] and rates.rate.max() > 60  # the constructed cues inform
 
@@ -143,3 +152,12 @@ def test_encodings_from_tables_rejects_inconsistent_tables():
     bad.loc[bad.index[0], "counts"] = "9999:1"
     with pytest.raises(ValueError, match="indices must lie"):
         encodings_from_tables(bad, vocab, objects)
+
+
+def test_table2_names_one_set_per_world():
+    assert table2_name("cues_rates") == "cues_rates" and table2_name("cues_rates", "v2") == "cues_rates_v2"
+    assert all(table2_name(n, w) in {r.name for r in STORED_RESULTS} for n in TABLE2_RESULTS for w in TABLE2_WORLDS)
+    with pytest.raises(ValueError, match="world must be one of"):
+        table2_name("cues_rates", "v3")
+    with pytest.raises(ValueError, match="name must be one of"):
+        table2_name("cues_scenes", "v2")

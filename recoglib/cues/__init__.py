@@ -97,7 +97,16 @@ from recoglib.cues.descriptors import (
     opponent_channels,
     opponent_sift,
 )
-from recoglib.cues.encodings import Encodings, encode_database, encodings_from_tables, encodings_tables, load_encodings
+from recoglib.cues.encodings import (
+    TABLE2_RESULTS,
+    TABLE2_WORLDS,
+    Encodings,
+    encode_database,
+    encodings_from_tables,
+    encodings_tables,
+    load_encodings,
+    table2_name,
+)
 from recoglib.cues.experiments import (
     LIVE_OBJECTS,
     N_SCENES,
@@ -202,6 +211,8 @@ __all__ = [
     "ProtocolParams",
     "REPETITIONS",
     "RULES",
+    "TABLE2_RESULTS",
+    "TABLE2_WORLDS",
     "CueSceneParams",
     "SegmentationParams",
     "Split",
@@ -267,6 +278,7 @@ __all__ = [
     "setup_views",
     "simplex_grid",
     "split_objects",
+    "table2_name",
     "rate_summary",
     "CLEAN_PRECISION",
     "CLEAN_RECALL",

@@ -8,7 +8,8 @@ vocabulary per descriptor on the training objects and to encode every view. The 
 :func:`recoglib.cues.classify_repetition`, needs only those encodings: it trains the single-cue
 SVMs, fits the evidences' temperatures and every integration, and scores every setup. The
 paper-scale run stores repetition 0's first stage (:func:`encodings_tables`, written as
-``cues_encodings`` and ``cues_vocabularies``), so that the chapter can run the second stage
+``cues_encodings`` and ``cues_vocabularies``; for the v2 objects ``cues_encodings_v2`` and
+``cues_vocabularies_v2``, :func:`table2_name`), so that the chapter can run the second stage
 live (:func:`load_encodings`) and check each of its rows against the stored ones.
 
 **Stored form.** A view is kept as its :func:`~recoglib.cues.bow.word_counts` (integers per
@@ -28,10 +29,26 @@ import numpy as np
 import pandas as pd
 
 from recoglib.cues.bow import Vocabulary, pyramid_histogram
-from recoglib.cues.catalogue import CueObject, load_cue_catalogue
+from recoglib.cues.catalogue import CueObject, cue_objects, load_cue_catalogue
 from recoglib.results import load_results
 
-__all__ = ["Encodings", "encode_database", "encodings_from_tables", "encodings_tables", "load_encodings"]
+__all__ = [
+    "TABLE2_RESULTS",
+    "TABLE2_WORLDS",
+    "Encodings",
+    "encode_database",
+    "encodings_from_tables",
+    "encodings_tables",
+    "load_encodings",
+    "table2_name",
+]
+
+#: the stored results of the paper-scale protocol (steps 1-2 of :mod:`recoglib.cues.reproduce`),
+#: one set per object world of :data:`TABLE2_WORLDS` (:func:`table2_name`)
+TABLE2_RESULTS = ("cues_segmentation", "cues_rates", "cues_predictions", "cues_encodings", "cues_vocabularies")
+#: the object worlds the paper-scale protocol is stored for: v1, the committed catalogue, and v2,
+#: the category-typical objects (:func:`recoglib.cues.cue_objects`)
+TABLE2_WORLDS = ("v1", "v2")
 
 
 @dataclass(frozen=True)
@@ -161,8 +178,25 @@ def encodings_from_tables(counts: pd.DataFrame, vocabularies: pd.DataFrame, obje
     return Encodings(int(reps.pop()), tuple(by_name[n] for n in names), vocabs, enc_counts, enc_fails)
 
 
-def load_encodings(objects=None) -> Encodings:
-    """The stored first stage of repetition 0 (``cues_encodings`` and ``cues_vocabularies`` in
-    ``data/results``, written by ``python -m recoglib.cues.reproduce``)."""
-    objects = load_cue_catalogue() if objects is None else objects
-    return encodings_from_tables(load_results("cues_encodings"), load_results("cues_vocabularies"), objects)
+def table2_name(name: str, world: str = "v1") -> str:
+    """The stored result ``name`` (one of Table II's: ``cues_segmentation``, ``cues_rates``,
+    ``cues_predictions``, ``cues_encodings``, ``cues_vocabularies``) of the object world ``world``:
+    the name itself for v1, the committed catalogue, and ``<name>_<world>`` for another world
+    (``cues_rates_v2``)."""
+    if name not in TABLE2_RESULTS:
+        raise ValueError(f"name must be one of Table II's stored results {TABLE2_RESULTS}, got {name!r}")
+    if world not in TABLE2_WORLDS:
+        raise ValueError(f"world must be one of {TABLE2_WORLDS}, got {world!r}")
+    return name if world == "v1" else f"{name}_{world}"
+
+
+def load_encodings(objects=None, world: str = "v1") -> Encodings:
+    """The stored first stage of repetition 0 of the object world ``world`` (``cues_encodings`` and
+    ``cues_vocabularies`` in ``data/results`` for v1, ``cues_encodings_v2`` and
+    ``cues_vocabularies_v2`` for v2; :func:`table2_name`), written by
+    ``python -m recoglib.cues.reproduce``; ``objects`` defaults to that world's
+    (:func:`recoglib.cues.cue_objects`)."""
+    if objects is None:
+        objects = load_cue_catalogue() if world == "v1" else cue_objects(world)
+    counts = load_results(table2_name("cues_encodings", world))
+    return encodings_from_tables(counts, load_results(table2_name("cues_vocabularies", world)), objects)

@@ -1,30 +1,33 @@
 """The paper-scale run of chapter 8 (Madry et al. 2012, sections IV-B to IV-D):
 ``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS]
-[--table2-only | --scenes-only | --ablations-only]`` (or ``make reproduce``; ``--jobs`` and
-``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
+[--table2-only [--worlds v1 v2] | --scenes-only | --ablations-only]`` (or ``make reproduce``;
+``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
 
 1. The database: every view of the 140 objects rendered, segmented and described once
-   (:func:`recoglib.cues.object_views`, cached on disk).
-2. The five repetitions of the protocol (:func:`recoglib.cues.run_repetition`) through
-   :func:`recoglib.results.run_parallel`, each worker reading the database from the cache.
-3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0.
+   (:func:`recoglib.cues.object_views`, cached on disk), for the v1 objects (the committed
+   catalogue) and for the v2 objects (category-typical appearance and wider shapes,
+   :func:`recoglib.cues.cue_objects`).
+2. The five repetitions of the protocol (:func:`recoglib.cues.run_repetition`) on each world
+   through :func:`recoglib.results.run_parallel`, each worker reading the database from the cache.
+3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0 (v1).
 4. The chapter's costly ablations (:mod:`recoglib.cues.ablations`): the sensor ablation and the
    reduced Table II on the v1 and v2 objects with held-out transfer, one task per sensor and per
    (world, method) (:func:`recoglib.cues.ablation_tasks`).
 
 The chapter recomputes the segmentation rows and the encodings of
-:data:`recoglib.cues.LIVE_OBJECTS` live, and the second stage of repetition 0 from its stored
-encodings (:mod:`recoglib.cues.encodings`).
+:data:`recoglib.cues.LIVE_OBJECTS` live, and the second stage of repetition 0 of each world from
+its stored encodings (:mod:`recoglib.cues.encodings`).
 
 Written to ``data/results/`` with manifests: ``cues_rates`` (rate of every method, setup and
 repetition), ``cues_predictions`` (Setup-50 test predictions, for confusion matrices),
 ``cues_segmentation`` (segmentation quality of every view against the simulator's masks),
 ``cues_encodings`` and ``cues_vocabularies`` (repetition 0's vocabularies and the word counts of
-every view: the first stage of the repetition, from which the chapter reruns the second),
+every view: the first stage of the repetition, from which the chapter reruns the second), the
+same five for the v2 objects with the suffix ``_v2`` (:func:`recoglib.cues.table2_name`),
 ``cues_scenes`` (every candidate of the ten natural scenes, categorised by the best integration
-trained in repetition 0); ``cues_sensor_ablation`` and
-``cues_reduced_table2`` and ``cues_variation`` (the ablations' rows, of which the chapter recomputes one sensor's
-depth and segmentation columns and one world's rows of one method live).
+trained in repetition 0); ``cues_sensor_ablation`` and ``cues_reduced_table2`` and
+``cues_variation`` (the ablations' rows, of which the chapter recomputes one sensor's depth and
+segmentation columns and one world's rows of one method live).
 """
 
 from __future__ import annotations
@@ -46,7 +49,7 @@ from recoglib.cues.ablations import (
 )
 from recoglib.cues.catalogue import load_cue_catalogue
 from recoglib.cues.dataset import ViewParams
-from recoglib.cues.encodings import encodings_tables
+from recoglib.cues.encodings import TABLE2_WORLDS, encodings_tables, table2_name
 from recoglib.cues.experiments import N_SCENES, REPETITIONS, best_integration, database, segmentation_table
 from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
 from recoglib.cues.scenes import CueSceneParams, natural_scenes
@@ -63,11 +66,42 @@ VARIATION_WORLDS = ("v1", "v2")
 def _repetition(task):
     """``(rows, predictions, models or None, encodings tables or None)`` of one repetition; the
     models and the stored first stage (:func:`recoglib.cues.encodings_tables`) of repetition 0 only."""
-    categories, repetition, params = task
-    enc = encode_repetition(database(categories), repetition, params)
+    categories, repetition, params, world = task
+    enc = encode_repetition(database(categories, world=world), repetition, params)
     if repetition == 0:
         return (*classify_repetition(enc, params, keep_models=True), encodings_tables(enc))
     return (*classify_repetition(enc, params), None, None)
+
+
+def table2(world: str, params: ProtocolParams, view_params: ViewParams, n_jobs: int = 1):
+    """Steps 1-2 on the objects of ``world`` (:data:`recoglib.cues.TABLE2_WORLDS`): the database
+    (rendered, segmented and described, cached) and the five repetitions, written as Table II's
+    stored results of that world (:func:`recoglib.cues.table2_name`). Returns ``(paths, rates,
+    repetition 0's models)``."""
+    t0 = time.perf_counter()
+    db = database(None, view_params, n_jobs=n_jobs, world=world)
+    seg = segmentation_table(db)
+    t_db = time.perf_counter() - t0
+    view_seeds = {"views": "zlib.crc32(name/view)", "world": world}
+    paths = [write_results(table2_name("cues_segmentation", world), seg, asdict(view_params), view_seeds, t_db)]
+    t1 = time.perf_counter()
+    tasks = [(None, r, params, world) for r in range(REPETITIONS)]
+    out = run_parallel(_repetition, tasks, n_jobs=n_jobs, desc=f"repetitions ({world})")
+    rows = pd.DataFrame([r for rep_rows, *_ in out for r in rep_rows])
+    preds = pd.DataFrame([p for _, rep_preds, *_ in out for p in rep_preds])
+    elapsed = time.perf_counter() - t1
+    seeds = {"protocol": params.seed, "repetitions": list(range(REPETITIONS)), "world": world}
+    counts, vocabularies = out[0][3]
+    first = {"protocol": params.seed, "repetitions": [0], "world": world}
+    for name, table, s in (
+        ("cues_rates", rows, seeds),
+        ("cues_predictions", preds, seeds),
+        ("cues_encodings", counts, first),
+        ("cues_vocabularies", vocabularies, first),
+    ):
+        paths.append(write_results(table2_name(name, world), table, asdict(params), s, elapsed))
+    print(f"{world}: database {t_db:.0f} s, repetitions {elapsed:.0f} s")
+    return paths, rows, out[0][2]
 
 
 def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None) -> pd.DataFrame:
@@ -124,17 +158,24 @@ def ablations(n_jobs: int = 1) -> list[Path]:
 
 def parser() -> argparse.ArgumentParser:
     """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`),
-    ``--table2-only``, ``--scenes-only`` and ``--ablations-only``."""
+    ``--table2-only`` (with ``--worlds``), ``--scenes-only`` and ``--ablations-only``."""
     ap = reproduce_parser(__doc__)
     only = ap.add_mutually_exclusive_group()
     only.add_argument(
         "--table2-only",
         action="store_true",
         help="only steps 1-2 (the database and the five repetitions: cues_segmentation, cues_rates, "
-        "cues_predictions, cues_encodings, cues_vocabularies)",
+        "cues_predictions, cues_encodings, cues_vocabularies, with the suffix _v2 for the v2 objects)",
     )
     only.add_argument("--scenes-only", action="store_true", help="only the natural scenes (repetition 0 retrained)")
     only.add_argument("--ablations-only", action="store_true", help="only the ablations (recoglib.cues.ablations)")
+    ap.add_argument(
+        "--worlds",
+        nargs="+",
+        choices=TABLE2_WORLDS,
+        default=list(TABLE2_WORLDS),
+        help="the object worlds of steps 1-2 (default: all); the scenes need v1",
+    )
     return ap
 
 
@@ -145,36 +186,23 @@ def _run(args: argparse.Namespace) -> list[Path]:
         return [result_paths("cues_scenes")[0]]
     if args.ablations_only:
         return ablations(args.jobs)
-    t0 = time.perf_counter()
-    db = database(None, view_params, n_jobs=args.jobs)
-    seg = segmentation_table(db)
-    t_db = time.perf_counter() - t0
-    paths = [write_results("cues_segmentation", seg, asdict(view_params), {"views": "zlib.crc32(name/view)"}, t_db)]
-    t1 = time.perf_counter()
-    out = run_parallel(
-        _repetition, [(None, r, params) for r in range(REPETITIONS)], n_jobs=args.jobs, desc="repetitions"
-    )
-    rows = pd.DataFrame([r for rep_rows, *_ in out for r in rep_rows])
-    preds = pd.DataFrame([p for _, rep_preds, *_ in out for p in rep_preds])
-    elapsed = time.perf_counter() - t1
-    seeds = {"protocol": params.seed, "repetitions": list(range(REPETITIONS))}
-    counts, vocabularies = out[0][3]
-    first = {"protocol": params.seed, "repetitions": [0]}
-    paths += [
-        write_results("cues_rates", rows, asdict(params), seeds, elapsed),
-        write_results("cues_predictions", preds, asdict(params), seeds, elapsed),
-        write_results("cues_encodings", counts, asdict(params), first, elapsed),
-        write_results("cues_vocabularies", vocabularies, asdict(params), first, elapsed),
-    ]
-    print(f"database {t_db:.0f} s, repetitions {elapsed:.0f} s")
+    if not args.table2_only and "v1" not in args.worlds:
+        raise ValueError(f"worlds must include v1 unless --table2-only is given (the scenes use it), got {args.worlds}")
+    paths, v1 = [], None
+    for world in dict.fromkeys(args.worlds):
+        world_paths, rows, models = table2(world, params, view_params, args.jobs)
+        paths += world_paths
+        if world == "v1":
+            v1 = (rows, models)
     if args.table2_only:
         return paths
-    scenes(params, rows, out[0][2])
+    scenes(params, *v1)
     return [*paths, result_paths("cues_scenes")[0], *ablations(args.jobs)]
 
 
 def main(argv=None) -> list[Path]:
-    """Build the database, run the repetitions and the scenes, store their tables; returns the CSV paths."""
+    """Build the databases, run the repetitions, the scenes and the ablations, store their tables;
+    returns the CSV paths."""
     return reproduce(parser(), argv, _run)
 
 
