@@ -37,6 +37,7 @@ def test_the_page_reads_registered_results_and_lists_them_from_the_registry(comp
         "openended_teacher",
         "cues_rates",
         "cues_scenes",
+        "cues_rates_v2",
         "cues_segmentation",
         "tasknet_grasps",
     ]

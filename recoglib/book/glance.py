@@ -225,6 +225,11 @@ class Inputs:
         return rate_summary(self.stored("cues_rates"))
 
     @functools.cached_property
+    def cues_setup50_v2(self) -> pd.DataFrame:
+        """The same on the v2 objects (``cues_rates_v2``: category-typical appearance, wider shapes)."""
+        return rate_summary(self.stored("cues_rates_v2"))
+
+    @functools.cached_property
     def task_cases(self) -> pd.DataFrame:
         """Chapter 9's database cases (one per grasp and task it suits) from ``tasknet_grasps``."""
         return cases(self.stored("tasknet_grasps"))
@@ -507,6 +512,22 @@ def _cues_rows() -> list[Comparison]:
             lambda i: _paper_value("madry2012_headline", "natural_scene_rate"),
             lambda i: 100.0 * float((i.cues_scenes["predicted"] == i.cues_scenes["category"]).mean()),
         ),
+    ]
+    rows += [
+        Comparison(
+            "madry2012",
+            "Table II, v2 objects",
+            f"{d} rate, Setup-50" if d in singles else "opponentSIFT + HoG + FPFH, sum rule, Setup-50",
+            "%",
+            "08_cue_integration",
+            f"mean over the repetitions of {'the descriptor' if d in singles else repr(best)}'s rate at Setup-50 "
+            "in cues_rates_v2 (the same protocol on the v2 objects: category-typical appearance, wider shapes)",
+            (lambda i, d=d: float(t2.loc[d, "avg_categorization_rate"]))
+            if d in singles
+            else (lambda i: _paper_value("madry2012_headline", "best_integrated_rate")),
+            lambda i, d=d: float(i.cues_setup50_v2.loc[d, "rate"]),
+        )
+        for d in [*singles, best]
     ]
     ranking = paper.table("madry2012_fig10_ranking")
     fig_a = ranking[ranking["panel"] == "a"]
