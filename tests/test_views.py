@@ -115,3 +115,22 @@ def test_the_view_that_solved_a_pose_is_solved_afresh_again(tmp_path, monkeypatc
     with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as two:
         again = two.view(BOX, vp, 0.0, xy=(0.7, 0.1))
     assert np.array_equal(first.rgb, again.rgb) and np.array_equal(first.T_world_cam, again.T_world_cam)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect (issue 24): the arm keeps the joints of whichever view of a camera pose is "
+    "rendered first, so rendering a pose's views in another order moves each camera by about a "
+    "micrometre and changes pixels; chapter 8's stored results carry the database order",
+)
+def test_a_views_pixels_do_not_depend_on_the_order_its_pose_was_rendered_in(tmp_path, monkeypatch):
+    vp = Viewpoint(0.0, 35.0, distance=0.4)
+    views = {}
+    for order in ((0.0, 60.0), (60.0, 0.0)):
+        monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path / f"order-{order[0]:g}"))
+        with ViewSource(with_depth=True, with_truth=True, compress=False, keep_arm_solutions=True) as src:
+            views[order] = {yaw: src.view(BOX, vp, yaw, xy=(0.7, 0.1)) for yaw in order}
+    one, other = views[(0.0, 60.0)], views[(60.0, 0.0)]
+    for yaw in (0.0, 60.0):
+        assert np.array_equal(one[yaw].T_world_cam, other[yaw].T_world_cam)
+        assert np.array_equal(one[yaw].rgb, other[yaw].rgb)
