@@ -33,7 +33,12 @@ the 16 views' content keys, the segmentation and descriptor parameters and
 :data:`DESCRIPTOR_VERSION` (bumped when the segmentation or descriptor algorithms change); it
 holds every view's local descriptors (SIFT and opponentSIFT as uint8, HoG and FPFH as float16),
 the segmentation's quality against the simulator's mask (for reporting), and a failure code per
-view and descriptor. A missing file is rebuilt identically.
+view and descriptor. A missing file is rebuilt identically, with one exception: the arm keeps
+its joints per camera pose from the first view rendered from that pose
+(:class:`~recoglib.views.ViewSource`'s ``keep_arm_solutions``), so views rendered after a chapter
+has rendered some views of the same poses in its own order sit a few tens of nanometres from
+where the database's order puts them, and a few pixels move. :func:`kept_arm_solutions` counts
+the kept joints in the cache; ``python -m recoglib.cues.reproduce`` warns when there are any.
 """
 
 from __future__ import annotations
@@ -66,7 +71,9 @@ from recoglib.validation import ArgumentTypeError
 from recoglib.views import Viewpoint, ViewSource, content_digest
 
 __all__ = [
+    "VIEW_CACHE",
     "database_views",
+    "kept_arm_solutions",
     "DESCRIPTORS",
     "ObjectViews",
     "ViewParams",
@@ -168,6 +175,16 @@ def random_lighting(seed: int):
 _SOURCES: dict = {}
 
 
+#: the cache folder of the database's rendered views (:func:`recoglib.cache_dir`)
+VIEW_CACHE = "cues_rgbd"
+
+
+def kept_arm_solutions() -> int:
+    """The number of camera poses whose arm joints the cache keeps for the database's views (module
+    docstring): 0 in an empty cache, where the database renders as its stored results did."""
+    return sum(1 for _ in cache_dir(VIEW_CACHE, "arm").glob("*.npz"))
+
+
 def _view_source(params: ViewParams):
     """One :class:`~recoglib.views.ViewSource` per process and camera setting (the rig starts once)."""
     sensor = params.depth_sensor
@@ -182,7 +199,7 @@ def _view_source(params: ViewParams):
         _SOURCES[key] = ViewSource(
             camera=cam,
             background="lab",
-            cache_name="cues_rgbd",
+            cache_name=VIEW_CACHE,
             crop_level=-1,
             with_depth=True,
             with_truth=True,
