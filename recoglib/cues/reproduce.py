@@ -27,7 +27,8 @@ same five for the v2 objects with the suffix ``_v2`` (:func:`recoglib.cues.table
 ``cues_scenes`` (every candidate of the ten natural scenes, categorised by the best integration
 trained in repetition 0); ``cues_sensor_ablation`` and ``cues_reduced_table2`` and
 ``cues_variation`` (the ablations' rows, of which the chapter recomputes one sensor's depth and
-segmentation columns and one world's rows of one method live).
+segmentation columns live; the reduced Table II and the variation ratios it does not rerun, for
+the arm-pose order effect of :mod:`recoglib.cues.dataset`).
 """
 
 from __future__ import annotations
