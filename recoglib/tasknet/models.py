@@ -216,7 +216,9 @@ def surface_samples(mesh: Mesh, n: int = 4000, seed: int = 0) -> np.ndarray:
 
 
 def _opening_radius(v: np.ndarray) -> float:
-    """Radius of a container's top opening: the inner edge of the rim's top ring of vertices."""
+    """Radius of a container's top opening, taken at the outer edge of the rim: the largest distance
+    from the axis of the vertices within 4 mm of the top (at least 5 mm). The opening check casts
+    its rays within 0.7 of this radius (:func:`recoglib.tasknet.grasps.execute_grasp`)."""
     top = v[v[:, 2] > v[:, 2].max() - 0.004]
     r = np.hypot(top[:, 0], top[:, 1])
     return float(max(r.max(), 0.005))
