@@ -365,12 +365,31 @@ def _watch(page) -> list[str]:
     return problems
 
 
+# Run in every page before its own scripts: no CSS transitions or animations. A click's end state (the
+# chapter list collapsed or opened) is then laid out once, not once a frame while the sidebar slides, which
+# on an API reference page of thousands of lines costs a second of CPU per click.
+_NO_MOTION_JS = r"""
+document.addEventListener("DOMContentLoaded", () => {
+  const style = document.createElement("style");
+  style.textContent = "*, *::before, *::after { transition: none !important; animation: none !important; }";
+  document.head.appendChild(style);
+});
+"""
+
+
+def _new_tab(owner):
+    """A new page of ``owner`` (a browser or a browser context), without motion (:data:`_NO_MOTION_JS`)."""
+    page = owner.new_page()
+    page.add_init_script(_NO_MOTION_JS)
+    return page
+
+
 def _open(owner, url: str, viewport: dict):
     """A new page of ``owner`` (a browser or a browser context) at ``url``, ``viewport`` wide.
 
     Returns (page, problems list the page's events append to, :func:`_watch`).
     """
-    page = owner.new_page()
+    page = _new_tab(owner)
     page.set_viewport_size(viewport)
     problems = _watch(page)
     page.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
@@ -572,7 +591,7 @@ def inspect_book(browser, html: Path) -> BookReport:
     pages = book_pages(html)
     report = BookReport(pages, [p for p in pages if notebook_figures(p) is not None])
     context = browser.new_context()
-    page = context.new_page()  # one tab, taken from page to page: no new renderer process for each
+    page = _new_tab(context)  # one tab, taken from page to page: no new renderer process for each
     events = _watch(page)
     try:
         with serve(html) as base:
