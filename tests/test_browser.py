@@ -12,7 +12,9 @@ checked at desktop width, then narrowed to phone width (:func:`inspect_book`). A
 * a formula left as raw TeX (MathJax did not typeset it);
 * an output wider than the page column (cut off, or scrolled sideways, at desktop width);
 * a chapter page with fewer rendered figures than its notebook has image outputs;
-* an interactive 3D figure (:mod:`recoglib.plotting3d`) that plotly.js did not draw;
+* an interactive 3D figure (:mod:`recoglib.plotting3d`) that plotly.js did not build from its points, or
+  whose scene asked for no WebGL context (or got none, on a page of :data:`DRAWN_3D_PAGES`, the only
+  pages WebGL draws in: software WebGL costs seconds a page);
 * a widget output (:mod:`recoglib.widgets`) shown in the book, where it needs a kernel (its cell
   must be tagged ``remove-output``, with a static figure beside it; CONTRIBUTING.md);
 * a test marker (``# NBVAL_...``) shown in a cell;
@@ -248,11 +250,19 @@ async ([buildPath, minScale]) => {
   if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
     await MathJax.startup.promise;
   }
+  // a plotly figure is drawn when plotly.js has built it (its SVG layers) from its points, and a 3D one
+  // (a scene in its layout) has asked for its WebGL context, and got it on a page WebGL draws (_INIT_JS)
   const plots = [...document.querySelectorAll(".plotly-graph-div")];
-  for (let k = 0; k < 50 && plots.some((p) => !p.querySelector(".main-svg")); k++) {
-    await new Promise((resolve) => setTimeout(resolve, 100));  // plotly draws a 3D scene asynchronously
+  const webgl = window.__recoglibWebgl || {draw: true, canvases: []};
+  const points = (p) => (p._fullData || []).reduce((n, trace) => n + (trace._length || 0), 0);
+  const is3d = (p) => Object.keys(p._fullLayout || {}).some((key) => /^scene\d*$/.test(key));
+  const plotted = (p) => p.querySelector(".main-svg") !== null && points(p) > 0
+    && (!is3d(p) || webgl.canvases.some((c) => p.contains(c.canvas) && (c.context || !webgl.draw)));
+  // plotly draws a 3D scene asynchronously; without plotly.js on the page nothing ever draws it
+  for (let k = 0; k < 50 && window.Plotly && plots.some((p) => !plotted(p)); k++) {
+    await new Promise((resolve) => setTimeout(resolve, 100));
   }
-  const undrawn = plots.filter((p) => !p.querySelector(".main-svg")).length;
+  const undrawn = plots.filter((p) => !plotted(p)).length;
   const widgets = document.querySelectorAll('script[type="application/vnd.jupyter.widget-view+json"]').length;
   const broken = images.filter((img) => !(img.complete && img.naturalWidth > 0)).map((img) => img.getAttribute("src"));
   const rawMath = [...document.querySelectorAll(".math")]
@@ -365,22 +375,43 @@ def _watch(page) -> list[str]:
     return problems
 
 
-# Run in every page before its own scripts: no CSS transitions or animations. A click's end state (the
-# chapter list collapsed or opened) is then laid out once, not once a frame while the sidebar slides, which
-# on an API reference page of thousands of lines costs a second of CPU per click.
-_NO_MOTION_JS = r"""
+# The pages whose 3D figures (recoglib.plotting3d) WebGL draws. Software WebGL (there is no GPU) costs
+# 1-1.5 s of CPU a chapter; on the other pages a figure's request for a WebGL context is recorded and
+# refused (as by a browser without WebGL: plotly.js builds the figure from its points and shows its
+# "WebGL is not supported" note instead of the scene), and the inspection checks the request was made.
+# The chapter of the four with 3D figures that draws them at the least cost (1.4 s of CPU).
+DRAWN_3D_PAGES = ("notebooks/10_capstone.html",)
+
+# Run in every page before its own scripts:
+# * no CSS transitions or animations: a click's end state (the chapter list collapsed or opened) is laid
+#   out once, not once a frame while the sidebar slides, which on an API reference page of thousands of
+#   lines costs a second of CPU per click;
+# * every canvas that asks for a WebGL context recorded in ``window.__recoglibWebgl`` (with whether it
+#   got one), the context refused unless the page is one of DRAWN_3D_PAGES.
+_INIT_JS = r"""
 document.addEventListener("DOMContentLoaded", () => {
   const style = document.createElement("style");
   style.textContent = "*, *::before, *::after { transition: none !important; animation: none !important; }";
   document.head.appendChild(style);
 });
-"""
+(() => {
+  const draw = DRAWN_3D_PAGES.some((path) => location.pathname.endsWith("/" + path));
+  const webgl = window.__recoglibWebgl = {draw, canvases: []};
+  const getContext = HTMLCanvasElement.prototype.getContext;
+  HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+    if (!/webgl/i.test(String(kind))) return getContext.call(this, kind, ...rest);
+    const context = draw ? getContext.call(this, kind, ...rest) : null;
+    webgl.canvases.push({canvas: this, context: context !== null});
+    return context;
+  };
+})();
+""".replace("DRAWN_3D_PAGES", json.dumps(DRAWN_3D_PAGES))
 
 
 def _new_tab(owner):
-    """A new page of ``owner`` (a browser or a browser context), without motion (:data:`_NO_MOTION_JS`)."""
+    """A new page of ``owner`` (a browser or a browser context), set up by :data:`_INIT_JS`."""
     page = owner.new_page()
-    page.add_init_script(_NO_MOTION_JS)
+    page.add_init_script(_INIT_JS)
     return page
 
 
@@ -741,6 +772,10 @@ def test_every_page_renders(book, book_report):
     pages, chapters, report = book_report.pages, book_report.chapters, book_report.renders
     assert "book/intro.html" in pages and "book/bibliography.html" in pages and len(chapters) >= 3, pages
     assert redirect_target(book / "index.html") == "book/intro.html"
+    for rel in DRAWN_3D_PAGES:  # WebGL is to draw the 3D figures of a page that has some
+        assert rel in pages and "plotly-graph-div" in (book / rel).read_text(encoding="utf-8"), (
+            f"{rel} (DRAWN_3D_PAGES) has no 3D figure: name a page that has"
+        )
     assert not report, f"{len(report)} of {len(pages)} pages have problems:\n" + "\n".join(
         f"{rel}:\n  " + "\n  ".join(problems) for rel, problems in report.items()
     )
