@@ -445,8 +445,7 @@ def inspect_page(
     if screenshot is not None:
         page.screenshot(path=str(screenshot))
     seen = page.evaluate(_INSPECT_JS, [build_path, MIN_FIGURE_SCALE])
-    page.wait_for_timeout(100)  # let late console messages arrive
-    problems = list(events)
+    problems = list(events)  # what came later is :func:`inspect_book`'s to report
     problems += [f"missing image: {src}" for src in seen["broken"]]
     problems += [f"raw TeX (not typeset): {tex}" for tex in seen["rawMath"] + seen["rawText"]]
     problems += [f"output wider than the column: {w}" for w in seen["wide"]]
@@ -504,14 +503,19 @@ const shown = (el, minWidth) => {
          && box.x >= 0 && box.width > minWidth;
 };
 """
-# The state the sidebar button acts on: the page's width against the screen's, and whether the
-# sidebar is shown (before a click).
+# The state the sidebar button acts on: the page's width against the screen's, whether the sidebar is
+# shown (before a click), and how many of the sidebar buttons are visible (Playwright's ``:visible``).
 _SIDEBAR_STATE_JS = (
     "() => {"
     + _SHOWN_JS
     + """
+  const visible = (el) => {
+    const box = el.getBoundingClientRect();
+    return box.width > 0 && box.height > 0 && getComputedStyle(el).visibility !== "hidden";
+  };
   return [document.documentElement.scrollWidth, window.innerWidth,
-          shown(document.querySelector("#pst-primary-sidebar"), -1)];
+          shown(document.querySelector("#pst-primary-sidebar"), -1),
+          [...document.querySelectorAll(".primary-toggle")].filter(visible).length];
 }"""
 )
 # The chapter list (the sidebar's nav, or the phone's dialog's when open), looked at every ``pollMs``
@@ -522,26 +526,29 @@ _CHAPTER_LIST_JS = (
     + """
   const selector = "#pst-primary-sidebar-modal[open] nav, #pst-primary-sidebar nav";
   for (let waited = 0; waited < slideMs; waited += pollMs) {
-    await new Promise((resolve) => setTimeout(resolve, pollMs));
     if (shown(document.querySelector(selector), 50) === want) return true;
+    await new Promise((resolve) => setTimeout(resolve, pollMs));
   }
-  return false;
+  return shown(document.querySelector(selector), 50) === want;
 }"""
 )
 
 
 def sidebar_before_click(page, name: str, want_visible: bool) -> list[str]:
-    """What is wrong with a freshly loaded page before its sidebar button is clicked.
+    """What is wrong with a freshly loaded page before its sidebar button is (or would be) clicked.
 
-    The page must be no wider than the screen (no sideways scrolling), and the chapter list in the
-    state the click is to change (shown on a desktop, hidden on a phone).
+    The page must be no wider than the screen (no sideways scrolling), the chapter list in the
+    state the click is to change (shown on a desktop, hidden on a phone), and a button to click
+    visible.
     """
     problems = []
-    page_width, screen_width, before = page.evaluate(_SIDEBAR_STATE_JS)
+    page_width, screen_width, before, buttons = page.evaluate(_SIDEBAR_STATE_JS)
     if page_width > screen_width + 1:
         problems.append(f"{name}: the page is {page_width} px wide on a {screen_width} px screen")
     if before == want_visible:
         problems.append(f"{name}: the chapter list is {'already shown' if before else 'hidden'} before the click")
+    if buttons == 0:
+        problems.append(f"{name}: no visible button to toggle the chapter list")
     return problems
 
 
@@ -549,33 +556,36 @@ def sidebar_click(page, name: str, want_visible: bool) -> list[str]:
     """Click the primary sidebar button: it must collapse the chapter list on a desktop, open it on a phone.
 
     The list is looked at every ``SIDEBAR_POLL_MS`` until it is in the wanted state, for at most
-    ``SIDEBAR_SLIDE_MS`` (the sidebar slides), in the page (one evaluate, :data:`_CHAPTER_LIST_JS`).
+    ``SIDEBAR_SLIDE_MS``, in the page (one evaluate, :data:`_CHAPTER_LIST_JS`). A page without a
+    visible button has nothing to click (:func:`sidebar_before_click` reports it).
     """
     buttons = page.locator(".primary-toggle:visible")
     if buttons.count() == 0:
-        return [f"{name}: no visible button to toggle the chapter list"]
+        return []
     buttons.first.click()
     if page.evaluate(_CHAPTER_LIST_JS, [want_visible, SIDEBAR_SLIDE_MS, SIDEBAR_POLL_MS]):
         return []
     return [f"{name}: the button did not {'open' if want_visible else 'collapse'} the chapter list"]
 
 
-def sidebar_checks(page, between=None, at_phone=None) -> list[str]:
+def sidebar_checks(page, between=None, at_phone=None, click: bool = True) -> list[str]:
     """The primary sidebar button of a page loaded at desktop width, then at phone width.
 
-    At desktop width the chapter list must be shown and the button must collapse it; ``between()``
-    (if given) runs before that click. The page is then narrowed to phone width, where it must fit the
-    screen with the list hidden (``at_phone()``, if given, runs then), and the button must open it.
+    At desktop width the chapter list must be shown, its button visible, and (``click``) the button
+    must collapse it; ``between()`` (if given) runs before that click. The page is then narrowed to
+    phone width, where it must fit the screen with the list hidden and the button visible
+    (``at_phone()``, if given, runs then), and (``click``) the button must open the list.
     """
     problems = sidebar_before_click(page, "desktop", False)
     if between is not None:
         between()
-    problems += sidebar_click(page, "desktop", False)
+    if click:
+        problems += sidebar_click(page, "desktop", False)
     page.set_viewport_size(PHONE)
     problems += sidebar_before_click(page, "phone", True)
     if at_phone is not None:
         at_phone()
-    return problems + sidebar_click(page, "phone", True)
+    return problems + (sidebar_click(page, "phone", True) if click else [])
 
 
 def sidebar_problems(browser, url: str) -> list[str]:
@@ -588,19 +598,47 @@ def sidebar_problems(browser, url: str) -> list[str]:
     return problems + [f"after the clicks: {e}" for e in events]
 
 
+def page_kind(rel: str) -> str:
+    """The kind of a page of the book (its template and sidebar are its kind's): chapter, API reference or book page."""
+    if rel.startswith("notebooks/"):
+        return "chapter"
+    if rel.startswith("book/api/"):
+        return "API reference"
+    return "book page"
+
+
+def sidebar_sample(html: Path, pages: list[str]) -> list[str]:
+    """The pages whose sidebar button :func:`inspect_book` clicks: the largest page of each kind.
+
+    The pages of a kind share their template and the script that wires the button
+    (``book/_ext/recoglib_book.py``); the largest is the one that takes longest to lay out again
+    after a click, where a list not in place within ``SIDEBAR_SLIDE_MS`` would show first. Every
+    other page is checked without a click (:func:`sidebar_before_click`): a visible button, the
+    list shown on a desktop and hidden on a phone, no sideways scrolling.
+    """
+    largest: dict[str, str] = {}
+    for rel in pages:
+        kind = page_kind(rel)
+        if kind not in largest or (html / rel).stat().st_size > (html / largest[kind]).stat().st_size:
+            largest[kind] = rel
+    return sorted(largest.values())
+
+
 @dataclass
 class BookReport:
-    """What the book's pages showed, each page loaded once per viewport.
+    """What the book's pages showed, each page loaded once.
 
-    ``renders``: a page's problems at desktop width (:func:`inspect_page`) and at phone width
-    (:func:`phone_problems`); ``sidebars``: its sidebar button's at desktop and phone width
-    (:func:`sidebar_before_click`, :func:`sidebar_click`, with the page events from the click on);
+    ``renders``: a page's problems at desktop width (:func:`inspect_page`), at phone width
+    (:func:`phone_problems`) and the page events until it was left; ``sidebars``: its sidebar's
+    at desktop and phone width (:func:`sidebar_before_click`, and on the pages of ``clicked``
+    (:func:`sidebar_sample`) :func:`sidebar_click`, with the page events from the first click on);
     pages without problems are left out of both. ``search_hits``: the results the search page
     (loaded with the query :data:`SEARCH_WORD`) listed.
     """
 
     pages: list[str]
     chapters: list[str]
+    clicked: list[str] = field(default_factory=list)
     renders: dict[str, list[str]] = field(default_factory=dict)
     sidebars: dict[str, list[str]] = field(default_factory=dict)
     search_hits: int = 0
@@ -611,16 +649,17 @@ def inspect_book(browser, html: Path) -> BookReport:
 
     The pages share one browser context (and so its HTTP cache). At desktop width a page is measured
     for the sidebar first (before anything changes it), then screenshotted (chapters) and inspected
-    (:func:`inspect_page`), and its sidebar button clicked, since collapsing the chapter list widens
-    the column the outputs are measured against. The same page is then narrowed to phone width, where
-    it must fit the screen with the chapter list hidden, and its button must open the list. All
-    pages are loaded in one tab, one after the other; the search page with the query
-    :data:`SEARCH_WORD`, its results counted (``BookReport.search_hits``).
+    (:func:`inspect_page`), and, on the pages of :func:`sidebar_sample`, its sidebar button clicked,
+    since collapsing the chapter list widens the column the outputs are measured against. The same
+    page is then narrowed to phone width, where it must fit the screen with the chapter list hidden
+    (and the button of a sampled page must open the list). All pages are loaded in one tab, one
+    after the other; the search page with the query :data:`SEARCH_WORD`, its results counted
+    (``BookReport.search_hits``). A page's events are reported until it is left (for ``about:blank``).
     """
     from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
     pages = book_pages(html)
-    report = BookReport(pages, [p for p in pages if notebook_figures(p) is not None])
+    report = BookReport(pages, [p for p in pages if notebook_figures(p) is not None], sidebar_sample(html, pages))
     context = browser.new_context()
     page = _new_tab(context)  # one tab, taken from page to page: no new renderer process for each
     events = _watch(page)
@@ -629,11 +668,10 @@ def inspect_book(browser, html: Path) -> BookReport:
             for rel in pages:
                 url = base + rel + (f"?q={SEARCH_WORD}" if rel == "search.html" else "")
                 shot = SCREENSHOTS / (Path(rel).stem + ".png") if rel in report.chapters else None
-                # the previous page left first: resized with it still open, it would be laid out
-                # again at desktop width for nothing (seconds of CPU for an API page)
-                page.goto("about:blank")
+                click = rel in report.clicked
+                # sized on about:blank (where the previous page was left): resized with a page open,
+                # the page would be laid out again for nothing (seconds of CPU for an API page)
                 page.set_viewport_size(DESKTOP)
-                del events[:]  # the previous page's
                 page.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
                 if rel == "search.html":
                     with contextlib.suppress(PlaywrightTimeout):
@@ -644,15 +682,20 @@ def inspect_book(browser, html: Path) -> BookReport:
                     render = inspect_page(page, events, url, base, html, notebook_figures(rel), shot)
                     if render:
                         report.renders[rel] = render
-                    del events[:]  # reported with the render; what follows belongs to the clicks
+                    del events[:]  # reported with the render
 
                 def on_phone(rel=rel, page=page):
                     cut = phone_problems(page)
                     if cut:
                         report.renders.setdefault(rel, []).extend(cut)
 
-                sidebar = sidebar_checks(page, between=inspect, at_phone=on_phone)
-                sidebar += [f"after the clicks: {e}" for e in events]
+                sidebar = sidebar_checks(page, between=inspect, at_phone=on_phone, click=click)
+                page.goto("about:blank")  # the page left: what it reported until then is its own
+                if click:
+                    sidebar += [f"after the clicks: {e}" for e in events]
+                elif events:
+                    report.renders.setdefault(rel, []).extend(f"after the inspection: {e}" for e in events)
+                del events[:]
                 if sidebar:
                     report.sidebars[rel] = sidebar
     finally:
@@ -784,6 +827,8 @@ def test_every_page_renders(book, book_report):
 
 @needs_browser
 def test_sidebar_buttons_work(book_report):
+    # every page checked, the buttons clicked on a page of each kind
+    assert {page_kind(rel) for rel in book_report.clicked} == {page_kind(rel) for rel in book_report.pages}
     report = book_report.sidebars
     assert not report, "\n".join(f"{rel}: {problems}" for rel, problems in report.items())
 
