@@ -26,10 +26,16 @@ Two things the stock jupyter-book 1.x set-up gets wrong for this book:
   (sphinx-thebe, sphinx-togglebutton) get them into every page twice under Sphinx 7.4, and the
   second ``const THEBE_JS_URL`` declaration is a JavaScript error on every page. The
   ``html-page-context`` hook drops exact repeats of a script.
+* **Fewer full garbage collections** (build time only, the book is the same). A build holds
+  millions of objects (the environment, the doctrees, the documented modules), and Python's
+  default thresholds had the cyclic garbage collector scan all of them 20 times a build, 9 s of
+  its 35 s of CPU; with :data:`GC_THRESHOLDS` a build makes one full collection, for about
+  20 MB more peak memory.
 """
 
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -189,7 +195,13 @@ def _load_plotly_where_used(app, pagename, templatename, context, doctree):
         app.add_js_file(PLOTLY_JS.name)
 
 
+#: The garbage collector's thresholds in a build: the youngest generation collected after 10,000
+#: allocations (Python's default: 700), the oldest after 100 collections of the middle one (10).
+GC_THRESHOLDS = (10_000, 10, 100)
+
+
 def setup(app):
+    gc.set_threshold(*GC_THRESHOLDS)  # the build's process only: Sphinx loads this extension
     register_pybtex_plugin("pybtex.style.formatting", STYLE, FormattingStyle)
     register_plugin("sphinxcontrib.bibtex.style.referencing", STYLE, ReferenceStyle)
     app.connect("config-inited", _default_colour_mode)
