@@ -62,6 +62,7 @@ from urllib.parse import unquote, urljoin, urlsplit
 
 import pytest
 from bs4 import BeautifulSoup
+from bs4.filter import ElementFilter
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "tests" / "fixtures" / "browser"
@@ -776,6 +777,17 @@ def _plain(text: str) -> str:
     return " ".join(re.sub(r"[()\[\],]", "", text).split())
 
 
+class _Citations(ElementFilter):
+    """Only the citations of a page are built into its tree: the ``bibtex-citation`` spans and the links
+    to the reference list, each with all it holds (a filter is asked about top-level tags only)."""
+
+    def allow_tag_creation(self, nsprefix, name, attrs) -> bool:
+        attrs = attrs or {}
+        return (name == "span" and "bibtex-citation" in str(attrs.get("class", "")).split()) or (
+            name == "a" and "bibliography.html#" in str(attrs.get("href", ""))
+        )
+
+
 def test_citations_match_the_reference_list(book):
     bibliography = BeautifulSoup((book / "book" / "bibliography.html").read_text(encoding="utf-8"), "html.parser")
     entries = {
@@ -788,7 +800,7 @@ def test_citations_match_the_reference_list(book):
         text = (book / rel).read_text(encoding="utf-8")
         if "bibliography.html#" not in text:
             continue  # no citation on the page (the selector below would find none): not parsed
-        soup = BeautifulSoup(text, "html.parser")
+        soup = BeautifulSoup(text, "html.parser", parse_only=_Citations())
         for link in soup.select('a[href*="bibliography.html#"]'):
             target = link["href"].rsplit("#", 1)[1]
             cited.add(target)
