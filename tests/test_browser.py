@@ -34,7 +34,8 @@ project). A screenshot of each chapter's first screen is saved under ``_build/br
 ``test_checks_catch_broken_pages`` runs the same checks on the fixture pages of
 ``tests/fixtures/browser`` and shows that they fail on a broken image, on a request for another
 host, on raw TeX, on a
-widget output and an undrawn 3D figure, and on a summary-table name broken inside itself, the
+widget output and an undrawn 3D figure (no plotly.js; a scene that never asked for a WebGL context; a
+figure without points), and on a summary-table name broken inside itself, the
 build's own folder printed in a page and a NaN cell in a shown table, on a figure shrunk to half its
 width and, at phone width, on a formula cut at the column's edge; and that the sidebar check fails on
 a page without a chapter list.
@@ -726,6 +727,7 @@ def test_checks_catch_broken_pages(browser):
         broken = check_page(browser, base + "broken_image.html", base, FIXTURES, expected_figures=1)
         raw = check_page(browser, base + "raw_tex.html", base, FIXTURES)
         live = check_page(browser, base + "live_only.html", base, FIXTURES)
+        figures_3d = check_page(browser, base + "figure_3d.html", base, FIXTURES)
         tables = check_page(browser, base + "bad_tables.html", base, FIXTURES, build_path="/home/builder/checkout")
         off = check_page(browser, base + "off_machine.html", base, FIXTURES)
         no_sidebar = sidebar_problems(browser, base + "good.html")
@@ -747,6 +749,8 @@ def test_checks_catch_broken_pages(browser):
     assert any("0 figures shown of the notebook's 1" in p for p in broken), broken
     assert sum(p.startswith("raw TeX") for p in raw) == 2, raw
     assert "1 of 1 interactive 3D figures not drawn by plotly.js" in live, live
+    # one drawn; one whose scene never asked for a WebGL context, one without points
+    assert figures_3d == ["2 of 3 interactive 3D figures not drawn by plotly.js"], figures_3d
     assert any(p.startswith("1 widget output(s) shown, which need a kernel") for p in live), live
     assert tables == [
         "name broken inside itself in a summary table: DEFAULT_PARAMETERS_OF_A_CHAPTER",
