@@ -478,12 +478,13 @@ def phone_problems(page) -> list[str]:
     return [f"phone: formula cut off without a scrollbar, {cut}" for cut in page.evaluate(_PHONE_JS)]
 
 
-def check_page(browser, url: str, base_url: str, root: Path, **options) -> list[str]:
-    """Everything wrong with the page at ``url`` (served from ``root``), at desktop width, on a page of its own.
+def check_page(owner, url: str, base_url: str, root: Path, **options) -> list[str]:
+    """Everything wrong with the page at ``url`` (served from ``root``), at desktop width, in a tab of its own.
 
-    ``options``: :func:`inspect_page`'s ``expected_figures`` and ``screenshot``.
+    ``owner``: a browser or a browser context (:func:`_open`); ``options``: :func:`inspect_page`'s
+    ``expected_figures``, ``screenshot`` and ``build_path``.
     """
-    page, events = _open(browser, url, DESKTOP)
+    page, events = _open(owner, url, DESKTOP)
     try:
         return inspect_page(page, events, url, base_url, root, **options)
     finally:
@@ -590,9 +591,9 @@ def sidebar_checks(page, between=None, at_phone=None, click: bool = True) -> lis
     return problems + (sidebar_click(page, "phone", True) if click else [])
 
 
-def sidebar_problems(browser, url: str) -> list[str]:
-    """:func:`sidebar_checks` on the page at ``url``, with the page's own events."""
-    page, events = _open(browser, url, DESKTOP)
+def sidebar_problems(owner, url: str) -> list[str]:
+    """:func:`sidebar_checks` on the page at ``url`` (in a new tab of ``owner``), with the page's own events."""
+    page, events = _open(owner, url, DESKTOP)
     try:
         problems = sidebar_checks(page)
     finally:
@@ -722,17 +723,18 @@ def notebook_figures(html_page: str) -> int | None:
 # ----------------------------------------------------------------------------- the tests
 @needs_browser
 def test_checks_catch_broken_pages(browser):
-    with serve(FIXTURES) as base:
-        good = check_page(browser, base + "good.html", base, FIXTURES, expected_figures=1)
-        broken = check_page(browser, base + "broken_image.html", base, FIXTURES, expected_figures=1)
-        raw = check_page(browser, base + "raw_tex.html", base, FIXTURES)
-        live = check_page(browser, base + "live_only.html", base, FIXTURES)
-        figures_3d = check_page(browser, base + "figure_3d.html", base, FIXTURES)
-        tables = check_page(browser, base + "bad_tables.html", base, FIXTURES, build_path="/home/builder/checkout")
-        off = check_page(browser, base + "off_machine.html", base, FIXTURES)
-        no_sidebar = sidebar_problems(browser, base + "good.html")
-        small = check_page(browser, base + "small_figure.html", base, FIXTURES, expected_figures=1)
-        page, events = _open(browser, base + "small_figure.html", PHONE)
+    context = browser.new_context()  # the pages' tabs in one context: not a context for each
+    with serve(FIXTURES) as base, contextlib.closing(context):
+        good = check_page(context, base + "good.html", base, FIXTURES, expected_figures=1)
+        broken = check_page(context, base + "broken_image.html", base, FIXTURES, expected_figures=1)
+        raw = check_page(context, base + "raw_tex.html", base, FIXTURES)
+        live = check_page(context, base + "live_only.html", base, FIXTURES)
+        figures_3d = check_page(context, base + "figure_3d.html", base, FIXTURES)
+        tables = check_page(context, base + "bad_tables.html", base, FIXTURES, build_path="/home/builder/checkout")
+        off = check_page(context, base + "off_machine.html", base, FIXTURES)
+        no_sidebar = sidebar_problems(context, base + "good.html")
+        small = check_page(context, base + "small_figure.html", base, FIXTURES, expected_figures=1)
+        page, events = _open(context, base + "small_figure.html", PHONE)
         try:
             phone = phone_problems(page) + events
         finally:
