@@ -845,8 +845,10 @@ def test_every_page_renders(book, book_report):
 
 @needs_browser
 def test_sidebar_buttons_work(book_report):
-    # every page checked, the buttons clicked on a page of each kind
-    assert {page_kind(rel) for rel in book_report.clicked} == {page_kind(rel) for rel in book_report.pages}
+    # every page checked, the buttons clicked on a page of each kind (page_kind still tells the kinds apart)
+    assert {page_kind(rel) for rel in book_report.clicked} == {"chapter", "API reference", "book page"}, (
+        book_report.clicked
+    )
     report = book_report.sidebars
     assert not report, "\n".join(f"{rel}: {problems}" for rel, problems in report.items())
 
