@@ -25,8 +25,14 @@ checked at desktop width, then narrowed to phone width (:func:`inspect_book`). A
   shrinks with it below about 7 px: it is to be drawn at the column's width
   (``recoglib.plotting.COLUMN_WIDTH_IN``) or with fewer panels per row;
 * at phone width, a displayed formula that reaches past the column with no box to scroll it;
+* a chapter list or its button missing: the list shown with its button at desktop width, hidden
+  with its button shown at phone width; and a page wider than the screen (sideways scrolling);
 * primary sidebar buttons that do nothing: at desktop width the button collapses the chapter
-  list, at phone width it opens it; and a page wider than the screen (sideways scrolling).
+  list, at phone width it opens it (clicked on the largest page of each kind, :func:`sidebar_sample`:
+  the pages of a kind share their template and the script that wires the button).
+
+The pages are shown without CSS transitions or animations, and WebGL draws only the 3D figures of
+:data:`DRAWN_3D_PAGES` (:data:`_INIT_JS`): software rendering costs seconds a page.
 
 The search page finds a word of the book, and every citation in the text carries the label of
 its entry in the reference list, which lists exactly the cited works (no "n.d.", no notes to the
