@@ -14,7 +14,7 @@ checked at desktop width, then narrowed to phone width (:func:`inspect_book`). A
 * a chapter page with fewer rendered figures than its notebook has image outputs;
 * an interactive 3D figure (:mod:`recoglib.plotting3d`) that plotly.js did not build from its points, or
   whose scene asked for no WebGL context (or got none, on a page of :data:`DRAWN_3D_PAGES`, the only
-  pages WebGL draws in: software WebGL costs seconds a page);
+  pages WebGL draws in: software WebGL costs 1-1.5 s of CPU a page);
 * a widget output (:mod:`recoglib.widgets`) shown in the book, where it needs a kernel (its cell
   must be tagged ``remove-output``, with a static figure beside it; CONTRIBUTING.md);
 * a test marker (``# NBVAL_...``) shown in a cell;
@@ -32,7 +32,7 @@ checked at desktop width, then narrowed to phone width (:func:`inspect_book`). A
   the pages of a kind share their template and the script that wires the button).
 
 The pages are shown without CSS transitions or animations, and WebGL draws only the 3D figures of
-:data:`DRAWN_3D_PAGES` (:data:`_INIT_JS`): software rendering costs seconds a page.
+:data:`DRAWN_3D_PAGES` (:data:`_INIT_JS`): software rendering costs 1-1.5 s of CPU a page.
 
 The search page finds a word of the book, and every citation in the text carries the label of
 its entry in the reference list, which lists exactly the cited works (no "n.d.", no notes to the
