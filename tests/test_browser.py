@@ -392,8 +392,8 @@ DRAWN_3D_PAGES = ("notebooks/10_capstone.html",)
 
 # Run in every page before its own scripts:
 # * no CSS transitions or animations: a click's end state (the chapter list collapsed or opened) is laid
-#   out once, not once a frame while the sidebar slides, which on an API reference page of thousands of
-#   lines costs a second of CPU per click;
+#   out once, not once a frame while the sidebar slides (the book's 58 clicks, two a page, took 9-10 s of
+#   Chromium's CPU with the slide, 6.6-6.8 s without);
 # * every canvas that asks for a WebGL context recorded in ``window.__recoglibWebgl`` (with whether it
 #   got one), the context refused unless the page is one of DRAWN_3D_PAGES.
 _INIT_JS = r"""
