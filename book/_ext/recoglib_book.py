@@ -29,8 +29,8 @@ Two things the stock jupyter-book 1.x set-up gets wrong for this book:
 * **Fewer full garbage collections** (build time only, the book is the same). A build holds
   millions of objects (the environment, the doctrees, the documented modules), and Python's
   default thresholds had the cyclic garbage collector scan all of them 20 times a build, 9 s of
-  its 35 s of CPU; with :data:`GC_THRESHOLDS` a build makes one full collection, for about
-  20 MB more peak memory.
+  its 35 s of CPU; with :data:`GC_THRESHOLDS` a build makes 6 full collections, 0.5 s, for about
+  16 MB more peak memory (900 MB).
 """
 
 from __future__ import annotations
