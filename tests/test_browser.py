@@ -12,7 +12,9 @@ checked at desktop width, then narrowed to phone width (:func:`inspect_book`). A
 * a formula left as raw TeX (MathJax did not typeset it);
 * an output wider than the page column (cut off, or scrolled sideways, at desktop width);
 * a chapter page with fewer rendered figures than its notebook has image outputs;
-* an interactive 3D figure (:mod:`recoglib.plotting3d`) that plotly.js did not draw;
+* an interactive 3D figure (:mod:`recoglib.plotting3d`) that plotly.js did not build from its points, or
+  whose scene asked for no WebGL context (or got none, on a page of :data:`DRAWN_3D_PAGES`, the only
+  pages WebGL draws in: software WebGL costs 1-1.5 s of CPU a page);
 * a widget output (:mod:`recoglib.widgets`) shown in the book, where it needs a kernel (its cell
   must be tagged ``remove-output``, with a static figure beside it; CONTRIBUTING.md);
 * a test marker (``# NBVAL_...``) shown in a cell;
@@ -23,8 +25,14 @@ checked at desktop width, then narrowed to phone width (:func:`inspect_book`). A
   shrinks with it below about 7 px: it is to be drawn at the column's width
   (``recoglib.plotting.COLUMN_WIDTH_IN``) or with fewer panels per row;
 * at phone width, a displayed formula that reaches past the column with no box to scroll it;
+* a chapter list or its button missing: the list shown with its button at desktop width, hidden
+  with its button shown at phone width; and a page wider than the screen (sideways scrolling);
 * primary sidebar buttons that do nothing: at desktop width the button collapses the chapter
-  list, at phone width it opens it; and a page wider than the screen (sideways scrolling).
+  list, at phone width it opens it (clicked on the largest page of each kind, :func:`sidebar_sample`:
+  the pages of a kind share their template and the script that wires the button).
+
+The pages are shown without CSS transitions or animations, and WebGL draws only the 3D figures of
+:data:`DRAWN_3D_PAGES` (:data:`_INIT_JS`): software rendering costs 1-1.5 s of CPU a page.
 
 The search page finds a word of the book, and every citation in the text carries the label of
 its entry in the reference list, which lists exactly the cited works (no "n.d.", no notes to the
@@ -32,7 +40,8 @@ project). A screenshot of each chapter's first screen is saved under ``_build/br
 ``test_checks_catch_broken_pages`` runs the same checks on the fixture pages of
 ``tests/fixtures/browser`` and shows that they fail on a broken image, on a request for another
 host, on raw TeX, on a
-widget output and an undrawn 3D figure, and on a summary-table name broken inside itself, the
+widget output and an undrawn 3D figure (no plotly.js; a scene that never asked for a WebGL context; a
+figure without points), and on a summary-table name broken inside itself, the
 build's own folder printed in a page and a NaN cell in a shown table, on a figure shrunk to half its
 width and, at phone width, on a formula cut at the column's edge; and that the sidebar check fails on
 a page without a chapter list.
@@ -60,6 +69,7 @@ from urllib.parse import unquote, urljoin, urlsplit
 
 import pytest
 from bs4 import BeautifulSoup
+from bs4.filter import ElementFilter
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "tests" / "fixtures" / "browser"
@@ -248,11 +258,19 @@ async ([buildPath, minScale]) => {
   if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
     await MathJax.startup.promise;
   }
+  // a plotly figure is drawn when plotly.js has built it (its SVG layers) from its points, and a 3D one
+  // (a scene in its layout) has asked for its WebGL context, and got it on a page WebGL draws (_INIT_JS)
   const plots = [...document.querySelectorAll(".plotly-graph-div")];
-  for (let k = 0; k < 50 && plots.some((p) => !p.querySelector(".main-svg")); k++) {
-    await new Promise((resolve) => setTimeout(resolve, 100));  // plotly draws a 3D scene asynchronously
+  const webgl = window.__recoglibWebgl || {draw: true, canvases: []};
+  const points = (p) => (p._fullData || []).reduce((n, trace) => n + (trace._length || 0), 0);
+  const is3d = (p) => Object.keys(p._fullLayout || {}).some((key) => /^scene\d*$/.test(key));
+  const plotted = (p) => p.querySelector(".main-svg") !== null && points(p) > 0
+    && (!is3d(p) || webgl.canvases.some((c) => p.contains(c.canvas) && (c.context || !webgl.draw)));
+  // plotly draws a 3D scene asynchronously; without plotly.js on the page nothing ever draws it
+  for (let k = 0; k < 50 && window.Plotly && plots.some((p) => !plotted(p)); k++) {
+    await new Promise((resolve) => setTimeout(resolve, 100));
   }
-  const undrawn = plots.filter((p) => !p.querySelector(".main-svg")).length;
+  const undrawn = plots.filter((p) => !plotted(p)).length;
   const widgets = document.querySelectorAll('script[type="application/vnd.jupyter.widget-view+json"]').length;
   const broken = images.filter((img) => !(img.complete && img.naturalWidth > 0)).map((img) => img.getAttribute("src"));
   const rawMath = [...document.querySelectorAll(".math")]
@@ -365,12 +383,52 @@ def _watch(page) -> list[str]:
     return problems
 
 
+# The pages whose 3D figures (recoglib.plotting3d) WebGL draws. Software WebGL (there is no GPU) costs
+# 1-1.5 s of CPU a chapter; on the other pages a figure's request for a WebGL context is recorded and
+# refused (as by a browser without WebGL: plotly.js builds the figure from its points and shows its
+# "WebGL is not supported" note instead of the scene), and the inspection checks the request was made.
+# The chapter of the four with 3D figures that draws them at the least cost (1.4 s of CPU).
+DRAWN_3D_PAGES = ("notebooks/10_capstone.html",)
+
+# Run in every page before its own scripts:
+# * no CSS transitions or animations: a click's end state (the chapter list collapsed or opened) is laid
+#   out once, not once a frame while the sidebar slides (the book's 58 clicks, two a page, took 9-10 s of
+#   Chromium's CPU with the slide, 6.6-6.8 s without);
+# * every canvas that asks for a WebGL context recorded in ``window.__recoglibWebgl`` (with whether it
+#   got one), the context refused unless the page is one of DRAWN_3D_PAGES.
+_INIT_JS = r"""
+document.addEventListener("DOMContentLoaded", () => {
+  const style = document.createElement("style");
+  style.textContent = "*, *::before, *::after { transition: none !important; animation: none !important; }";
+  document.head.appendChild(style);
+});
+(() => {
+  const draw = DRAWN_3D_PAGES.some((path) => location.pathname.endsWith("/" + path));
+  const webgl = window.__recoglibWebgl = {draw, canvases: []};
+  const getContext = HTMLCanvasElement.prototype.getContext;
+  HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+    if (!/webgl/i.test(String(kind))) return getContext.call(this, kind, ...rest);
+    const context = draw ? getContext.call(this, kind, ...rest) : null;
+    webgl.canvases.push({canvas: this, context: context !== null});
+    return context;
+  };
+})();
+""".replace("DRAWN_3D_PAGES", json.dumps(DRAWN_3D_PAGES))
+
+
+def _new_tab(owner):
+    """A new page of ``owner`` (a browser or a browser context), set up by :data:`_INIT_JS`."""
+    page = owner.new_page()
+    page.add_init_script(_INIT_JS)
+    return page
+
+
 def _open(owner, url: str, viewport: dict):
     """A new page of ``owner`` (a browser or a browser context) at ``url``, ``viewport`` wide.
 
     Returns (page, problems list the page's events append to, :func:`_watch`).
     """
-    page = owner.new_page()
+    page = _new_tab(owner)
     page.set_viewport_size(viewport)
     problems = _watch(page)
     page.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
@@ -395,8 +453,7 @@ def inspect_page(
     if screenshot is not None:
         page.screenshot(path=str(screenshot))
     seen = page.evaluate(_INSPECT_JS, [build_path, MIN_FIGURE_SCALE])
-    page.wait_for_timeout(100)  # let late console messages arrive
-    problems = list(events)
+    problems = list(events)  # what came later is :func:`inspect_book`'s to report
     problems += [f"missing image: {src}" for src in seen["broken"]]
     problems += [f"raw TeX (not typeset): {tex}" for tex in seen["rawMath"] + seen["rawText"]]
     problems += [f"output wider than the column: {w}" for w in seen["wide"]]
@@ -427,12 +484,13 @@ def phone_problems(page) -> list[str]:
     return [f"phone: formula cut off without a scrollbar, {cut}" for cut in page.evaluate(_PHONE_JS)]
 
 
-def check_page(browser, url: str, base_url: str, root: Path, **options) -> list[str]:
-    """Everything wrong with the page at ``url`` (served from ``root``), at desktop width, on a page of its own.
+def check_page(owner, url: str, base_url: str, root: Path, **options) -> list[str]:
+    """Everything wrong with the page at ``url`` (served from ``root``), at desktop width, in a tab of its own.
 
-    ``options``: :func:`inspect_page`'s ``expected_figures`` and ``screenshot``.
+    ``owner``: a browser or a browser context (:func:`_open`); ``options``: :func:`inspect_page`'s
+    ``expected_figures``, ``screenshot`` and ``build_path``.
     """
-    page, events = _open(browser, url, DESKTOP)
+    page, events = _open(owner, url, DESKTOP)
     try:
         return inspect_page(page, events, url, base_url, root, **options)
     finally:
@@ -454,14 +512,19 @@ const shown = (el, minWidth) => {
          && box.x >= 0 && box.width > minWidth;
 };
 """
-# The state the sidebar button acts on: the page's width against the screen's, and whether the
-# sidebar is shown (before a click).
+# The state the sidebar button acts on: the page's width against the screen's, whether the sidebar is
+# shown (before a click), and how many of the sidebar buttons are visible (Playwright's ``:visible``).
 _SIDEBAR_STATE_JS = (
     "() => {"
     + _SHOWN_JS
     + """
+  const visible = (el) => {
+    const box = el.getBoundingClientRect();
+    return box.width > 0 && box.height > 0 && getComputedStyle(el).visibility !== "hidden";
+  };
   return [document.documentElement.scrollWidth, window.innerWidth,
-          shown(document.querySelector("#pst-primary-sidebar"), -1)];
+          shown(document.querySelector("#pst-primary-sidebar"), -1),
+          [...document.querySelectorAll(".primary-toggle")].filter(visible).length];
 }"""
 )
 # The chapter list (the sidebar's nav, or the phone's dialog's when open), looked at every ``pollMs``
@@ -472,26 +535,29 @@ _CHAPTER_LIST_JS = (
     + """
   const selector = "#pst-primary-sidebar-modal[open] nav, #pst-primary-sidebar nav";
   for (let waited = 0; waited < slideMs; waited += pollMs) {
-    await new Promise((resolve) => setTimeout(resolve, pollMs));
     if (shown(document.querySelector(selector), 50) === want) return true;
+    await new Promise((resolve) => setTimeout(resolve, pollMs));
   }
-  return false;
+  return shown(document.querySelector(selector), 50) === want;
 }"""
 )
 
 
 def sidebar_before_click(page, name: str, want_visible: bool) -> list[str]:
-    """What is wrong with a freshly loaded page before its sidebar button is clicked.
+    """What is wrong with a freshly loaded page before its sidebar button is (or would be) clicked.
 
-    The page must be no wider than the screen (no sideways scrolling), and the chapter list in the
-    state the click is to change (shown on a desktop, hidden on a phone).
+    The page must be no wider than the screen (no sideways scrolling), the chapter list in the
+    state the click is to change (shown on a desktop, hidden on a phone), and a button to click
+    visible.
     """
     problems = []
-    page_width, screen_width, before = page.evaluate(_SIDEBAR_STATE_JS)
+    page_width, screen_width, before, buttons = page.evaluate(_SIDEBAR_STATE_JS)
     if page_width > screen_width + 1:
         problems.append(f"{name}: the page is {page_width} px wide on a {screen_width} px screen")
     if before == want_visible:
         problems.append(f"{name}: the chapter list is {'already shown' if before else 'hidden'} before the click")
+    if buttons == 0:
+        problems.append(f"{name}: no visible button to toggle the chapter list")
     return problems
 
 
@@ -499,38 +565,41 @@ def sidebar_click(page, name: str, want_visible: bool) -> list[str]:
     """Click the primary sidebar button: it must collapse the chapter list on a desktop, open it on a phone.
 
     The list is looked at every ``SIDEBAR_POLL_MS`` until it is in the wanted state, for at most
-    ``SIDEBAR_SLIDE_MS`` (the sidebar slides), in the page (one evaluate, :data:`_CHAPTER_LIST_JS`).
+    ``SIDEBAR_SLIDE_MS``, in the page (one evaluate, :data:`_CHAPTER_LIST_JS`). A page without a
+    visible button has nothing to click (:func:`sidebar_before_click` reports it).
     """
     buttons = page.locator(".primary-toggle:visible")
     if buttons.count() == 0:
-        return [f"{name}: no visible button to toggle the chapter list"]
+        return []
     buttons.first.click()
     if page.evaluate(_CHAPTER_LIST_JS, [want_visible, SIDEBAR_SLIDE_MS, SIDEBAR_POLL_MS]):
         return []
     return [f"{name}: the button did not {'open' if want_visible else 'collapse'} the chapter list"]
 
 
-def sidebar_checks(page, between=None, at_phone=None) -> list[str]:
+def sidebar_checks(page, between=None, at_phone=None, click: bool = True) -> list[str]:
     """The primary sidebar button of a page loaded at desktop width, then at phone width.
 
-    At desktop width the chapter list must be shown and the button must collapse it; ``between()``
-    (if given) runs before that click. The page is then narrowed to phone width, where it must fit the
-    screen with the list hidden (``at_phone()``, if given, runs then), and the button must open it.
+    At desktop width the chapter list must be shown, its button visible, and (``click``) the button
+    must collapse it; ``between()`` (if given) runs before that click. The page is then narrowed to
+    phone width, where it must fit the screen with the list hidden and the button visible
+    (``at_phone()``, if given, runs then), and (``click``) the button must open the list.
     """
     problems = sidebar_before_click(page, "desktop", False)
     if between is not None:
         between()
-    problems += sidebar_click(page, "desktop", False)
+    if click:
+        problems += sidebar_click(page, "desktop", False)
     page.set_viewport_size(PHONE)
     problems += sidebar_before_click(page, "phone", True)
     if at_phone is not None:
         at_phone()
-    return problems + sidebar_click(page, "phone", True)
+    return problems + (sidebar_click(page, "phone", True) if click else [])
 
 
-def sidebar_problems(browser, url: str) -> list[str]:
-    """:func:`sidebar_checks` on the page at ``url``, with the page's own events."""
-    page, events = _open(browser, url, DESKTOP)
+def sidebar_problems(owner, url: str) -> list[str]:
+    """:func:`sidebar_checks` on the page at ``url`` (in a new tab of ``owner``), with the page's own events."""
+    page, events = _open(owner, url, DESKTOP)
     try:
         problems = sidebar_checks(page)
     finally:
@@ -538,19 +607,47 @@ def sidebar_problems(browser, url: str) -> list[str]:
     return problems + [f"after the clicks: {e}" for e in events]
 
 
+def page_kind(rel: str) -> str:
+    """The kind of a page of the book (its template and sidebar are its kind's): chapter, API reference or book page."""
+    if rel.startswith("notebooks/"):
+        return "chapter"
+    if rel.startswith("book/api/"):
+        return "API reference"
+    return "book page"
+
+
+def sidebar_sample(html: Path, pages: list[str]) -> list[str]:
+    """The pages whose sidebar button :func:`inspect_book` clicks: the largest page of each kind.
+
+    The pages of a kind share their template and the script that wires the button
+    (``book/_ext/recoglib_book.py``); the largest is the one that takes longest to lay out again
+    after a click, where a list not in place within ``SIDEBAR_SLIDE_MS`` would show first. Every
+    other page is checked without a click (:func:`sidebar_before_click`): a visible button, the
+    list shown on a desktop and hidden on a phone, no sideways scrolling.
+    """
+    largest: dict[str, str] = {}
+    for rel in pages:
+        kind = page_kind(rel)
+        if kind not in largest or (html / rel).stat().st_size > (html / largest[kind]).stat().st_size:
+            largest[kind] = rel
+    return sorted(largest.values())
+
+
 @dataclass
 class BookReport:
-    """What the book's pages showed, each page loaded once per viewport.
+    """What the book's pages showed, each page loaded once.
 
-    ``renders``: a page's problems at desktop width (:func:`inspect_page`) and at phone width
-    (:func:`phone_problems`); ``sidebars``: its sidebar button's at desktop and phone width
-    (:func:`sidebar_before_click`, :func:`sidebar_click`, with the page events from the click on);
+    ``renders``: a page's problems at desktop width (:func:`inspect_page`), at phone width
+    (:func:`phone_problems`) and the page events until it was left; ``sidebars``: its sidebar's
+    at desktop and phone width (:func:`sidebar_before_click`, and on the pages of ``clicked``
+    (:func:`sidebar_sample`) :func:`sidebar_click`, with the page events from the first click on);
     pages without problems are left out of both. ``search_hits``: the results the search page
     (loaded with the query :data:`SEARCH_WORD`) listed.
     """
 
     pages: list[str]
     chapters: list[str]
+    clicked: list[str] = field(default_factory=list)
     renders: dict[str, list[str]] = field(default_factory=dict)
     sidebars: dict[str, list[str]] = field(default_factory=dict)
     search_hits: int = 0
@@ -561,29 +658,29 @@ def inspect_book(browser, html: Path) -> BookReport:
 
     The pages share one browser context (and so its HTTP cache). At desktop width a page is measured
     for the sidebar first (before anything changes it), then screenshotted (chapters) and inspected
-    (:func:`inspect_page`), and its sidebar button clicked, since collapsing the chapter list widens
-    the column the outputs are measured against. The same page is then narrowed to phone width, where
-    it must fit the screen with the chapter list hidden, and its button must open the list. All
-    pages are loaded in one tab, one after the other; the search page with the query
-    :data:`SEARCH_WORD`, its results counted (``BookReport.search_hits``).
+    (:func:`inspect_page`), and, on the pages of :func:`sidebar_sample`, its sidebar button clicked,
+    since collapsing the chapter list widens the column the outputs are measured against. The same
+    page is then narrowed to phone width, where it must fit the screen with the chapter list hidden
+    (and the button of a sampled page must open the list). All pages are loaded in one tab, one
+    after the other; the search page with the query :data:`SEARCH_WORD`, its results counted
+    (``BookReport.search_hits``). A page's events are reported until it is left (for ``about:blank``).
     """
     from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
     pages = book_pages(html)
-    report = BookReport(pages, [p for p in pages if notebook_figures(p) is not None])
+    report = BookReport(pages, [p for p in pages if notebook_figures(p) is not None], sidebar_sample(html, pages))
     context = browser.new_context()
-    page = context.new_page()  # one tab, taken from page to page: no new renderer process for each
+    page = _new_tab(context)  # one tab, taken from page to page: no new renderer process for each
     events = _watch(page)
     try:
         with serve(html) as base:
             for rel in pages:
                 url = base + rel + (f"?q={SEARCH_WORD}" if rel == "search.html" else "")
                 shot = SCREENSHOTS / (Path(rel).stem + ".png") if rel in report.chapters else None
-                # the previous page left first: resized with it still open, it would be laid out
-                # again at desktop width for nothing (seconds of CPU for an API page)
-                page.goto("about:blank")
+                click = rel in report.clicked
+                # sized on about:blank (where the previous page was left): resized with a page open,
+                # the page would be laid out again for nothing (seconds of CPU for an API page)
                 page.set_viewport_size(DESKTOP)
-                del events[:]  # the previous page's
                 page.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
                 if rel == "search.html":
                     with contextlib.suppress(PlaywrightTimeout):
@@ -594,15 +691,20 @@ def inspect_book(browser, html: Path) -> BookReport:
                     render = inspect_page(page, events, url, base, html, notebook_figures(rel), shot)
                     if render:
                         report.renders[rel] = render
-                    del events[:]  # reported with the render; what follows belongs to the clicks
+                    del events[:]  # reported with the render
 
                 def on_phone(rel=rel, page=page):
                     cut = phone_problems(page)
                     if cut:
                         report.renders.setdefault(rel, []).extend(cut)
 
-                sidebar = sidebar_checks(page, between=inspect, at_phone=on_phone)
-                sidebar += [f"after the clicks: {e}" for e in events]
+                sidebar = sidebar_checks(page, between=inspect, at_phone=on_phone, click=click)
+                page.goto("about:blank")  # the page left: what it reported until then is its own
+                if click:
+                    sidebar += [f"after the clicks: {e}" for e in events]
+                elif events:
+                    report.renders.setdefault(rel, []).extend(f"after the inspection: {e}" for e in events)
+                del events[:]
                 if sidebar:
                     report.sidebars[rel] = sidebar
     finally:
@@ -627,16 +729,18 @@ def notebook_figures(html_page: str) -> int | None:
 # ----------------------------------------------------------------------------- the tests
 @needs_browser
 def test_checks_catch_broken_pages(browser):
-    with serve(FIXTURES) as base:
-        good = check_page(browser, base + "good.html", base, FIXTURES, expected_figures=1)
-        broken = check_page(browser, base + "broken_image.html", base, FIXTURES, expected_figures=1)
-        raw = check_page(browser, base + "raw_tex.html", base, FIXTURES)
-        live = check_page(browser, base + "live_only.html", base, FIXTURES)
-        tables = check_page(browser, base + "bad_tables.html", base, FIXTURES, build_path="/home/builder/checkout")
-        off = check_page(browser, base + "off_machine.html", base, FIXTURES)
-        no_sidebar = sidebar_problems(browser, base + "good.html")
-        small = check_page(browser, base + "small_figure.html", base, FIXTURES, expected_figures=1)
-        page, events = _open(browser, base + "small_figure.html", PHONE)
+    context = browser.new_context()  # the pages' tabs in one context: not a context for each
+    with serve(FIXTURES) as base, contextlib.closing(context):
+        good = check_page(context, base + "good.html", base, FIXTURES, expected_figures=1)
+        broken = check_page(context, base + "broken_image.html", base, FIXTURES, expected_figures=1)
+        raw = check_page(context, base + "raw_tex.html", base, FIXTURES)
+        live = check_page(context, base + "live_only.html", base, FIXTURES)
+        figures_3d = check_page(context, base + "figure_3d.html", base, FIXTURES)
+        tables = check_page(context, base + "bad_tables.html", base, FIXTURES, build_path="/home/builder/checkout")
+        off = check_page(context, base + "off_machine.html", base, FIXTURES)
+        no_sidebar = sidebar_problems(context, base + "good.html")
+        small = check_page(context, base + "small_figure.html", base, FIXTURES, expected_figures=1)
+        page, events = _open(context, base + "small_figure.html", PHONE)
         try:
             phone = phone_problems(page) + events
         finally:
@@ -653,6 +757,8 @@ def test_checks_catch_broken_pages(browser):
     assert any("0 figures shown of the notebook's 1" in p for p in broken), broken
     assert sum(p.startswith("raw TeX") for p in raw) == 2, raw
     assert "1 of 1 interactive 3D figures not drawn by plotly.js" in live, live
+    # one drawn; one whose scene never asked for a WebGL context, one without points
+    assert figures_3d == ["2 of 3 interactive 3D figures not drawn by plotly.js"], figures_3d
     assert any(p.startswith("1 widget output(s) shown, which need a kernel") for p in live), live
     assert tables == [
         "name broken inside itself in a summary table: DEFAULT_PARAMETERS_OF_A_CHAPTER",
@@ -683,6 +789,17 @@ def _plain(text: str) -> str:
     return " ".join(re.sub(r"[()\[\],]", "", text).split())
 
 
+class _Citations(ElementFilter):
+    """Only the citations of a page are built into its tree: the ``bibtex-citation`` spans and the links
+    to the reference list, each with all it holds (a filter is asked about top-level tags only)."""
+
+    def allow_tag_creation(self, nsprefix, name, attrs) -> bool:
+        attrs = attrs or {}
+        return (name == "span" and "bibtex-citation" in str(attrs.get("class", "")).split()) or (
+            name == "a" and "bibliography.html#" in str(attrs.get("href", ""))
+        )
+
+
 def test_citations_match_the_reference_list(book):
     bibliography = BeautifulSoup((book / "book" / "bibliography.html").read_text(encoding="utf-8"), "html.parser")
     entries = {
@@ -695,7 +812,7 @@ def test_citations_match_the_reference_list(book):
         text = (book / rel).read_text(encoding="utf-8")
         if "bibliography.html#" not in text:
             continue  # no citation on the page (the selector below would find none): not parsed
-        soup = BeautifulSoup(text, "html.parser")
+        soup = BeautifulSoup(text, "html.parser", parse_only=_Citations())
         for link in soup.select('a[href*="bibliography.html#"]'):
             target = link["href"].rsplit("#", 1)[1]
             cited.add(target)
@@ -722,6 +839,10 @@ def test_every_page_renders(book, book_report):
     pages, chapters, report = book_report.pages, book_report.chapters, book_report.renders
     assert "book/intro.html" in pages and "book/bibliography.html" in pages and len(chapters) >= 3, pages
     assert redirect_target(book / "index.html") == "book/intro.html"
+    for rel in DRAWN_3D_PAGES:  # WebGL is to draw the 3D figures of a page that has some
+        assert rel in pages and "plotly-graph-div" in (book / rel).read_text(encoding="utf-8"), (
+            f"{rel} (DRAWN_3D_PAGES) has no 3D figure: name a page that has"
+        )
     assert not report, f"{len(report)} of {len(pages)} pages have problems:\n" + "\n".join(
         f"{rel}:\n  " + "\n  ".join(problems) for rel, problems in report.items()
     )
@@ -730,6 +851,10 @@ def test_every_page_renders(book, book_report):
 
 @needs_browser
 def test_sidebar_buttons_work(book_report):
+    # every page checked, the buttons clicked on a page of each kind (page_kind still tells the kinds apart)
+    assert {page_kind(rel) for rel in book_report.clicked} == {"chapter", "API reference", "book page"}, (
+        book_report.clicked
+    )
     report = book_report.sidebars
     assert not report, "\n".join(f"{rel}: {problems}" for rel, problems in report.items())
 
