@@ -40,18 +40,20 @@ for var, value in pinned_environment().items():
 # else in collection order (unit test files of seconds each). Renaming a notebook needs its entry
 # here renamed too; a file not listed just runs later.
 LONGEST_FIRST = (
-    # the book's build and every page loaded in Chromium (about 130 s of CPU): the longest file
-    "tests/test_browser.py",
+    # by the wall time of each file in a clean clone's make test (this session: chapter 8 70 s, the
+    # browser checks -- the book's build and every page loaded in Chromium -- 67 s, chapter 6 43 s,
+    # chapter 9 39 s, then 24 s and less)
     "notebooks/08_cue_integration.ipynb",
-    "notebooks/09_task_grasping.ipynb",
-    # chapter 7 after chapter 6, which renders the restaurant scenes both chapters read (cached)
+    "tests/test_browser.py",
+    # chapter 7 well after chapter 6, which renders the restaurant scenes both chapters read (cached)
     "notebooks/06_open_ended.ipynb",
-    "notebooks/03_dorsal_cip.ipynb",
-    "notebooks/01_rig.ipynb",
-    "notebooks/05_loc.ipynb",
-    "notebooks/07_simulated_teacher.ipynb",
+    "notebooks/09_task_grasping.ipynb",
     "notebooks/10_capstone.ipynb",
+    "notebooks/05_loc.ipynb",
+    "notebooks/01_rig.ipynb",
     "notebooks/02_v4_shape.ipynb",
+    "notebooks/03_dorsal_cip.ipynb",
+    "notebooks/07_simulated_teacher.ipynb",
     "notebooks/04_weight.ipynb",
     "notebooks/results_at_a_glance.ipynb",
 )
