@@ -7,7 +7,7 @@ import pytest
 
 from recoglib.evaluation import open_set_counts, reject_scores
 from recoglib.openended import UNKNOWN, OpenEndedRecogniser, holdout_predictions, holdout_scores, view_distance_matrix
-from recoglib.openended.evaluation import leave_one_out_predictions, table_1
+from recoglib.openended.evaluation import evaluate_setting, leave_one_out_predictions, table_1
 
 
 def _database(seed=0):
@@ -133,3 +133,8 @@ def test_a_taught_memory_scores_as_its_views_do():
     )
     with pytest.raises(ValueError, match=r"a memory must be \(views, labels\) or an OpenEndedRecogniser"):
         teach_memory(3)
+
+
+def test_evaluate_setting_takes_the_descriptor_setting_as_spin_image_params():
+    with pytest.raises(ValueError, match="params must be a SpinImageParams, got tuple"):
+        evaluate_setting([], [], (0.06, 8, 0.1), (1.0,))

@@ -222,14 +222,16 @@ def holdout_scores(memories, test, test_labels, thresholds: Sequence[float]) -> 
 def evaluate_setting(
     views,
     labels,
-    VS: float,
-    IW: int,
-    SL: float,
+    params: SpinImageParams,
     thresholds: Sequence[float],
     cache_key: str | None = None,
 ) -> list[dict]:
-    """Algorithm 1 for one descriptor setting and each threshold: one result row per CT."""
-    params = SpinImageParams(voxel_size=VS, image_width=IW, support_length=SL)
+    """Algorithm 1 for one descriptor setting ``params`` (:class:`SpinImageParams`) and each
+    threshold: one result row per CT, its setting under the paper's symbols of Table 1 (``VS``
+    the voxel size, ``IW`` the image width, ``SL`` the support length)."""
+    if not isinstance(params, SpinImageParams):
+        raise ValueError(f"params must be a SpinImageParams, got {type(params).__name__}")
+    VS, IW, SL = params.voxel_size, params.image_width, params.support_length
     desc = describe_views(views, params, cache_key)
     D = view_distance_matrix(desc)
     nearest, nd = leave_one_out_nearest(D, labels)
@@ -259,7 +261,7 @@ def descriptor_sweep(
     """The 96 runs (or those of ``grid``): one row per (VS, IW, SL, CT), one joblib task per
     descriptor setting through :func:`recoglib.results.run_parallel`."""
     tasks = [
-        (views, labels, vs, iw, sl, tuple(grid["CT"]), cache_key)
+        (views, labels, SpinImageParams(voxel_size=vs, image_width=iw, support_length=sl), tuple(grid["CT"]), cache_key)
         for vs, iw, sl in itertools.product(grid["VS"], grid["IW"], grid["SL"])
     ]
     parts = run_parallel(_setting_task, tasks, n_jobs=n_jobs, desc="sweep")
