@@ -92,7 +92,7 @@ def nearest_view_distance(X, best, train_X, train_y, weights, bounds) -> np.ndar
     if missing:
         raise ValueError(f"best names categories with no training view: {missing}")
     D = sum(wk * chi_square_distance(X[:, a:b], T[:, a:b]) for wk, (a, b) in zip(w, bounds) if wk > 0)
-    return np.array([D[i, train_y == best[i]].min() for i in range(len(X))])
+    return np.where(best[:, None] == train_y[None, :], D, np.inf).min(axis=1)
 
 
 def two_look_sum(values, groups) -> np.ndarray:

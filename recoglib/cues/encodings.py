@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib.cues.bow import Vocabulary, pyramid_histogram
-from recoglib.cues.catalogue import CueObject, cue_objects, load_cue_catalogue
+from recoglib.cues.catalogue import CueObject, cue_objects
 from recoglib.results import load_results
 
 __all__ = [
@@ -196,6 +196,6 @@ def load_encodings(objects=None, world: str = "v1") -> Encodings:
     ``python -m recoglib.cues.reproduce``; ``objects`` defaults to that world's
     (:func:`recoglib.cues.cue_objects`)."""
     if objects is None:
-        objects = load_cue_catalogue() if world == "v1" else cue_objects(world)
+        objects = cue_objects(world)
     counts = load_results(table2_name("cues_encodings", world))
     return encodings_from_tables(counts, load_results(table2_name("cues_vocabularies", world)), objects)
