@@ -41,19 +41,20 @@ camera's for this view. With ``with_truth`` the file also keeps the camera pose 
 simulator's segmentation (the object's body id per pixel), so that a chapter can segment the view
 with its own pipeline (:meth:`View.camera_image`) and score it against the truth (:attr:`View.truth`).
 
-**The arm's joint solution**, with ``keep_arm_solutions``, is kept per requested camera pose and
-seed: every view starts from the rest posture, so the inverse kinematics of one requested pose
-always gives the same joints, and a turntable series (one camera pose, the object turned) solves
-it once. The kept joints are those the arm settled at for the first view rendered from that pose.
-They are stored in the cache beside the views (``arm/<pose digest>.npz``, with the key of the
-view that solved them), so that every process and every later run uses the same joints for that
-pose, whichever views it happens to find already rendered; a kept solution is used again only if
-the robot then keeps ``collision_margin`` clear of the object as it now stands, otherwise the arm
-is asked afresh. A view from kept joints puts the camera within about a micrometre of where a
-fresh solution would, not bit for bit there, so the view that first solved a pose is solved
-afresh whenever it is rendered (two processes rendering it at once agree), and a chapter renders
-each object's series from its first view on. Without ``keep_arm_solutions`` (the default) every
-view is solved afresh, and a view's pixels depend on its key alone.
+**The arm's joint solution**, with ``keep_arm_solutions``, is kept per requested camera pose,
+object, place and seed: every view starts from the rest posture, so the inverse kinematics of one
+requested pose always gives the same joints, and a turntable series (one camera pose, the object
+turned) solves it once. The kept joints are those the arm settles at with the object standing
+unturned (yaw 0): a view at yaw 0 is always solved afresh, and a view at any other yaw takes the
+kept joints, solving the unturned pose first when they are not yet kept. So a view's pixels do
+not depend on which views of its pose were rendered before, in this process or another. They are
+stored in the cache beside the views (``arm/<digest>.npz``), so that every process and every
+later run uses the same joints; a kept solution is used only if the robot then keeps
+``collision_margin`` clear of the object as it now stands, otherwise the arm is asked afresh (and
+when the unturned pose is out of the arm's reach, every view of the pose is solved afresh). A view
+from kept joints puts the camera within about a micrometre of where a fresh solution would, not
+bit for bit there. Without ``keep_arm_solutions`` (the default) every view is solved afresh, and a
+view's pixels depend on its key alone.
 
 Not in the key: the object's name (two objects of the same name but different shapes get
 different views), and the source text of the simulator (editing a docstring does not re-render
@@ -93,6 +94,7 @@ from recoglib.validation import count
 
 __all__ = [
     "VIEW_CACHE_VERSION",
+    "ARM_SOLUTION_VERSION",
     "Viewpoint",
     "View",
     "ViewSource",
@@ -274,10 +276,17 @@ def _load_view(path) -> tuple[np.ndarray, str, dict, int | None]:
     return rgb, source, stored, object_id
 
 
-def _load_arm(path) -> tuple[np.ndarray, str]:
-    """The kept joints and the key of the view that first solved them, from ``path``."""
+def _load_arm(path) -> np.ndarray:
+    """The kept joints (rad) from ``path``."""
     with np.load(path, allow_pickle=False) as data:
-        return data["q"], str(data["first_view"])
+        return np.asarray(data["q"], dtype=float)
+
+
+ARM_SOLUTION_VERSION = "unturned-1"
+"""Names how kept arm solutions are solved (module docstring: with the object unturned); part of
+their cache digest and of the file name of every view rendered with ``keep_arm_solutions``
+(:meth:`ViewSource.path`), so neither joints nor views made under an earlier rule are used. Not in
+the view's key, which seeds the sensor noise."""
 
 
 class ViewSource:
@@ -356,7 +365,7 @@ class ViewSource:
         self.collision_margin = float(collision_margin)
         self.compress = bool(compress)
         self.keep_arm_solutions = bool(keep_arm_solutions)
-        self._arm_solutions: dict[str, np.ndarray] = {}
+        self._arm_solutions: dict[str, np.ndarray | None] = {}
         self._rig = None
         self._digests: dict[tuple, Any] = {}
         self.rendered = 0
@@ -429,6 +438,12 @@ class ViewSource:
             }
         )
 
+    def path(self, key: str):
+        """The cache file of the view of ``key``: ``<key>.npz``, or with ``keep_arm_solutions``
+        ``<key>.<ARM_SOLUTION_VERSION>.npz`` (the rule that solves the arm sets the pixels)."""
+        stem = f"{key}.{ARM_SOLUTION_VERSION}" if self.keep_arm_solutions else key
+        return cache_dir(self.cache_name) / f"{stem}.npz"
+
     # -------------------------------------------------------------- views
     def view(self, spec, vp: Viewpoint, yaw_deg: float = 0.0, *, xy=None, lighting=None) -> View:
         """The left image of ``spec`` from ``vp``: from the cache, or rendered (arm first, else free camera).
@@ -443,7 +458,7 @@ class ViewSource:
             raise ValueError(f"lighting must be a Lighting or None, got {type(lighting).__name__}")
         distance = vp.distance if vp.distance is not None else framing_distance(spec)
         key = self.key(spec, vp, yaw_deg, xy=xy, lighting=lighting)
-        path = cache_dir(self.cache_name) / f"{key}.npz"
+        path = self.path(key)
         built = []
 
         def build(tmp):
@@ -499,44 +514,70 @@ class ViewSource:
             self.camera if truth else None,
         )
 
-    def _arm_view(self, rig, body: int, target, vp: Viewpoint, distance: float, key: str) -> bool:
-        """Put the camera at ``vp`` with the arm (kept joint solution or inverse kinematics);
-        False when the arm cannot reach it within the tolerances. The view ``key`` that first
-        solved a pose is solved afresh again whenever it is rendered (so that two processes
-        rendering that view at once give the same pixels); every other view of the pose uses
-        the kept joints."""
+    def _arm_memo(self, spec, target, vp: Viewpoint, distance: float, place) -> str:
+        """The digest a kept joint solution is stored under: requested camera pose, object, place, seed."""
         T_req = viewpoint_pose(target, vp.azimuth_deg, vp.elevation_deg, distance, vp.roll_deg)
-        memo = content_digest(np.round(T_req, 9), self.seed)
+        return content_digest(
+            {
+                "rule": ARM_SOLUTION_VERSION,
+                "pose": np.round(T_req, 9),
+                "object": self._object_digest(spec),
+                "xy": place,
+            },
+            self.seed,
+        )
+
+    def _look(self, rig, target, vp: Viewpoint, distance: float):
+        """The arm's fresh solution for ``vp`` (a :class:`~recoglib.sim.rig.LookPose`), or None when
+        it cannot reach the pose within the tolerances."""
+        try:
+            pose = rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, distance, roll_deg=vp.roll_deg, seed=self.seed)
+        except ReachError:
+            return None
+        if pose.position_error > self.max_position_error or pose.angle_error_deg > self.max_angle_error_deg:
+            return None
+        return pose
+
+    def _keep(self, memo: str, q) -> None:
+        """Keep ``q`` (None: the unturned pose is out of reach) in this process and, if solved, in the cache."""
+        self._arm_solutions[memo] = None if q is None else np.asarray(q, dtype=float)
         stored = cache_dir(self.cache_name, "arm") / f"{memo}.npz"
-        kept = self._arm_solutions.get(memo) if self.keep_arm_solutions else None
-        if kept is None and self.keep_arm_solutions:
+        if q is not None and read_entry(stored, {"arm": memo}) is None:
+            kept = self._arm_solutions[memo]
+            write_entry(stored, {"arm": memo}, lambda tmp: save_npz(tmp, {"q": kept}, compress=False))
+
+    def _kept_joints(self, rig, spec, place, target, vp: Viewpoint, distance: float):
+        """The kept joints of the pose (module docstring), solving the unturned object's pose first
+        when neither this process nor the cache keeps them; None when that pose is out of reach.
+        Leaves the rig reset (no object, arm at rest)."""
+        memo = self._arm_memo(spec, target, vp, distance, place)
+        if memo not in self._arm_solutions:
+            stored = cache_dir(self.cache_name, "arm") / f"{memo}.npz"
             kept = read_entry(stored, {"arm": memo}, load=_load_arm)
             if kept is not None:
                 self._arm_solutions[memo] = kept
-        q = None if kept is None or kept[1] == key else kept[0]
-        if q is not None:
-            rig.set_arm(q)
+            else:
+                rig.add_object(spec, place, yaw_rad=0.0, seed=self.seed)
+                pose = self._look(rig, target, vp, distance)
+                self._keep(memo, None if pose is None else pose.q)
+                rig.reset()
+        return self._arm_solutions[memo]
+
+    def _arm_view(self, rig, body: int, target, vp: Viewpoint, distance: float, kept, memo) -> bool:
+        """Put the camera at ``vp`` with the arm: the ``kept`` joints when given and clear of the
+        object, else inverse kinematics (kept under ``memo`` when it is given); False when the arm
+        cannot reach the pose within the tolerances."""
+        if kept is not None:
+            rig.set_arm(kept)
             rig.step(24)  # as look_at settles
             near = _pybullet().getClosestPoints(rig.robot, body, self.collision_margin, physicsClientId=rig.client)
             if not near:
                 return True
             rig.set_arm(rig.home)
-        try:
-            pose = rig.look_at(target, vp.azimuth_deg, vp.elevation_deg, distance, roll_deg=vp.roll_deg, seed=self.seed)
-        except ReachError:
-            return False
-        if pose.position_error > self.max_position_error or pose.angle_error_deg > self.max_angle_error_deg:
-            return False
-        if self.keep_arm_solutions and kept is None:
-            self._arm_solutions[memo] = (np.asarray(pose.q, dtype=float), key)
-            if read_entry(stored, {"arm": memo}) is None:
-                q = self._arm_solutions[memo][0]
-                write_entry(
-                    stored,
-                    {"arm": memo},
-                    lambda tmp: save_npz(tmp, {"q": q, "first_view": np.array(key)}, compress=False),
-                )
-        return True
+        pose = self._look(rig, target, vp, distance)
+        if pose is not None and memo is not None:
+            self._keep(memo, pose.q)
+        return pose is not None
 
     def _render(self, spec, vp: Viewpoint, distance: float, yaw_deg: float, key: str, xy, lighting):
         """Place ``spec`` alone, at rest posture; render from the arm, or from a free camera
@@ -545,12 +586,18 @@ class ViewSource:
         rig = self.rig
         rig.reset()
         place = self.xy if xy is None else (float(xy[0]), float(xy[1]))
-        body = rig.add_object(spec, place, yaw_rad=np.radians(yaw_deg), seed=self.seed).body
         target = self.target(spec, xy)
+        kept = memo = None
+        if self.keep_arm_solutions:
+            if float(yaw_deg) % 360.0 == 0.0:  # the unturned view: solved afresh, its joints kept
+                memo = self._arm_memo(spec, target, vp, distance, place)
+            else:
+                kept = self._kept_joints(rig, spec, place, target, vp, distance)
+        body = rig.add_object(spec, place, yaw_rad=np.radians(yaw_deg), seed=self.seed).body
         if lighting is not None:
             rig.camera = dataclasses.replace(self.camera, lighting=lighting)
         try:
-            if self._arm_view(rig, body, target, vp, distance, key):
+            if self._arm_view(rig, body, target, vp, distance, kept, memo):
                 image = rig.capture(seed=capture_seed, right=False).left
                 source = "arm"
             else:

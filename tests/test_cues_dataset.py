@@ -8,12 +8,10 @@ import pytest
 
 from recoglib.cues import (
     DESCRIPTOR_VERSION,
-    VIEW_CACHE,
     DescriptorParams,
     SegmentationParams,
     ViewParams,
     descriptor_key,
-    kept_arm_solutions,
     load_cue_catalogue,
     object_place,
     random_lighting,
@@ -21,7 +19,6 @@ from recoglib.cues import (
     segmentation_quality,
     view_keys,
 )
-from recoglib.paths import cache_dir
 from recoglib.sim import ObjectSpec
 from recoglib.sim.scene import TABLE
 from recoglib.tabletop import TabletopParams
@@ -149,11 +146,3 @@ def test_a_stereo_matched_view_misses_depth_that_the_ideal_one_has(tmp_path, mon
     measured = {k: np.isfinite(v.depth[v.truth]) & (v.depth[v.truth] > 0) for k, v in views.items()}
     assert measured["ideal"].all() and 0.05 < measured["stereo"].mean() < 0.95
     np.testing.assert_array_equal(views["ideal"].truth, views["stereo"].truth)  # the same scene, another sensor
-
-
-def test_kept_arm_solutions_counts_the_cached_poses(tmp_path, monkeypatch):
-    monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
-    assert kept_arm_solutions() == 0
-    (cache_dir(VIEW_CACHE, "arm") / "0123abcd.npz").write_bytes(b"")
-    (cache_dir(VIEW_CACHE, "arm") / "0123abcd.npz.sha256").write_text("")
-    assert kept_arm_solutions() == 1

@@ -97,7 +97,7 @@ def test_the_kept_arm_solution_is_shared_through_the_cache(tmp_path, monkeypatch
     with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as one:
         one.view(BOX, vp, 0.0, xy=(0.7, 0.1))
         late = one.view(BOX, vp, 60.0, xy=(0.7, 0.1))
-        (tmp_path / "views" / f"{one.key(BOX, vp, 60.0, xy=(0.7, 0.1))}.npz").unlink()
+        one.path(one.key(BOX, vp, 60.0, xy=(0.7, 0.1))).unlink()
     with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as two:
         again = two.view(BOX, vp, 60.0, xy=(0.7, 0.1))
         assert two.rendered == 1 and len(two._arm_solutions) == 1
@@ -111,18 +111,12 @@ def test_the_view_that_solved_a_pose_is_solved_afresh_again(tmp_path, monkeypatc
     vp = Viewpoint(0.0, 35.0, distance=0.4)
     with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as one:
         first = one.view(BOX, vp, 0.0, xy=(0.7, 0.1))
-        (tmp_path / "views" / f"{one.key(BOX, vp, 0.0, xy=(0.7, 0.1))}.npz").unlink()
+        one.path(one.key(BOX, vp, 0.0, xy=(0.7, 0.1))).unlink()
     with ViewSource(with_depth=True, with_truth=True, keep_arm_solutions=True) as two:
         again = two.view(BOX, vp, 0.0, xy=(0.7, 0.1))
     assert np.array_equal(first.rgb, again.rgb) and np.array_equal(first.T_world_cam, again.T_world_cam)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect (issue 24): the arm keeps the joints of whichever view of a camera pose is "
-    "rendered first, so rendering a pose's views in another order moves each camera by about a "
-    "micrometre and changes pixels; chapter 8's stored results carry the database order",
-)
 def test_a_views_pixels_do_not_depend_on_the_order_its_pose_was_rendered_in(tmp_path, monkeypatch):
     vp = Viewpoint(0.0, 35.0, distance=0.4)
     views = {}

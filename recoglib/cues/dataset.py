@@ -33,12 +33,9 @@ the 16 views' content keys, the segmentation and descriptor parameters and
 :data:`DESCRIPTOR_VERSION` (bumped when the segmentation or descriptor algorithms change); it
 holds every view's local descriptors (SIFT and opponentSIFT as uint8, HoG and FPFH as float16),
 the segmentation's quality against the simulator's mask (for reporting), and a failure code per
-view and descriptor. A missing file is rebuilt identically, with one exception: the arm keeps
-its joints per camera pose from the first view rendered from that pose
-(:class:`~recoglib.views.ViewSource`'s ``keep_arm_solutions``), so views rendered after a chapter
-has rendered some views of the same poses in its own order sit a few tens of nanometres from
-where the database's order puts them, and a few pixels move. :func:`kept_arm_solutions` counts
-the kept joints in the cache; ``python -m recoglib.cues.reproduce`` warns when there are any.
+view and descriptor. A missing file is rebuilt identically, whatever was rendered
+before it: the arm's joints of a turntable pose are solved with the object unturned
+(:class:`~recoglib.views.ViewSource`'s ``keep_arm_solutions``).
 """
 
 from __future__ import annotations
@@ -68,12 +65,11 @@ from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
 from recoglib.sim.camera import DepthSensor, Lighting
 from recoglib.sim.scene import SKY
 from recoglib.validation import ArgumentTypeError
-from recoglib.views import Viewpoint, ViewSource, content_digest
+from recoglib.views import ARM_SOLUTION_VERSION, Viewpoint, ViewSource, content_digest
 
 __all__ = [
     "VIEW_CACHE",
     "database_views",
-    "kept_arm_solutions",
     "DESCRIPTORS",
     "ObjectViews",
     "ViewParams",
@@ -179,12 +175,6 @@ _SOURCES: dict = {}
 VIEW_CACHE = "cues_rgbd"
 
 
-def kept_arm_solutions() -> int:
-    """The number of camera poses whose arm joints the cache keeps for the database's views (module
-    docstring): 0 in an empty cache, where the database renders as its stored results did."""
-    return sum(1 for _ in cache_dir(VIEW_CACHE, "arm").glob("*.npz"))
-
-
 def _view_source(params: ViewParams):
     """One :class:`~recoglib.views.ViewSource` per process and camera setting (the rig starts once)."""
     sensor = params.depth_sensor
@@ -274,11 +264,13 @@ def view_segmentation(obj: CueObject, k: int, params: ViewParams = ViewParams())
 
 def descriptor_key(obj: CueObject, params: ViewParams = ViewParams()) -> str:
     """The descriptor cache key of ``obj``: a hash of its views' content keys (:func:`view_keys`), the
+    rule that solves the arm's joints (:data:`recoglib.views.ARM_SOLUTION_VERSION`), the
     segmentation and descriptor parameters and :data:`DESCRIPTOR_VERSION`; no rendering."""
     return content_digest(
         {
             "version": DESCRIPTOR_VERSION,
             "views": view_keys(obj, params),
+            "arm": ARM_SOLUTION_VERSION,
             "segmentation": params.segmentation,
             "descriptors": params.descriptors,
         }

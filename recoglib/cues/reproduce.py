@@ -28,14 +28,13 @@ same five for the v2 objects with the suffix ``_v2`` (:func:`recoglib.cues.table
 trained in repetition 0); ``cues_sensor_ablation`` and ``cues_reduced_table2`` and
 ``cues_variation`` (the ablations' rows, of which the chapter recomputes one sensor's depth and
 segmentation columns live; the reduced Table II and the variation ratios it does not rerun, for
-the arm-pose order effect of :mod:`recoglib.cues.dataset`).
+their time: minutes with two workers).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-import warnings
 from dataclasses import asdict
 from pathlib import Path
 
@@ -50,7 +49,7 @@ from recoglib.cues.ablations import (
     ablation_tasks,
 )
 from recoglib.cues.catalogue import load_cue_catalogue
-from recoglib.cues.dataset import ViewParams, kept_arm_solutions
+from recoglib.cues.dataset import ViewParams
 from recoglib.cues.encodings import TABLE2_WORLDS, encodings_tables, table2_name
 from recoglib.cues.experiments import N_SCENES, REPETITIONS, best_integration, database, segmentation_table
 from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
@@ -188,14 +187,6 @@ def _run(args: argparse.Namespace) -> list[Path]:
         return [result_paths("cues_scenes")[0]]
     if args.ablations_only:
         return ablations(args.jobs)
-    kept = kept_arm_solutions()
-    if kept:
-        warnings.warn(
-            f"the cache already keeps the arm's joints of {kept} camera poses of the cue database: views "
-            "rendered before in another order (a chapter's) change a few pixels of this run's; for the "
-            "stored numbers run with an empty cache (RECOGLIB_CACHE=<empty folder>)",
-            stacklevel=2,
-        )
     if not args.table2_only and "v1" not in args.worlds:
         raise ValueError(f"worlds must include v1 unless --table2-only is given (the scenes use it), got {args.worlds}")
     paths, v1 = [], None
