@@ -239,9 +239,9 @@ def test_view_source_uses_the_free_camera_only_for_an_unreachable_pose(tmp_path,
     monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
     src = ViewSource()
     vp = Viewpoint(0.0, 40.0)
-    assert src._arm_view(_FakeRig(ReachError("out of reach")), 0, (0.62, 0.0, 0.8), vp, 0.5, "key") is False
+    assert src._arm_view(_FakeRig(ReachError("out of reach")), 0, (0.62, 0.0, 0.8), vp, 0.5, None, None) is False
     with pytest.raises(ValueError, match="behind the robot"):
-        src._arm_view(_FakeRig(ValueError("target is behind the robot")), 0, (0.62, 0.0, 0.8), vp, 0.5, "key")
+        src._arm_view(_FakeRig(ValueError("target is behind the robot")), 0, (0.62, 0.0, 0.8), vp, 0.5, None, None)
 
 
 def test_capstone_look_propagates_wrong_input_and_refuses_a_camera_tuple():
