@@ -27,8 +27,8 @@ accumulated into a 2-D histogram. :func:`spin_images` follows PCL's ``SpinImageE
    ``a b`` to bins ``(i, j)``, ``(i+1, j)``, ``(i, j+1)`` and ``(i+1, j+1)``; each point adds 1.
 4. **Support angle.** A neighbour whose normal makes an angle larger than ``A``
    (``support_angle``) with the keypoint's normal is skipped, counter-directed normals allowed
-   (the test is ``|n_x . n_p| < cos A``). It is applied only when ``cos A > 0``, as in PCL, so the
-   paper's ``A = pi/2`` keeps every neighbour.
+   (the test is ``|n_x . n_p| < cos A``). It is applied only when ``cos A > 0``, as in PCL, so
+   ``A = pi/2`` (the default; the paper gives no value for A) keeps every neighbour.
 5. **The keypoint itself** (a neighbour at distance below ``10 eps``) contributes nothing.
 6. **Normalisation.** Each image is divided by its sum, so its bins sum to 1. Where no neighbour
    fell in the cylinder the sum is 0: PCL would return NaNs, here the image stays all zeros.
