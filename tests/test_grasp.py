@@ -77,6 +77,31 @@ def test_tall_objects_are_taken_from_the_side():
     assert plan.T_world_palm[:3, 0] @ [0, 0, 1] > 0.99  # camera side up, away from the table
 
 
+@pytest.mark.parametrize(
+    "shape, extents, approach",
+    [
+        ("box", (0.06, 0.07, 0.25), None),  # side
+        ("cylinder", (0.07, 0.07, 0.26), (0.7, 0.3, -0.7)),  # a bottle from 45 deg above
+        ("cylinder", (0.07, 0.07, 0.1), None),  # top, a tripod off the palm axis
+    ],
+)
+def test_a_turned_plan_is_the_hand_turned_180_deg_about_the_approach(shape, extents, approach):
+    g = _upright(shape, extents, yaw=0.4)
+    plan = plan_grasp(g, TABLE_Z, approach=approach)
+    turned = plan_grasp(g, TABLE_Z, approach=approach, turned=True)
+    assert not plan.turned and turned.turned
+    assert np.allclose(turned.closing, -plan.closing) and np.allclose(turned.approach, plan.approach)
+    assert turned.standoff == plan.standoff and turned.spread == plan.spread
+    # the palm pose turned 180 deg about the approach line through the object's centre
+    a, c = plan.approach, g.centre
+    half_turn = 2 * np.outer(a, a) - np.eye(3)
+    for T, T_turned in ((plan.T_world_palm, turned.T_world_palm), (plan.T_world_pregrasp, turned.T_world_pregrasp)):
+        assert np.allclose(T_turned[:3, :3], half_turn @ T[:3, :3])
+        assert np.allclose(T_turned[:3, 3], c + half_turn @ (T[:3, 3] - c))
+    if plan.kind == "side":  # the camera side of the palm (x) down instead of up
+        assert turned.T_world_palm[:3, 0] @ [0, 0, 1] < -0.99
+
+
 def test_a_too_big_object_has_no_feasible_plan():
     big = _upright("box", (0.3, 0.3, 0.1))
     plan = plan_grasp(big, TABLE_Z)
@@ -94,6 +119,9 @@ def test_plan_input_checks():
         plan_grasp(box, TABLE_Z, approach=(0.0, 0.0, 0.0))
     with pytest.raises(ValueError, match="spread must be within"):
         plan_grasp(box, TABLE_Z, spread=np.radians(200))
+    for bad in (1, "yes", None, np.True_):
+        with pytest.raises(ValueError, match="turned must be a bool"):
+            plan_grasp(box, TABLE_Z, turned=bad)
 
 
 def test_finger_points_follow_the_kinematics():

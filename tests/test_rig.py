@@ -6,12 +6,13 @@ import numpy as np
 import pybullet as p
 import pytest
 
+import recoglib.sim.rig as sim_rig
 from recoglib.sim import ObjectSpec, ReachError, Rig, viewpoint_pose
 from recoglib.sim.ft_sensor import GRAVITY
-from recoglib.sim.grasp import WeighTiming, random_graspable_specs
-from recoglib.sim.hand import BH8_282
+from recoglib.sim.grasp import ObjectGeometry, WeighTiming, grasp_outcome, random_graspable_specs
+from recoglib.sim.hand import BH8_282, FINGERS, CloseResult, FingerState
 from recoglib.sim.kinematics import pose_error, transform
-from recoglib.sim.rig import SLIP_LIMIT, T_FLANGE_PALM
+from recoglib.sim.rig import HEAD_CLEARANCE, SLIP_LIMIT, T_FLANGE_PALM
 from recoglib.sim.scene import TableSpec
 
 
@@ -330,6 +331,60 @@ def test_trace_and_tare(clean):
     assert np.mean(f[measured]) / GRAVITY == pytest.approx(1.2, rel=0.01)
     # the object went back on the table
     assert rig.object_pose(obj)[2, 3] == pytest.approx(rig.table_top_z + 0.04, abs=0.01)
+
+
+def _bottle_grasp(rig):
+    """A bottle-like tall cylinder (7 cm wide, 26 cm tall) and a 45 deg side grasp of it from +y on
+    the 8 cm box around its middle, as the task-grasp database plans one (issue 25)."""
+    obj = rig.add_object(ObjectSpec("bottle", "cylinder", (0.035, 0.26), mass=0.4), (0.6, 0.0))
+    part = ObjectGeometry("box", (0.07, 0.07, 0.08), rig.geometry(obj).T_world_obj)
+    approach = np.array([0.0, np.cos(np.radians(45.0)), -np.sin(np.radians(45.0))])
+    return obj, part, approach
+
+
+def test_the_stereo_head_on_a_tall_bottle_turns_the_hand(clean, monkeypatch):
+    rig = clean
+    obj, part, approach = _bottle_grasp(rig)
+    timing = WeighTiming(settle=0.3, window=0.2, max_settle=0.5)
+    # as closing_direction chooses, the head (on the palm's upper side) comes down on the bottle
+    plan, _, path, _ = rig._plan_approaches(part, approach, 0.1, 0, (obj.body,), None, None, 0.0, False)
+    clearance = rig._head_clearance(path[-1], obj.body)
+    assert clearance < HEAD_CLEARANCE and not plan.turned
+    res = rig.grasp_lift_weigh(obj, approach=approach, geometry=part, spread=0.0, timing=timing, place_back=False)
+    assert res.plan.turned and np.allclose(res.plan.closing, -plan.closing)
+    assert np.allclose(res.plan.approach, plan.approach)
+    assert rig._head_clearance(rig.q, obj.body) > clearance + 0.05  # the arm still at the lift's end
+    assert res.lifted, res.reason
+    assert res.mass == pytest.approx(0.4, rel=0.02)
+    # without the rule the bottle leans on the head and is not weighed
+    rig.reset()
+    obj, part, approach = _bottle_grasp(rig)
+    monkeypatch.setattr(sim_rig, "HEAD_CLEARANCE", -1.0)
+    res = rig.grasp_lift_weigh(obj, approach=approach, geometry=part, spread=0.0, timing=timing, place_back=False)
+    assert not res.plan.turned and res.failure.code == "leans_on_arm" and "camera" in res.reason
+
+
+def _close_result(stops, touching):
+    fingers = {
+        f: FingerState(1.0, 0.5, stop, stop == "contact", touch) for f, stop, touch in zip(FINGERS, stops, touching)
+    }
+    return CloseResult(fingers=fingers, duration=1.0)
+
+
+def test_hold_observation_counts_the_fingers_that_stopped_on_a_contact(clean):
+    rig = clean
+    obj = rig.add_object(ObjectSpec("b", "box", (0.06, 0.07, 0.08), mass=0.5), (0.65, 0.0))
+    # two fingers stopped on the object, which was then squeezed out: none touches it at the end
+    squeezed = _close_result(("contact", "contact", "limit"), (False, False, False))
+    assert squeezed.fingers_stopped == 2 and squeezed.fingers_in_contact == 0
+    obs = rig._hold_observation(obj, obj.body, 0.1, 0.0, 0.0, 0.0, squeezed)
+    assert obs.finger_contacts == 0 and obs.fingers_stopped == 2
+    assert grasp_outcome(obs).code == "not_lifted"  # it was held, then lost: not empty air
+    # every finger ran to its limit (one ends touching something else): nothing was grasped
+    empty = _close_result(("limit", "limit", "limit"), (True, False, False))
+    obs = rig._hold_observation(obj, obj.body, 0.1, 0.0, 0.0, 0.0, empty)
+    assert obs.fingers_stopped == 0
+    assert grasp_outcome(obs).code == "empty_grasp"
 
 
 def test_failed_grasps_are_reported(clean):

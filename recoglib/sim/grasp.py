@@ -184,7 +184,9 @@ class GraspPlan:
     back along ``approach``. ``feasible`` is False when no stand-off passed the sweep (the plan
     then puts the palm just clear of the object and the grasp is still tried); ``note`` says why.
     ``contact_deg`` are the sweep's predicted proximal angles at first contact, per finger;
-    ``spread`` (rad) the F1/F2 spread the hand takes before the approach.
+    ``spread`` (rad) the F1/F2 spread the hand takes before the approach. ``turned`` says the hand
+    is turned 180 deg about the approach from :func:`closing_direction`'s choice (``closing``
+    negated: the palm's camera side, x, on the other side of the object; see :func:`plan_grasp`).
     """
 
     kind: str
@@ -198,6 +200,7 @@ class GraspPlan:
     note: str = ""
     contact_deg: tuple[float, ...] = field(default=())
     pregrasp_distance: float = 0.10
+    turned: bool = False
 
 
 def tripod_centre_offset(spread: float, hand: BarrettHandSpec = BH8_282) -> float:
@@ -406,6 +409,7 @@ def plan_grasp(
     spread: float | None = None,
     mass: float | None = None,
     friction: float | None = None,
+    turned: bool = False,
 ) -> GraspPlan:
     """Plan a grasp of ``geometry`` resting on a table whose top is at ``table_top_z`` (m).
 
@@ -416,7 +420,10 @@ def plan_grasp(
     sweep (:func:`choose_standoff`). ``spread`` (rad): None chooses 60 deg for top grasps of
     cylinders and spheres (three fingers closing 120 deg apart, toward one point, which is put on
     the object's axis or centre) and 0 otherwise (F1 and F2 on one face, F3 on the opposite one;
-    from the side, a spread finger would point at the table).
+    from the side, a spread finger would point at the table). ``turned=True`` plans the hand turned
+    180 deg about the approach: the closing direction is :func:`closing_direction`'s negated, so
+    the palm's x side (where the wrist's stereo head sits, next to the palm) faces away from the
+    robot for top grasps and down for side ones; the approach is the same.
     """
     if not isinstance(geometry, ObjectGeometry):
         raise ValueError(f"geometry must be an ObjectGeometry, got {type(geometry).__name__}")
@@ -425,8 +432,12 @@ def plan_grasp(
     table_clearance = real("table_clearance", table_clearance, unit="m", low=0.0, high=0.1)
     if spread is not None:
         spread = real("spread", spread, unit="rad")
+    if not isinstance(turned, bool):
+        raise ValueError(f"turned must be a bool (True or False), got {turned!r}")
     a, kind = approach_direction(geometry, approach)
     d = closing_direction(geometry, a, kind)
+    if turned:
+        d = -d
     check_graspable(geometry, d, mass, friction, hand)
     if spread is None:
         spread = np.radians(60.0) if kind == "top" and geometry.shape in ("cylinder", "sphere") else 0.0
@@ -450,6 +461,7 @@ def plan_grasp(
         note=note,
         contact_deg=contact_deg,
         pregrasp_distance=pregrasp_distance,
+        turned=turned,
     )
 
 

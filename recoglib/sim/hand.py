@@ -159,6 +159,13 @@ class CloseResult:
         return sum(f.in_contact for f in self.fingers.values())
 
     @property
+    def fingers_stopped(self) -> int:
+        """Number of fingers (0 to 3) that stopped on a contact while closing (``stop ==
+        "contact"``), whether or not they still touch anything when the closing ends (an object
+        squeezed out of the hand leaves them stopped but touching nothing)."""
+        return sum(f.stop == "contact" for f in self.fingers.values())
+
+    @property
     def all_closed_empty(self) -> bool:
         """True when every finger ran to its limits without touching anything."""
         return all(f.stop == "limit" and not f.in_contact for f in self.fingers.values())

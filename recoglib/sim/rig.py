@@ -62,6 +62,7 @@ from recoglib.validation import as_point, as_vector, real
 
 __all__ = [
     "HANG_MASS_MAX",
+    "HEAD_CLEARANCE",
     "HOME_DEG",
     "PENETRATION_TOLERANCE",
     "SETTLED_FORCE_STD",
@@ -112,6 +113,18 @@ PENETRATION_TOLERANCE = 0.001
 """:meth:`Rig.add_object` refuses an object that would reach deeper than this (m) into a body already
 in the world (another object, the table): touching, and the contact solver's fraction of a
 millimetre, stay allowed."""
+
+HEAD_CLEARANCE = 0.02
+"""A grasp whose stereo head (the URDF's ``camera`` link, bolted to the flange beside the palm, about
+12 cm off the palm axis) comes closer than this (m) to the grasped object at the grasp pose is
+planned again with the hand turned 180 deg about the approach (:meth:`Rig.grasp_lift_weigh`). The
+head is the one rig part whose clearance to the grasped object nothing else checks: the planner's
+collision check of the grasp pose ignores the grasped object (the fingers and palm must touch it),
+so a head leaning on or over a tall object (a bottle in a 45 deg side grasp) passes the check; the
+object then leans on the head (``leans_on_arm``) or the head covers its opening. 2 cm lies in the
+gap the capstone's stored task grasps show (issue 25): its 45 deg side grasps of bottles put the head
+between 1.4 cm inside the bottle and 1.0 cm clear of it (12 to 14 cm clear turned), every other
+task grasp at least 4 cm clear."""
 
 VIEWER_MARGIN = 1.1
 """:meth:`Rig.frame_viewer` leaves this factor of room around the framed bodies (1: none)."""
@@ -801,11 +814,46 @@ class Rig:
             qs.append(q)
         return np.array(qs)
 
+    def _head_clearance(self, q, body: int, reach: float = 0.2) -> float:
+        """Distance (m) from the stereo head (link ``camera``) to ``body`` with the arm at ``q``,
+        ``reach`` when farther (the arm state is restored)."""
+        saved = self.q
+        for j, v in zip(self.arm_joints, q):
+            p.resetJointState(self.robot, j, float(v), 0.0, physicsClientId=self.client)
+        pts = p.getClosestPoints(
+            self.robot, body, reach, linkIndexA=self.link_index["camera"], physicsClientId=self.client
+        )
+        for j, v in zip(self.arm_joints, saved):
+            p.resetJointState(self.robot, j, float(v), 0.0, physicsClientId=self.client)
+        return float(min((pt[8] for pt in pts), default=reach))
+
     def _plan_reachable(
         self, geom: ObjectGeometry, approach, lift: float, seed: int, ignore, mass=None, friction=None, spread=None
     ):
         """A grasp plan with its joint paths: the pre-grasp configuration, the straight approach and
-        the lift. For a default side grasp, horizontal approaches turned 0, -45, +45, -90 and +90 deg
+        the lift (:meth:`_plan_approaches`). With a grasped body (``ignore[0]``), the head-clearance
+        rule: if the stereo head clears the body by less than :data:`HEAD_CLEARANCE` at the grasp
+        pose, the grasp is planned again with the hand turned 180 deg about the approach
+        (``plan_grasp(turned=True)``), and that plan is kept if the arm can execute it and the head
+        then clears the body by more; otherwise the first plan stands."""
+        out = self._plan_approaches(geom, approach, lift, seed, ignore, mass, friction, spread, False)
+        if not ignore:
+            return out
+        body = ignore[0]
+        clearance = self._head_clearance(out[2][-1], body)
+        if clearance >= HEAD_CLEARANCE:
+            return out
+        try:
+            alt = self._plan_approaches(geom, approach, lift, seed, ignore, mass, friction, spread, True)
+        except ReachError:
+            return out
+        return alt if self._head_clearance(alt[2][-1], body) > clearance else out
+
+    def _plan_approaches(
+        self, geom: ObjectGeometry, approach, lift: float, seed: int, ignore, mass, friction, spread, turned: bool
+    ):
+        """A grasp plan (``turned`` as :func:`~recoglib.sim.grasp.plan_grasp` takes it) with its joint
+        paths. For a default side grasp, horizontal approaches turned 0, -45, +45, -90 and +90 deg
         from the radial direction are tried in turn; the first the arm can execute is used. An
         object the hand cannot take raises :class:`~recoglib.sim.grasp.GraspRefused` first."""
         candidates = [approach]
@@ -819,7 +867,9 @@ class Rig:
             ]
         errors = []
         for cand in candidates:
-            plan = plan_grasp(geom, self.table.top_z, approach=cand, spread=spread, mass=mass, friction=friction)
+            plan = plan_grasp(
+                geom, self.table.top_z, approach=cand, spread=spread, mass=mass, friction=friction, turned=turned
+            )
             try:
                 return (plan, *self._grasp_paths(plan, lift, seed, ignore))
             except ReachError as exc:
@@ -890,7 +940,7 @@ class Rig:
             lift=float(lift),
             rise=rise,
             finger_contacts=sum(bool(self.hand.contacts(f, other=body)) for f in FINGERS),
-            fingers_stopped=int(closed.fingers_in_contact),
+            fingers_stopped=closed.fingers_stopped,
             on_table=bool(p.getContactPoints(body, self.scene.table, physicsClientId=self.client)),
             robot_on_scene=tuple(hand_on_scene),
             arm_links=tuple(arm_links),
@@ -1009,6 +1059,8 @@ class Rig:
         Steps: the planner refuses an object the hand cannot take before the arm moves
         (``too_wide``, ``too_heavy``: :func:`~recoglib.sim.grasp.check_graspable`, from the object's
         size and its specified mass and friction), or one it cannot reach (``out_of_reach``). The
+        plan of an object is turned 180 deg about the approach when the stereo head would come within
+        :data:`HEAD_CLEARANCE` of it (the plan's ``turned``; :meth:`_plan_reachable`). The
         arm is placed at the pre-grasp pose (10 cm back along the approach) with the hand open;
         after 0.3 s the sensor is tared over 0.25 s; the palm moves straight in (0.6 s), the hand
         closes (TorqueSwitch, until contact), the palm rises ``lift`` m in 1 s, the world settles
