@@ -118,6 +118,8 @@ def cases(rig: Rig, closed: Rig, tmp: Path):
             "pregrasp_distance",
             lambda v=v: plan_grasp(g, 0.7, pregrasp_distance=v),
         )
+    for v in [1, "yes", None, np.True_]:
+        add(f"plan_grasp(turned={v!r})", "turned", lambda v=v: plan_grasp(g, 0.7, turned=v))
     add(
         "ObjectGeometry(NaN pose)",
         "T_world_obj",

@@ -122,9 +122,9 @@ head is the one rig part whose clearance to the grasped object nothing else chec
 collision check of the grasp pose ignores the grasped object (the fingers and palm must touch it),
 so a head leaning on or over a tall object (a bottle in a 45 deg side grasp) passes the check; the
 object then leans on the head (``leans_on_arm``) or the head covers its opening. 2 cm lies in the
-gap the capstone's stored task grasps show (issue 25): its 45 deg side grasps of bottles put the head
-between 1.4 cm inside the bottle and 1.0 cm clear of it (12 to 14 cm clear turned), every other
-task grasp at least 4 cm clear."""
+gap the capstone's task grasps showed before the rule (issue 25): its 45 deg side grasps of bottles
+put the head between 1.4 cm inside the bottle and 1.0 cm clear of it (12 to 14 cm clear turned),
+every other task grasp at least 4 cm clear."""
 
 VIEWER_MARGIN = 1.1
 """:meth:`Rig.frame_viewer` leaves this factor of room around the framed bodies (1: none)."""
