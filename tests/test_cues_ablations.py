@@ -12,6 +12,7 @@ from recoglib.cues import (
     REDUCED_SUBSET,
     REDUCED_WORLDS,
     STORED_ABLATIONS,
+    TRUE_MASK_ROW,
     ablation_objects,
     ablation_sensors,
     ablation_tables,
@@ -75,12 +76,13 @@ def test_reduced_table2_refuses_an_unknown_world():
 
 def test_ablation_tasks_cover_the_stored_tables():
     tasks = ablation_tasks()
-    assert [p for k, p in tasks if k == "sensor"] == list(ablation_sensors())
+    rows = [*ablation_sensors(), TRUE_MASK_ROW]
+    assert [p for k, p in tasks if k == "sensor"] == rows
     assert len([t for t in tasks if t[0] == "reduced"]) == 2 * len(REDUCED_WORLDS) * len(REDUCED_METHODS)
     stored = {name: load_results(name) for name in STORED_ABLATIONS}
-    assert stored["cues_sensor_ablation"]["depth sensor"].tolist() == list(ablation_sensors())
+    assert stored["cues_sensor_ablation"]["depth sensor"].tolist() == rows
     reduced = stored["cues_reduced_table2"]
-    assert len(reduced) == 2 * len(tasks[3:])
+    assert len(reduced) == 2 * len(tasks[len(rows) :])
     small = reduced["categories"] == "+".join(REDUCED_SUBSET)
     assert (reduced["views"] == 56).where(~small, reduced["views"] == 16).all() and small.sum() == len(reduced) // 2
     methods = ["+".join(m) for m in REDUCED_METHODS]
@@ -89,6 +91,8 @@ def test_ablation_tasks_cover_the_stored_tables():
     # the old matcher is measured without categorisers
     old = stored["cues_sensor_ablation"].set_index("depth sensor").loc["StereoMatching, OpenCV's band"]
     assert old[["FPFH right", "HoG+FPFH right"]].isna().all() and old["FPFH computed"] == 11
+    # the true mask: the segmentation is the simulator's, so its IoU is 1
+    assert stored["cues_sensor_ablation"].set_index("depth sensor").loc[TRUE_MASK_ROW, "IoU"] == 1.0
 
 
 def test_ablation_task_and_tables_refuse_bad_input():

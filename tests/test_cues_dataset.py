@@ -17,11 +17,13 @@ from recoglib.cues import (
     random_lighting,
     segment_view,
     segmentation_quality,
+    true_segment,
     view_keys,
 )
 from recoglib.sim import ObjectSpec
 from recoglib.sim.scene import TABLE
 from recoglib.tabletop import TabletopParams
+from recoglib.validation import ArgumentTypeError
 from recoglib.views import Viewpoint, ViewSource
 
 OBJECTS = load_cue_catalogue()
@@ -66,6 +68,32 @@ def test_the_lowest_object_height_cuts_thin_lying_objects(tmp_path, monkeypatch,
     assert params.tabletop.min_height == 0.008
     q = segmentation_quality(segment_view(view.camera_image(), params).mask, view.truth, params)
     assert q["imperfect"] == lost and (q["missing"] > 0.2) == lost
+
+
+def test_the_true_mask_gives_the_objects_measured_pixels_where_the_segmentation_loses_them(tmp_path, monkeypatch):
+    monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path))
+    phone = ObjectSpec("slab", "box", (0.12, 0.06, 0.006), color=(0.2, 0.3, 0.8))
+    with ViewSource(with_depth=True, with_truth=True, background="lab", crop_level=-1) as src:
+        view = src.view(phone, Viewpoint(0.0, 35.0, distance=0.35))
+    image, params = view.camera_image(), SegmentationParams()
+    seg = true_segment(image, view.truth)
+    assert np.array_equal(seg.mask, view.truth) and seg.failure is None
+    assert len(seg.points) == int((view.truth & np.isfinite(image.depth)).sum()) > 0
+    assert segmentation_quality(seg.mask, view.truth, params)["iou"] == 1.0
+    assert segmentation_quality(segment_view(image, params).mask, view.truth, params)["iou"] < 0.8  # thin: cut
+    nothing = true_segment(image, np.zeros_like(view.truth))
+    assert nothing.empty and nothing.failure.code == "no_object"
+    with pytest.raises(ValueError, match="truth must be a boolean mask"):
+        true_segment(image, view.truth.astype(np.uint8))
+
+
+def test_true_mask_is_keyed_only_when_set_and_must_be_a_bool():
+    obj = OBJECTS[0]
+    assert descriptor_key(obj, ViewParams(true_mask=False)) == descriptor_key(obj, ViewParams())
+    assert descriptor_key(obj, ViewParams(true_mask=True)) != descriptor_key(obj, ViewParams())
+    assert view_keys(obj, ViewParams(true_mask=True)) == view_keys(obj, ViewParams())  # the same views
+    with pytest.raises(ArgumentTypeError, match="true_mask must be a bool"):
+        ViewParams(true_mask="yes")
 
 
 def _one_view_database(monkeypatch, fpfh):

@@ -31,6 +31,7 @@ from recoglib.cues.ablations import (
     REDUCED_VIEWS,
     REDUCED_WORLDS,
     STORED_ABLATIONS,
+    TRUE_MASK_ROW,
     ablation_objects,
     ablation_sensors,
     ablation_tables,
@@ -158,6 +159,7 @@ from recoglib.cues.segmentation import (
     SegmentationParams,
     segment_view,
     segmentation_quality,
+    true_segment,
 )
 from recoglib.cues.variation import (
     VariationParams,
@@ -176,6 +178,7 @@ __all__ = [
     "REDUCED_VIEWS",
     "REDUCED_WORLDS",
     "STORED_ABLATIONS",
+    "TRUE_MASK_ROW",
     "reduced_table2",
     "ablation_objects",
     "ablation_sensors",
@@ -275,6 +278,7 @@ __all__ = [
     "run_repetition",
     "scene_layout",
     "segment_view",
+    "true_segment",
     "segmentation_quality",
     "segmentation_table",
     "setup_views",

@@ -67,6 +67,7 @@ __all__ = [
     "REDUCED_VIEWS",
     "REDUCED_WORLDS",
     "STORED_ABLATIONS",
+    "TRUE_MASK_ROW",
     "ablation_sensors",
     "ablation_task",
     "ablation_tasks",
@@ -110,6 +111,10 @@ ABLATION_MIN_DEPTH_M = 0.2
 #: The sensor of the stored ablation that is measured without categorisers.
 _DEPTH_ONLY = "StereoMatching, OpenCV's band"
 
+#: The row of the stored ablation that describes the stereo matcher's depth within the
+#: simulator's mask (``ViewParams(true_mask=True)``): the categorisers without the segmentation's loss.
+TRUE_MASK_ROW = "StereoMatching, true mask"
+
 
 def ablation_sensors() -> dict[str, DepthSensor]:
     """The rows of the stored sensor ablation: the exact depth (``IdealDepth``), the stereo matcher
@@ -130,6 +135,7 @@ def ablation_tasks() -> list[tuple[str, str]]:
     small = "+".join(REDUCED_SUBSET)
     return [
         *(("sensor", name) for name in ablation_sensors()),
+        ("sensor", TRUE_MASK_ROW),
         *(("reduced", f"{w}/{'+'.join(m)}") for w in REDUCED_WORLDS for m in REDUCED_METHODS),
         *(("reduced", f"{w}/{'+'.join(m)}/{small}") for w in REDUCED_WORLDS for m in REDUCED_METHODS),
     ]
@@ -148,8 +154,11 @@ def ablation_task(task: tuple[str, str]) -> pd.DataFrame:
     kind, part = task
     if kind == "sensor":
         sensors = ablation_sensors()
+        if part == TRUE_MASK_ROW:
+            table = cue_sensor_ablation({part: sensors["StereoMatching"]}, true_mask=True)
+            return table.rename_axis("depth sensor").reset_index()
         if part not in sensors:
-            raise ValueError(f"task: the sensor must be one of {list(sensors)}, got {part!r}")
+            raise ValueError(f"task: the sensor must be one of {[*sensors, TRUE_MASK_ROW]}, got {part!r}")
         methods = {"methods": ()} if part == _DEPTH_ONLY else {}
         return cue_sensor_ablation({part: sensors[part]}, **methods).rename_axis("depth sensor").reset_index()
     if kind == "reduced":
@@ -228,6 +237,7 @@ def cue_sensor_ablation(
     methods: Sequence[tuple[tuple[str, ...], str]] = ((("FPFH",), "product"), (("HoG", "FPFH"), "product")),
     words: tuple = (("HoG", 60), ("FPFH", 50)),
     objects=None,
+    true_mask: bool = False,
 ) -> pd.DataFrame:
     """Chapter 8's sensor ablation: one row per named sensor of ``sensors``.
 
@@ -239,6 +249,9 @@ def cue_sensor_ablation(
     methods : the categorisers, each ``(cues, rule)`` (a single cue ignores its rule), fitted anew
         per sensor with ``words`` words per descriptor, ``C = 10`` and threshold 0.
     objects : the catalogue (default :func:`~recoglib.cues.load_cue_catalogue`).
+    true_mask : describe every view (training, validation, test) within the simulator's mask of
+        the object instead of the table-top segmentation's (``ViewParams(true_mask=True)``), so
+        that the rows measure the depth without the segmentation's loss.
 
     Returns
     -------
@@ -256,15 +269,11 @@ def cue_sensor_ablation(
             raise ValueError(f"methods: rule must be one of {RULES}, got {rule!r}")
     part = ablation_objects(categories, ABLATION_ROLES, objects)
     truth_of = {o.name: o.category for o in part["test"]}
-    # Every test view's camera pose is solved first by its exact-depth view (the first sensor of
-    # the stored run), so that each sensor's views render from the arm's kept joints whichever views
-    # the cache already holds: the view that first solves a pose is solved afresh, the others from
-    # kept joints about a micrometre apart (recoglib.views), which moves the stereo matcher's IoU.
-    for o in part["test"]:
-        database_views(o, ViewParams(n_views=n_views, depth_sensor=IdealDepth()))
+    if not isinstance(true_mask, bool):
+        raise ArgumentTypeError(f"true_mask must be a bool, got {true_mask!r}")
     rows = {}
     for name, sensor in sensors.items():
-        sv = ViewParams(n_views=n_views, depth_sensor=sensor)
+        sv = ViewParams(n_views=n_views, depth_sensor=sensor, true_mask=true_mask)
         shots = [v for o in part["test"] for v in database_views(o, sv)]
         entries = [object_views(o, sv) for o in part["test"]]
         row = {

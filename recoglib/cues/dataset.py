@@ -59,7 +59,7 @@ from recoglib.cues.descriptors import (
     hog,
     opponent_sift,
 )
-from recoglib.cues.segmentation import SegmentationParams, segment_view, segmentation_quality
+from recoglib.cues.segmentation import SegmentationParams, segment_view, segmentation_quality, true_segment
 from recoglib.paths import cache_dir, safe_name
 from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
 from recoglib.sim.camera import DepthSensor, Lighting
@@ -116,6 +116,10 @@ class ViewParams:
       in place of the Gaussian of ``disparity_std_px`` (``IdealDepth()``: the exact depth; colour
       noise stays ``pixel_std``), or None (the default) for that Gaussian. Part of the views'
       cache keys only when set.
+    - ``true_mask``: describe each view within the simulator's mask of the object (its pixels
+      with a measured depth for FPFH) instead of the table-top segmentation's, for ablations
+      only: what a descriptor gives on a sensor's depth when the segmentation is not the limit.
+      Part of the descriptor cache key only when set.
 
     Raises ``ArgumentTypeError`` for a ``depth_sensor`` that is neither None nor a depth sensor.
     """
@@ -136,8 +140,11 @@ class ViewParams:
     segmentation: SegmentationParams = field(default_factory=SegmentationParams)
     descriptors: DescriptorParams = field(default_factory=DescriptorParams)
     depth_sensor: DepthSensor | None = None
+    true_mask: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.true_mask, bool):
+            raise ArgumentTypeError(f"true_mask must be a bool, got {self.true_mask!r}")
         if self.depth_sensor is not None and not isinstance(self.depth_sensor, DepthSensor):
             raise ArgumentTypeError(
                 "depth_sensor must be a recoglib.sim.sensors depth sensor (IdealDepth, StereoMatching, "
@@ -266,15 +273,16 @@ def descriptor_key(obj: CueObject, params: ViewParams = ViewParams()) -> str:
     """The descriptor cache key of ``obj``: a hash of its views' content keys (:func:`view_keys`), the
     rule that solves the arm's joints (:data:`recoglib.views.ARM_SOLUTION_VERSION`), the
     segmentation and descriptor parameters and :data:`DESCRIPTOR_VERSION`; no rendering."""
-    return content_digest(
-        {
-            "version": DESCRIPTOR_VERSION,
-            "views": view_keys(obj, params),
-            "arm": ARM_SOLUTION_VERSION,
-            "segmentation": params.segmentation,
-            "descriptors": params.descriptors,
-        }
-    )[:20]
+    key = {
+        "version": DESCRIPTOR_VERSION,
+        "views": view_keys(obj, params),
+        "arm": ARM_SOLUTION_VERSION,
+        "segmentation": params.segmentation,
+        "descriptors": params.descriptors,
+    }
+    if params.true_mask:
+        key["true_mask"] = True
+    return content_digest(key)[:20]
 
 
 @dataclass(frozen=True)
@@ -307,7 +315,10 @@ def _compute(obj: CueObject, params: ViewParams) -> dict:
     qual["arm"] = []
     for k, view in enumerate(database_views(obj, params)):
         img = view.camera_image()
-        seg = segment_view(img, params.segmentation, seed=_view_seed(obj.name, k))
+        if params.true_mask:
+            seg = true_segment(img, view.truth)
+        else:
+            seg = segment_view(img, params.segmentation, seed=_view_seed(obj.name, k))
         q = segmentation_quality(seg.mask, view.truth, params.segmentation)
         for name, values in qual.items():
             if name == "n_points":

@@ -35,6 +35,7 @@ __all__ = [
     "SegmentationParams",
     "segment_view",
     "segmentation_quality",
+    "true_segment",
 ]
 
 
@@ -103,6 +104,23 @@ def segment_view(image, params: SegmentationParams = SegmentationParams(), seed:
         return _nothing(H, W, Failure("no_object", f"no candidate above the table ({table} table points)"))
     c = select(found, "nearest_optical_axis")
     return ObjectSegment(c.mask, c.points, c.colours)
+
+
+def true_segment(image, truth) -> ObjectSegment:
+    """The object as the simulator's mask ``truth`` (H x W bool) gives it, in place of the table-top
+    segmentation (an ablation, :class:`recoglib.cues.ViewParams` ``true_mask``): the mask itself
+    and the points and colours of its pixels with a measured depth; empty, with ``no_object``,
+    when none of them has a depth."""
+    truth = np.asarray(truth)
+    if truth.shape != image.shape or truth.dtype != bool:
+        raise ValueError(
+            f"truth must be a boolean mask of the image's shape {image.shape}, got {truth.dtype} {truth.shape}"
+        )
+    points = image.points_world(truth)
+    if len(points) == 0:
+        H, W = image.shape
+        return _nothing(H, W, Failure("no_object", "no pixel of the object's true mask has a measured depth"))
+    return ObjectSegment(truth.copy(), points, image.colours(truth))
 
 
 def segmentation_quality(mask, truth, params: SegmentationParams = SegmentationParams()) -> dict:
