@@ -83,3 +83,15 @@ def test_harder_scores_are_the_v1_transfer_rows_at_every_threshold():
     assert three["views in memory"] > one["views in memory"] and one["test views"] == three["test views"] > 0
     with pytest.raises(ValueError, match="n_scenes"):
         harder_scores(0)
+
+
+def test_a_prism_floor_override_is_checked_in_metres_and_keeps_the_default_key():
+    from recoglib.openended.views import tabletop_params
+    from recoglib.sim.sensors import StructuredLight
+
+    kinect = StructuredLight()
+    assert tabletop_params(kinect, None) == tabletop_params(kinect)
+    assert tabletop_params(kinect, 0.0012).min_height == tabletop_params(None).min_height == 0.0012
+    assert tabletop_params(kinect).min_height > 0.008
+    with pytest.raises(ValueError, match="prism_floor_m"):
+        tabletop_params(kinect, 8.2)  # millimetres

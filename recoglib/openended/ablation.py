@@ -71,9 +71,13 @@ SENSORS = {
     "exact depth (IdealDepth)": IdealDepth(),
     "exact + 0.3 mm Gaussian": None,
     "structured light (Kinect-class)": StructuredLight(),
+    "structured light, 1.2 mm floor": (StructuredLight(), 0.0012),
 }
 """The depth sensors of :func:`openended_sensor_ablation`: name -> ``depth_sensor`` of
-:func:`recoglib.openended.views.render_scene_views` (None: the exact depth plus a 0.3 mm Gaussian)."""
+:func:`recoglib.openended.views.render_scene_views` (None: the exact depth plus a 0.3 mm Gaussian),
+or ``(depth_sensor, prism floor in m)``: the last row keeps the structured-light camera but
+segments with the default depth's 1.2 mm floor, which separates the floor from the camera's noise
+and missing depth."""
 
 SENSOR_ABLATION_NAME = "openended_sensor_ablation"
 """The stored :func:`openended_sensor_ablation` of chapter 6 (``python -m recoglib.openended.reproduce --stage
@@ -110,7 +114,8 @@ def openended_sensor_ablation(
     """Algorithm 1 in one descriptor setting under each depth sensor, on the first ``n_scenes`` scenes
     of the data set (module docstring).
 
-    ``sensors``: name -> ``depth_sensor`` (default :data:`SENSORS`); ``params``: the spin-image
+    ``sensors``: name -> ``depth_sensor`` or ``(depth_sensor, prism floor in m)`` (default
+    :data:`SENSORS`); ``params``: the spin-image
     setting (default the paper's, VS 0.06 m, IW 8, SL 0.1 m); the database takes
     ``round(0.3 n_scenes)`` unknown views (30 of 100 scenes, as the paper's), or all there are.
 
@@ -129,8 +134,9 @@ def openended_sensor_ablation(
     params = SpinImageParams() if params is None else params
     plans = restaurant_plans(seed)[:n]
     rows = []
-    for name, sensor in sensors.items():
-        viewset = render_scene_views(plans, seed=seed, depth_sensor=sensor)
+    for name, value in sensors.items():
+        sensor, floor = value if isinstance(value, tuple) else (value, None)
+        viewset = render_scene_views(plans, seed=seed, depth_sensor=sensor, prism_floor_m=floor)
         n_unknown = min(round(0.3 * n), int((viewset.labels == UNKNOWN).sum()))
         views, labels = select_dataset(viewset, n_unknown=n_unknown, seed=seed)
         D = view_distance_matrix(describe_views(views, params, cache_key=f"{viewset.key}-{len(views)}"))
@@ -140,7 +146,7 @@ def openended_sensor_ablation(
         known = labels != UNKNOWN
         base = {
             "sensor": name,
-            "prism floor (mm)": 1000 * tabletop_params(sensor).min_height,
+            "prism floor (mm)": 1000 * tabletop_params(sensor, floor).min_height,
             "placements": int(seg.placements[seg.category != "(household)"].sum()),
             "failures": int(len(viewset.failures)),
             "object views": int(known.sum()),

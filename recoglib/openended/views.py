@@ -76,6 +76,7 @@ from recoglib.sim.appearance import WORLD_V1, ObjectWorld, world_instance
 from recoglib.sim.camera import VIDERE_STH_MDCS, DepthSensor, SensorNoise, StereoCamera
 from recoglib.sim.sensors import StructuredLight
 from recoglib.tabletop import TABLETOP_FAILURES, TabletopParams, voxel_grid
+from recoglib.validation import real
 from recoglib.views import content_digest, object_digest
 
 __all__ = [
@@ -452,25 +453,30 @@ def prism_floor(depth_sensor: DepthSensor | None = None) -> float:
     return PRISM_FLOOR_SIGMAS * depth_error_at_1m(depth_sensor)
 
 
-def tabletop_params(depth_sensor: DepthSensor | None = None) -> TabletopParams:
+def tabletop_params(depth_sensor: DepthSensor | None = None, prism_floor_m: float | None = None) -> TabletopParams:
     """The data set's segmentation parameters (module docstring) for ``depth_sensor``: the prism
-    floor of :func:`prism_floor`, a 20 mm cluster tolerance."""
-    return TabletopParams(min_height=round(prism_floor(depth_sensor), 6), cluster_tolerance=0.02)
+    floor of :func:`prism_floor` (or ``prism_floor_m``, m, when given: an ablation that separates the
+    floor from the rest of a sensor's effect), a 20 mm cluster tolerance."""
+    if prism_floor_m is None:
+        floor = prism_floor(depth_sensor)
+    else:
+        floor = real("prism_floor_m", prism_floor_m, unit="m", low=0.0, high=0.05)
+    return TabletopParams(min_height=round(floor, 6), cluster_tolerance=0.02)
 
 
-def _key(plans: list[ScenePlan], catalogue: dict, depth_sensor: DepthSensor | None = None) -> str:
+def _key(plans: list[ScenePlan], catalogue: dict, depth_sensor: DepthSensor | None = None, floor=None) -> str:
     """The view set's content key: every scene's :func:`recoglib.scenes.scene_key` (objects by their
     spec, mesh and texture bytes; the camera with its depth sensor), the segmentation parameters
     and this module's version."""
     looks = [scene_key(p.table_scene(catalogue), p.camera(depth_sensor), p.index) for p in plans]
-    return content_digest(_VERSION, looks, tabletop_params(depth_sensor), DOWNSAMPLE)[:16]
+    return content_digest(_VERSION, looks, tabletop_params(depth_sensor, floor), DOWNSAMPLE)[:16]
 
 
-def _capture(plan: ScenePlan, catalogue: dict, seed: int, depth_sensor: DepthSensor | None = None):
+def _capture(plan: ScenePlan, catalogue: dict, seed: int, depth_sensor: DepthSensor | None = None, floor=None):
     """Look at the plan's scene (:func:`recoglib.scenes.capture`, cached), segment and match;
     returns (the look, its :class:`~recoglib.scenes.SceneCandidates`, the score rows)."""
     look = capture(plan.table_scene(catalogue), plan.camera(depth_sensor), seed + plan.index)
-    found = candidates(look, params=tabletop_params(depth_sensor), seed=seed + plan.index)
+    found = candidates(look, params=tabletop_params(depth_sensor, floor), seed=seed + plan.index)
     rows = [
         {**{k: v for k, v in r.items() if k != "object"}, "no_table": found.failure is not None} for r in found.objects
     ]
@@ -478,11 +484,11 @@ def _capture(plan: ScenePlan, catalogue: dict, seed: int, depth_sensor: DepthSen
 
 
 def _render(
-    plans: list[ScenePlan], catalogue: dict, seed: int, depth_sensor: DepthSensor | None = None
+    plans: list[ScenePlan], catalogue: dict, seed: int, depth_sensor: DepthSensor | None = None, floor=None
 ) -> tuple[list[ObjectView], list[dict]]:
     views, scores = [], []
     for plan in progress(plans, desc="scenes", unit="scene"):
-        look, found, rows = _capture(plan, catalogue, seed, depth_sensor)
+        look, found, rows = _capture(plan, catalogue, seed, depth_sensor, floor)
         eye = look.image.T_world_cam[:3, 3].copy()
         for o, row in zip(plan.objects, rows, strict=True):
             scores.append(
@@ -594,6 +600,7 @@ def render_scene_views(
     objects=None,
     world: ObjectWorld | str = WORLD_V1,
     depth_sensor: DepthSensor | None = None,
+    prism_floor_m: float | None = None,
 ) -> ViewSet:
     """The segmented, annotated object views of ``plans``, from the cache or rendered (module docstring).
 
@@ -604,18 +611,21 @@ def render_scene_views(
     and the object; a user's object named like a catalogue object raises too. ``world``: the object
     world of the catalogue (:func:`load_openended_catalogue`). ``depth_sensor``: how the camera
     measures depth (:func:`scene_stereo`; None, the default, the exact depth plus a 0.3 mm
-    Gaussian), and with it the prism floor of the segmentation (:func:`tabletop_params`).
+    Gaussian), and with it the prism floor of the segmentation (:func:`tabletop_params`), unless
+    ``prism_floor_m`` (m) sets that floor (an ablation; part of the key only when given).
     """
     scene_stereo(depth_sensor)  # checks it
+    tabletop_params(depth_sensor, prism_floor_m)  # checks the floor
     catalogue, user = _catalogue_with(objects, world)
     for p in plans:
         for o in p.objects:
             if o.name not in catalogue:
                 raise ValueError(f"scene {p.index}: object {o.name!r} is not in {CATALOGUE.name}{_not_given(user)}")
-    key = f"{_key(plans, catalogue, depth_sensor)}-{int(seed)}"  # by content: a user's edited mesh file counts too
+    # by content: a user's edited mesh file counts too
+    key = f"{_key(plans, catalogue, depth_sensor, prism_floor_m)}-{int(seed)}"
 
     def build(tmp) -> None:
-        views, scores = _render(plans, catalogue, seed, depth_sensor)
+        views, scores = _render(plans, catalogue, seed, depth_sensor, prism_floor_m)
         offsets = np.concatenate([[0], np.cumsum([len(v.points) for v in views])])
         meta = {
             "views": [
