@@ -428,9 +428,8 @@ def reduced_table2(
     category of the ``heldout`` world (a generator family held out of training, with new
     proportions and decorations: :class:`recoglib.sim.ObjectWorld`). ``categories`` (default all
     14) names a subset of categories to fit and test on instead (the stored four-category rows, on
-    :data:`REDUCED_SUBSET`). The chapter does not rerun it live: with the arm's joints kept per
-    camera pose (:mod:`recoglib.cues.dataset`), views rendered in the chapter's order differ by a
-    few pixels from the stored run's, and a few test views change their answer.
+    :data:`REDUCED_SUBSET`). The chapter does not rerun it live, for its time (minutes); its views
+    render the same whatever was rendered before them (:mod:`recoglib.views`).
 
     Returns
     -------
