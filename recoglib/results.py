@@ -593,7 +593,9 @@ def _column_kind(column: pd.Series) -> str:
     return "text"
 
 
-def write_results(name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds: Any, elapsed: float) -> Path:
+def write_results(
+    name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds: Any, elapsed: float, kinds: Mapping | None = None
+) -> Path:
     """Write ``df`` to ``<results>/<name>.csv`` and its manifest to ``<name>.manifest.json``; return the CSV path.
 
     ``name`` must be registered in :data:`STORED_RESULTS`. The manifest holds ``name``, ``rows``,
@@ -607,6 +609,10 @@ def write_results(name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds:
     (:func:`package_versions`) and ``written`` (UTC time). Each file is written under a
     temporary name unique to this process and call (:func:`recoglib.paths.temporary_sibling`)
     and renamed, so concurrent writers never share a half-written file.
+
+    ``kinds`` (column -> kind of :data:`COLUMN_KINDS`) overrides the kind inferred from the dtype,
+    for a column that is written as formatted text but is a number (floats written with
+    ``%.17g``, so that they read back bit for bit).
     """
     csv, manifest = result_paths(name)
     if not isinstance(df, pd.DataFrame) or df.empty:
@@ -620,13 +626,20 @@ def write_results(name: str, df: pd.DataFrame, params: Mapping[str, Any], seeds:
     e = float(elapsed)
     if not (math.isfinite(e) and e >= 0):
         raise ValueError(f"elapsed must be a non-negative number of seconds, got {e}")
+    column_kinds = {c: _column_kind(df.iloc[:, i]) for i, c in enumerate(columns)}
+    for c, k in dict(kinds or {}).items():
+        if c not in column_kinds:
+            raise ValueError(f"kinds names {c!r}, which is not a column of df: {columns}")
+        if k not in COLUMN_KINDS:
+            raise ValueError(f"kinds[{c!r}] must be one of {list(COLUMN_KINDS)}, got {k!r}")
+        column_kinds[c] = k
     data = df.to_csv(index=False).encode("utf-8")
     session = _SESSION.get() or {"workers": NOT_RECORDED, "backend": NOT_RECORDED}
     meta = {
         "name": name,
         "rows": int(len(df)),
         "columns": columns,
-        "column_kinds": {c: _column_kind(df.iloc[:, i]) for i, c in enumerate(columns)},
+        "column_kinds": column_kinds,
         "digest": _digest(data),
         "params": _jsonable(params),
         "seeds": _jsonable(seeds),

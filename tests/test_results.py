@@ -397,3 +397,16 @@ def test_every_stored_manifest_records_its_column_kinds_and_text_reads_as_text()
         assert list(meta.get("column_kinds", {})) == meta["columns"], entry.name
     scenes = load_results("cues_scenes")  # candidates matched to no object have an empty object
     assert scenes["object"].eq("").any() and not scenes["object"].isna().any()
+
+
+def test_a_number_written_as_exact_text_is_declared_a_number_and_reads_back_bit_for_bit(toy_results):
+    x = np.array([0.1, 1 / 3, np.pi * 1e-7])
+    df = pd.DataFrame({"seed": [0, 1, 2], "value": [f"{v:.17g}" for v in x]})
+    write_results("toy_sweep", df, {}, seeds=None, elapsed=0.0, kinds={"value": "number"})
+    assert load_manifest("toy_sweep")["column_kinds"] == {"seed": "number", "value": "number"}
+    back = load_results("toy_sweep")["value"].to_numpy()
+    assert back.dtype == np.float64 and np.array_equal(back, x)
+    with pytest.raises(ValueError, match="kinds names 'other'"):
+        write_results("toy_sweep", df, {}, seeds=None, elapsed=0.0, kinds={"other": "number"})
+    with pytest.raises(ValueError, match=r"kinds\['value'\] must be one of"):
+        write_results("toy_sweep", df, {}, seeds=None, elapsed=0.0, kinds={"value": "float"})

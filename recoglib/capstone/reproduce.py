@@ -87,7 +87,11 @@ def _knowledge_stage(scene_params: CapstoneSceneParams, t0: float) -> list[Path]
     tables = knowledge_tables(scene_params)
     params = knowledge_params(scene_params)
     seeds = {"validation_seeds": params["validation_seeds"]}
-    paths = [write_results(name, tables[name], params, seeds, time.time() - t0) for name in KNOWLEDGE_TABLES]
+    kinds = {"capstone_silhouettes": {"curvedness": "number"}}  # written "%.17g", a number
+    paths = [
+        write_results(name, tables[name], params, seeds, time.time() - t0, kinds=kinds.get(name))
+        for name in KNOWLEDGE_TABLES
+    ]
     live = robot_knowledge(scene_params, stored=False)
     stored = robot_knowledge(scene_params, stored=True)
     _same_knowledge(stored, live)
