@@ -264,7 +264,7 @@ def test_box_decomposition_of_an_l_shape():
 
 def test_task_blind_choice_and_success_rules():
     from recoglib.tasknet.discretise import Discretiser
-    from recoglib.tasknet.taskgrasp import choose_grasp, task_success
+    from recoglib.tasknet.taskgrasp import choose_grasp, task_success, tied_best
 
     # one-dimensional stand-ins: pos state = nearest of two centres on x, dir state likewise on w
     disc = Discretiser(
@@ -295,6 +295,9 @@ def test_task_blind_choice_and_success_rules():
         lifted=True, category="mug", fvol=0.8, on_handle=False, tilt_deg=5.0, face="side", coc_z=-0.01
     ).assign(covers_opening=[False, True, False, False])
     assert choose_grasp(_Net(), disc, labelled, "mug", "pouring") == 1  # the network alone: the first of the tie
+    assert tied_best(_Net(), disc, labelled, "mug", "pouring").tolist() == [1, 2, 3]
+    with pytest.raises(ValueError, match="unknown task"):
+        tied_best(_Net(), disc, labelled, "mug", None)
     lab = "labels"
     assert choose_grasp(_Net(), disc, labelled, "mug", "pouring", lab) == 2  # the first that passed pouring
     assert choose_grasp(_Net(), disc, labelled, "mug", "playing", lab) == 1  # all pass playing: the first row

@@ -82,6 +82,7 @@ from recoglib.tasknet.taskgrasp import (
     load_trials,
     scene_trials,
     task_success,
+    tied_best,
     transfer_candidates,
 )
 from recoglib.tasknet.transfer import (
@@ -132,6 +133,7 @@ __all__ = [
     "box_decomposition",
     "cases",
     "choose_grasp",
+    "tied_best",
     "database_models",
     "draw_box_fits",
     "draw_boxes",

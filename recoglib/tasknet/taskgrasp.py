@@ -54,6 +54,7 @@ __all__ = [
     "TIE_BREAKS",
     "TRIAL_KEYS",
     "choose_grasp",
+    "tied_best",
     "execute_choice",
     "execution_summary",
     "execution_trials",
@@ -107,6 +108,25 @@ def transfer_candidates(grasps: pd.DataFrame, category: str) -> pd.DataFrame:
     return g.reset_index(drop=True)
 
 
+def _state_scores(net: TaskNetwork, disc: Discretiser, candidates: pd.DataFrame, category: str, task: str):
+    """``P(pos, dir | obcl, task)`` of every candidate at its discretised (pos, dir) state."""
+    s_pos = disc.states_of("pos", candidates[list(FEATURE_COLUMNS["pos"])].to_numpy())
+    s_dir = disc.states_of("dir", candidates[list(FEATURE_COLUMNS["dir"])].to_numpy())
+    return net.query(["pos", "dir"], {"obcl": category, "task": task})[s_pos, s_dir]
+
+
+def tied_best(net: TaskNetwork, disc: Discretiser, candidates: pd.DataFrame, category: str, task: str) -> np.ndarray:
+    """Rows of ``candidates`` (in order) that share the highest ``P(pos, dir | obcl, task)``: the
+    grasps the network cannot tell apart for ``task``, of which :func:`choose_grasp` takes the
+    first (or, with the label tie-break, one whose database grasp passed the task)."""
+    if task not in TASKS:
+        raise ValueError(f"unknown task {task!r}; expected one of {list(TASKS)}")
+    if candidates.empty:
+        raise ValueError(f"no candidate grasps for category {category!r}")
+    score = _state_scores(net, disc, candidates, category, task)
+    return np.flatnonzero(score == score.max())
+
+
 def choose_grasp(
     net: TaskNetwork,
     disc: Discretiser,
@@ -132,14 +152,13 @@ def choose_grasp(
         raise ValueError(f"tie_break must be one of {list(TIE_BREAKS)}, got {tie_break!r}")
     if candidates.empty:
         raise ValueError(f"no candidate grasps for category {category!r}")
-    s_pos = disc.states_of("pos", candidates[list(FEATURE_COLUMNS["pos"])].to_numpy())
-    s_dir = disc.states_of("dir", candidates[list(FEATURE_COLUMNS["dir"])].to_numpy())
     if task is None:
+        s_pos = disc.states_of("pos", candidates[list(FEATURE_COLUMNS["pos"])].to_numpy())
+        s_dir = disc.states_of("dir", candidates[list(FEATURE_COLUMNS["dir"])].to_numpy())
         pair = s_pos * len(disc.centres["dir"]) + s_dir
         counts = np.bincount(pair)[pair]
         return int(np.argmax(counts))
-    P = net.query(["pos", "dir"], {"obcl": category, "task": task})
-    score = P[s_pos, s_dir]
+    score = _state_scores(net, disc, candidates, category, task)
     if tie_break == "first":
         return int(np.lexsort((np.arange(len(candidates)), -score))[0])
     passed = np.array([task_rules(row)[task] for _, row in candidates.iterrows()], dtype=bool)
