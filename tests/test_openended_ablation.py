@@ -95,3 +95,27 @@ def test_a_prism_floor_override_is_checked_in_metres_and_keeps_the_default_key()
     assert tabletop_params(kinect).min_height > 0.008
     with pytest.raises(ValueError, match="prism_floor_m"):
         tabletop_params(kinect, 8.2)  # millimetres
+
+
+def test_point_fates_follow_an_objects_points_past_the_floor_and_into_a_candidate():
+    from types import SimpleNamespace
+
+    from recoglib.openended import point_fates
+    from recoglib.tabletop import TabletopParams
+
+    seg_ids = np.array([[1, 1, 1, 1], [2, 2, 0, 0]])
+    heights = np.array([[0.001, 0.001, 0.01, 0.02], [0.03, 0.03, 0.0, 0.0]])
+    image = SimpleNamespace(
+        segmentation=seg_ids,
+        valid=np.ones(seg_ids.shape, bool),
+        points_world=lambda mask: np.column_stack([np.zeros((mask.sum(), 2)), heights[mask]]),
+    )
+    segmentation = SimpleNamespace(
+        plane=np.array([0.0, 0.0, 1.0, 0.0]),
+        params=TabletopParams(min_height=0.002),
+        pixel_labels=np.array([[-2, -2, 0, -1], [1, 1, -2, -2]]),
+    )
+    fates = point_fates(image, segmentation, [1, 2, 7])
+    assert fates[0] == {"points": 4, "above floor": 2, "in a candidate": 1}
+    assert fates[1] == {"points": 2, "above floor": 2, "in a candidate": 2}
+    assert fates[2] == {"points": 0, "above floor": 0, "in a candidate": 0}  # not in view

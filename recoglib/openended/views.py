@@ -105,6 +105,7 @@ __all__ = [
     "tabletop_params",
     "scene_plans",
     "scene_snapshots",
+    "point_fates",
     "segmentation_summary",
     "segmentation_failures",
     "select_dataset",
@@ -523,13 +524,41 @@ def _render(
 class SceneSnapshot:
     """One scene as the robot saw it: ``rgb`` (H x W x 3), the segmentation's ``pixel_labels``
     (-2 table, -1 nothing, k candidate k), the ground truth ``truth`` (H x W: index of the placed
-    object, -1 elsewhere), the placed ``names`` and the score ``rows``."""
+    object, -1 elsewhere), the placed ``names`` and the score ``rows``; ``fates``, one dict per
+    placed object (:func:`point_fates`): where its measured points went in the pipeline."""
 
     rgb: np.ndarray = field(repr=False)
     pixel_labels: np.ndarray = field(repr=False)
     truth: np.ndarray = field(repr=False)
     names: tuple[str, ...]
     rows: tuple[dict, ...]
+    fates: tuple[dict, ...] = ()
+
+
+def point_fates(image, segmentation, bodies) -> list[dict]:
+    """For each body of ``bodies`` (a placed object), where its measured points went in the table-top
+    pipeline (``segmentation``, a :class:`recoglib.tabletop.TabletopSegmentation` of ``image``):
+    ``points`` (its pixels with a depth), ``above floor`` (those between the prism floor and the
+    highest object height above the table plane; the pipeline tests voxel centres, so a count near
+    the floor can differ a little) and ``in a candidate`` (those in a kept cluster). An object
+    with points above the floor but none in a candidate lost them to the clustering (a cluster
+    smaller than ``min_cluster_size`` voxels, or off the table's polygon); one with none above the
+    floor lost them to the floor."""
+    plane, params = segmentation.plane, segmentation.params
+    labels = segmentation.pixel_labels
+    out = []
+    for body in bodies:
+        mask = image.segmentation == body
+        height = image.points_world(mask) @ plane[:3] + plane[3]
+        above = (height >= params.min_height) & (height <= params.max_height)
+        out.append(
+            {
+                "points": int(len(height)),
+                "above floor": int(above.sum()),
+                "in a candidate": int((labels[mask & image.valid] >= 0).sum()),
+            }
+        )
+    return out
 
 
 def scene_snapshots(
@@ -550,12 +579,14 @@ def scene_snapshots(
         truth = np.full(image.shape, -1)
         for k, body in enumerate(look.bodies):
             truth[image.segmentation == body] = k
+        seg = found.segmentation
         out[plan.index] = SceneSnapshot(
             image.rgb,
-            found.segmentation.pixel_labels if found.segmentation is not None else np.full(image.shape, -1),
+            seg.pixel_labels if seg is not None else np.full(image.shape, -1),
             truth,
             tuple(o.name for o in plan.objects),
             tuple(rows),
+            () if seg is None else tuple(point_fates(image, seg, look.bodies)),
         )
     return out
 
