@@ -136,7 +136,7 @@ def test_the_head_is_the_default_and_the_ablation_measures_the_rendered_pair(rig
     for method in ("stereo", "cloud"):
         for col in ("ok", "reason", "D1", "D2", "D3"):
             assert df[f"{method}_ideal_{col}"].iloc[0] == plain[f"{method}_{col}"].iloc[0]
-    # matched depth fattens the box's occluding edges: the cloud grows, the exact one does not
+    # the matched depth's stray points grow the cloud; the exact one does not
     assert df.cloud_ok.iloc[0] and df.cloud_D3.iloc[0] > df.cloud_ideal_D3.iloc[0] + 1.0
     assert list(summarise(df, methods=survey_methods(df)).index) == survey_methods(df)
     assert unchanged_by_sensor(df, "stereo") and not unchanged_by_sensor(df, "cloud")
@@ -159,3 +159,20 @@ def test_an_example_view_is_measured_on_the_recorded_pair(rig):
     assert table.loc["brick", "max err %"] < 5 and table.loc["brick", "SOS"] > table.loc["brick", "AOS"]
     assert images["brick"].shape == (480, 640, 3) and measured["brick"].ok
     assert len(rig.objects) == 0  # the box is removed again
+
+
+def test_cloud_erosions_leave_the_outline_out_and_erode_px_is_checked(rig):
+    from recoglib.dorsal.cloud_box import measure_box_cloud_capture
+    from recoglib.dorsal.survey import run_survey, survey_methods
+
+    boxes = [b for b in load_boxes() if b.name == "brick"]
+    views = pd.DataFrame(
+        {"box": ["brick"], "yaw_deg": [20.0], "azimuth_deg": [-30.0], "elevation_deg": [40.0], "distance_m": [0.5]}
+    )
+    df = run_survey(rig, views, boxes, ablation=False, cloud_erosions=(3,))
+    assert survey_methods(df) == ["stereo", "cloud", "cloud_e3"] and df.cloud_e3_ok.iloc[0]
+    for k in ("D1", "D2", "D3"):  # a subset of the cloud's points: no larger a box
+        assert df[f"cloud_e3_{k}"].iloc[0] <= df[f"cloud_{k}"].iloc[0] + 1e-9
+    for bad in (-1, 2.5, True, 100):
+        with pytest.raises(ValueError, match="erode_px"):
+            measure_box_cloud_capture(None, 1, erode_px=bad)

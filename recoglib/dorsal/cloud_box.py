@@ -114,13 +114,24 @@ def measure_box_cloud(
 
 
 def measure_box_cloud_capture(
-    capture, body_id: int, table_z: float | None = None, method: str = "upright", strict: bool = True, **kwargs
+    capture,
+    body_id: int,
+    table_z: float | None = None,
+    method: str = "upright",
+    strict: bool = True,
+    erode_px: int = 0,
+    **kwargs,
 ) -> BoxMeasurement:
     """:func:`measure_box_cloud` on the left depth image of a rig capture, for ``body_id``.
 
     ``strict=False`` returns ``ok=False`` with the reason instead of raising. A silhouette that
     touches the image border is reported as ``cut_by_border`` (the box is not all in view).
+    ``erode_px`` (an ablation) leaves out the silhouette's outline: the points of the pixels within
+    that many pixels of it (a 3 x 3 erosion repeated ``erode_px`` times), where a stereo matcher's
+    window straddles the box and what lies behind it.
     """
+    if isinstance(erode_px, bool) or not isinstance(erode_px, (int, np.integer)) or not 0 <= erode_px <= 50:
+        raise ValueError(f"erode_px must be an int of pixels in [0, 50], got {erode_px!r}")
     image = capture.left
     mask = np.asarray(image.segmentation) == int(body_id)
     try:
@@ -129,6 +140,8 @@ def measure_box_cloud_capture(
             H, W = mask.shape
             if rows.min() == 0 or cols.min() == 0 or rows.max() == H - 1 or cols.max() == W - 1:
                 raise BoxMeasurementError("cut_by_border", "the object's pixels touch the image border")
+        if erode_px:
+            mask = cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8), iterations=int(erode_px)).astype(bool)
         return measure_box_cloud(image.points_world(mask), table_z=table_z, method=method, **kwargs)
     except BoxMeasurementError as err:
         if strict:

@@ -141,17 +141,20 @@ def _record(key: str, m, truth: np.ndarray, row: dict) -> None:
         row[f"{key}_err{i + 1}"] = (m.dims_mm[i] - truth[i]) / truth[i] if m.ok else np.nan
 
 
-def measure_capture(capture, body_id: int, true_dims_mm, table_z: float, methods=("stereo", "cloud")) -> dict:
+def measure_capture(
+    capture, body_id: int, true_dims_mm, table_z: float, methods=("stereo", "cloud"), erode_px: int = 0
+) -> dict:
     """Stereo and cloud measurements of one capture, as a flat record of errors and reasons.
 
     ``methods`` names the columns' prefixes: the stereo-corner method's (None: not measured),
-    then the cloud's."""
+    then the cloud's; ``erode_px``: the cloud's outline left out (:func:`measure_box_cloud_capture`)."""
     truth = -np.sort(-np.asarray(true_dims_mm, float))
     row = {}
     stereo_key, cloud_key = methods
     if stereo_key is not None:
         _record(stereo_key, measure_box_stereo(capture, body_id=body_id, strict=False), truth, row)
-    _record(cloud_key, measure_box_cloud_capture(capture, body_id, table_z=table_z, strict=False), truth, row)
+    cloud = measure_box_cloud_capture(capture, body_id, table_z=table_z, strict=False, erode_px=erode_px)
+    _record(cloud_key, cloud, truth, row)
     return row
 
 
@@ -170,6 +173,7 @@ def run_survey(
     depth_sensor=DEPTH_SENSOR,
     image_noise=IMAGE_NOISE,
     ablation: bool = True,
+    cloud_erosions=(),
 ) -> pd.DataFrame:
     """Measure every view of ``views`` in ``rig`` (free camera, robot hidden); one row per view.
 
@@ -182,7 +186,9 @@ def run_survey(
     :func:`~recoglib.dorsal.cloud_box.measure_box_cloud_capture`) ``_ok``, ``_reason``, ``_D1..3``
     (mm) and ``_err1..3`` (signed relative errors). ``ablation`` adds ``stereo_ideal`` and
     ``cloud_ideal``, the same two methods on the rendered pair (exact images and depth) of the same
-    render. A tqdm bar shows progress when run interactively (silenced by ``TQDM_DISABLE=1``).
+    render. ``cloud_erosions`` (pixels) adds, for each ``k``, ``cloud_e<k>``: the cloud on the
+    recorded pair with the silhouette's outline of ``k`` pixels left out (``erode_px``). A tqdm bar
+    shows progress when run interactively (silenced by ``TQDM_DISABLE=1``).
 
     Raises ``ValueError`` when the rig's camera has a depth sensor, image noise or sensor noise
     (the survey records the pair itself).
@@ -210,6 +216,8 @@ def run_survey(
             row.update(measure_capture(recorded, obj.body, item.dims_mm, top))
             if ablation:
                 row.update(measure_capture(rendered, obj.body, item.dims_mm, top, ("stereo_ideal", "cloud_ideal")))
+            for k in cloud_erosions:
+                row.update(measure_capture(recorded, obj.body, item.dims_mm, top, (None, f"cloud_e{int(k)}"), int(k)))
             rows.append(row)
         finally:
             rig.remove_object(obj)
