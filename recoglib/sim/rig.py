@@ -29,6 +29,7 @@ The camera's optical axis passes through the target, image "up" is world up (rol
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -615,20 +616,28 @@ class Rig:
         return self.camera.capture(self.client, self.camera_pose(), seed=seed, right=right)
 
     # ------------------------------------------------------------------ inverse kinematics
-    def _collides(self, q, margin: float = 0.0, ignore=()) -> list[str]:
-        """Names of the scene bodies the robot would touch at ``q`` (the arm state is restored)."""
+    @contextlib.contextmanager
+    def _arm_posed(self, q):
+        """The arm's joints set to ``q`` (no simulation step) for the ``with`` block, then restored."""
         saved = self.q
         for j, v in zip(self.arm_joints, q):
             p.resetJointState(self.robot, j, float(v), 0.0, physicsClientId=self.client)
+        try:
+            yield
+        finally:
+            for j, v in zip(self.arm_joints, saved):
+                p.resetJointState(self.robot, j, float(v), 0.0, physicsClientId=self.client)
+
+    def _collides(self, q, margin: float = 0.0, ignore=()) -> list[str]:
+        """Names of the scene bodies the robot would touch at ``q`` (the arm state is restored)."""
         hits = []
         others = [("table", self.scene.table), ("floor", self.scene.floor), ("backdrop", self.scene.backdrop)]
         others += [(o.name, b) for b, o in self.objects.items() if b not in ignore]
-        for name, body in others:
-            pts = p.getClosestPoints(self.robot, body, margin, physicsClientId=self.client)
-            if any(pt[3] >= 0 for pt in pts):  # the base link stands on the floor by design
-                hits.append(name)
-        for j, v in zip(self.arm_joints, saved):
-            p.resetJointState(self.robot, j, float(v), 0.0, physicsClientId=self.client)
+        with self._arm_posed(q):
+            for name, body in others:
+                pts = p.getClosestPoints(self.robot, body, margin, physicsClientId=self.client)
+                if any(pt[3] >= 0 for pt in pts):  # the base link stands on the floor by design
+                    hits.append(name)
         return hits
 
     def solve_ik(
@@ -817,14 +826,10 @@ class Rig:
     def _head_clearance(self, q, body: int, reach: float = 0.2) -> float:
         """Distance (m) from the stereo head (link ``camera``) to ``body`` with the arm at ``q``,
         ``reach`` when farther (the arm state is restored)."""
-        saved = self.q
-        for j, v in zip(self.arm_joints, q):
-            p.resetJointState(self.robot, j, float(v), 0.0, physicsClientId=self.client)
-        pts = p.getClosestPoints(
-            self.robot, body, reach, linkIndexA=self.link_index["camera"], physicsClientId=self.client
-        )
-        for j, v in zip(self.arm_joints, saved):
-            p.resetJointState(self.robot, j, float(v), 0.0, physicsClientId=self.client)
+        with self._arm_posed(q):
+            pts = p.getClosestPoints(
+                self.robot, body, reach, linkIndexA=self.link_index["camera"], physicsClientId=self.client
+            )
         return float(min((pt[8] for pt in pts), default=reach))
 
     def _plan_reachable(
