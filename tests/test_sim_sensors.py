@@ -260,3 +260,10 @@ def test_bad_depth_input():
     with pytest.raises(MeasurementError):
         require_depth(z, mask=mask)
     assert require_depth(z).shape == (4, 4)
+
+
+def test_sensor_noise_depth_std_grows_with_the_square_of_the_depth():
+    noise = SensorNoise(depth_std_m=0.002)
+    np.testing.assert_allclose(noise.depth_std_at([0.5, 1.0, 2.0]), [0.0005, 0.002, 0.008])
+    with pytest.raises(ValueError, match="z must be finite depths"):
+        noise.depth_std_at(-1.0)

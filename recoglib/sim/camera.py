@@ -374,6 +374,14 @@ class SensorNoise:
         cam = VIDERE_STH_MDCS if intrinsics is None else intrinsics
         return cls(depth_std_m=sd / (cam.fx * b), **kwargs)
 
+    def depth_std_at(self, z) -> np.ndarray:
+        """The depth noise's standard deviation (m) at depth ``z`` (m): ``depth_std_m · z²``
+        (for :meth:`from_disparity_std`, :math:`\\sigma_z = z^2 \\sigma_\\delta / (f_x b)`)."""
+        z = np.asarray(z, dtype=float)
+        if not np.all(np.isfinite(z)) or np.any(z < 0.0):
+            raise ValueError(f"z must be finite depths >= 0 m, got {z!r}")
+        return self.depth_std_m * z**2
+
     @property
     def is_zero(self) -> bool:
         """True when every noise term is zero (no noise is added)."""
