@@ -88,7 +88,7 @@ from recoglib.sim.camera import CameraImage, Lighting, SensorNoise, StereoCamera
 from recoglib.sim.kinematics import ReachError
 from recoglib.sim.objects import ObjectSpec, collision_obj_path, visual_obj_path
 from recoglib.sim.rig import Rig, viewpoint_pose
-from recoglib.sim.scene import TABLE
+from recoglib.sim.scene import TABLE, TableSpec
 from recoglib.sim.textures import texture_path
 from recoglib.validation import count
 
@@ -305,6 +305,9 @@ class ViewSource:
         Standard deviation of the default camera's pixel noise (grey levels).
     background
         The rig's backdrop (``"black"``: the thesis's dark background).
+    table
+        The rig's :class:`~recoglib.sim.scene.TableSpec` (default ``TABLE``, the flat-coloured
+        top; :data:`~recoglib.sim.scene.WOOD_TABLE` wears a wood veneer); part of the view key.
     xy
         Where every object is placed on the table (m, world frame).
     cache_name
@@ -334,6 +337,7 @@ class ViewSource:
         camera=None,
         pixel_noise: float = 2.0,
         background: str = "black",
+        table: TableSpec = TABLE,
         xy: tuple[float, float] = (0.62, 0.0),
         cache_name: str = "views",
         crop_level: int = 20,
@@ -355,6 +359,9 @@ class ViewSource:
             raise ValueError(f"camera must be a StereoCamera, got {type(camera).__name__}")
         self.camera = camera
         self.background = str(background)
+        if not isinstance(table, TableSpec):
+            raise ValueError(f"table must be a TableSpec, got {type(table).__name__}")
+        self.table = table
         self.xy = (float(xy[0]), float(xy[1]))
         self.cache_name = safe_name(cache_name, what="cache_name")
         self.crop_level = count("crop_level", crop_level, minimum=-1, maximum=254, what="grey levels")
@@ -376,7 +383,7 @@ class ViewSource:
     def rig(self):
         """The rig, started on first use (a fully cached run never starts it)."""
         if self._rig is None:
-            self._rig = Rig(gui=False, seed=self.seed, background=self.background, camera=self.camera)
+            self._rig = Rig(gui=False, seed=self.seed, background=self.background, table=self.table, camera=self.camera)
         return self._rig
 
     def close(self) -> None:
@@ -395,7 +402,7 @@ class ViewSource:
         """The point the camera looks at: the centre of the object's bounding box as it stands
         (at ``xy``, default :attr:`xy`)."""
         x, y = self.xy if xy is None else (float(xy[0]), float(xy[1]))
-        return np.array([x, y, TABLE.top_z + 0.5 * float(spec.extents[2])])
+        return np.array([x, y, self.table.top_z + 0.5 * float(spec.extents[2])])
 
     # -------------------------------------------------------------- cache key
     def _object_memo(self, spec, kind: str, compute):
@@ -422,7 +429,7 @@ class ViewSource:
             {
                 **extra,
                 "version": VIEW_CACHE_VERSION,
-                "scene": {"table": TABLE, "background": self.background, "xy": place, "yaw_deg": float(yaw_deg)},
+                "scene": {"table": self.table, "background": self.background, "xy": place, "yaw_deg": float(yaw_deg)},
                 "object": self._object_digest(spec),
                 "camera": self.camera,
                 "renderer": {"pybullet": _pybullet().getAPIVersion(), "engine": "tiny_renderer"},

@@ -51,7 +51,7 @@ from recoglib.sim import shapes as _shapes
 from recoglib.sim.camera import VIDERE_STH_MDCS
 from recoglib.sim.mesh import Mesh
 from recoglib.sim.objects import MATERIALS, MeshSpec, ObjectSpec, category_instance
-from recoglib.sim.textures import TextureSpec, register_kind
+from recoglib.sim.textures import TextureSpec, register_kind, spectral_noise
 from recoglib.validation import choice, count, real
 
 __all__ = [
@@ -200,23 +200,6 @@ def load_appearance(path: str | Path = APPEARANCE_PATH) -> dict[str, AppearanceM
 # ----------------------------------------------------------------------------------------------
 
 
-def _spectral_noise(shape: tuple[int, int], g: np.random.Generator, beta: float, stretch: float = 1.0) -> np.ndarray:
-    """Periodic noise in [0, 1]: white noise shaped in the Fourier domain by a power spectrum
-    :math:`1 / |k|^{\\beta}` (larger ``beta``: smoother); ``stretch`` > 1 elongates features along u
-    (brushed metal, wood grain). Periodic in both directions, so it wraps round a revolved body."""
-    h, w = shape
-    ky = np.fft.fftfreq(h)[:, None] * h
-    kx = np.fft.rfftfreq(w)[None, :] * w
-    k = np.sqrt((kx / stretch) ** 2 + (ky * 1.0) ** 2)
-    k[0, 0] = 1.0
-    amp = k ** (-beta / 2.0)
-    amp[0, 0] = 0.0
-    spec = amp * (g.normal(size=amp.shape) + 1j * g.normal(size=amp.shape))
-    field = np.fft.irfft2(spec, s=(h, w))
-    lo, hi = field.min(), field.max()
-    return (field - lo) / (hi - lo) if hi > lo else np.zeros(shape)
-
-
 def _share(field: np.ndarray, share: float) -> np.ndarray:
     """The mask of the ``share`` of pixels where ``field`` is highest (spots, pores, patches)."""
     return field > np.quantile(field, 1.0 - share)
@@ -346,10 +329,10 @@ def _surface_glaze(body, spec, g, base, inks) -> np.ndarray:
     """A ceramic glaze: the colour pooling a little (smooth noise), fine iron speckle on some and,
     on some, thin coloured rim lines."""
     h, w = body.shape[:2]
-    pool = _spectral_noise((h, w), g, 3.0)
+    pool = spectral_noise((h, w), g, 3.0)
     img = body * (0.93 + 0.1 * pool)[..., None]
     if g.random() < 0.5:
-        speck = _share(_spectral_noise((h, w), g, 0.3), 0.04)
+        speck = _share(spectral_noise((h, w), g, 0.3), 0.04)
         img[speck] = 0.55 * img[speck]
     if g.random() < 0.5:
         for _ in range(int(g.integers(1, 3))):
@@ -392,7 +375,7 @@ def _surface_decor(body, spec, g, base, inks) -> np.ndarray:
 def _surface_metal(body, spec, g, base, inks) -> np.ndarray:
     """Brushed or polished metal: grey streaks elongated along u and soft highlight bands."""
     h, w = body.shape[:2]
-    brush = _spectral_noise((h, w), g, 1.2, stretch=float(g.uniform(6, 20)))
+    brush = spectral_noise((h, w), g, 1.2, stretch=float(g.uniform(6, 20)))
     img = body * (0.85 + 0.25 * brush)[..., None]
     u = (np.arange(w) + 0.5) / w
     c = float(g.random())
@@ -405,7 +388,7 @@ def _surface_plastic(body, spec, g, base, inks) -> np.ndarray:
     """Moulded plastic or paint: an even colour with a faint mottle, and on some two racing stripes
     along the body or a second-colour grip band."""
     h, w = body.shape[:2]
-    img = body * (0.96 + 0.06 * _spectral_noise((h, w), g, 2.5))[..., None]
+    img = body * (0.96 + 0.06 * spectral_noise((h, w), g, 2.5))[..., None]
     pattern = int(g.integers(3))
     if pattern == 1:
         y, t = int(h * float(g.uniform(0.2, 0.7))), max(3, h // 40)
@@ -420,11 +403,11 @@ def _surface_plastic(body, spec, g, base, inks) -> np.ndarray:
 def _surface_wood(body, spec, g, base, inks) -> np.ndarray:
     """Wood: growth rings bent by smooth noise, darker late wood in the first ink, fine pores."""
     h, w = body.shape[:2]
-    warp = _spectral_noise((h, w), g, 3.0)
+    warp = spectral_noise((h, w), g, 3.0)
     v = np.linspace(0, 1, h)[:, None]
     rings = 0.5 + 0.5 * np.sin(2 * np.pi * (float(g.uniform(8, 25)) * v + 3.0 * warp))
     img = _mix(rings**3 * 0.6, base, inks[0])
-    pores = _share(_spectral_noise((h, w), g, 0.5, stretch=8.0), 0.05)
+    pores = _share(spectral_noise((h, w), g, 0.5, stretch=8.0), 0.05)
     img[pores] *= 0.8
     return img
 
@@ -432,13 +415,13 @@ def _surface_wood(body, spec, g, base, inks) -> np.ndarray:
 def _surface_paper(body, spec, g, base, inks) -> np.ndarray:
     """Soft paper or card: fine fibre noise, an embossed quilting lattice, and a faint print on some."""
     h, w = body.shape[:2]
-    img = body * (0.95 + 0.07 * _spectral_noise((h, w), g, 0.8))[..., None]
+    img = body * (0.95 + 0.07 * spectral_noise((h, w), g, 0.8))[..., None]
     period = int(g.integers(w // 48, w // 20))
     yy, xx = np.mgrid[0:h, 0:w]
     quilt = ((xx + yy) % period < 2) | ((xx - yy) % period < 2)
     img[quilt] *= 0.9
     if g.random() < 0.4:
-        dots = _share(_spectral_noise((h, w), g, 2.0), 0.1)
+        dots = _share(spectral_noise((h, w), g, 2.0), 0.1)
         img[dots] = 0.7 * img[dots] + 0.3 * np.asarray(inks[0])
     return img
 
@@ -447,11 +430,11 @@ def _surface_peel(body, spec, g, base, inks) -> np.ndarray:
     """Citrus peel: the fruit's colour with a faint mottle (first ink), dense small dark pores (the
     dimples' oil glands) and a few light specks."""
     h, w = body.shape[:2]
-    mottle = _spectral_noise((h, w), g, 3.0)
+    mottle = spectral_noise((h, w), g, 3.0)
     img = _mix(0.35 * mottle, base, inks[0])
-    pores = _share(_spectral_noise((h, w), g, 0.2), 0.12)
+    pores = _share(spectral_noise((h, w), g, 0.2), 0.12)
     img[pores] *= 0.82
-    light = _share(_spectral_noise((h, w), g, 0.2), 0.02)
+    light = _share(spectral_noise((h, w), g, 0.2), 0.02)
     img[light] = 0.6 * img[light] + 0.4
     return img
 
@@ -460,11 +443,11 @@ def _surface_earth(body, spec, g, base, inks) -> np.ndarray:
     """An earthy skin: strong blotchy colour changes, soil patches and eyes in the inks, and fine
     dark rings across the root."""
     h, w = body.shape[:2]
-    blotch = _spectral_noise((h, w), g, 2.2)
+    blotch = spectral_noise((h, w), g, 2.2)
     img = _mix(0.5 * blotch, base, inks[0])
-    soil = _share(_spectral_noise((h, w), g, 2.8), float(g.uniform(0.05, 0.25)))
+    soil = _share(spectral_noise((h, w), g, 2.8), float(g.uniform(0.05, 0.25)))
     img[soil] = 0.5 * img[soil] + 0.5 * np.asarray(inks[1 % len(inks)])
-    eyes = _share(_spectral_noise((h, w), g, 0.1), 0.01)
+    eyes = _share(spectral_noise((h, w), g, 0.1), 0.01)
     img[eyes] *= 0.55
     for _ in range(int(g.integers(6, 20))):
         y = int(g.integers(0, h))
@@ -475,7 +458,7 @@ def _surface_earth(body, spec, g, base, inks) -> np.ndarray:
 def _surface_felt(body, spec, g, base, inks) -> np.ndarray:
     """Felt (a tennis ball): fuzzy high-frequency noise over the colour and a white curved seam."""
     h, w = body.shape[:2]
-    img = body * (0.85 + 0.25 * _spectral_noise((h, w), g, 0.4))[..., None]
+    img = body * (0.85 + 0.25 * spectral_noise((h, w), g, 0.4))[..., None]
     u = (np.arange(w) + 0.5) / w
     yc = 0.5 * h + 0.28 * h * np.sin(4 * np.pi * u + float(g.uniform(0, 2 * np.pi)))
     yy = np.arange(h)[:, None]
@@ -512,12 +495,12 @@ def _surface_hide(body, spec, g, base, inks) -> np.ndarray:
     """An animal's coat: the coat colour with large patches (a cow, a pony) or spots in the inks,
     and a fine hair grain."""
     h, w = body.shape[:2]
-    img = body * (0.92 + 0.12 * _spectral_noise((h, w), g, 0.6, stretch=3.0))[..., None]
+    img = body * (0.92 + 0.12 * spectral_noise((h, w), g, 0.6, stretch=3.0))[..., None]
     if g.random() < 0.6:
-        patch = _share(_spectral_noise((h, w), g, float(g.uniform(2.5, 3.5))), float(g.uniform(0.2, 0.45)))
+        patch = _share(spectral_noise((h, w), g, float(g.uniform(2.5, 3.5))), float(g.uniform(0.2, 0.45)))
         img[patch] = inks[0]
     else:
-        spots = _share(_spectral_noise((h, w), g, 1.2), 0.12)
+        spots = _share(spectral_noise((h, w), g, 1.2), 0.12)
         img[spots] = inks[0]
     return img
 
@@ -574,7 +557,7 @@ def _render_surface(spec: TextureSpec, g: np.random.Generator) -> np.ndarray:
     body = SURFACES[spec.kind](body, spec, g, base, inks)
     strip = np.empty((n - h_body, n, 3))
     edges = np.linspace(0, n, _N_PARTS + 1).astype(int)
-    grain = 0.96 + 0.06 * _spectral_noise((n - h_body, n), g, 1.0)
+    grain = 0.96 + 0.06 * spectral_noise((n - h_body, n), g, 1.0)
     for k in range(_N_PARTS):
         strip[:, edges[k] : edges[k + 1]] = parts[k]
     strip *= grain[..., None]

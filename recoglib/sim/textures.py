@@ -15,6 +15,10 @@ The patterns give 2-D descriptors (SIFT, HoG, colour histograms) something to de
 - ``label``: a background (first colour) with a printed band (second colour) between heights
   ``band`` = (v0, v1) carrying lines of text-like marks and a logo (third colour), as on
   bottles, cans and boxes.
+- ``veneer``: a flat-sawn wood surface (a table top): the grain runs along u; ``scale`` bands of
+  darker late wood (second colour) across v on the early wood (first colour), bent by smooth
+  noise into the arcs of flat-sawn figure, with fibre streaks along the grain and small dark
+  ray flecks (:func:`_veneer`).
 
 Images are in texture space: u runs left to right, v bottom to top (row 0 of the image is
 v = 1), the convention of OBJ files and pybullet. Patterns that repeat along u are periodic in
@@ -41,11 +45,19 @@ from recoglib.cache import cached
 from recoglib.paths import cache_dir
 from recoglib.sim.mesh import mesh_file_atlas, png_bytes
 
-__all__ = ["KINDS", "FileTexture", "TextureSpec", "register_kind", "render_texture", "texture_path"]
+__all__ = [
+    "KINDS",
+    "FileTexture",
+    "TextureSpec",
+    "register_kind",
+    "render_texture",
+    "spectral_noise",
+    "texture_path",
+]
 
-KINDS = ("solid", "stripes", "checker", "noise", "marble", "dots", "label")
+KINDS = ("solid", "stripes", "checker", "noise", "marble", "dots", "label", "veneer")
 _VERSION = "tex-1"
-_MIN_COLOURS = {"solid": 1, "stripes": 2, "checker": 2, "noise": 2, "marble": 2, "dots": 2, "label": 3}
+_MIN_COLOURS = {"solid": 1, "stripes": 2, "checker": 2, "noise": 2, "marble": 2, "dots": 2, "label": 3, "veneer": 2}
 _REGISTERED: dict = {}  # kind -> renderer(spec, generator) -> uint8 RGB image, from register_kind
 
 
@@ -216,6 +228,23 @@ def _fractal(n: int, base: int, g: np.random.Generator, octaves: int = 4) -> np.
     return (acc - lo) / (hi - lo) if hi > lo else np.zeros_like(acc)
 
 
+def spectral_noise(shape: tuple[int, int], g: np.random.Generator, beta: float, stretch: float = 1.0) -> np.ndarray:
+    """Periodic noise in [0, 1]: white noise shaped in the Fourier domain by a power spectrum
+    :math:`1 / |k|^{\\beta}` (larger ``beta``: smoother); ``stretch`` > 1 elongates features along u
+    (brushed metal, wood grain). Periodic in both directions, so it wraps round a revolved body."""
+    h, w = shape
+    ky = np.fft.fftfreq(h)[:, None] * h
+    kx = np.fft.rfftfreq(w)[None, :] * w
+    k = np.sqrt((kx / stretch) ** 2 + (ky * 1.0) ** 2)
+    k[0, 0] = 1.0
+    amp = k ** (-beta / 2.0)
+    amp[0, 0] = 0.0
+    spec = amp * (g.normal(size=amp.shape) + 1j * g.normal(size=amp.shape))
+    field = np.fft.irfft2(spec, s=(h, w))
+    lo, hi = field.min(), field.max()
+    return (field - lo) / (hi - lo) if hi > lo else np.zeros(shape)
+
+
 def _blend(t: np.ndarray, c0: np.ndarray, c1: np.ndarray) -> np.ndarray:
     return (1 - t)[..., None] * c0 + t[..., None] * c1
 
@@ -268,8 +297,35 @@ def render_texture(spec: TextureSpec, seed: int = 0) -> np.ndarray:
             for dx in (-n, 0, n):  # wrap in u
                 cv2.circle(canvas, (int(round(x + dx)), int(round(y))), max(1, int(round(r))), colour, -1, cv2.LINE_AA)
         return cv2.cvtColor(canvas, cv2.COLOR_BGR2RGB)
+    elif kind == "veneer":
+        return _veneer(spec, g, cols, n)
     else:  # label
         return _label(spec, g, cols, n)
+    return np.clip(np.round(img * 255), 0, 255).astype(np.uint8)
+
+
+def _veneer(spec: TextureSpec, g: np.random.Generator, cols: np.ndarray, n: int) -> np.ndarray:
+    """Flat-sawn wood veneer, grain along u (the figure a light hardwood table top shows).
+
+    A board sawn tangentially to the growth rings shows each ring as a band of pale early wood
+    and a narrower, darker band of late wood; where the cut meets the rings at a shallow angle
+    the bands widen and bend into arcs. So: bands of phase ``scale * r(v) + warp`` (``r`` drifting
+    by up to a third from v, as ring widths vary from year to year; ``warp`` a smooth field
+    elongated along the grain, four bands in amplitude), late wood where the cubed
+    sinusoid of the phase is high (narrow dark bands), 20 % of fibre streaks along the grain
+    mixed in, and 4 % of the surface in ray flecks 15 % darker (the medullary rays of beech and
+    oak, a few millimetres long)."""
+    u, v = _grid(n)
+    warp = spectral_noise((n, n), g, 3.0, stretch=4.0)
+    # rings of varying width: the phase advances at a rate that drifts by up to a third (wet
+    # and dry years), over a cumulative sum of smooth noise along v
+    rate = 1.0 + 0.33 * (2.0 * spectral_noise((n, 1), g, 2.0)[:, 0] - 1.0)
+    ring = np.cumsum(rate[::-1])[::-1][:, None] / n  # rows run top (v = 1) to bottom
+    late = (0.5 + 0.5 * np.sin(2 * np.pi * (spec.scale * ring + 4.0 * warp))) ** 3
+    fibre = spectral_noise((n, n), g, 1.0, stretch=12.0)
+    img = _blend(0.8 * late + 0.2 * fibre, cols[0], cols[1])
+    flecks = spectral_noise((n, n), g, 0.3, stretch=3.0)
+    img[flecks > np.quantile(flecks, 0.96)] *= 0.85
     return np.clip(np.round(img * 255), 0, 255).astype(np.uint8)
 
 
