@@ -270,6 +270,36 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "repetition 0's visual vocabularies (the v2 objects)",
     ),
     StoredResult(
+        "cues_segmentation_v2_stereo",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "segmentation quality of every database view against the simulator's masks (the v2 objects seen by stereo matching on the wood table, chapter 8's own setting)",
+    ),
+    StoredResult(
+        "cues_rates_v2_stereo",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "categorisation rate of every method, setup and repetition (the v2 objects seen by stereo matching on the wood table, chapter 8's own setting)",
+    ),
+    StoredResult(
+        "cues_predictions_v2_stereo",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "the Setup-50 test predictions of every method (the v2 objects seen by stereo matching on the wood table, chapter 8's own setting)",
+    ),
+    StoredResult(
+        "cues_encodings_v2_stereo",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "repetition 0's word counts of every view (the v2 objects seen by stereo matching on the wood table, chapter 8's own setting)",
+    ),
+    StoredResult(
+        "cues_vocabularies_v2_stereo",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "repetition 0's visual vocabularies (the v2 objects seen by stereo matching on the wood table, chapter 8's own setting)",
+    ),
+    StoredResult(
         "cues_scenes",
         "recoglib.cues.reproduce",
         "08_cue_integration",

@@ -63,7 +63,8 @@ from recoglib.cues.segmentation import SegmentationParams, segment_view, segment
 from recoglib.paths import cache_dir, safe_name
 from recoglib.sim import CameraIntrinsics, SensorNoise, StereoCamera
 from recoglib.sim.camera import DepthSensor, Lighting
-from recoglib.sim.scene import SKY
+from recoglib.sim.scene import SKY, TABLE, WOOD_TABLE, TableSpec
+from recoglib.sim.sensors import StereoMatching
 from recoglib.validation import ArgumentTypeError
 from recoglib.views import ARM_SOLUTION_VERSION, Viewpoint, ViewSource, content_digest
 
@@ -76,6 +77,8 @@ __all__ = [
     "DESCRIPTOR_VERSION",
     "descriptor_key",
     "object_place",
+    "SENSED_VIEWS",
+    "STEREO_HEAD",
     "object_views",
     "random_lighting",
     "render_cue_views",
@@ -116,6 +119,10 @@ class ViewParams:
       in place of the Gaussian of ``disparity_std_px`` (``IdealDepth()``: the exact depth; colour
       noise stays ``pixel_std``), or None (the default) for that Gaussian. Part of the views'
       cache keys only when set.
+    - ``table``: the rig's table (:class:`~recoglib.sim.scene.TableSpec`; the default ``TABLE``
+      has a flat-coloured top, :data:`~recoglib.sim.scene.WOOD_TABLE` a wood veneer, which a
+      stereo head needs to see the table). Part of the views' cache keys only when its top is
+      textured.
     - ``true_mask``: describe each view within the simulator's mask of the object (its pixels
       with a measured depth for FPFH) instead of the table-top segmentation's, for ablations
       only: what a descriptor gives on a sensor's depth when the segmentation is not the limit.
@@ -140,9 +147,12 @@ class ViewParams:
     segmentation: SegmentationParams = field(default_factory=SegmentationParams)
     descriptors: DescriptorParams = field(default_factory=DescriptorParams)
     depth_sensor: DepthSensor | None = None
+    table: TableSpec = TABLE
     true_mask: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.table, TableSpec):
+            raise ArgumentTypeError(f"table must be a recoglib.sim.scene.TableSpec, got {type(self.table).__name__}")
         if not isinstance(self.true_mask, bool):
             raise ArgumentTypeError(f"true_mask must be a bool, got {self.true_mask!r}")
         if self.depth_sensor is not None and not isinstance(self.depth_sensor, DepthSensor):
@@ -150,6 +160,17 @@ class ViewParams:
                 "depth_sensor must be a recoglib.sim.sensors depth sensor (IdealDepth, StereoMatching, "
                 f"StructuredLight) or None, got {type(self.depth_sensor).__name__}"
             )
+
+
+#: The stereo head of chapter 8's sensed world: OpenCV's semi-global matcher on the rig's pair
+#: (:class:`~recoglib.sim.sensors.StereoMatching`), its nearest depth 0.2 m from the database's
+#: nearest surfaces (:func:`recoglib.cues.stereo_working_range`).
+STEREO_HEAD = StereoMatching(min_depth_m=0.2)
+
+#: The database views as Madry et al.'s robot took them: depth by stereo matching
+#: (:data:`STEREO_HEAD`, in place of the Gaussian of ``disparity_std_px``) on a table with a wood
+#: veneer top (:data:`~recoglib.sim.scene.WOOD_TABLE`), which a stereo head needs to see the table.
+SENSED_VIEWS = ViewParams(depth_sensor=STEREO_HEAD, table=WOOD_TABLE)
 
 
 def view_yaw_deg(k: int, params: ViewParams = ViewParams()) -> float:
@@ -185,7 +206,15 @@ VIEW_CACHE = "cues_rgbd"
 def _view_source(params: ViewParams):
     """One :class:`~recoglib.views.ViewSource` per process and camera setting (the rig starts once)."""
     sensor = params.depth_sensor
-    key = (params.image_width, params.image_height, params.hfov_deg, params.disparity_std_px, params.pixel_std, sensor)
+    key = (
+        params.image_width,
+        params.image_height,
+        params.hfov_deg,
+        params.disparity_std_px,
+        params.pixel_std,
+        sensor,
+        params.table,
+    )
     if key not in _SOURCES:
         intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
         if sensor is None:
@@ -196,6 +225,7 @@ def _view_source(params: ViewParams):
         _SOURCES[key] = ViewSource(
             camera=cam,
             background="lab",
+            table=params.table,
             cache_name=VIEW_CACHE,
             crop_level=-1,
             with_depth=True,

@@ -30,6 +30,7 @@ import pandas as pd
 
 from recoglib.cues.bow import Vocabulary, pyramid_histogram
 from recoglib.cues.catalogue import CueObject, cue_objects
+from recoglib.cues.dataset import SENSED_VIEWS, ViewParams
 from recoglib.results import load_results
 
 __all__ = [
@@ -41,14 +42,32 @@ __all__ = [
     "encodings_tables",
     "load_encodings",
     "table2_name",
+    "table2_setup",
+    "SENSED_WORLD",
 ]
 
 #: the stored results of the paper-scale protocol (steps 1-2 of :mod:`recoglib.cues.reproduce`),
 #: one set per object world of :data:`TABLE2_WORLDS` (:func:`table2_name`)
 TABLE2_RESULTS = ("cues_segmentation", "cues_rates", "cues_predictions", "cues_encodings", "cues_vocabularies")
-#: the object worlds the paper-scale protocol is stored for: v1, the committed catalogue, and v2,
-#: the category-typical objects (:func:`recoglib.cues.cue_objects`)
-TABLE2_WORLDS = ("v1", "v2")
+#: the worlds the paper-scale protocol is stored for (:func:`table2_setup`): v1, the committed
+#: catalogue, and v2, the category-typical objects (:func:`recoglib.cues.cue_objects`), both seen
+#: with the Gaussian depth of ``ViewParams.disparity_std_px`` on a flat-coloured table; and
+#: ``v2_stereo``, the v2 objects seen as the paper's robot saw them (:data:`recoglib.cues.SENSED_VIEWS`:
+#: depth by stereo matching, a wood table top), chapter 8's own setting
+TABLE2_WORLDS = ("v1", "v2", "v2_stereo")
+
+#: The world of chapter 8's Table II; the other two are its ablations (depth, objects).
+SENSED_WORLD = "v2_stereo"
+
+_SETUPS = {"v1": ("v1", ViewParams()), "v2": ("v2", ViewParams()), "v2_stereo": ("v2", SENSED_VIEWS)}
+
+
+def table2_setup(world: str) -> tuple[str, ViewParams]:
+    """``(object world, view parameters)`` of a world of :data:`TABLE2_WORLDS`: which objects
+    (:func:`recoglib.cues.cue_objects`) and how their views are taken."""
+    if world not in TABLE2_WORLDS:
+        raise ValueError(f"world must be one of {TABLE2_WORLDS}, got {world!r}")
+    return _SETUPS[world]
 
 
 @dataclass(frozen=True)
@@ -196,6 +215,6 @@ def load_encodings(objects=None, world: str = "v1") -> Encodings:
     ``python -m recoglib.cues.reproduce``; ``objects`` defaults to that world's
     (:func:`recoglib.cues.cue_objects`)."""
     if objects is None:
-        objects = cue_objects(world)
+        objects = cue_objects(table2_setup(world)[0])
     counts = load_results(table2_name("cues_encodings", world))
     return encodings_from_tables(counts, load_results(table2_name("cues_vocabularies", world)), objects)

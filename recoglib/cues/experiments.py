@@ -22,7 +22,7 @@ import pandas as pd
 
 from recoglib.cues.catalogue import cue_objects
 from recoglib.cues.dataset import DESCRIPTORS, ViewParams, object_views
-from recoglib.cues.encodings import Encodings, encode_database, encodings_tables
+from recoglib.cues.encodings import TABLE2_WORLDS, Encodings, encode_database, encodings_tables, table2_setup
 from recoglib.cues.protocol import ProtocolParams, classify_repetition
 from recoglib.results import run_parallel
 
@@ -53,9 +53,14 @@ LIVE_OBJECTS = ("mobile_03", "bottle_07", "ball_03", "citrus_03")
 
 def database(categories=None, params: ViewParams | None = None, n_jobs: int = 1, names=None, world="v1") -> dict:
     """``name -> ObjectViews`` of the objects of ``world`` (:func:`recoglib.cues.cue_objects`; v1,
-    the default, is the committed catalogue), of ``categories`` only, or of the objects called
-    ``names`` only, if given."""
-    params = ViewParams() if params is None else params
+    the default, is the committed catalogue; a world of :data:`recoglib.cues.TABLE2_WORLDS` is its
+    objects seen with its view parameters, :func:`recoglib.cues.table2_setup`, unless ``params``
+    is given), of ``categories`` only, or of the objects called ``names`` only, if given."""
+    if world in TABLE2_WORLDS:  # a stored world: its objects and, unless given, its view parameters
+        world, default = table2_setup(world)
+    else:
+        default = ViewParams()
+    params = default if params is None else params
     objects = [
         o
         for o in cue_objects(world)

@@ -50,7 +50,7 @@ from recoglib.cues.ablations import (
 )
 from recoglib.cues.catalogue import load_cue_catalogue
 from recoglib.cues.dataset import ViewParams
-from recoglib.cues.encodings import TABLE2_WORLDS, encodings_tables, table2_name
+from recoglib.cues.encodings import TABLE2_WORLDS, encodings_tables, table2_name, table2_setup
 from recoglib.cues.experiments import N_SCENES, REPETITIONS, best_integration, database, segmentation_table
 from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
 from recoglib.cues.scenes import CueSceneParams, natural_scenes
@@ -74,12 +74,13 @@ def _repetition(task):
     return (*classify_repetition(enc, params), None, None)
 
 
-def table2(world: str, params: ProtocolParams, view_params: ViewParams, n_jobs: int = 1):
+def table2(world: str, params: ProtocolParams, n_jobs: int = 1):
     """Steps 1-2 on the objects of ``world`` (:data:`recoglib.cues.TABLE2_WORLDS`): the database
     (rendered, segmented and described, cached) and the five repetitions, written as Table II's
     stored results of that world (:func:`recoglib.cues.table2_name`). Returns ``(paths, rates,
     repetition 0's models)``."""
     t0 = time.perf_counter()
+    view_params = table2_setup(world)[1]
     db = database(None, view_params, n_jobs=n_jobs, world=world)
     seg = segmentation_table(db)
     t_db = time.perf_counter() - t0
@@ -181,7 +182,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> list[Path]:
-    params, view_params = ProtocolParams(), ViewParams()
+    params = ProtocolParams()
     if args.scenes_only:
         scenes(params)
         return [result_paths("cues_scenes")[0]]
@@ -191,7 +192,7 @@ def _run(args: argparse.Namespace) -> list[Path]:
         raise ValueError(f"worlds must include v1 unless --table2-only is given (the scenes use it), got {args.worlds}")
     paths, v1 = [], None
     for world in dict.fromkeys(args.worlds):
-        world_paths, rows, models = table2(world, params, view_params, args.jobs)
+        world_paths, rows, models = table2(world, params, args.jobs)
         paths += world_paths
         if world == "v1":
             v1 = (rows, models)
