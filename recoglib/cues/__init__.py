@@ -74,6 +74,8 @@ from recoglib.cues.classifiers import (
 from recoglib.cues.dataset import (
     DESCRIPTOR_VERSION,
     DESCRIPTORS,
+    SENSED_VIEWS,
+    STEREO_HEAD,
     VIEW_CACHE,
     ObjectViews,
     ViewParams,
@@ -100,6 +102,7 @@ from recoglib.cues.descriptors import (
     opponent_sift,
 )
 from recoglib.cues.encodings import (
+    SENSED_WORLD,
     TABLE2_RESULTS,
     TABLE2_WORLDS,
     Encodings,
@@ -108,6 +111,7 @@ from recoglib.cues.encodings import (
     encodings_tables,
     load_encodings,
     table2_name,
+    table2_setup,
 )
 from recoglib.cues.experiments import (
     LIVE_OBJECTS,
@@ -217,6 +221,10 @@ __all__ = [
     "RULES",
     "TABLE2_RESULTS",
     "TABLE2_WORLDS",
+    "SENSED_WORLD",
+    "SENSED_VIEWS",
+    "STEREO_HEAD",
+    "table2_setup",
     "CueSceneParams",
     "SegmentationParams",
     "Split",

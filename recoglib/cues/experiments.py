@@ -75,10 +75,11 @@ def _views(task):
     return object_views(obj, params)
 
 
-def live_segmentation(params: ViewParams | None = None) -> pd.DataFrame:
-    """The segmentation table (:func:`segmentation_table`) of the :data:`LIVE_OBJECTS`, rendered,
-    segmented and described now if not cached (what the chapter recomputes live)."""
-    return segmentation_table(database(params=params, names=LIVE_OBJECTS))
+def live_segmentation(params: ViewParams | None = None, world="v1") -> pd.DataFrame:
+    """The segmentation table (:func:`segmentation_table`) of the :data:`LIVE_OBJECTS` of ``world``
+    (with its view parameters unless ``params`` is given, :func:`database`), rendered, segmented
+    and described now if not cached (what the chapter recomputes live)."""
+    return segmentation_table(database(params=params, names=LIVE_OBJECTS, world=world))
 
 
 def live_encodings(stored: Encodings, params: ViewParams | None = None, world="v1") -> pd.DataFrame:
