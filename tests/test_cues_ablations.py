@@ -64,9 +64,10 @@ def test_sensor_ablation_sensing_columns_with_exact_depth():
 
 def test_a_textured_table_gives_the_matcher_something_to_match():
     t = table_texture_ablation(StereoMatching(min_depth_m=0.2), categories=("box", "can"), n_views=1)
-    assert list(t.index) == ["flat colour", "random texture"]
+    assert list(t.index) == ["flat colour", "random texture", "wood veneer"]
     assert t.loc["random texture", "other depth (%)"] > 3 * t.loc["flat colour", "other depth (%)"]
     assert t.loc["random texture", "IoU"] > t.loc["flat colour", "IoU"]
+    assert t.loc["wood veneer", "other depth (%)"] > 3 * t.loc["flat colour", "other depth (%)"]
 
 
 def test_reduced_table2_refuses_an_unknown_world():

@@ -31,13 +31,10 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 
-import cv2
 import numpy as np
 import pandas as pd
 
-from recoglib import rng
 from recoglib.cues.catalogue import CUE_CATEGORIES, CueObject, cue_objects, load_cue_catalogue
 from recoglib.cues.categoriser import CategoriserParams, fit_categoriser
 from recoglib.cues.classifiers import RULES
@@ -52,10 +49,11 @@ from recoglib.cues.dataset import (
 )
 from recoglib.cues.mesh_evaluation import evaluate_meshes
 from recoglib.cues.segmentation import segment_view, segmentation_quality
-from recoglib.paths import cache_dir
 from recoglib.sim import CameraIntrinsics
 from recoglib.sim.camera import VIDERE_BASELINE_M, DepthSensor
+from recoglib.sim.scene import TABLE, WOOD_TABLE
 from recoglib.sim.sensors import IdealDepth, StereoMatching
+from recoglib.sim.textures import TextureSpec
 from recoglib.validation import ArgumentTypeError
 from recoglib.views import ViewSource
 
@@ -77,6 +75,7 @@ __all__ = [
     "cue_sensor_ablation",
     "stereo_working_range",
     "table_texture_ablation",
+    "TABLE_TOPS",
     "user_mesh_evaluation",
 ]
 
@@ -293,52 +292,48 @@ def cue_sensor_ablation(
     return table
 
 
-def _table_texture(seed: int) -> Path:
-    """A seeded random grey texture (512 x 512, grey levels 60-200, blurred by one texel), as a PNG in the cache."""
-    path = cache_dir("cues_ablations") / f"table_texture_{int(seed)}.png"
-    if not path.exists():
-        tex = rng(seed).uniform(60, 200, (512, 512)).astype(np.float32)
-        tex = np.clip(np.rint(cv2.GaussianBlur(tex, (0, 0), 1.0)), 0, 255).astype(np.uint8)
-        tmp = path.with_suffix(".tmp.png")
-        cv2.imwrite(str(tmp), np.dstack([tex] * 3))
-        tmp.replace(path)
-    return path
+#: The table tops of :func:`table_texture_ablation`: the rig's flat colour, a seeded random grey
+#: texture (grey levels 60-200 in value noise at the texel scale: texture and nothing else, the
+#: best case for a matcher), and the wood veneer of chapter 8's sensed world
+#: (:data:`~recoglib.sim.scene.WOOD_TOP`).
+TABLE_TOPS = {
+    "flat colour": TABLE,
+    "random texture": dataclasses.replace(
+        TABLE,
+        top_texture=TextureSpec(
+            kind="noise", colors=((60 / 255,) * 3, (200 / 255,) * 3), scale=256.0, seed=0, size=1024
+        ),
+    ),
+    "wood veneer": WOOD_TABLE,
+}
 
 
 def table_texture_ablation(
     sensor: DepthSensor, categories: Sequence[str] = ABLATION_CATEGORIES, n_views: int = 3, seed: int = 0, objects=None
 ) -> pd.DataFrame:
-    """The test views of the sensor ablation under ``sensor``, with the table top as rendered and textured.
+    """The test views of the sensor ablation under ``sensor``, on each table top of :data:`TABLE_TOPS`.
 
     Every view is rendered afresh from a free camera at the database view's pose (not from the
-    view cache and not through the arm: the experiment is about the table's look, which the
-    cache's key does not hold), once in a rig whose table top is its flat colour and once in a rig
-    whose table top carries the seeded random grey texture of ``seed``; the object, its place,
-    turn, light and the sensor's seed are those of the database view.
+    view cache and not through the arm: the experiment is about the table's look), in a rig with
+    each top in turn; the object, its place, turn, light and the sensor's seed are those of the
+    database view. ``seed`` is the rig's seed.
 
     Returns
     -------
     pandas.DataFrame
-        Index ``table top`` (``flat colour``, ``random texture``); columns ``object depth (%)``,
+        Index ``table top`` (the keys of :data:`TABLE_TOPS`); columns ``object depth (%)``,
         ``other depth (%)`` and ``IoU``, as in :func:`cue_sensor_ablation`.
     """
     if not isinstance(sensor, DepthSensor):
         raise ArgumentTypeError(f"sensor must be a recoglib.sim.sensors depth sensor, got {sensor!r}")
-    import pybullet as p  # after recoglib.sim, which silences its banner
-
     sv = ViewParams(n_views=n_views, depth_sensor=sensor)
     base = _view_source(sv)
     tests = ablation_objects(categories, {"test": ABLATION_ROLES["test"]}, objects)["test"]
     rows = {}
-    for label, textured in (("flat colour", False), ("random texture", True)):
-        src = ViewSource(camera=base.camera, background=base.background, seed=base.seed)
+    for label, table in TABLE_TOPS.items():
+        src = ViewSource(camera=base.camera, background=base.background, table=table, seed=int(seed))
         try:
             rig = src.rig
-            if textured:
-                tid = p.loadTexture(str(_table_texture(seed)), physicsClientId=rig.client)
-                p.changeVisualShape(
-                    rig.scene.table, -1, textureUniqueId=tid, rgbaColor=(1, 1, 1, 1), physicsClientId=rig.client
-                )
             obj_depth, other_depth, ious = [], [], []
             for o in tests:
                 for k in range(n_views):
