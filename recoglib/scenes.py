@@ -98,7 +98,7 @@ from recoglib.sim.camera import CameraImage, StereoCamera
 from recoglib.sim.kinematics import ReachError
 from recoglib.sim.objects import ObjectSpec, collision_obj_path, visual_obj_path
 from recoglib.sim.rig import PENETRATION_TOLERANCE, Rig
-from recoglib.sim.scene import SKY, TABLE
+from recoglib.sim.scene import SKY, TABLE, TableSpec
 from recoglib.sim.textures import texture_path
 from recoglib.tabletop import NoTableError, TabletopParams, TabletopSegmentation, score_segmentation, segment_tabletop
 from recoglib.validation import as_vector, choice, count, real
@@ -450,22 +450,43 @@ def _one_table(specs, order, region: TableRegion, g, min_gap: float, n: int, att
 # ------------------------------------------------------------------------------ rig and look
 
 
+def _check_table(table) -> TableSpec:
+    """``table`` if it is a :class:`~recoglib.sim.scene.TableSpec` with the rig's table's place and
+    size (the scenes' positions are checked against ``TABLE``), else a ValueError naming it."""
+    if not isinstance(table, TableSpec):
+        raise ValueError(f"table must be a recoglib.sim.scene.TableSpec, got {type(table).__name__}")
+    if (table.centre, table.size, table.height) != (TABLE.centre, TABLE.size, TABLE.height):
+        raise ValueError(
+            f"table must stand where the rig's table stands (centre {TABLE.centre}, size {TABLE.size}, "
+            f"height {TABLE.height} m), got centre {table.centre}, size {table.size}, height {table.height} m"
+        )
+    return table
+
+
 @contextlib.contextmanager
 def scene_rig(
-    scene: TableScene, camera: SceneCamera, *, texture_seed: int = 0, settle_s: float = SETTLE_S
+    scene: TableScene,
+    camera: SceneCamera,
+    *,
+    texture_seed: int = 0,
+    settle_s: float = SETTLE_S,
+    table: TableSpec = TABLE,
 ) -> Iterator[tuple[Rig, tuple[int, ...]]]:
     """A rig holding ``scene`` (a context manager): ``(rig, bodies)``, the body id of each object.
 
     Every object is placed by :meth:`recoglib.sim.Rig.add_object`, which refuses one that would
     interpenetrate another (a ``ValueError`` naming the placement and both objects); the world then
     runs ``settle_s`` seconds. ``texture_seed`` seeds the objects' textures (the same for every
-    scene, so an object looks the same on every table)."""
+    scene, so an object looks the same on every table); ``table`` is the rig's
+    :class:`~recoglib.sim.scene.TableSpec` (default ``TABLE``, the flat-coloured top;
+    :data:`~recoglib.sim.scene.WOOD_TABLE` wears a wood veneer, which a stereo head needs)."""
     if not isinstance(scene, TableScene):
         raise ValueError(f"scene must be a TableScene, got {type(scene).__name__}")
     if not isinstance(camera, SceneCamera):
         raise ValueError(f"camera must be a SceneCamera, got {type(camera).__name__}")
     settle_s = real("settle_s", settle_s, unit="s", low=0.0, high=10.0)
-    with Rig(seed=texture_seed, camera=camera.stereo, background=camera.background) as rig:
+    _check_table(table)
+    with Rig(seed=texture_seed, camera=camera.stereo, background=camera.background, table=table) as rig:
         bodies = []
         for i, (spec, p) in enumerate(zip(scene.objects, scene.placements, strict=True)):
             try:
@@ -514,15 +535,23 @@ def scene_sources(scene: TableScene, texture_seed: int = 0) -> list:
 
 
 def scene_key(
-    scene: TableScene, camera: SceneCamera, seed: int = 0, *, texture_seed: int = 0, settle_s=SETTLE_S
+    scene: TableScene,
+    camera: SceneCamera,
+    seed: int = 0,
+    *,
+    texture_seed: int = 0,
+    settle_s=SETTLE_S,
+    table: TableSpec = TABLE,
 ) -> str:
-    """The cache key of a look (module docstring): a hash of the table, every object's content
-    (:func:`recoglib.views.object_digest`: spec, mesh arrays, texture bytes), the placements, the
-    camera, the renderer, the settling time and the seeds."""
+    """The cache key of a look (module docstring): a hash of the table (``table``: its geometry,
+    and its top's texture when it has one, so the flat ``TABLE`` keeps its keys), every object's
+    content (:func:`recoglib.views.object_digest`: spec, mesh arrays, texture bytes), the
+    placements, the camera (its depth sensor when it has one), the renderer, the settling time and
+    the seeds."""
     return content_digest(
         {
             "version": SCENE_CACHE_VERSION,
-            "table": TABLE,
+            "table": _check_table(table),
             "objects": [object_digest(o, texture_seed) for o in scene.objects],
             "placements": scene.placements,
             "scene_seed": scene.seed,
@@ -543,19 +572,20 @@ def capture(
     texture_seed: int = 0,
     settle_s: float = SETTLE_S,
     cache_name: str = "scenes",
+    table: TableSpec = TABLE,
 ) -> SceneLook:
-    """The :func:`look` at ``scene`` from ``camera`` in a fresh :func:`scene_rig`, from the cache or
-    rendered (module docstring, **Cache**); ``cache_name`` is the folder under
-    :func:`recoglib.paths.cache_dir`."""
+    """The :func:`look` at ``scene`` from ``camera`` in a fresh :func:`scene_rig` on ``table``
+    (default ``TABLE``), from the cache or rendered (module docstring, **Cache**); ``cache_name``
+    is the folder under :func:`recoglib.paths.cache_dir`."""
     if not isinstance(scene, TableScene):
         raise ValueError(f"scene must be a TableScene, got {type(scene).__name__}")
     if not isinstance(camera, SceneCamera):
         raise ValueError(f"camera must be a SceneCamera, got {type(camera).__name__}")
-    key = scene_key(scene, camera, seed, texture_seed=texture_seed, settle_s=settle_s)
+    key = scene_key(scene, camera, seed, texture_seed=texture_seed, settle_s=settle_s, table=table)
     path = cache_dir(safe_name(cache_name, what="cache_name")) / f"{key}.npz"
 
     def build(tmp) -> None:
-        with scene_rig(scene, camera, texture_seed=texture_seed, settle_s=settle_s) as (rig, bodies):
+        with scene_rig(scene, camera, texture_seed=texture_seed, settle_s=settle_s, table=table) as (rig, bodies):
             got = look(rig, camera, seed, bodies)
         im, failure = got.image, got.failure
         save_npz(
@@ -593,7 +623,8 @@ def capture(
                 tuple(int(b) for b in z["bodies"]),
             )
 
-    return cached(path, {"scene": key}, build, scene_sources(scene, texture_seed), load=load)
+    sources = scene_sources(scene, texture_seed) + ([texture_path(table.top_texture)] if table.top_texture else [])
+    return cached(path, {"scene": key}, build, sources, load=load)
 
 
 # ------------------------------------------------------------------------------ candidates

@@ -9,7 +9,9 @@
    :func:`recoglib.cues.cue_objects`).
 2. The five repetitions of the protocol (:func:`recoglib.cues.run_repetition`) on each world
    through :func:`recoglib.results.run_parallel`, each worker reading the database from the cache.
-3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0 (v1).
+3. Ten natural scenes (:mod:`recoglib.cues.scenes`) with the best integration of repetition 0 of
+   the sensed world ``v2_stereo`` (:data:`recoglib.cues.encodings.SENSED_WORLD`: the v2 objects, depth by
+   stereo matching on the wood table, :data:`recoglib.cues.scenes.SENSED_SCENES`).
 4. The chapter's costly ablations (:mod:`recoglib.cues.ablations`): the sensor ablation and the
    reduced Table II on the v1 and v2 objects with held-out transfer, one task per sensor and per
    (world, method) (:func:`recoglib.cues.ablation_tasks`).
@@ -24,8 +26,8 @@ repetition), ``cues_predictions`` (Setup-50 test predictions, for confusion matr
 ``cues_encodings`` and ``cues_vocabularies`` (repetition 0's vocabularies and the word counts of
 every view: the first stage of the repetition, from which the chapter reruns the second), the
 same five for the v2 objects with the suffix ``_v2`` (:func:`recoglib.cues.table2_name`),
-``cues_scenes`` (every candidate of the ten natural scenes, categorised by the best integration
-trained in repetition 0); ``cues_sensor_ablation`` and ``cues_reduced_table2`` and
+``cues_scenes`` (every candidate of the ten natural scenes of the sensed world, categorised by the
+best integration trained in its repetition 0); ``cues_sensor_ablation`` and ``cues_reduced_table2`` and
 ``cues_variation`` (the ablations' rows, of which the chapter recomputes one sensor's depth and
 segmentation columns live; the reduced Table II and the variation ratios it does not rerun, for
 their time: minutes with two workers).
@@ -48,20 +50,25 @@ from recoglib.cues.ablations import (
     ablation_task,
     ablation_tasks,
 )
-from recoglib.cues.catalogue import load_cue_catalogue
+from recoglib.cues.catalogue import cue_objects
 from recoglib.cues.dataset import ViewParams
-from recoglib.cues.encodings import TABLE2_WORLDS, encodings_tables, table2_name, table2_setup
+from recoglib.cues.encodings import SENSED_WORLD, TABLE2_WORLDS, encodings_tables, table2_name, table2_setup
 from recoglib.cues.experiments import N_SCENES, REPETITIONS, best_integration, database, segmentation_table
 from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
-from recoglib.cues.scenes import CueSceneParams, natural_scenes
+from recoglib.cues.scenes import SENSED_SCENES, CueSceneParams, natural_scenes
 from recoglib.cues.variation import VariationParams, variation_ratios
 from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, run_parallel, write_results
 
-__all__ = ["VARIATION_NAME", "VARIATION_WORLDS", "ablations", "main", "parser", "scenes"]
+__all__ = ["SCENE_WORLDS", "VARIATION_NAME", "VARIATION_WORLDS", "ablations", "main", "parser", "scenes"]
 
 #: the stored within/between ratios of chapter 8 (written by :func:`ablations`)
 VARIATION_NAME = "cues_variation"
 VARIATION_WORLDS = ("v1", "v2")
+
+#: The worlds the natural scenes can be made in, with their scene parameters: the sensed world
+#: (stored as ``cues_scenes``) and v1, the scenes stored before it (the v1 objects, the Gaussian
+#: depth, the flat table), kept for comparison and not stored.
+SCENE_WORLDS = {SENSED_WORLD: SENSED_SCENES, "v1": CueSceneParams()}
 
 
 def _repetition(task):
@@ -106,30 +113,48 @@ def table2(world: str, params: ProtocolParams, n_jobs: int = 1):
     return paths, rows, out[0][2]
 
 
-def scenes(params: ProtocolParams, rows: pd.DataFrame | None = None, models=None) -> pd.DataFrame:
-    """The natural scenes with the best integration (by the stored rates if ``rows`` is None),
-    its models from repetition 0 (retrained if ``models`` is None), categorised from the overview
-    image and by fixating every candidate (column ``view``); written as ``cues_scenes``."""
+def scenes(
+    params: ProtocolParams, rows: pd.DataFrame | None = None, models=None, world: str = SENSED_WORLD
+) -> pd.DataFrame:
+    """The natural scenes of ``world`` (a key of :data:`SCENE_WORLDS`; default the sensed world)
+    with its best integration (by its stored rates, :func:`recoglib.cues.table2_name`, if ``rows``
+    is None), its models from repetition 0 (retrained from the world's database if ``models`` is
+    None), its objects (:func:`recoglib.cues.table2_setup`) and its scene parameters, categorised
+    from the overview image and by fixating every candidate (column ``view``). The sensed world's
+    are written as ``cues_scenes`` (the manifest records the world); another world's are returned
+    only, so that the stored scenes stay the sensed ones."""
+    if world not in SCENE_WORLDS:
+        raise ValueError(f"world must be one of {list(SCENE_WORLDS)}, got {world!r}")
     t = time.perf_counter()
-    rows = load_results("cues_rates") if rows is None else rows
+    rows = load_results(table2_name("cues_rates", world)) if rows is None else rows
     if models is None:
-        models = run_repetition(database(), 0, params, keep_models=True)[2]
+        models = run_repetition(database(world=world), 0, params, keep_models=True)[2]
     best = best_integration(rows)
-    objects = load_cue_catalogue()
+    objects = cue_objects(table2_setup(world)[0])
+    scene_params = SCENE_WORLDS[world]
     out = pd.concat(
         [
-            pd.DataFrame(natural_scenes(models, objects, best, n_scenes=N_SCENES, fixate=fixate)).assign(view=view)
+            pd.DataFrame(
+                natural_scenes(models, objects, best, n_scenes=N_SCENES, params=scene_params, fixate=fixate)
+            ).assign(view=view)
             for view, fixate in (("overview", False), ("fixated", True))
         ],
         ignore_index=True,
     )
-    write_results(
-        "cues_scenes",
-        out,
-        {"method": list(best), "n_scenes": N_SCENES, **asdict(CueSceneParams())},
-        {"scenes": list(range(N_SCENES)), "models": "repetition 0"},
-        time.perf_counter() - t,
-    )
+    if world == SENSED_WORLD:
+        write_results(
+            "cues_scenes",
+            out,
+            {
+                "method": list(best),
+                "n_scenes": N_SCENES,
+                "world": world,
+                **asdict(scene_params),
+                "depth_sensor_model": type(scene_params.depth_sensor).__name__,
+            },
+            {"scenes": list(range(N_SCENES)), "models": "repetition 0", "world": world},
+            time.perf_counter() - t,
+        )
     return out
 
 
@@ -176,7 +201,7 @@ def parser() -> argparse.ArgumentParser:
         nargs="+",
         choices=TABLE2_WORLDS,
         default=list(TABLE2_WORLDS),
-        help="the object worlds of steps 1-2 (default: all); the scenes need v1",
+        help=f"the object worlds of steps 1-2 (default: all); the scenes need {SENSED_WORLD}",
     )
     return ap
 
@@ -188,17 +213,19 @@ def _run(args: argparse.Namespace) -> list[Path]:
         return [result_paths("cues_scenes")[0]]
     if args.ablations_only:
         return ablations(args.jobs)
-    if not args.table2_only and "v1" not in args.worlds:
-        raise ValueError(f"worlds must include v1 unless --table2-only is given (the scenes use it), got {args.worlds}")
-    paths, v1 = [], None
+    if not args.table2_only and SENSED_WORLD not in args.worlds:
+        raise ValueError(
+            f"worlds must include {SENSED_WORLD} unless --table2-only is given (the scenes use it), got {args.worlds}"
+        )
+    paths, sensed = [], None
     for world in dict.fromkeys(args.worlds):
         world_paths, rows, models = table2(world, params, args.jobs)
         paths += world_paths
-        if world == "v1":
-            v1 = (rows, models)
+        if world == SENSED_WORLD:
+            sensed = (rows, models)
     if args.table2_only:
         return paths
-    scenes(params, *v1)
+    scenes(params, *sensed)
     return [*paths, result_paths("cues_scenes")[0], *ablations(args.jobs)]
 
 

@@ -10,6 +10,9 @@ and never interpenetrate. :func:`render_scene` takes one 640 x 480 view (:func:`
 the arm's eye-in-hand camera, the free camera at the same viewpoint if the arm cannot reach it),
 with the database's depth noise and a light drawn from the database's distribution
 (:func:`recoglib.cues.random_lighting`), so that training views and scenes share camera and light;
+the scenes of the sensed world (:data:`SENSED_SCENES`) measure depth as that world's database
+does, by the stereo head's semi-global matching (:data:`recoglib.cues.dataset.STEREO_HEAD`) on the
+wood table (:data:`~recoglib.sim.scene.WOOD_TABLE`), in the overview and in every fixated view;
 :func:`categorise_scene` segments it (:func:`recoglib.scenes.candidates`), describes every
 candidate with the four descriptors, and categorises it with the trained single cues and an
 integration. Each candidate is scored in the one vocabulary of :mod:`recoglib.scenes` (the
@@ -29,7 +32,7 @@ import numpy as np
 
 from recoglib import rng
 from recoglib.cues.catalogue import CueObject
-from recoglib.cues.dataset import DESCRIPTORS, ViewParams, _view_source, random_lighting
+from recoglib.cues.dataset import DESCRIPTORS, STEREO_HEAD, ViewParams, _view_source, random_lighting
 from recoglib.cues.descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
 from recoglib.cues.segmentation import SegmentationParams
 from recoglib.scenes import (
@@ -43,11 +46,24 @@ from recoglib.scenes import (
     scene_rig,
     select,
 )
-from recoglib.sim.camera import CameraIntrinsics, SensorNoise, StereoCamera
-from recoglib.sim.scene import SKY
+from recoglib.sim.camera import VIDERE_BASELINE_M, CameraIntrinsics, DepthSensor, SensorNoise, StereoCamera
+from recoglib.sim.rig import viewpoint_pose
+from recoglib.sim.scene import SKY, TABLE, WOOD_TABLE, TableSpec
+from recoglib.sim.sensors import StereoMatching
 from recoglib.tabletop import TabletopParams
+from recoglib.validation import ArgumentTypeError, real
 
-__all__ = ["CueSceneParams", "categorise_scene", "fixated_scene", "natural_scenes", "render_scene", "scene_layout"]
+__all__ = [
+    "CueSceneParams",
+    "SENSED_SCENES",
+    "categorise_scene",
+    "fixated_scene",
+    "natural_scenes",
+    "overview_working_range",
+    "render_scene",
+    "scene_layout",
+    "scene_views",
+]
 
 
 @dataclass(frozen=True)
@@ -65,7 +81,27 @@ class CueSceneParams:
       region's centre.
     - ``tabletop``: the table-top pipeline's parameters, its defaults: at the scene's distance the depth
       noise is about 4 mm, and the pipeline's 12 mm lowest object height keeps the table out of the
-      objects (the database views, taken from closer, use 8 mm).
+      objects (the database views, taken from closer, use 8 mm). The same under stereo matching
+      (:data:`SENSED_SCENES`), for a physical reason: a matcher's depth error is
+      :math:`\\sigma_z = z^2 \\sigma_d / (f_x b)`, with :math:`f_x b` = 686 px x 0.09 m = 61.8 px m
+      for the 640-pixel image (7.9 mm per pixel of disparity error at 0.7 m), and the stereo head's
+      disparity error on the wood top, against the exact depth of the same overview, has a robust
+      standard deviation (1.4826 median absolute deviations) below the 0.5 px of the Gaussian depth
+      (about 0.25 px, 2 mm; tested), so 12 mm keeps more than three standard deviations of the
+      table's depth out of the objects. Its gross mismatches (under 3 % of the table's measured
+      pixels off by more than 4 cm; tested) are no Gaussian that a height could clear without cutting the
+      objects' lower parts off; they are left to the pipeline's least cluster size.
+    - ``depth_sensor``: a :mod:`recoglib.sim.sensors` depth sensor that measures the depth of the
+      overview and of every fixated view in place of the database's Gaussian depth noise, or None
+      (the default: that Gaussian, the v1 world's scenes). The camera carries it, so the looks'
+      cache keys name it only when it is set.
+    - ``table``: the rig's table (:class:`~recoglib.sim.scene.TableSpec`; the default ``TABLE``
+      has a flat-coloured top, :data:`~recoglib.sim.scene.WOOD_TABLE` a wood veneer, which a
+      stereo head needs to see the table), in the overview and the fixated views; part of the
+      looks' cache keys only when its top is textured.
+
+    Raises ``ArgumentTypeError`` (a ``ValueError``) naming ``depth_sensor`` or ``table`` for one
+    that is not a depth sensor (or None) or not a ``TableSpec``.
     """
 
     n_objects: tuple[int, int] = (10, 15)
@@ -78,11 +114,78 @@ class CueSceneParams:
     elevation_deg: float = 50.0
     distance: float = 0.7
     tabletop: TabletopParams = field(default_factory=TabletopParams)
+    depth_sensor: DepthSensor | None = None
+    table: TableSpec = TABLE
+
+    def __post_init__(self):
+        if self.depth_sensor is not None and not isinstance(self.depth_sensor, DepthSensor):
+            raise ArgumentTypeError(
+                "depth_sensor must be a recoglib.sim.sensors depth sensor (IdealDepth, StereoMatching, "
+                f"StructuredLight) or None, got {type(self.depth_sensor).__name__}"
+            )
+        if not isinstance(self.table, TableSpec):
+            raise ArgumentTypeError(f"table must be a recoglib.sim.scene.TableSpec, got {type(self.table).__name__}")
 
     @property
     def region(self) -> TableRegion:
         """The objects' :class:`~recoglib.scenes.TableRegion`."""
         return TableRegion(self.region_x, self.region_y)
+
+
+#: The natural scenes of chapter 8's sensed world ``v2_stereo`` (:data:`recoglib.cues.encodings.SENSED_WORLD`):
+#: depth by the database's stereo head (:data:`recoglib.cues.dataset.STEREO_HEAD`, semi-global
+#: matching, nearest depth 0.2 m) on the wood table, in the overview and in every fixated view.
+#: Its 0.2 m covers the overview too: the nearest surface the overview camera can see, the top of
+#: the tallest v2 object (0.33 m) at the region's near edge, lies 0.30 m from it along the optical
+#: axis (:func:`overview_working_range`), and 0.2 m searches disparities up to 318 px, inside the
+#: 640-pixel image; the fixated views are the database's camera at the database's distances.
+SENSED_SCENES = CueSceneParams(depth_sensor=STEREO_HEAD, table=WOOD_TABLE)
+
+
+def overview_working_range(params: CueSceneParams, max_height: float, sensor: StereoMatching | None = None) -> dict:
+    """The depths (m, along the overview camera's optical axis) of the region's box up to
+    ``max_height`` (m) above the table, against a stereo matcher's search (eq. :math:`d = f_x b / z`).
+
+    Returns ``{"near_m": ..., "far_m": ..., "min_disparity_px": ..., "max_disparity_px": ...}``: the
+    nearest and farthest corner of the box ``region_x x region_y x [0, max_height]`` seen from the
+    overview camera (:func:`recoglib.sim.rig.viewpoint_pose`), and the disparities ``sensor``
+    (default ``params.depth_sensor``) searches with the Videre head's baseline and the overview's
+    focal length (None without a stereo matcher).
+    """
+    if not isinstance(params, CueSceneParams):
+        raise ArgumentTypeError(f"params must be a CueSceneParams, got {type(params).__name__}")
+    h = real("max_height", max_height, unit="m", low=0.0, high=1.0)
+    sensor = params.depth_sensor if sensor is None else sensor
+    T = viewpoint_pose((*params.region.centre, params.table.top_z), 0.0, params.elevation_deg, params.distance)
+    corners = np.array(
+        [(x, y, params.table.top_z + z) for x in params.region_x for y in params.region_y for z in (0.0, h)]
+    )
+    z = (corners - T[:3, 3]) @ T[:3, 2]
+    out = {"near_m": float(z.min()), "far_m": float(z.max()), "min_disparity_px": None, "max_disparity_px": None}
+    if isinstance(sensor, StereoMatching):
+        intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
+        lo, n = sensor.disparity_range(intr.fx, VIDERE_BASELINE_M)
+        out.update(min_disparity_px=lo, max_disparity_px=lo + n)
+    return out
+
+
+def scene_views(params: CueSceneParams = CueSceneParams(), views: ViewParams | None = None) -> ViewParams:
+    """The database view parameters of the fixated views of scenes made with ``params``: ``views``
+    (default ``ViewParams()``) with the scenes' depth sensor and table. A ``views`` whose own depth
+    sensor or table differs from a set one of ``params`` is refused (ValueError naming ``views``)."""
+    if not isinstance(params, CueSceneParams):
+        raise ArgumentTypeError(f"params must be a CueSceneParams, got {type(params).__name__}")
+    if views is None:
+        return dataclasses.replace(ViewParams(), depth_sensor=params.depth_sensor, table=params.table)
+    if not isinstance(views, ViewParams):
+        raise ArgumentTypeError(f"views must be a recoglib.cues.ViewParams or None, got {type(views).__name__}")
+    if (views.depth_sensor, views.table) != (params.depth_sensor, params.table):
+        raise ValueError(
+            "views must take its depth with the scenes' sensor on the scenes' table: got depth_sensor "
+            f"{views.depth_sensor!r} and table top {views.table.top_texture!r} against the scene's "
+            f"{params.depth_sensor!r} and {params.table.top_texture!r}"
+        )
+    return views
 
 
 def scene_layout(objects: list[CueObject], seed: int, params: CueSceneParams = CueSceneParams()):
@@ -101,14 +204,20 @@ def scene_layout(objects: list[CueObject], seed: int, params: CueSceneParams = C
 
 def _scene_camera(params: CueSceneParams, seed: int) -> SceneCamera:
     """The overview camera: the rig's head at ``image_width x image_height`` with the database's
-    depth and pixel noise and the scene's seeded light, looking at the region's centre."""
+    depth and pixel noise (the depth by ``params.depth_sensor`` when it is set, the pixel noise
+    staying) and the scene's seeded light, looking at the region's centre."""
     views = ViewParams()
     intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
+    if params.depth_sensor is None:
+        noise = SensorNoise.from_disparity_std(views.disparity_std_px, intr, pixel_std=views.pixel_std)
+    else:  # the sensor models the depth error (as dataset's views do); the colour noise stays
+        noise = SensorNoise(pixel_std=views.pixel_std)
     stereo = StereoCamera(
         intrinsics=intr,
-        noise=SensorNoise.from_disparity_std(views.disparity_std_px, intr, pixel_std=views.pixel_std),
+        noise=noise,
         lighting=random_lighting(seed),
         background_rgb=SKY["lab"],
+        depth_sensor=params.depth_sensor,
     )
     return SceneCamera(
         params.region.centre, 0.0, params.elevation_deg, params.distance, stereo=stereo, background="lab"
@@ -116,8 +225,9 @@ def _scene_camera(params: CueSceneParams, seed: int) -> SceneCamera:
 
 
 def render_scene(scene: TableScene, seed: int, params: CueSceneParams = CueSceneParams()):
-    """The scene's overview look under a seeded light (a :class:`~recoglib.scenes.SceneLook`, cached)."""
-    return capture(scene, _scene_camera(params, seed), seed)
+    """The scene's overview look under a seeded light (a :class:`~recoglib.scenes.SceneLook`, cached),
+    on ``params.table`` with the depth of ``params.depth_sensor``."""
+    return capture(scene, _scene_camera(params, seed), seed, table=params.table)
 
 
 def _truth_row(c, placed) -> dict:
@@ -197,13 +307,15 @@ def fixated_scene(
     the framing distance of the candidate's bounding box -- looking at the candidate's centre
     (:func:`recoglib.scenes.look`: the free camera where the arm cannot reach); the fixated view is
     segmented as a database view is (the selection policy ``"nearest_optical_axis"``) and
-    categorised. Rows as :func:`categorise_scene`'s, plus ``source`` (``"arm"`` or ``"free camera"``)."""
-    views = ViewParams() if views is None else views
+    categorised. ``views``: the database's view parameters (default :func:`scene_views`' of
+    ``params``: ``ViewParams()`` with the scenes' depth sensor and table). Rows as
+    :func:`categorise_scene`'s, plus ``source`` (``"arm"`` or ``"free camera"``)."""
+    views = scene_views(params, views)
     close_cam = dataclasses.replace(_view_source(views).camera, lighting=random_lighting(seed))
     fov_half = np.arctan(0.5 * views.image_height / close_cam.intrinsics.fy)
     overview_cam = _scene_camera(params, seed)
     out = []
-    with scene_rig(scene, overview_cam) as (rig, bodies):
+    with scene_rig(scene, overview_cam, table=params.table) as (rig, bodies):
         overview = look(rig, overview_cam, seed, bodies)
         found = candidates(overview, params=params.tabletop, seed=seed)
         for c in found.candidates:
