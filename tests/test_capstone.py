@@ -278,6 +278,9 @@ def test_pipeline_params_refuse_unknown_forms():
         PipelineParams(confidence="matrix")
     with pytest.raises(ValueError, match="min_affordance"):
         PipelineParams(min_affordance=1.5)
+    with pytest.raises(ValueError, match="opening must be an OpeningRule"):
+        PipelineParams(opening=True)
+    assert PipelineParams(opening=None).opening is None  # the network's answer alone
 
 
 def _tables():

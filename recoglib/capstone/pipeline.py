@@ -29,8 +29,11 @@
    candidate, the one-hot vector of a named one. The task is served only if the best
    candidate's category has ``P(obcl | task)`` at least ``PipelineParams.min_affordance``.
    The best candidate's grasp is the database grasp of highest ``P(pos, dir | obcl, task)``
-   (:func:`recoglib.tasknet.taskgrasp.choose_grasp`, the network's answer alone: a tie goes to the
-   first candidate), transferred to the object's size (its
+   (:func:`recoglib.tasknet.taskgrasp.choose_grasp`: a tie goes to the first candidate), where
+   the task needs a container's opening (pouring, dishwashing) of those whose hand, planned on
+   the grasp's target at the object's size, keeps the opening free (the opening rule,
+   ``PipelineParams.opening``, :mod:`recoglib.tasknet.opening`; a grasp over the opening only
+   when every candidate is), transferred to the object's size (its
    cloud's minimum bounding sphere) and executed by the PA10 and BarrettHand
    (:func:`recoglib.tasknet.taskgrasp.execute_choice`: the object alone at the grasping spot, as in
    chapter 9) and judged (:func:`recoglib.tasknet.taskgrasp.task_success`). Before it, the
@@ -68,6 +71,7 @@ from recoglib.tasknet import (
     AFFORDS,
     TASKNET_CATEGORIES,
     GraspModel,
+    OpeningRule,
     box_decomposition,
     choose_grasp,
     execute_choice,
@@ -125,6 +129,10 @@ class PipelineParams:
       variant with eq. 2's supports; module docstring).
     - ``teacher``: whether a teacher answers the robot's questions about rejected candidates.
     - ``first_task``: the first request's task (the second request is another, seeded, and the third repeats the first).
+    - ``opening``: the opening rule of the task grasp (:class:`recoglib.tasknet.OpeningRule`: for
+      pouring and dishwashing a grasp whose planned hand lies over the container's opening is
+      ranked after those that keep it free; module docstring, step 3), or None for the network's
+      answer alone.
     """
 
     min_iou: float = 0.5
@@ -136,8 +144,11 @@ class PipelineParams:
     confidence: str = "scalar"
     teacher: bool = True
     first_task: str = "pouring"
+    opening: OpeningRule | None = OpeningRule()
 
     def __post_init__(self):
+        if self.opening is not None and not isinstance(self.opening, OpeningRule):
+            raise ValueError(f"opening must be an OpeningRule or None, got {type(self.opening).__name__}")
         if self.confidence not in ("scalar", "vector"):
             raise ValueError(f"confidence must be 'scalar' or 'vector', got {self.confidence!r}")
         if not 0.0 <= float(self.min_affordance) < 1.0:
@@ -420,9 +431,10 @@ def serve_request(
     else:
         recalled, before, grip = False, None, None
     cands = transfer_candidates(knowledge.grasps, c.label)
-    row = cands.iloc[choose_grasp(knowledge.net, knowledge.disc, cands, c.label, task)]
     cloud = filter_cloud(c.points) if len(c.points) > 20 else c.points
     diameter = 2.0 * minimum_bounding_sphere(cloud)[1]
+    pick = choose_grasp(knowledge.net, knowledge.disc, cands, c.label, task, opening=params.opening, diameter=diameter)
+    row = cands.iloc[pick]
     outcome = execute_choice(grasp_model_of(bodies[c.body]), row, diameter)
     ok = task_success(task, outcome)
     failure = None

@@ -10,6 +10,8 @@
 - :mod:`recoglib.tasknet.network` -- structure learning, parameter estimation and checked inference;
 - :mod:`recoglib.tasknet.transfer` -- bounding sphere, grasp maps and the grasp order;
 - :mod:`recoglib.tasknet.scenes` -- scenes of unseen shapes segmented by the table-top pipeline;
+- :mod:`recoglib.tasknet.opening` -- the opening rule: the planned hand kept off a container's opening
+  for pouring and dishwashing;
 - :mod:`recoglib.tasknet.taskgrasp` -- executing the chosen task grasp, judging the task, and the
   task-aware against task-blind trials over seeded scenes;
 - :mod:`recoglib.tasknet.categorise` -- the cue-integration categoriser's confidence for the grasp order;
@@ -68,6 +70,7 @@ from recoglib.tasknet.network import (
     selected_network,
     structure_score,
 )
+from recoglib.tasknet.opening import OPENING_TASKS, OpeningRule, covers_opening_planned, planned_hand_points
 from recoglib.tasknet.scenes import SCENE_FAILURES, SCENE_SHAPES, Scene, TaskSceneParams, object_clouds, task_scene
 from recoglib.tasknet.taskgrasp import (
     CHOICES,
@@ -116,6 +119,8 @@ __all__ = [
     "GraspModel",
     "GraspParams",
     "NetworkChoice",
+    "OPENING_TASKS",
+    "OpeningRule",
     "TASKNET_GRASPS_RESULTS",
     "SCENE_FAILURES",
     "SCENE_SHAPES",
@@ -133,6 +138,7 @@ __all__ = [
     "box_decomposition",
     "cases",
     "choose_grasp",
+    "covers_opening_planned",
     "tied_best",
     "database_models",
     "draw_box_fits",
@@ -163,6 +169,7 @@ __all__ = [
     "minimum_bounding_sphere",
     "object_clouds",
     "object_to_world",
+    "planned_hand_points",
     "pos_ellipsoid",
     "run_grasps",
     "scene_confidences",

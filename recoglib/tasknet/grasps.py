@@ -69,6 +69,7 @@ __all__ = [
     "grasp_candidates",
     "object_to_world",
     "world_to_object",
+    "yaw_for_face",
 ]
 
 FEATURE_COLUMNS: dict[str, tuple[str, ...]] = {
@@ -217,7 +218,7 @@ def world_to_object(points, T_world_obj, scale: float = 1.0) -> np.ndarray:
     return ((pts - T[:3, 3]) @ T[:3, :3]) / scale
 
 
-def _yaw_for(face: str, azimuth: float) -> float:
+def yaw_for_face(face: str, azimuth: float) -> float:
     """Yaw (rad) that turns the object's face ``face`` to look back along a horizontal approach of
     world azimuth ``azimuth`` (rad), i.e. the face's normal to ``-(cos, sin)`` of it (top: 0)."""
     if face == "top":
@@ -259,7 +260,7 @@ def execute_grasp(model: GraspModel, cand: GraspCandidate, params: GraspParams =
     el = np.radians(cand.elevation_deg)
     for k, az in enumerate(azimuths):
         rig = Rig()
-        obj = rig.add_object(model.spec, params.xy, yaw_rad=_yaw_for(cand.face, az))
+        obj = rig.add_object(model.spec, params.xy, yaw_rad=yaw_for_face(cand.face, az))
         T0 = rig.geometry(obj).T_world_obj
         part = ObjectGeometry("box", cand.extents, T0 @ transform(None, cand.centre))
         approach = (

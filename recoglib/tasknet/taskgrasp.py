@@ -44,6 +44,7 @@ from recoglib.tasknet.grasps import (
 from recoglib.tasknet.labels import AFFORDS, TASKS, task_rules
 from recoglib.tasknet.models import TASKNET_CATEGORIES, GraspModel, grasp_model
 from recoglib.tasknet.network import TaskNetwork
+from recoglib.tasknet.opening import OPENING_TASKS, OpeningRule, covers_opening_planned
 from recoglib.tasknet.scenes import TaskSceneParams, task_scene
 from recoglib.tasknet.transfer import grasp_order, grasp_order_vector
 
@@ -134,6 +135,8 @@ def choose_grasp(
     category: str,
     task: str | None,
     tie_break: str = "first",
+    opening: OpeningRule | None = None,
+    diameter: float | None = None,
 ) -> int:
     """Index (row of ``candidates``) of the grasp with the highest ``P(pos, dir | obcl, task)``;
     with ``task=None`` the task-blind choice of the module docstring.
@@ -145,6 +148,12 @@ def choose_grasp(
     fail the task while one in the same state passed; this uses the database's task labels
     beside the network. The task-blind choice, which knows no task, and any tie left go to the
     first row.
+
+    With an ``opening`` rule (:class:`recoglib.tasknet.opening.OpeningRule`; ``diameter``, the
+    object's estimated largest dimension in m, is then needed) and a task of
+    :data:`recoglib.tasknet.opening.OPENING_TASKS`, a candidate whose planned hand lies over the
+    container's opening (:func:`recoglib.tasknet.opening.covers_opening_planned`) is ranked after
+    every candidate that keeps it free, whatever their ``P``; among those kept, the order above.
     """
     if task is not None and task not in TASKS:
         raise ValueError(f"unknown task {task!r}; expected one of {list(TASKS)}")
@@ -158,12 +167,23 @@ def choose_grasp(
         pair = s_pos * len(disc.centres["dir"]) + s_dir
         counts = np.bincount(pair)[pair]
         return int(np.argmax(counts))
+    if opening is not None and not isinstance(opening, OpeningRule):
+        raise ValueError(f"opening must be an OpeningRule or None, got {type(opening).__name__}")
+    if opening is not None and diameter is None:
+        raise ValueError("diameter (m) is needed with an opening rule")
     score = _state_scores(net, disc, candidates, category, task)
     if tie_break == "first":
-        return int(np.lexsort((np.arange(len(candidates)), -score))[0])
-    passed = np.array([task_rules(row)[task] for _, row in candidates.iterrows()], dtype=bool)
-    # highest P first, then a grasp that passed the task in the database, then the first row
-    return int(np.lexsort((np.arange(len(candidates)), ~passed, -score))[0])
+        order = np.lexsort((np.arange(len(candidates)), -score))
+    else:
+        passed = np.array([task_rules(row)[task] for _, row in candidates.iterrows()], dtype=bool)
+        # highest P first, then a grasp that passed the task in the database, then the first row
+        order = np.lexsort((np.arange(len(candidates)), ~passed, -score))
+    if opening is not None and task in OPENING_TASKS:
+        # the first in that order whose planned hand keeps the opening free (planned lazily, in order)
+        for i in order:
+            if not covers_opening_planned(candidates.iloc[int(i)], diameter, opening):
+                return int(i)
+    return int(order[0])
 
 
 def execute_choice(model: GraspModel, candidate: pd.Series, diameter: float, params: GraspParams | None = None) -> dict:
