@@ -161,3 +161,17 @@ def test_table2_names_one_set_per_world():
         table2_name("cues_rates", "v3")
     with pytest.raises(ValueError, match="name must be one of"):
         table2_name("cues_scenes", "v2")
+
+
+def test_each_table2_world_names_its_objects_and_its_sensing():
+    from recoglib.cues import SENSED_VIEWS, SENSED_WORLD, STEREO_HEAD, ViewParams, table2_setup
+    from recoglib.sim.scene import TABLE, WOOD_TABLE
+
+    assert table2_setup("v1") == ("v1", ViewParams()) and table2_setup("v2") == ("v2", ViewParams())
+    objects, views = table2_setup(SENSED_WORLD)
+    assert objects == "v2" and views == SENSED_VIEWS
+    assert views.depth_sensor == STEREO_HEAD and views.table == WOOD_TABLE
+    assert ViewParams().depth_sensor is None and ViewParams().table == TABLE
+    assert table2_name("cues_rates", SENSED_WORLD) == "cues_rates_v2_stereo"
+    with pytest.raises(ValueError, match="world must be one of"):
+        table2_setup("v3")

@@ -157,7 +157,16 @@ from recoglib.cues.protocol import (
     setup_views,
     split_objects,
 )
-from recoglib.cues.scenes import CueSceneParams, categorise_scene, natural_scenes, render_scene, scene_layout
+from recoglib.cues.scenes import (
+    SENSED_SCENES,
+    CueSceneParams,
+    categorise_scene,
+    natural_scenes,
+    overview_working_range,
+    render_scene,
+    scene_layout,
+    scene_views,
+)
 from recoglib.cues.segmentation import (
     OBJECT_SEGMENT_FAILURES,
     ObjectSegment,
@@ -223,6 +232,9 @@ __all__ = [
     "RULES",
     "TABLE2_RESULTS",
     "TABLE2_WORLDS",
+    "SENSED_SCENES",
+    "overview_working_range",
+    "scene_views",
     "SENSED_WORLD",
     "SENSED_VIEWS",
     "STEREO_HEAD",
