@@ -35,10 +35,10 @@ def test_the_page_reads_registered_results_and_lists_them_from_the_registry(comp
         "loc_samples",
         "openended_sweep",
         "openended_teacher",
-        "cues_rates",
+        "cues_rates_v2_stereo",
         "cues_scenes",
         "cues_rates_v2",
-        "cues_segmentation",
+        "cues_segmentation_v2_stereo",
         "tasknet_grasps",
     ]
     assert inputs.read == expected

@@ -37,6 +37,7 @@ import pandas as pd
 import yaml
 
 from recoglib import paper
+from recoglib.cues.encodings import SENSED_WORLD, table2_name
 from recoglib.cues.figures import rate_summary
 from recoglib.evaluation import UNKNOWN
 from recoglib.loc import fit_camera_error, table_8_2_over_seeds, table_8_3_over_seeds
@@ -221,12 +222,14 @@ class Inputs:
 
     @functools.cached_property
     def cues_setup50(self) -> pd.DataFrame:
-        """Chapter 8's rates at Setup-50 (``cues_rates``), mean over repetitions per method."""
-        return rate_summary(self.stored("cues_rates"))
+        """Chapter 8's rates at Setup-50 in its world (``cues_rates_v2_stereo``: the v2 objects, stereo
+        depth, the wood table), mean over repetitions per method."""
+        return rate_summary(self.stored(table2_name("cues_rates", SENSED_WORLD)))
 
     @functools.cached_property
     def cues_setup50_v2(self) -> pd.DataFrame:
-        """The same on the v2 objects (``cues_rates_v2``: category-typical appearance, wider shapes)."""
+        """The same on the v2 objects with the Gaussian depth and the flat table (``cues_rates_v2``, the
+        chapter's ablation of the sensor)."""
         return rate_summary(self.stored("cues_rates_v2"))
 
     @functools.cached_property
@@ -468,7 +471,8 @@ def _cues_rows() -> list[Comparison]:
             f"{d} rate, Setup-50",
             "%",
             "08_cue_integration",
-            "mean over the repetitions of the descriptor's rate at Setup-50 in cues_rates",
+            "mean over the repetitions of the descriptor's rate at Setup-50 in cues_rates_v2_stereo (the v2 "
+            "objects seen by stereo matching on the wood table)",
             lambda i, d=d: float(t2.loc[d, "avg_categorization_rate"]),
             lambda i, d=d: float(i.cues_setup50.loc[d, "rate"]),
         )
@@ -487,7 +491,7 @@ def _cues_rows() -> list[Comparison]:
             "opponentSIFT + HoG + FPFH, sum rule, Setup-50",
             "%",
             "08_cue_integration",
-            f"mean rate of {best!r} at Setup-50 in cues_rates",
+            f"mean rate of {best!r} at Setup-50 in cues_rates_v2_stereo",
             lambda i: _paper_value("madry2012_headline", "best_integrated_rate"),
             lambda i: float(i.cues_setup50.loc[best, "rate"]),
         ),
@@ -516,12 +520,12 @@ def _cues_rows() -> list[Comparison]:
     rows += [
         Comparison(
             "madry2012",
-            "Table II, v2 objects",
+            "Table II, v2 objects, Gaussian depth",
             f"{d} rate, Setup-50" if d in singles else "opponentSIFT + HoG + FPFH, sum rule, Setup-50",
             "%",
             "08_cue_integration",
             f"mean over the repetitions of {'the descriptor' if d in singles else repr(best)}'s rate at Setup-50 "
-            "in cues_rates_v2 (the same protocol on the v2 objects: category-typical appearance, wider shapes)",
+            "in cues_rates_v2 (the same objects with near-exact depth on the flat table: the sensor's ablation)",
             (lambda i, d=d: float(t2.loc[d, "avg_categorization_rate"]))
             if d in singles
             else (lambda i: _paper_value("madry2012_headline", "best_integrated_rate")),
@@ -582,10 +586,10 @@ def _madry_data_rows() -> list[Comparison]:
             "views segmented well",
             "%",
             "08_cue_integration",
-            "share of the database views whose segmentation is not imperfect (cues_segmentation: at most "
+            "share of the database views whose segmentation is not imperfect (cues_segmentation_v2_stereo: at most "
             "20 % of the object missed and 10 % extra)",
             lambda i: _paper_value("madry2012_text_results", "segmentation_success"),
-            lambda i: 100.0 * (1.0 - float(i.stored("cues_segmentation")["imperfect"].mean())),
+            lambda i: 100.0 * (1.0 - float(i.stored(table2_name("cues_segmentation", SENSED_WORLD))["imperfect"].mean())),
         ),
         Comparison(
             "madry2012",
