@@ -119,3 +119,20 @@ def test_point_fates_follow_an_objects_points_past_the_floor_and_into_a_candidat
     assert fates[0] == {"points": 4, "above floor": 2, "in a candidate": 1}
     assert fates[1] == {"points": 2, "above floor": 2, "in a candidate": 2}
     assert fates[2] == {"points": 0, "above floor": 0, "in a candidate": 0}  # not in view
+
+
+def test_the_camera_stands_about_a_metre_away_where_a_kinect_sees_every_object():
+    from recoglib.openended import VIEW_DISTANCE_M, load_openended_catalogue, restaurant_plans
+    from recoglib.scenes import look, scene_rig
+
+    plans = restaurant_plans(0)
+    distances = np.array([p.distance for p in plans])
+    assert VIEW_DISTANCE_M == (0.9, 1.1) and np.all((distances >= 0.9) & (distances <= 1.1))
+    # the scene whose camera is nearest: no object's surface is nearer than the Kinect's minimum range
+    near = min(plans, key=lambda p: p.distance)
+    cat = load_openended_catalogue()
+    camera = near.camera(IdealDepth())
+    with scene_rig(near.table_scene(cat), camera) as (rig, bodies):
+        image = look(rig, camera, near.index, bodies).image
+    on_objects = np.isin(image.segmentation, bodies)
+    assert on_objects.sum() > 1000 and np.nanmin(image.exact_depth[on_objects]) > StructuredLight().min_range_m

@@ -11,8 +11,9 @@ hand. Here the same is done in the rig, with the table scenes of :mod:`recoglib.
    :data:`CLUTTER` (:func:`recoglib.scenes.draw_placements`, largest objects first): objects may
    stand close, touch and hide one another, and never interpenetrate.
 2. **Views**. The arm moves the eye-in-hand camera to a seeded viewpoint (azimuth -50..50 deg,
-   elevation 45..75 deg, 0.6-0.75 m from the table centre; :func:`recoglib.scenes.capture`, the
-   free camera at that viewpoint where the arm cannot reach it) and renders the left image
+   elevation 45..75 deg, :data:`VIEW_DISTANCE_M` = 0.9-1.1 m from the table centre, as Kasaei et
+   al.'s table stood about a metre from their camera; :func:`recoglib.scenes.capture`, the free
+   camera at that viewpoint where the arm cannot reach it) and renders the left image
    (320 x 240; :func:`scene_stereo`). Its depth is, by default, the renderer's exact depth plus a
    Gaussian of 0.3 mm at 1 m; ``depth_sensor=`` measures it with a model of a real sensor instead
    (``StructuredLight()``, the Kinect-class camera of Kasaei et al.'s data) or keeps the exact
@@ -86,6 +87,7 @@ __all__ = [
     "DEPTH_STD_M",
     "PRISM_FLOOR_SIGMAS",
     "REGION",
+    "VIEW_DISTANCE_M",
     "ObjectView",
     "ScenePlacement",
     "ScenePlan",
@@ -124,7 +126,7 @@ RESTAURANT_CATEGORIES = (
     "Teapot",
     "Vase",
 )
-_VERSION = 3
+_VERSION = 4
 _TARGET = (0.70, 0.0)
 REGION = TableRegion((0.44, 0.96), (-0.3, 0.3))
 """Where the scenes' objects stand (m, world): their bounding boxes lie inside (the area the
@@ -134,6 +136,13 @@ CLUTTER = 0.5
 """Clutter of the scenes (:func:`recoglib.scenes.draw_placements`): 2 cm at least between two
 objects' collision shapes, about the pipeline's 20 mm cluster tolerance here, so that neighbours
 are mostly apart for the segmentation and sometimes merged, as on a restaurant table."""
+VIEW_DISTANCE_M = (0.9, 1.1)
+"""Range (m) of the camera's distance from the table centre, drawn per scene. Kasaei et al. (2015,
+section 4.1) place "a table which is approximately one meter away from the camera", and their
+RGB-D camera measures nothing nearer than its minimum range (0.5 m in
+:class:`recoglib.sim.sensors.StructuredLight`). At the 0.6-0.75 m the data set used before, the
+tall objects' tops came nearer than that: of the first 30 scenes' bottle, flask and vase pixels,
+34 %, 41 % and 48 % lay under 0.5 m and had no structured-light depth; from 0.9-1.1 m none do."""
 _DRAW = {"attempts": 200, "largest_first": True, "restarts": 20}
 DOWNSAMPLE = 0.005
 """Voxel size (m) of the down-sampling of each object view (section 4.1)."""
@@ -351,7 +360,9 @@ def scene_plans(
             raise ValueError(f"object {n!r} is not in {CATALOGUE.name}{_not_given(user)}")
     args = [names, n_scenes, n_four, list(unknown_names), n_unknown, seed]
     used = sorted(set(names) | set(unknown_names))
-    key = content_digest(_VERSION, args, REGION, CLUTTER, _DRAW, {n: object_digest(catalogue[n]["spec"]) for n in used})
+    key = content_digest(
+        _VERSION, args, REGION, CLUTTER, _DRAW, VIEW_DISTANCE_M, {n: object_digest(catalogue[n]["spec"]) for n in used}
+    )
 
     def build(tmp) -> None:
         plans = _draw_plans(catalogue, *args)
@@ -396,7 +407,7 @@ def _draw_plans(catalogue, names, n_scenes, n_four, unknown_names, n_unknown, se
                 tuple(ScenePlacement(n, p.xy, p.yaw_deg) for n, p in zip(objs, placed, strict=True)),
                 float(g.uniform(-50, 50)),
                 float(g.uniform(45, 75)),
-                float(g.uniform(0.6, 0.75)),
+                float(g.uniform(*VIEW_DISTANCE_M)),
             )
         )
     return plans
