@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 
 from recoglib.openended import (
+    DEFAULT_DEPTH_SENSOR,
     DEPTH_STD_M,
+    GaussianDepth,
     ScenePlan,
     depth_error_at_1m,
     harder_scores,
@@ -19,18 +21,32 @@ from recoglib.sim.sensors import IdealDepth, StereoMatching, StructuredLight
 
 def test_the_default_camera_is_the_exact_depth_plus_a_gaussian():
     cam = scene_stereo()
-    assert cam.depth_sensor is None and cam.noise.depth_std_m == DEPTH_STD_M == 0.0003
+    assert cam.depth_sensor == DEFAULT_DEPTH_SENSOR == GaussianDepth(DEPTH_STD_M) and DEPTH_STD_M == 0.0003
+    assert cam.noise.depth_std_m == 0.0  # the sensor draws the Gaussian
     sl = scene_stereo(StructuredLight())
     assert isinstance(sl.depth_sensor, StructuredLight) and sl.noise.depth_std_m == 0.0
-    # the default's camera, and so every stored view set's key, is unchanged by the option
-    plan = ScenePlan(0, (), 10.0, 60.0, 0.7)
-    assert plan.camera() == plan.camera(None) != plan.camera(StructuredLight())
+    plan = ScenePlan(0, (), 10.0, 60.0, 1.0)
+    assert plan.camera() == plan.camera(None) == plan.camera(GaussianDepth()) != plan.camera(StructuredLight())
+    with pytest.raises(ValueError, match="depth_std_m"):
+        GaussianDepth(0.3)  # millimetres
+
+
+def test_the_gaussian_depth_adds_depth_std_m_z_squared_and_misses_nothing():
+    from types import SimpleNamespace
+
+    z = np.full((200, 200), 2.0, dtype=np.float32)
+    left = SimpleNamespace(rgb=np.zeros((200, 200, 3), np.uint8), exact_depth=z, near=0.05, far=3.0)
+    out = GaussianDepth(0.001).measure(left, None, 0.09, 0, None)
+    assert out.shape == z.shape and np.all(np.isfinite(out))
+    assert np.std(out - z) == pytest.approx(0.001 * 4.0, rel=0.05)  # sigma = depth_std_m z^2
+    assert np.array_equal(GaussianDepth(0.0).measure(left, None, 0.09, 0, None), z)
 
 
 def test_the_prism_floor_is_four_depth_errors_at_one_metre():
-    assert tabletop_params().min_height == pytest.approx(0.0012)
+    assert tabletop_params(GaussianDepth()).min_height == pytest.approx(0.0012)
     assert tabletop_params(IdealDepth()).min_height == pytest.approx(0.0012)
     sl = StructuredLight()
+    assert tabletop_params() == tabletop_params(GaussianDepth()) and depth_error_at_1m(GaussianDepth(0.002)) == 0.002
     step = sl.disparity_step_px / (sl.focal_px * sl.baseline_m)  # quantisation step at 1 m
     expected = np.hypot(sl.axial_std(1.0), step / np.sqrt(12))
     assert depth_error_at_1m(sl) == pytest.approx(expected)

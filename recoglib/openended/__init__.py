@@ -106,11 +106,13 @@ from recoglib.openended.teacher import (
 )
 from recoglib.openended.views import (
     CATALOGUE,
+    DEFAULT_DEPTH_SENSOR,
     DEPTH_STD_M,
     MIN_VISIBLE_PIXELS,
     OPENENDED_SEGMENTATION_FAILURES,
     RESTAURANT_CATEGORIES,
     VIEW_DISTANCE_M,
+    GaussianDepth,
     ObjectView,
     ScenePlacement,
     ScenePlan,
@@ -137,7 +139,9 @@ from recoglib.openended.widgets import ct_explorer, ct_figure, plot_ct_decisions
 
 __all__ = [
     "CATALOGUE",
+    "DEFAULT_DEPTH_SENSOR",
     "DEPTH_STD_M",
+    "GaussianDepth",
     "HARDER_LIVE_SCENES",
     "HARDER_NAME",
     "HARDER_SCENES",

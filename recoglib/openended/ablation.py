@@ -4,9 +4,11 @@
 (:func:`recoglib.openended.views.restaurant_plans`), segmentation, the evaluation database of
 section 6.1 (:func:`~recoglib.openended.views.select_dataset`), Algorithm 1 in the paper's default
 setting (VS 0.06 m, IW 8, SL 0.1 m) -- run once per depth sensor of :data:`SENSORS`: the exact
-depth buffer (``IdealDepth``, for ablations only), the exact depth plus a 0.3 mm Gaussian (the
-chapter's data set so far) and the Kinect-class structured-light camera of Kasaei et al.'s data
-(``StructuredLight``). Each sensor's segmentation takes the prism floor its own depth error needs
+depth buffer (``IdealDepth``, for ablations only), the exact depth plus a 0.3 mm Gaussian
+(:class:`~recoglib.openended.views.GaussianDepth`, the chapter's data set,
+:data:`~recoglib.openended.views.DEFAULT_DEPTH_SENSOR`) and the Kinect-class structured-light
+camera (``StructuredLight``). Each sensor's segmentation takes the prism floor its own depth error
+needs
 (:func:`~recoglib.openended.views.tabletop_params`). Besides Algorithm 1's scores it reports the
 unknown rule of eq. 7 on its own: the share of the database's unknown views answered unknown, and
 of its known views wrongly answered unknown.
@@ -38,6 +40,7 @@ from recoglib.openended.evaluation import (
 )
 from recoglib.openended.spin_image import SpinImageParams
 from recoglib.openended.views import (
+    GaussianDepth,
     harder_views,
     load_openended_catalogue,
     render_scene_views,
@@ -69,15 +72,15 @@ __all__ = [
 
 SENSORS = {
     "exact depth (IdealDepth)": IdealDepth(),
-    "exact + 0.3 mm Gaussian": None,
+    "exact + 0.3 mm Gaussian": GaussianDepth(),
     "structured light (Kinect-class)": StructuredLight(),
     "structured light, 1.2 mm floor": (StructuredLight(), 0.0012),
 }
 """The depth sensors of :func:`openended_sensor_ablation`: name -> ``depth_sensor`` of
-:func:`recoglib.openended.views.render_scene_views` (None: the exact depth plus a 0.3 mm Gaussian),
-or ``(depth_sensor, prism floor in m)``: the last row keeps the structured-light camera but
-segments with the default depth's 1.2 mm floor, which separates the floor from the camera's noise
-and missing depth."""
+:func:`recoglib.openended.views.render_scene_views` (the Gaussian row is the data set's own depth,
+the default), or ``(depth_sensor, prism floor in m)``: the last row keeps the
+structured-light camera but segments with the Gaussian depth's 1.2 mm floor, which separates the
+floor from the camera's noise and missing depth."""
 
 SENSOR_ABLATION_NAME = "openended_sensor_ablation"
 """The stored :func:`openended_sensor_ablation` of chapter 6 (``python -m recoglib.openended.reproduce --stage

@@ -14,15 +14,17 @@ hand. Here the same is done in the rig, with the table scenes of :mod:`recoglib.
    elevation 45..75 deg, :data:`VIEW_DISTANCE_M` = 0.9-1.1 m from the table centre, as Kasaei et
    al.'s table stood about a metre from their camera; :func:`recoglib.scenes.capture`, the free
    camera at that viewpoint where the arm cannot reach it) and renders the left image
-   (320 x 240; :func:`scene_stereo`). Its depth is, by default, the renderer's exact depth plus a
-   Gaussian of 0.3 mm at 1 m; ``depth_sensor=`` measures it with a model of a real sensor instead
-   (``StructuredLight()``, the Kinect-class camera of Kasaei et al.'s data) or keeps the exact
-   buffer (``IdealDepth()``, ablations only).
+   (320 x 240; :func:`scene_stereo`). Its depth is, by default, :data:`DEFAULT_DEPTH_SENSOR`
+   (:class:`GaussianDepth`: the renderer's exact depth plus a Gaussian of 0.3 mm at 1 m; why not
+   yet the Kinect-class camera is said there); ``depth_sensor=`` measures it with a model of a
+   real sensor instead (``StructuredLight()``, the Kinect-class camera of the kind Kasaei et al.
+   name in their introduction) or keeps the exact buffer (``IdealDepth()``, ablations only).
 3. **Segmentation** (:func:`recoglib.scenes.candidates`: :func:`recoglib.tabletop.segment_tabletop`,
    the paper's pipeline: region of interest, voxel grid, RANSAC plane with 20 mm and 200
    iterations, polygonal prism, Euclidean clusters), with a prism floor of four depth errors at
-   1 m (:func:`prism_floor`: 1.2 mm for the default depth, so that cutlery lying flat is kept;
-   8.2 mm for the structured-light camera, whose table is that much rougher).
+   1 m, about where the camera stands (:func:`prism_floor`: 1.2 mm for the default depth, so that
+   cutlery lying flat is kept; 8.2 mm for the structured-light camera, whose table is that much
+   rougher).
 4. **Annotation**. The rig's ground-truth masks replace the hand annotation, by the one matching
    rule of :mod:`recoglib.scenes`: a candidate matched to a catalogue object (the IoU assignment,
    IoU at least :data:`recoglib.scenes.MIN_IOU`) gets that object's category, as an annotator
@@ -84,7 +86,9 @@ __all__ = [
     "CATALOGUE",
     "RESTAURANT_CATEGORIES",
     "CLUTTER",
+    "DEFAULT_DEPTH_SENSOR",
     "DEPTH_STD_M",
+    "GaussianDepth",
     "PRISM_FLOOR_SIGMAS",
     "REGION",
     "VIEW_DISTANCE_M",
@@ -414,54 +418,100 @@ def _draw_plans(catalogue, names, n_scenes, n_four, unknown_names, n_unknown, se
 
 
 DEPTH_STD_M = 0.0003
-"""Depth error (m, at 1 m) of the data set's default depth: the renderer's exact depth plus a
-Gaussian of this deviation (:class:`recoglib.sim.camera.SensorNoise`), used when no
-``depth_sensor`` is given."""
+"""Depth error (m, at 1 m) of :class:`GaussianDepth`, the data set's depth."""
 PRISM_FLOOR_SIGMAS = 4.0
 """The prism's floor in depth errors: ``min_height`` of the segmentation is this many times the
 sensor's depth error at 1 m (:func:`prism_floor`), so that the table's own noise stays below it."""
 
 
+@dataclass(frozen=True)
+class GaussianDepth(DepthSensor):
+    """The renderer's exact depth plus a Gaussian of ``depth_std_m`` z² (m, z in m), the data set's
+    depth (:data:`DEFAULT_DEPTH_SENSOR`). No sensor measures depth so: it has no missing depth, no
+    quantisation and an error a seventh of a Kinect's at 1 m.
+
+    The noise is :class:`recoglib.sim.camera.SensorNoise`'s (``depth_std_m``: its deviation at 1 m,
+    default :data:`DEPTH_STD_M`), drawn after the render from the capture's generator."""
+
+    depth_std_m: float = DEPTH_STD_M
+
+    needs_right = False
+    ideal = False
+
+    def __post_init__(self):
+        value = real("depth_std_m", self.depth_std_m, unit="m", low=0.0, high=0.01)
+        object.__setattr__(self, "depth_std_m", float(value))
+
+    def measure(self, left, right, baseline, seed, render_depth) -> np.ndarray:
+        """The left image's exact depth plus the Gaussian (see :meth:`recoglib.sim.camera.DepthSensor.measure`)."""
+        noise = SensorNoise(depth_std_m=self.depth_std_m)
+        return noise.apply(left.rgb, left.exact_depth, left.near, left.far, seed)[1]
+
+
+DEFAULT_DEPTH_SENSOR = GaussianDepth()
+"""The data set's depth sensor (``depth_sensor=None`` everywhere in this module):
+:class:`GaussianDepth`, the exact depth plus 0.3 mm at 1 m, not yet the Kinect-class camera.
+
+Kasaei et al. (2015) build on the inexpensive RGB-D cameras Microsoft Kinect and ASUS Xtion
+(section 1) and stand their table about a metre from the camera (section 4.1); they do not name
+the camera of the restaurant data set. Under :class:`recoglib.sim.sensors.StructuredLight` (with
+its 8.2 mm prism floor, :func:`prism_floor`) the data set loses every placement of five of its
+ten categories: of the 100 scenes' 341 placements 171 have no usable view, the forks and knives
+(a generated fork is 1.8 mm thick and flat, a knife 6.4 mm high at its handle) give no candidate,
+and the bowls', plates' and spoons' candidates cover only 38 %, 44 % and 12 % of them (their
+wells lie within a few millimetres of the table), below the match's IoU of 0.5. Chapter 7's
+simulated teacher introduces all ten categories and cannot run on such a data set. The obstacle
+is our flat objects against the camera's 2 mm error at 1 m; the structured-light camera stays
+an ablation row (:data:`recoglib.openended.SENSORS`) until the objects are fixed."""
+
+
 def scene_stereo(depth_sensor: DepthSensor | None = None) -> StereoCamera:
     """The data set's camera (the Videre head's left camera at half resolution, 320 x 240, black
-    background) measuring depth with ``depth_sensor``: None, the default, is the renderer's exact
-    depth plus a Gaussian of :data:`DEPTH_STD_M`; a :mod:`recoglib.sim.sensors` model
-    (``IdealDepth()``: the exact depth buffer, for ablations; ``StructuredLight()``: the
-    Kinect-class camera of Kasaei et al.'s data) replaces that Gaussian by its own error model."""
+    background) measuring depth with ``depth_sensor``: None, the default, is
+    :data:`DEFAULT_DEPTH_SENSOR` (exact plus a 0.3 mm Gaussian); a :mod:`recoglib.sim.sensors`
+    model replaces it (``StructuredLight()``: the Kinect-class camera; ``IdealDepth()``: the exact
+    depth buffer, for ablations only)."""
     if depth_sensor is not None and not isinstance(depth_sensor, DepthSensor):
         raise ValueError(
-            "depth_sensor must be None or a recoglib.sim.sensors depth sensor (IdealDepth, StructuredLight, "
-            f"StereoMatching), got {type(depth_sensor).__name__}"
+            "depth_sensor must be None or a depth sensor (recoglib.sim.sensors IdealDepth, StructuredLight, "
+            f"StereoMatching, or recoglib.openended.GaussianDepth), got {type(depth_sensor).__name__}"
         )
     return StereoCamera(
         intrinsics=VIDERE_STH_MDCS.scaled(0.5),
-        noise=SensorNoise(depth_std_m=DEPTH_STD_M if depth_sensor is None else 0.0),
+        noise=SensorNoise(depth_std_m=0.0),
         background_rgb=(0, 0, 0),
-        depth_sensor=depth_sensor,
+        depth_sensor=DEFAULT_DEPTH_SENSOR if depth_sensor is None else depth_sensor,
     )
 
 
 def depth_error_at_1m(depth_sensor: DepthSensor | None = None) -> float:
-    """The depth error (m) of ``depth_sensor`` on a surface facing it 1 m away: :data:`DEPTH_STD_M`
-    for the default (None) and for the exact depth (``IdealDepth``, so that its pipeline is the
-    default's), the axial deviation of Nguyen et al.'s model for ``StructuredLight``
-    (``axial_std(1.0)``, 1.9 mm), combined with the quantisation's uniform error of one disparity
-    step (:math:`\\Delta z / \\sqrt{12}`, :math:`\\Delta z = z^2 \\Delta d / (f b)`). Another model
-    raises ValueError."""
-    if depth_sensor is None or depth_sensor.ideal:
+    """The depth error (m) of ``depth_sensor`` on a surface facing it 1 m away (about where the
+    camera stands, :data:`VIEW_DISTANCE_M`): for ``StructuredLight`` the axial deviation of
+    Nguyen et al.'s model (``axial_std(1.0)``, 1.9 mm) combined with the
+    quantisation's uniform error of one disparity step (:math:`\\Delta z / \\sqrt{12}`,
+    :math:`\\Delta z = z^2 \\Delta d / (f b)`); for :class:`GaussianDepth` (and None, the
+    default) its ``depth_std_m``;
+    for the exact depth (``IdealDepth``) :data:`DEPTH_STD_M`, so that its pipeline is the
+    Gaussian depth's and the two ablation rows differ by the noise alone. Another model raises
+    ValueError."""
+    sensor = DEFAULT_DEPTH_SENSOR if depth_sensor is None else depth_sensor
+    if sensor.ideal:
         return DEPTH_STD_M
-    if isinstance(depth_sensor, StructuredLight):
-        step = depth_sensor.disparity_step_px / (depth_sensor.focal_px * depth_sensor.baseline_m)
-        return float(np.hypot(depth_sensor.axial_std(1.0), step / np.sqrt(12.0)))
+    if isinstance(sensor, GaussianDepth):
+        return sensor.depth_std_m
+    if isinstance(sensor, StructuredLight):
+        step = sensor.disparity_step_px / (sensor.focal_px * sensor.baseline_m)
+        return float(np.hypot(sensor.axial_std(1.0), step / np.sqrt(12.0)))
     raise ValueError(
-        f"depth_sensor: the open-ended data set knows no depth error for {type(depth_sensor).__name__}; "
-        "use None, IdealDepth() or StructuredLight()"
+        f"depth_sensor: the open-ended data set knows no depth error for {type(sensor).__name__}; "
+        "use None (GaussianDepth()), StructuredLight() or IdealDepth()"
     )
 
 
 def prism_floor(depth_sensor: DepthSensor | None = None) -> float:
     """The segmentation's prism floor (m): :data:`PRISM_FLOOR_SIGMAS` times
-    :func:`depth_error_at_1m` (1.2 mm for the default depth, 8.2 mm for ``StructuredLight()``)."""
+    :func:`depth_error_at_1m` (1.2 mm for the default, ``GaussianDepth()``, and for
+    ``IdealDepth()``; 8.2 mm for ``StructuredLight()``)."""
     return PRISM_FLOOR_SIGMAS * depth_error_at_1m(depth_sensor)
 
 
@@ -652,9 +702,10 @@ def render_scene_views(
     is an unknown. A plan naming an object that is in neither raises ValueError naming the scene
     and the object; a user's object named like a catalogue object raises too. ``world``: the object
     world of the catalogue (:func:`load_openended_catalogue`). ``depth_sensor``: how the camera
-    measures depth (:func:`scene_stereo`; None, the default, the exact depth plus a 0.3 mm
-    Gaussian), and with it the prism floor of the segmentation (:func:`tabletop_params`), unless
-    ``prism_floor_m`` (m) sets that floor (an ablation; part of the key only when given).
+    measures depth (:func:`scene_stereo`; None, the default, :data:`DEFAULT_DEPTH_SENSOR`, the
+    exact depth plus a 0.3 mm Gaussian), and with it the prism floor of the segmentation
+    (:func:`tabletop_params`), unless ``prism_floor_m`` (m) sets that floor (an ablation; part of
+    the key only when given).
     """
     scene_stereo(depth_sensor)  # checks it
     tabletop_params(depth_sensor, prism_floor_m)  # checks the floor
