@@ -21,12 +21,14 @@ from recoglib.sim.sensors import IdealDepth, StereoMatching, StructuredLight
 
 def test_the_default_camera_is_the_exact_depth_plus_a_gaussian():
     cam = scene_stereo()
-    assert cam.depth_sensor == DEFAULT_DEPTH_SENSOR == GaussianDepth(DEPTH_STD_M) and DEPTH_STD_M == 0.0003
-    assert cam.noise.depth_std_m == 0.0  # the sensor draws the Gaussian
+    assert DEFAULT_DEPTH_SENSOR == GaussianDepth(DEPTH_STD_M) and DEPTH_STD_M == 0.0003
+    # the Gaussian is the camera's own noise, as the data set's depth always was
+    assert cam.depth_sensor is None and cam.noise.depth_std_m == DEPTH_STD_M
     sl = scene_stereo(StructuredLight())
     assert isinstance(sl.depth_sensor, StructuredLight) and sl.noise.depth_std_m == 0.0
     plan = ScenePlan(0, (), 10.0, 60.0, 1.0)
     assert plan.camera() == plan.camera(None) == plan.camera(GaussianDepth()) != plan.camera(StructuredLight())
+    assert scene_stereo(GaussianDepth(0.001)).noise.depth_std_m == 0.001
     with pytest.raises(ValueError, match="depth_std_m"):
         GaussianDepth(0.3)  # millimetres
 

@@ -431,7 +431,10 @@ class GaussianDepth(DepthSensor):
     quantisation and an error a seventh of a Kinect's at 1 m.
 
     The noise is :class:`recoglib.sim.camera.SensorNoise`'s (``depth_std_m``: its deviation at 1 m,
-    default :data:`DEPTH_STD_M`), drawn after the render from the capture's generator."""
+    default :data:`DEPTH_STD_M`). :func:`scene_stereo` hands it to the camera as that noise (drawn
+    in the render, as the data set's depth always was); given to another
+    :class:`~recoglib.sim.camera.StereoCamera` as its ``depth_sensor``, :meth:`measure` draws it
+    after the render."""
 
     depth_std_m: float = DEPTH_STD_M
 
@@ -470,17 +473,26 @@ def scene_stereo(depth_sensor: DepthSensor | None = None) -> StereoCamera:
     background) measuring depth with ``depth_sensor``: None, the default, is
     :data:`DEFAULT_DEPTH_SENSOR` (exact plus a 0.3 mm Gaussian); a :mod:`recoglib.sim.sensors`
     model replaces it (``StructuredLight()``: the Kinect-class camera; ``IdealDepth()``: the exact
-    depth buffer, for ablations only)."""
+    depth buffer, for ablations only). A :class:`GaussianDepth` becomes the camera's
+    :class:`~recoglib.sim.camera.SensorNoise` (no ``depth_sensor``), so that its captures are those
+    the data set always had, bit for bit."""
     if depth_sensor is not None and not isinstance(depth_sensor, DepthSensor):
         raise ValueError(
             "depth_sensor must be None or a depth sensor (recoglib.sim.sensors IdealDepth, StructuredLight, "
             f"StereoMatching, or recoglib.openended.GaussianDepth), got {type(depth_sensor).__name__}"
         )
+    sensor = DEFAULT_DEPTH_SENSOR if depth_sensor is None else depth_sensor
+    if isinstance(sensor, GaussianDepth):  # the camera's own noise, drawn in the render as always
+        return StereoCamera(
+            intrinsics=VIDERE_STH_MDCS.scaled(0.5),
+            noise=SensorNoise(depth_std_m=sensor.depth_std_m),
+            background_rgb=(0, 0, 0),
+        )
     return StereoCamera(
         intrinsics=VIDERE_STH_MDCS.scaled(0.5),
         noise=SensorNoise(depth_std_m=0.0),
         background_rgb=(0, 0, 0),
-        depth_sensor=DEFAULT_DEPTH_SENSOR if depth_sensor is None else depth_sensor,
+        depth_sensor=sensor,
     )
 
 
