@@ -459,10 +459,11 @@ Kasaei et al. (2015) build on the inexpensive RGB-D cameras Microsoft Kinect and
 (section 1) and stand their table about a metre from the camera (section 4.1); they do not name
 the camera of the restaurant data set. Under :class:`recoglib.sim.sensors.StructuredLight` (with
 its 8.2 mm prism floor, :func:`prism_floor`) the data set loses every placement of five of its
-ten categories: of the 100 scenes' 341 placements 171 have no usable view, the forks and knives
-(a generated fork is 1.8 mm thick and flat, a knife 6.4 mm high at its handle) give no candidate,
-and the bowls', plates' and spoons' candidates cover only 38 %, 44 % and 12 % of them (their
-wells lie within a few millimetres of the table), below the match's IoU of 0.5. Chapter 7's
+ten categories: of the 100 scenes' 341 placements 174 have no usable view, all 171 of those five
+categories among them; the forks and knives (a generated fork is 1.8 mm thick and flat, a knife
+6.4 mm high at its handle) give no candidate, and the bowls', plates' and spoons' candidates cover
+only 38 %, 44 % and 12 % of them (their wells lie within a few millimetres of the table), below
+the match's IoU of 0.5 (chapter 6 shows this on the first 30 scenes). Chapter 7's
 simulated teacher introduces all ten categories and cannot run on such a data set. The obstacle
 is our flat objects against the camera's 2 mm error at 1 m; the structured-light camera stays
 an ablation row (:data:`recoglib.openended.SENSORS`) until the objects are fixed."""
