@@ -85,7 +85,8 @@ def test_v1_is_unchanged():
     main = [n for n, e in cat.items() if e["role"] == "main"]
     unknown = [n for n, e in cat.items() if e["role"] == "unknown"]
     # (the open-ended key is the scenes module's content key since the open-ended scenes moved onto recoglib.scenes)
-    assert _key(scene_plans(main, 100, 41, unknown, 30, seed=0), cat) == "c5fac799d0980f7b"
+    # (and changed when the camera moved to 0.9-1.1 m, VIEW_DISTANCE_M)
+    assert _key(scene_plans(main, 100, 41, unknown, 30, seed=0), cat) == "52f57ad1b7334908"
 
 
 def test_v2_and_heldout_draw_their_own_objects():
