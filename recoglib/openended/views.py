@@ -462,8 +462,8 @@ its 8.2 mm prism floor, :func:`prism_floor`) the data set loses every placement 
 ten categories: of the 100 scenes' 341 placements 174 have no usable view, all 171 of those five
 categories among them; the forks and knives (a generated fork is 1.8 mm thick and flat, a knife
 6.4 mm high at its handle) give no candidate, and the bowls', plates' and spoons' candidates cover
-only 38 %, 44 % and 12 % of them (their wells lie within a few millimetres of the table), below
-the match's IoU of 0.5 (chapter 6 shows this on the first 30 scenes). Chapter 7's
+only 38 %, 44 % and 12 % of them, below the match's IoU of 0.5, as only those parts lie above the
+floor (chapter 6 follows the points through the pipeline on the first 30 scenes). Chapter 7's
 simulated teacher introduces all ten categories and cannot run on such a data set. The obstacle
 is our flat objects against the camera's 2 mm error at 1 m; the structured-light camera stays
 an ablation row (:data:`recoglib.openended.SENSORS`) until the objects are fixed."""
