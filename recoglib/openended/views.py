@@ -11,17 +11,20 @@ hand. Here the same is done in the rig, with the table scenes of :mod:`recoglib.
    :data:`CLUTTER` (:func:`recoglib.scenes.draw_placements`, largest objects first): objects may
    stand close, touch and hide one another, and never interpenetrate.
 2. **Views**. The arm moves the eye-in-hand camera to a seeded viewpoint (azimuth -50..50 deg,
-   elevation 45..75 deg, 0.6-0.75 m from the table centre; :func:`recoglib.scenes.capture`, the
-   free camera at that viewpoint where the arm cannot reach it) and renders the left image
-   (320 x 240; :func:`scene_stereo`). Its depth is, by default, the renderer's exact depth plus a
-   Gaussian of 0.3 mm at 1 m; ``depth_sensor=`` measures it with a model of a real sensor instead
-   (``StructuredLight()``, the Kinect-class camera of Kasaei et al.'s data) or keeps the exact
-   buffer (``IdealDepth()``, ablations only).
+   elevation 45..75 deg, :data:`VIEW_DISTANCE_M` = 0.9-1.1 m from the table centre, as Kasaei et
+   al.'s table stood about a metre from their camera; :func:`recoglib.scenes.capture`, the free
+   camera at that viewpoint where the arm cannot reach it) and renders the left image
+   (320 x 240; :func:`scene_stereo`). Its depth is, by default, :data:`DEFAULT_DEPTH_SENSOR`
+   (:class:`GaussianDepth`: the renderer's exact depth plus a Gaussian of 0.3 mm at 1 m; why not
+   yet the Kinect-class camera is said there); ``depth_sensor=`` measures it with a model of a
+   real sensor instead (``StructuredLight()``, the Kinect-class camera of the kind Kasaei et al.
+   name in their introduction) or keeps the exact buffer (``IdealDepth()``, ablations only).
 3. **Segmentation** (:func:`recoglib.scenes.candidates`: :func:`recoglib.tabletop.segment_tabletop`,
    the paper's pipeline: region of interest, voxel grid, RANSAC plane with 20 mm and 200
    iterations, polygonal prism, Euclidean clusters), with a prism floor of four depth errors at
-   1 m (:func:`prism_floor`: 1.2 mm for the default depth, so that cutlery lying flat is kept;
-   8.2 mm for the structured-light camera, whose table is that much rougher).
+   1 m, about where the camera stands (:func:`prism_floor`: 1.2 mm for the default depth, so that
+   cutlery lying flat is kept; 8.2 mm for the structured-light camera, whose table is that much
+   rougher).
 4. **Annotation**. The rig's ground-truth masks replace the hand annotation, by the one matching
    rule of :mod:`recoglib.scenes`: a candidate matched to a catalogue object (the IoU assignment,
    IoU at least :data:`recoglib.scenes.MIN_IOU`) gets that object's category, as an annotator
@@ -83,9 +86,12 @@ __all__ = [
     "CATALOGUE",
     "RESTAURANT_CATEGORIES",
     "CLUTTER",
+    "DEFAULT_DEPTH_SENSOR",
     "DEPTH_STD_M",
+    "GaussianDepth",
     "PRISM_FLOOR_SIGMAS",
     "REGION",
+    "VIEW_DISTANCE_M",
     "ObjectView",
     "ScenePlacement",
     "ScenePlan",
@@ -124,7 +130,7 @@ RESTAURANT_CATEGORIES = (
     "Teapot",
     "Vase",
 )
-_VERSION = 3
+_VERSION = 4
 _TARGET = (0.70, 0.0)
 REGION = TableRegion((0.44, 0.96), (-0.3, 0.3))
 """Where the scenes' objects stand (m, world): their bounding boxes lie inside (the area the
@@ -134,6 +140,13 @@ CLUTTER = 0.5
 """Clutter of the scenes (:func:`recoglib.scenes.draw_placements`): 2 cm at least between two
 objects' collision shapes, about the pipeline's 20 mm cluster tolerance here, so that neighbours
 are mostly apart for the segmentation and sometimes merged, as on a restaurant table."""
+VIEW_DISTANCE_M = (0.9, 1.1)
+"""Range (m) of the camera's distance from the table centre, drawn per scene. Kasaei et al. (2015,
+section 4.1) place "a table which is approximately one meter away from the camera", and their
+RGB-D camera measures nothing nearer than its minimum range (0.5 m in
+:class:`recoglib.sim.sensors.StructuredLight`). At the 0.6-0.75 m the data set used before, the
+tall objects' tops came nearer than that: of the first 30 scenes' bottle, flask and vase pixels,
+34 %, 41 % and 48 % lay under 0.5 m and had no structured-light depth; from 0.9-1.1 m none do."""
 _DRAW = {"attempts": 200, "largest_first": True, "restarts": 20}
 DOWNSAMPLE = 0.005
 """Voxel size (m) of the down-sampling of each object view (section 4.1)."""
@@ -351,7 +364,9 @@ def scene_plans(
             raise ValueError(f"object {n!r} is not in {CATALOGUE.name}{_not_given(user)}")
     args = [names, n_scenes, n_four, list(unknown_names), n_unknown, seed]
     used = sorted(set(names) | set(unknown_names))
-    key = content_digest(_VERSION, args, REGION, CLUTTER, _DRAW, {n: object_digest(catalogue[n]["spec"]) for n in used})
+    key = content_digest(
+        _VERSION, args, REGION, CLUTTER, _DRAW, VIEW_DISTANCE_M, {n: object_digest(catalogue[n]["spec"]) for n in used}
+    )
 
     def build(tmp) -> None:
         plans = _draw_plans(catalogue, *args)
@@ -396,61 +411,120 @@ def _draw_plans(catalogue, names, n_scenes, n_four, unknown_names, n_unknown, se
                 tuple(ScenePlacement(n, p.xy, p.yaw_deg) for n, p in zip(objs, placed, strict=True)),
                 float(g.uniform(-50, 50)),
                 float(g.uniform(45, 75)),
-                float(g.uniform(0.6, 0.75)),
+                float(g.uniform(*VIEW_DISTANCE_M)),
             )
         )
     return plans
 
 
 DEPTH_STD_M = 0.0003
-"""Depth error (m, at 1 m) of the data set's default depth: the renderer's exact depth plus a
-Gaussian of this deviation (:class:`recoglib.sim.camera.SensorNoise`), used when no
-``depth_sensor`` is given."""
+"""Depth error (m, at 1 m) of :class:`GaussianDepth`, the data set's depth."""
 PRISM_FLOOR_SIGMAS = 4.0
 """The prism's floor in depth errors: ``min_height`` of the segmentation is this many times the
 sensor's depth error at 1 m (:func:`prism_floor`), so that the table's own noise stays below it."""
 
 
+@dataclass(frozen=True)
+class GaussianDepth(DepthSensor):
+    """The renderer's exact depth plus a Gaussian of ``depth_std_m`` z² (m, z in m), the data set's
+    depth (:data:`DEFAULT_DEPTH_SENSOR`). No sensor measures depth so: it has no missing depth, no
+    quantisation and an error a seventh of a Kinect's at 1 m.
+
+    The noise is :class:`recoglib.sim.camera.SensorNoise`'s (``depth_std_m``: its deviation at 1 m,
+    default :data:`DEPTH_STD_M`). :func:`scene_stereo` hands it to the camera as that noise (drawn
+    in the render, as the data set's depth always was); given to another
+    :class:`~recoglib.sim.camera.StereoCamera` as its ``depth_sensor``, :meth:`measure` draws it
+    after the render."""
+
+    depth_std_m: float = DEPTH_STD_M
+
+    needs_right = False
+    ideal = False
+
+    def __post_init__(self):
+        value = real("depth_std_m", self.depth_std_m, unit="m", low=0.0, high=0.01)
+        object.__setattr__(self, "depth_std_m", float(value))
+
+    def measure(self, left, right, baseline, seed, render_depth) -> np.ndarray:
+        """The left image's exact depth plus the Gaussian (see :meth:`recoglib.sim.camera.DepthSensor.measure`)."""
+        noise = SensorNoise(depth_std_m=self.depth_std_m)
+        return noise.apply(left.rgb, left.exact_depth, left.near, left.far, seed)[1]
+
+
+DEFAULT_DEPTH_SENSOR = GaussianDepth()
+"""The data set's depth sensor (``depth_sensor=None`` everywhere in this module):
+:class:`GaussianDepth`, the exact depth plus 0.3 mm at 1 m, not yet the Kinect-class camera.
+
+Kasaei et al. (2015) build on the inexpensive RGB-D cameras Microsoft Kinect and ASUS Xtion
+(section 1) and stand their table about a metre from the camera (section 4.1); they do not name
+the camera of the restaurant data set. Under :class:`recoglib.sim.sensors.StructuredLight` (with
+its 8.2 mm prism floor, :func:`prism_floor`) the data set loses every placement of five of its
+ten categories: of the 100 scenes' 341 placements 174 have no usable view, all 171 of those five
+categories among them; the forks and knives (a generated fork is 1.8 mm thick and flat, a knife
+6.4 mm high at its handle) give no candidate, and the bowls', plates' and spoons' candidates cover
+only 38 %, 44 % and 12 % of them, below the match's IoU of 0.5, as only those parts lie above the
+floor (chapter 6 follows the points through the pipeline on the first 30 scenes). Chapter 7's
+simulated teacher introduces all ten categories and cannot run on such a data set. The obstacle
+is our flat objects against the camera's 2 mm error at 1 m; the structured-light camera stays
+an ablation row (:data:`recoglib.openended.SENSORS`) until the objects are fixed."""
+
+
 def scene_stereo(depth_sensor: DepthSensor | None = None) -> StereoCamera:
     """The data set's camera (the Videre head's left camera at half resolution, 320 x 240, black
-    background) measuring depth with ``depth_sensor``: None, the default, is the renderer's exact
-    depth plus a Gaussian of :data:`DEPTH_STD_M`; a :mod:`recoglib.sim.sensors` model
-    (``IdealDepth()``: the exact depth buffer, for ablations; ``StructuredLight()``: the
-    Kinect-class camera of Kasaei et al.'s data) replaces that Gaussian by its own error model."""
+    background) measuring depth with ``depth_sensor``: None, the default, is
+    :data:`DEFAULT_DEPTH_SENSOR` (exact plus a 0.3 mm Gaussian); a :mod:`recoglib.sim.sensors`
+    model replaces it (``StructuredLight()``: the Kinect-class camera; ``IdealDepth()``: the exact
+    depth buffer, for ablations only). A :class:`GaussianDepth` becomes the camera's
+    :class:`~recoglib.sim.camera.SensorNoise` (no ``depth_sensor``), so that its captures are those
+    the data set always had, bit for bit."""
     if depth_sensor is not None and not isinstance(depth_sensor, DepthSensor):
         raise ValueError(
-            "depth_sensor must be None or a recoglib.sim.sensors depth sensor (IdealDepth, StructuredLight, "
-            f"StereoMatching), got {type(depth_sensor).__name__}"
+            "depth_sensor must be None or a depth sensor (recoglib.sim.sensors IdealDepth, StructuredLight, "
+            f"StereoMatching, or recoglib.openended.GaussianDepth), got {type(depth_sensor).__name__}"
+        )
+    sensor = DEFAULT_DEPTH_SENSOR if depth_sensor is None else depth_sensor
+    if isinstance(sensor, GaussianDepth):  # the camera's own noise, drawn in the render as always
+        return StereoCamera(
+            intrinsics=VIDERE_STH_MDCS.scaled(0.5),
+            noise=SensorNoise(depth_std_m=sensor.depth_std_m),
+            background_rgb=(0, 0, 0),
         )
     return StereoCamera(
         intrinsics=VIDERE_STH_MDCS.scaled(0.5),
-        noise=SensorNoise(depth_std_m=DEPTH_STD_M if depth_sensor is None else 0.0),
+        noise=SensorNoise(depth_std_m=0.0),
         background_rgb=(0, 0, 0),
-        depth_sensor=depth_sensor,
+        depth_sensor=sensor,
     )
 
 
 def depth_error_at_1m(depth_sensor: DepthSensor | None = None) -> float:
-    """The depth error (m) of ``depth_sensor`` on a surface facing it 1 m away: :data:`DEPTH_STD_M`
-    for the default (None) and for the exact depth (``IdealDepth``, so that its pipeline is the
-    default's), the axial deviation of Nguyen et al.'s model for ``StructuredLight``
-    (``axial_std(1.0)``, 1.9 mm), combined with the quantisation's uniform error of one disparity
-    step (:math:`\\Delta z / \\sqrt{12}`, :math:`\\Delta z = z^2 \\Delta d / (f b)`). Another model
-    raises ValueError."""
-    if depth_sensor is None or depth_sensor.ideal:
+    """The depth error (m) of ``depth_sensor`` on a surface facing it 1 m away (about where the
+    camera stands, :data:`VIEW_DISTANCE_M`): for ``StructuredLight`` the axial deviation of
+    Nguyen et al.'s model (``axial_std(1.0)``, 1.9 mm) combined with the
+    quantisation's uniform error of one disparity step (:math:`\\Delta z / \\sqrt{12}`,
+    :math:`\\Delta z = z^2 \\Delta d / (f b)`); for :class:`GaussianDepth` (and None, the
+    default) its ``depth_std_m``;
+    for the exact depth (``IdealDepth``) :data:`DEPTH_STD_M`, so that its pipeline is the
+    Gaussian depth's and the two ablation rows differ by the noise alone. Another model raises
+    ValueError."""
+    sensor = DEFAULT_DEPTH_SENSOR if depth_sensor is None else depth_sensor
+    if sensor.ideal:
         return DEPTH_STD_M
-    if isinstance(depth_sensor, StructuredLight):
-        step = depth_sensor.disparity_step_px / (depth_sensor.focal_px * depth_sensor.baseline_m)
-        return float(np.hypot(depth_sensor.axial_std(1.0), step / np.sqrt(12.0)))
+    if isinstance(sensor, GaussianDepth):
+        return sensor.depth_std_m
+    if isinstance(sensor, StructuredLight):
+        step = sensor.disparity_step_px / (sensor.focal_px * sensor.baseline_m)
+        return float(np.hypot(sensor.axial_std(1.0), step / np.sqrt(12.0)))
     raise ValueError(
-        f"depth_sensor: the open-ended data set knows no depth error for {type(depth_sensor).__name__}; "
-        "use None, IdealDepth() or StructuredLight()"
+        f"depth_sensor: the open-ended data set knows no depth error for {type(sensor).__name__}; "
+        "use None (GaussianDepth()), StructuredLight() or IdealDepth()"
     )
 
 
 def prism_floor(depth_sensor: DepthSensor | None = None) -> float:
     """The segmentation's prism floor (m): :data:`PRISM_FLOOR_SIGMAS` times
-    :func:`depth_error_at_1m` (1.2 mm for the default depth, 8.2 mm for ``StructuredLight()``)."""
+    :func:`depth_error_at_1m` (1.2 mm for the default, ``GaussianDepth()``, and for
+    ``IdealDepth()``; 8.2 mm for ``StructuredLight()``)."""
     return PRISM_FLOOR_SIGMAS * depth_error_at_1m(depth_sensor)
 
 
@@ -641,9 +715,10 @@ def render_scene_views(
     is an unknown. A plan naming an object that is in neither raises ValueError naming the scene
     and the object; a user's object named like a catalogue object raises too. ``world``: the object
     world of the catalogue (:func:`load_openended_catalogue`). ``depth_sensor``: how the camera
-    measures depth (:func:`scene_stereo`; None, the default, the exact depth plus a 0.3 mm
-    Gaussian), and with it the prism floor of the segmentation (:func:`tabletop_params`), unless
-    ``prism_floor_m`` (m) sets that floor (an ablation; part of the key only when given).
+    measures depth (:func:`scene_stereo`; None, the default, :data:`DEFAULT_DEPTH_SENSOR`, the
+    exact depth plus a 0.3 mm Gaussian), and with it the prism floor of the segmentation
+    (:func:`tabletop_params`), unless ``prism_floor_m`` (m) sets that floor (an ablation; part of
+    the key only when given).
     """
     scene_stereo(depth_sensor)  # checks it
     tabletop_params(depth_sensor, prism_floor_m)  # checks the floor
