@@ -220,7 +220,7 @@ def draw_execution_rates(rates, ax=None):
     ----------
     rates : pandas.DataFrame
         Shares 0 to 1, one row per task, the columns ``task-blind``, ``task-aware``,
-        ``task-aware, label tie-break`` and ``end to end``
+        ``task-aware, label tie-break``, ``task-aware, opening rule`` and ``end to end``
         (:func:`recoglib.tasknet.execution_summary`).
     ax : matplotlib.axes.Axes, optional
         Where to draw; a new figure the book's column wide if not given.
@@ -229,18 +229,19 @@ def draw_execution_rates(rates, ax=None):
     -------
     matplotlib.axes.Axes
     """
-    columns = ["task-blind", "task-aware", "task-aware, label tie-break", "end to end"]
+    columns = ["task-blind", "task-aware", "task-aware, label tie-break", "task-aware, opening rule", "end to end"]
     missing = [c for c in columns if c not in getattr(rates, "columns", [])]
     if missing:
         raise ValueError(f"rates lacks the columns {missing}")
     if ax is None:
         _, ax = plt.subplots(figsize=(COLUMN_WIDTH_IN, 4.2), layout="constrained")
-    (100 * rates[columns]).plot.bar(rot=0, ax=ax, color=["0.6", "tab:blue", "tab:orange", "tab:green"])
+    (100 * rates[columns]).plot.bar(rot=0, ax=ax, color=["0.6", "tab:blue", "tab:orange", "tab:purple", "tab:green"])
     ax.set(ylabel="executed task success (%)", xlabel="task", ylim=(0, 105))
     labels = [
         "task-blind grasp",
         "task-aware (network alone)",
         "task-aware, label tie-break",
+        "task-aware, opening rule",
         "end to end (first by C)",
     ]
     ax.legend(labels, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=9, frameon=False)

@@ -8,7 +8,9 @@ of the minimum bounding sphere). The task-aware choice takes the candidate with 
 ``P(pos, dir | obcl, task)`` at its discretised grasp position and approach, the network's
 answer alone (of the candidates that tie in that state, the first); the variant with the *label
 tie-break* takes, of those that tie, one whose own database grasp passed the task, which mixes
-the database's task labels into the choice; the task-blind
+the database's task labels into the choice; the variant with the *opening rule*
+(:mod:`recoglib.tasknet.opening`) takes, for pouring and dishwashing, the first in the network's
+order whose hand, planned at the grasp pose, keeps off the container's opening; the task-blind
 baseline the candidate whose (pos, dir) states are the most frequent among the category's
 stable grasps, whatever their task labels: where a robot that learnt only which grasps hold
 would grasp (one choice per object, whatever the task). The chosen grasp is executed on the
@@ -72,12 +74,14 @@ TRIAL_KEYS = ["scene", "task", "object", "choice"]
 """The columns that identify a row of the execution trials (:func:`scene_trials`)."""
 
 CHOICES = {
-    "task-aware": (True, "first"),
-    "task-aware, label tie-break": (True, "labels"),
-    "task-blind": (False, "first"),
+    "task-aware": (True, "first", False),
+    "task-aware, label tie-break": (True, "labels", False),
+    "task-aware, opening rule": (True, "first", True),
+    "task-blind": (False, "first", False),
 }
 """The grasp choices of the execution trials: ``choice`` -> (whether :func:`choose_grasp` is given
-the task, its ``tie_break``)."""
+the task, its ``tie_break``, whether it is given the opening rule,
+:class:`recoglib.tasknet.opening.OpeningRule`, with the object's estimated largest dimension)."""
 
 TIE_BREAKS = ("first", "labels")
 """How :func:`choose_grasp` breaks a tie between candidates of one (pos, dir) state."""
@@ -273,9 +277,10 @@ def scene_trials(
             if AFFORDS[task] is not None and m.category not in AFFORDS[task]:
                 continue
             cands = transfer_candidates(grasps, m.category)
-            for mode, (uses_task, tie_break) in CHOICES.items():
+            for mode, (uses_task, tie_break, opening) in CHOICES.items():
                 t = task if uses_task else None
-                row = cands.iloc[choose_grasp(net, disc, cands, m.category, t, tie_break)]
+                rule = OpeningRule() if opening else None
+                row = cands.iloc[choose_grasp(net, disc, cands, m.category, t, tie_break, rule, 2 * r)]
                 key = (m.key, row["model"], row["grasp"])
                 if key not in done:
                     done[key] = execute_choice(m, row, 2 * r)
@@ -333,7 +338,7 @@ def load_trials(name: str = EXECUTION_NAME) -> tuple[pd.DataFrame, dict]:
 
 #: The end-to-end variants of :func:`execution_summary`: the choices whose grasp serves the object
 #: an order puts first, and the two orders (the trials' rank columns: eq. C and the support vector).
-END_TO_END_CHOICES = ("task-aware", "task-aware, label tie-break")
+END_TO_END_CHOICES = ("task-aware", "task-aware, label tie-break", "task-aware, opening rule")
 END_TO_END_ORDERS = ("rank", "rank_vector")
 
 
