@@ -30,8 +30,10 @@ the opening's footprint (the disc, grown by :attr:`OpeningRule.margin`) between
 :data:`OPENING_TASKS` such a grasp is ranked after every grasp that keeps the opening free
 (:func:`recoglib.tasknet.choose_grasp` given the rule); it is still taken when no candidate
 keeps it free. Other tasks keep the network's answer: a ball or a screwdriver has no
-opening, and a container handed over is taken by a person, who needs room on the object
-(hand-over's check is the free volume), not a free opening to pour through.
+opening, and a container handed over is taken by a person, who can hold and turn it as they
+need; the written hand-over rule (:func:`recoglib.tasknet.task_rules`) still asks for the
+opening free, for the receiver's sake, and the opening rule leaves that task's choice to the
+network (a hand-over grasp over the opening is judged, and fails, by that check).
 """
 
 from __future__ import annotations
@@ -127,7 +129,10 @@ def planned_hand_points(candidate: pd.Series, diameter: float, params: GraspPara
 
 
 def covers_opening_planned(
-    candidate: pd.Series, diameter: float, rule: OpeningRule | None = None, params: GraspParams | None = None
+    candidate: pd.Series,
+    diameter: float,
+    rule: OpeningRule | None = None,
+    params: GraspParams | None = None,
 ) -> bool:
     """Whether the hand, at the planned grasp pose of ``candidate`` on an object of largest
     dimension ``diameter`` (m), lies over the opening (module docstring): False for a category
