@@ -125,8 +125,10 @@ def cloud_figure(
             marker.update(
                 color=val[keep].astype(np.float32),
                 colorscale="Viridis",
-                cmin=float(val.min()),
-                cmax=float(val.max()),
+                # the colour range in float32, as the colours: the last bits of a float64
+                # extreme differ between runs of a multithreaded normal estimate
+                cmin=float(np.float32(val.min())),
+                cmax=float(np.float32(val.max())),
                 colorbar={"title": {"text": value_label}, "len": 0.75},
             )
         elif name in colours:
