@@ -14,7 +14,7 @@ easy (section 8.5.1). ``"lab"``: a light wooden table top, grey floor, a pale wa
 The table top is one flat colour unless its :class:`TableSpec` carries a ``top_texture``;
 :data:`WOOD_TOP` is the texture of a real light hardwood top (:data:`WOOD_TABLE` the table
 that wears it). A stereo head needs it: with a flat-coloured top it finds nothing to match
-on the table, and the table-top pipeline finds no plane (chapter 8's sensor ablation).
+on the table, and the table-top pipeline segments a fifth of each object (chapter 8's sensor ablation).
 """
 
 from __future__ import annotations
