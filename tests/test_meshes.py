@@ -289,6 +289,51 @@ def test_every_category_generator_is_watertight_and_rests_on_z0(name):
     np.testing.assert_array_equal(again.vertices, previous.vertices)
 
 
+def _heights_along_x(m, n=12):
+    """(lowest, highest) z (m) of the vertices in each of ``n`` slices along x."""
+    v = m.vertices
+    edges = np.linspace(v[:, 0].min(), v[:, 0].max(), n + 1)
+    idx = np.clip(np.searchsorted(edges, v[:, 0], side="right") - 1, 0, n - 1)
+    return np.array([[v[idx == k, 2].min(), v[idx == k, 2].max()] for k in range(n)])
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_cutlery_rests_as_real_cutlery_does(seed):
+    fork = S.fork(seed=seed)
+    z = _heights_along_x(fork)
+    arch = S.draw_params(S.CATEGORY_RANGES["fork"], seed, {})["arch"]
+    assert z[0, 0] < 0.001 and z[-1, 0] < 0.001  # on the handle's end and the tines' tips
+    assert 0.01 <= z[:, 0].max() <= 0.02 and z[:, 0].max() == pytest.approx(arch, abs=0.0015)  # the neck arches
+    knife = S.knife(seed=seed)
+    zk = _heights_along_x(knife)
+    assert 0.009 <= zk[:4, 1].max() <= 0.0135  # the handle about 1 cm thick
+    assert zk[-1, 0] < 0.0005 and zk[-1, 1] < 0.003  # the thin blade's tip on the table
+    spoon = S.spoon(seed=seed)
+    assert 0.012 < spoon.extents[2] < 0.03  # the handle curves up
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_tableware_stands_on_a_foot_ring(seed):
+    plate, bowl = S.plate(seed=seed), S.bowl(seed=seed)
+    assert 0.019 < plate.extents[2] < 0.032  # a rim 2-3 cm high
+    assert 0.05 <= bowl.extents[2] <= 0.085  # a bowl stands 5-8 cm
+    for m, name in ((plate, "plate"), (bowl, "bowl")):
+        foot = S.draw_params(S.CATEGORY_RANGES[name], seed, {})["foot_height"]
+        v = m.vertices
+        centre = v[np.hypot(v[:, 0], v[:, 1]) < 0.005]
+        # the middle of the bottom is raised on the ring: its underside at the ring's height
+        assert centre[:, 2].min() == pytest.approx(foot, abs=1e-9)
+        assert abs(m.bounds[0, 2]) < 1e-9
+
+
+@pytest.mark.parametrize(("world", "name", "seed"), [("v2", "plate", 35), ("heldout", "bowl", 30)])
+def test_steep_tableware_of_the_wider_worlds_builds(world, name, seed):
+    # a steep wall above a foot ring: the offset inside once crossed the bottom (plate), and a
+    # narrow foot ring's chamfers crossed each other (bowl)
+    m = G.GENERATORS[S.WORLD_GENERATORS[world][name]](seed=seed)
+    assert m.is_watertight and m.volume > 0
+
+
 def test_category_overrides_keep_other_draws():
     a = S.draw_params(S.CATEGORY_RANGES["mug"], 7, {})
     b = S.draw_params(S.CATEGORY_RANGES["mug"], 7, {"height": 0.1})

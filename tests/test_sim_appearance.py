@@ -85,8 +85,9 @@ def test_v1_is_unchanged():
     main = [n for n, e in cat.items() if e["role"] == "main"]
     unknown = [n for n, e in cat.items() if e["role"] == "unknown"]
     # (the open-ended key is the scenes module's content key since the open-ended scenes moved onto recoglib.scenes)
-    # (and changed when the camera moved to 0.9-1.1 m, VIEW_DISTANCE_M)
-    assert _key(scene_plans(main, 100, 41, unknown, 30, seed=0), cat) == "52f57ad1b7334908"
+    # (and changed when the camera moved to 0.9-1.1 m, VIEW_DISTANCE_M, and when the fork, knife,
+    # plate and bowl took real objects' shapes: an arched fork, a 1 cm knife handle, foot rings)
+    assert _key(scene_plans(main, 100, 41, unknown, 30, seed=0), cat) == "004cc5762517985a"
 
 
 def test_v2_and_heldout_draw_their_own_objects():

@@ -32,7 +32,7 @@ Then :math:`|F(\\mathbf x) - F(\\mathbf y)| \\ge (1 - L) |\\mathbf x - \\mathbf 
 one-to-one and keeps orientation (:math:`\\det(I + J_D) > 0`), so a mesh that does not intersect
 itself still does not, distinct parts stay apart, and a closed surface stays closed and
 outward-facing (the faces are unchanged). The lattice box is the mesh's bounds padded so that no
-side is shorter than ``min_side`` times the longest extent: a flat fork can then bend out of its
+side is shorter than ``min_side`` times the longest extent: a thin knife blade can then bend out of its
 plane a little (as real cutlery does) instead of not at all.
 """
 

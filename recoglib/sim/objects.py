@@ -17,7 +17,7 @@ back to the object frame.
 **Collision.** Primitives collide as pybullet primitives. Meshes collide as a compound of
 convex hulls written to a cached OBJ (one ``o`` group per hull): a single hull for convex
 shapes, and for concave ones the decomposition the generator made (cup walls cut into wedges,
-handles into tube segments, fork outlines into convex pieces), so a mug keeps its opening and
+handles into tube segments, a fork's stock into short lengths), so a mug keeps its opening and
 the hole of its handle. No V-HACD run is needed, and the pieces are exact up to the profile
 simplification tolerance (1 mm by default).
 

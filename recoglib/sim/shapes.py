@@ -329,46 +329,77 @@ def mug(*, height, radius, taper, wall, handle_radius, handle_span_deg, handle_t
     return compose([cup, h])
 
 
+def _foot_ring(prof: np.ndarray, foot_radius: float, foot_height: float, foot_width: float) -> np.ndarray:
+    """An open container's profile (:func:`_open_shell` of an outer line whose flat bottom lies at
+    ``foot_height``) standing on a foot ring: the ring's outer edge at ``foot_radius``, ``foot_width``
+    wide, its sloped sides reaching the table (z = 0) under the raised bottom."""
+    c = min(0.3 * foot_height, 0.45 * foot_width)
+    ring = [
+        [0.0, foot_height],
+        [foot_radius - foot_width, foot_height],
+        [foot_radius - foot_width + c, 0.0],
+        [foot_radius - c, 0.0],
+        [foot_radius, foot_height],
+    ]
+    # the inside runs down from the rim (the outermost point) to the bottom's inner surface: a
+    # point of it below that surface is an artefact of the offset at a steep wall's foot
+    rim = int(np.argmax(prof[:, 0]))
+    inside = prof[rim:]
+    inside = inside[(inside[:, 1] >= prof[-1, 1] - 1e-9) | (np.arange(len(inside)) == len(inside) - 1)]
+    return _join(ring, prof[1:rim], inside)
+
+
 @_category(
     "bowl",
     radius=(0.06, 0.095),
-    height_ratio=(0.35, 0.6),
+    height=(0.05, 0.08),
     foot_ratio=(0.3, 0.5),
     wall=(0.003, 0.006),
     roundness=(1.2, 2.5),
+    foot_height=(0.005, 0.01),
 )
-def bowl(*, radius, height_ratio, foot_ratio, wall, roundness, _rng) -> Mesh:
-    """A bowl: a flat foot of ``foot_ratio * radius`` and a wall curving up to the rim; larger
-    ``roundness`` gives a rounder, more hemispherical side."""
-    height = height_ratio * radius
+def bowl(*, radius, height, foot_ratio, wall, roundness, foot_height, _rng) -> Mesh:
+    """A bowl on a foot ring: a flat bottom of ``foot_ratio * radius`` raised ``foot_height`` on
+    the ring under its edge and a wall curving up to the rim ``height`` above the table; larger
+    ``roundness`` gives a rounder, more hemispherical side.
+
+    The shape follows the typical dimensions of tableware: cereal and soup bowls 120-190 mm across
+    stand 50-80 mm high, on a foot ring 5-10 mm high."""
     rf = foot_ratio * radius
     s = np.linspace(0, 1, 16)[1:]
     r = rf + (radius - rf) * np.sin(0.5 * np.pi * s) ** (1.0 / roundness)
-    z = height * (1 - np.cos(0.5 * np.pi * s))
-    outer = _join([[0.0, 0.0], [rf, 0.0]], np.stack([r, z], 1))
-    return revolve(_open_shell(outer, wall))
+    z = foot_height + (height - foot_height) * (1 - np.cos(0.5 * np.pi * s))
+    outer = _join([[0.0, foot_height], [rf, foot_height]], np.stack([r, z], 1))
+    prof = _foot_ring(_open_shell(outer, wall), rf, foot_height, min(0.4 * rf, 0.008))
+    return revolve(prof)
 
 
 @_category(
     "plate",
     radius=(0.09, 0.135),
-    height=(0.014, 0.028),
+    height=(0.016, 0.025),
     well_ratio=(0.55, 0.75),
     wall=(0.0035, 0.0055),
     rim_angle_deg=(8.0, 20.0),
+    foot_height=(0.004, 0.008),
 )
-def plate(*, radius, height, well_ratio, wall, rim_angle_deg, _rng) -> Mesh:
-    """A plate: a flat well of ``well_ratio * radius``, a curved side up to ``height`` and a
-    flat rim tilted up by ``rim_angle_deg``."""
+def plate(*, radius, height, well_ratio, wall, rim_angle_deg, foot_height, _rng) -> Mesh:
+    """A plate on a foot ring: a flat well of ``well_ratio * radius`` raised ``foot_height`` on the
+    ring under its edge, a curved side up to ``height`` above the table (the rim's underside) and a
+    flat rim tilted up by ``rim_angle_deg``.
+
+    The shape follows the typical dimensions of tableware: side to dinner plates 180-270 mm
+    across, their rims rising 20-30 mm above the table, their wells on a foot ring 4-8 mm high."""
     rw = well_ratio * radius
     r_rim0 = rw + 0.45 * (radius - rw)
     z_rim0 = height - (radius - r_rim0) * math.tan(math.radians(rim_angle_deg))
-    z_rim0 = max(z_rim0, 0.45 * height)
+    z_rim0 = max(z_rim0, 0.45 * height, foot_height + 2 * wall)
     s = np.linspace(0, 1, 8)[1:]
-    side = np.stack([rw + (r_rim0 - rw) * s, z_rim0 * (1 - np.cos(0.5 * np.pi * s))], 1)
+    side = np.stack([rw + (r_rim0 - rw) * s, foot_height + (z_rim0 - foot_height) * (1 - np.cos(0.5 * np.pi * s))], 1)
     rim = np.stack([np.linspace(r_rim0, radius, 5)[1:], np.linspace(z_rim0, height, 5)[1:]], 1)
-    outer = _join([[0.0, 0.0], [rw, 0.0]], side, rim)
-    return revolve(_open_shell(outer, wall), segments=72)
+    outer = _join([[0.0, foot_height], [rw, foot_height]], side, rim)
+    prof = _foot_ring(_open_shell(outer, wall), 0.85 * rw, foot_height, 0.006)
+    return revolve(prof, segments=72)
 
 
 @_category(
@@ -501,47 +532,64 @@ def teapot(*, radius, height_ratio, foot_ratio, lid_ratio, spout_length, spout_r
     tine_fraction=(0.17, 0.24),
     n_tines=("int", 3, 4),
     thickness=(0.0015, 0.0025),
+    arch=(0.01, 0.02),
 )
-def fork(*, length, handle_width, neck_width, head_width, tine_fraction, n_tines, thickness, _rng) -> Mesh:
-    """A table fork lying flat, along +x from the handle end to the tine tips: a tapered handle
-    rounded at the end, a narrow neck, a head split into ``n_tines`` tines."""
+def fork(*, length, handle_width, neck_width, head_width, tine_fraction, n_tines, thickness, arch, _rng) -> Mesh:
+    """A table fork lying on its back, along +x from the handle end to the tine tips: a tapered
+    handle rounded at the end, a narrow neck, a head split into ``n_tines`` tines, its stock
+    ``thickness`` thick and bent as real forks are, so that it rests on the end of its handle and
+    the tips of its tines and its neck arches ``arch`` above the table.
+
+    The shape follows the typical dimensions of table cutlery: dinner forks 170-210 mm long, of
+    1.5-2.5 mm stainless stock, with heads 22-28 mm wide, and lying on a table their neck and
+    handle stand 10-20 mm above it (a fork is bent, not flat)."""
     L = length
     x_neck0, x_neck1 = 0.52 * L, 0.64 * L
     x_tb = L * (1 - tine_fraction)  # tine base
-    # handle end: a half ellipse, then the taper to the neck, then the head
-    a = np.linspace(np.pi, np.pi / 2, 8)
-    end = np.stack([0.5 * handle_width + 0.5 * handle_width * np.cos(a), 0.5 * handle_width * np.sin(a)], 1)
-    x = np.linspace(0.5 * handle_width, x_neck0, 8)[1:]
-    w = 0.5 * handle_width + (0.5 * neck_width - 0.5 * handle_width) * (x - x[0]) / (x_neck0 - x[0])
-    taper = np.stack([x, w], 1)
-    xh = np.linspace(x_neck1, x_tb, 8)
-    head = np.stack(
+    x_slot = x_tb + 0.15 * tine_fraction * L
+
+    def lift(x):  # height of the stock's underside: 0 at both ends, ``arch`` at the neck
+        s = np.clip(np.asarray(x, float) / L, 0.0, 1.0)
+        peak = 0.5 * (x_neck0 + x_neck1) / L
+        w = np.where(s < peak, 0.5 * s / peak, 0.5 + 0.5 * (s - peak) / (1.0 - peak))
+        return arch * np.sin(np.pi * w)
+
+    def half_width(x):
+        x = np.asarray(x, float)
+        r = 0.5 * handle_width
+        end = r * np.sqrt(np.clip(1.0 - ((r - x) / r) ** 2, 0.0, 1.0))
+        taper = r + (0.5 * neck_width - r) * (x - r) / (x_neck0 - r)
+        head = 0.5 * neck_width + (0.5 * head_width - 0.5 * neck_width) * np.sin(
+            0.5 * np.pi * np.clip((x - x_neck1) / (x_tb - x_neck1), 0.0, 1.0)
+        )
+        return np.select([x < r, x < x_neck0, x < x_neck1], [end, taper, 0.5 * neck_width], head)
+
+    # the body (handle, neck, head up to the slots): rounded-rectangle sections along the arch
+    x = np.concatenate([[0.0004], np.linspace(0.0, x_slot + 0.001, 60)[1:]])
+    a = np.linspace(0, 2 * np.pi, 20, endpoint=False)
+    cy = np.sign(np.cos(a)) * np.abs(np.cos(a)) ** 0.5
+    cz = np.sign(np.sin(a)) * np.abs(np.sin(a)) ** 0.5
+    hw = np.maximum(half_width(x), 0.0004)
+    rings = np.stack(
         [
-            xh,
-            0.5 * neck_width
-            + (0.5 * head_width - 0.5 * neck_width) * np.sin(0.5 * np.pi * (xh - x_neck1) / (x_tb - x_neck1)),
+            np.broadcast_to(x[:, None], (len(x), len(a))),
+            hw[:, None] * cy[None, :],
+            (lift(x) + 0.5 * thickness)[:, None] + 0.5 * thickness * cz[None, :],
         ],
-        1,
+        -1,
     )
-    top_edge = _join(end, taper, [[x_neck1 - 0.002, 0.5 * neck_width]], head)
-    # the tines, from the top edge down to the bottom edge
+    parts = [loft(rings)]
+    # the tines: flat tubes from inside the head to the tips, following the arch down to the table
     slot = max(0.0016, (head_width - n_tines * 0.0035) / (n_tines - 1) * 0.55)
     tine = (head_width - (n_tines - 1) * slot) / n_tines
-    x_slot = x_tb + 0.15 * tine_fraction * L
-    y = 0.5 * head_width
-    pts = []
+    xt = np.linspace(x_slot - 0.002, L - 0.0005, 12)
+    taper = 1.0 - 0.45 * ((xt - xt[0]) / (xt[-1] - xt[0])) ** 2
     for k in range(n_tines):
-        y0, y1 = y, y - tine
-        taper_tip = 0.22 * tine
-        pts += [[L - 0.004, y0], [L, y0 - taper_tip], [L, y1 + taper_tip], [L - 0.004, y1]]
-        if k < n_tines - 1:
-            pts += [[x_slot, y1], [x_slot, y1 - slot]]
-        y = y1 - slot
-    tips = np.array(pts)
-    bottom_edge = top_edge[::-1] * [1, -1]
-    poly = _join(top_edge, tips, bottom_edge)
-    poly = poly[:-1] if np.linalg.norm(poly[0] - poly[-1]) < 1e-9 else poly
-    return extrude(poly, thickness)
+        y = 0.5 * head_width - 0.5 * tine - k * (tine + slot)
+        path = np.stack([xt, np.full(len(xt), y), lift(xt) + 0.5 * thickness], 1)
+        parts.append(sweep_tube(path, 0.5 * thickness, segments=12, aspect=tine * taper / thickness, up=(0, 0, 1)))
+    m = compose(parts)
+    return m.translated((0.0, 0.0, -m.bounds[0, 2]))
 
 
 @_category(
@@ -550,7 +598,7 @@ def fork(*, length, handle_width, neck_width, head_width, tine_fraction, n_tines
     blade_fraction=(0.5, 0.6),
     blade_width=(0.016, 0.024),
     handle_width=(0.014, 0.02),
-    handle_thickness=(0.006, 0.011),
+    handle_thickness=(0.009, 0.013),
     blade_thickness=(0.0012, 0.002),
     tip_round=(0.2, 1.0),
 )
@@ -559,7 +607,11 @@ def knife(
 ) -> Mesh:
     """A table knife lying flat along +x: a rounded handle of elliptical section, then a thin
     blade with a straight back and a cutting edge curving up to the tip (``tip_round`` from
-    pointed 0 to round 1)."""
+    pointed 0 to round 1). The blade leaves the handle at its mid-height and slopes down to rest
+    its tip on the table, as a knife lying on its handle's back does.
+
+    The shape follows the typical dimensions of table cutlery: dinner knives 200-240 mm long,
+    their blades 1.2-2 mm thick and 16-24 mm wide, their handles about 1 cm thick (9-13 mm)."""
     L = length
     Lb = blade_fraction * L
     Lh = L - Lb
@@ -583,7 +635,10 @@ def knife(
     a = np.linspace(-np.pi / 2, np.pi / 2, 7)[1:-1]
     tip = np.stack([L - rr + rr * np.cos(a), 0.5 * (edge_y[-1] + back[-1, 1]) + rr * np.sin(a)], 1)
     poly = _join(edge, tip, back[::-1])
-    blade = extrude(poly, blade_thickness).translated((0.0, 0.0, 0.5 * (handle_thickness - blade_thickness)))
+    z0 = 0.5 * (handle_thickness - blade_thickness)
+    blade = extrude(poly, blade_thickness).translated((-Lh, 0.0, 0.0))
+    tilt = math.atan2(z0, Lb)  # about the blade's lower edge where it leaves the handle: tip on the table
+    blade = blade.rotated((0.0, 1.0, 0.0), tilt).translated((Lh, 0.0, z0))
     m = compose([h, blade])
     return m.translated((0.0, 0.0, -m.bounds[0, 2]))
 
@@ -600,7 +655,11 @@ def knife(
 )
 def spoon(*, length, bowl_length, bowl_width, bowl_depth, handle_width, thickness, lift, _rng) -> Mesh:
     """A spoon lying on its bowl: an elliptical shallow bowl (a thin shell) at +x and a flat
-    handle rising gently from the bowl's rim towards the handle end at x = 0."""
+    handle rising gently from the bowl's rim towards the handle end at x = 0.
+
+    The shape follows the typical dimensions of table cutlery: dessert and table spoons 150-200 mm
+    long, their concave bowls 45-65 mm long and 7-12 mm deep, lying on the back of the bowl with
+    the handle curving up to 15-22 mm above the table."""
     # bowl: a spherical-cap shell of unit radius scaled into an ellipse
     s = np.linspace(0, 1, 12)
     r = np.sin(0.5 * np.pi * s)
