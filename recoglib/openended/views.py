@@ -23,8 +23,8 @@ hand. Here the same is done in the rig, with the table scenes of :mod:`recoglib.
    the paper's pipeline: region of interest, voxel grid, RANSAC plane with 20 mm and 200
    iterations, polygonal prism, Euclidean clusters), with a prism floor of four depth errors at
    1 m, about where the camera stands (:func:`prism_floor`: 1.2 mm for the default depth, so that
-   cutlery lying flat is kept; 8.2 mm for the structured-light camera, whose table is that much
-   rougher).
+   cutlery lying on the table is kept; 8.2 mm for the structured-light camera, whose table is that
+   much rougher).
 4. **Annotation**. The rig's ground-truth masks replace the hand annotation, by the one matching
    rule of :mod:`recoglib.scenes`: a candidate matched to a catalogue object (the IoU assignment,
    IoU at least :data:`recoglib.scenes.MIN_IOU`) gets that object's category, as an annotator
@@ -160,7 +160,7 @@ OPENENDED_SEGMENTATION_FAILURES = TABLETOP_FAILURES + register_codes(
     {
         "hidden_or_out_of_view": "the object shows fewer than MIN_VISIBLE_PIXELS pixels: hidden by another object "
         "or out of view",
-        "no_candidate": "no candidate holds the object's points: it lies below the prism's floor (flat cutlery) "
+        "no_candidate": "no candidate holds the object's points: it lies below the prism's floor (cutlery lying low) "
         "or its cluster is smaller than the minimum cluster size",
         "merged_candidate": "the object's assigned candidate does not match it (IoU below recoglib.scenes.MIN_IOU) "
         "and is mostly something else (precision < 0.5): merged with another object or with a part of the table",
@@ -458,15 +458,15 @@ DEFAULT_DEPTH_SENSOR = GaussianDepth()
 Kasaei et al. (2015) build on the inexpensive RGB-D cameras Microsoft Kinect and ASUS Xtion
 (section 1) and stand their table about a metre from the camera (section 4.1); they do not name
 the camera of the restaurant data set. Under :class:`recoglib.sim.sensors.StructuredLight` (with
-its 8.2 mm prism floor, :func:`prism_floor`) the data set loses every placement of five of its
-ten categories: of the 100 scenes' 341 placements 174 have no usable view, all 171 of those five
-categories among them; the forks and knives (a generated fork is 1.8 mm thick and flat, a knife
-6.4 mm high at its handle) give no candidate, and the bowls', plates' and spoons' candidates cover
-only 38 %, 44 % and 12 % of them, below the match's IoU of 0.5, as only those parts lie above the
-floor (chapter 6 follows the points through the pipeline on the first 30 scenes). Chapter 7's
-simulated teacher introduces all ten categories and cannot run on such a data set. The obstacle
-is our flat objects against the camera's 2 mm error at 1 m; the structured-light camera stays
-an ablation row (:data:`recoglib.openended.SENSORS`) until the objects are fixed."""
+its 8.2 mm prism floor, :func:`prism_floor`) the data set loses every placement of two of its ten
+categories, with the objects shaped as real ones are (:mod:`recoglib.sim.shapes`: a fork bent,
+arching 10-20 mm, plates and bowls on foot rings): of the 100 scenes' 341 placements 79 have no
+usable view, all 35 knives and all 34 spoons among them. A knife's blade, 1.2-2 mm thick, lies
+below the floor and only its handle, about 1 cm thick, rises above it; a spoon's bowl lies below
+it and only its rising handle is above; so their candidates cover about a tenth of them, far
+below the match's IoU of 0.5 (chapter 6 follows the points through the pipeline on the first 30
+scenes). Chapter 7's simulated teacher introduces all ten categories and cannot run on such a
+data set, so the structured-light camera stays an ablation row (:data:`recoglib.openended.SENSORS`)."""
 
 
 def scene_stereo(depth_sensor: DepthSensor | None = None) -> StereoCamera:
