@@ -393,3 +393,19 @@ def test_an_open_mesh_has_no_volume_mass_or_inertia(tmp_path):
         ME.read_mesh_file(path)
     with pytest.raises(ValueError, match="boundary edges"):
         ObjectSpec.from_mesh_file(path, mass=0.3)
+
+
+def test_a_cached_mesh_file_follows_the_mesh_not_only_its_recipe(tmp_path, monkeypatch):
+    """An edited generator keeps an object's recipe (``spec.key()``) but changes its mesh; the
+    cached OBJ is then rebuilt, not served with the old shape (placements and renders read it)."""
+    from recoglib.sim.objects import visual_obj_path
+
+    monkeypatch.setenv("RECOGLIB_CACHE", str(tmp_path / "cache"))
+    spec = ObjectSpec("b", "box", (0.05, 0.04, 0.03))
+    first = visual_obj_path(spec).read_text()
+    assert first.startswith(f"# recoglib mesh: {spec.geometry.n_vertices} vertices")
+    other = G.box_mesh((0.05, 0.04, 0.03)).scaled(0.5)  # the same recipe, another mesh
+    monkeypatch.setattr(ObjectSpec, "geometry", property(lambda self: other))
+    with pytest.warns(Warning):  # the entry made from the other mesh is removed and rebuilt
+        rebuilt = visual_obj_path(spec).read_text()
+    assert rebuilt != first and rebuilt == other.obj_text(name=rebuilt.splitlines()[1][len("# name: ") :])

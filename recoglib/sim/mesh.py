@@ -485,6 +485,16 @@ class Mesh:
 
     # -- files -------------------------------------------------------------------------------
 
+    def content_digest(self) -> str:
+        """A hash (hex, 24 characters) of the mesh's arrays: vertices, faces, texture coordinates
+        and collision pieces, so that a cached file made from an edited generator is not served."""
+        h = hashlib.sha256()
+        for arr in (self.vertices, self.faces, self.uv, *(self.hulls or ())):
+            if arr is not None:
+                h.update(str(arr.shape).encode())
+                h.update(np.ascontiguousarray(arr).tobytes())
+        return h.hexdigest()[:24]
+
     def obj_text(self, parts: bool = False, name: str | None = None) -> str:
         """The mesh as Wavefront OBJ text (v, vt, vn, f v/vt/vn; 1-based indices).
 

@@ -700,9 +700,13 @@ def _cache_name(spec: ObjectSpec) -> str:
 
 def _mesh_entry(spec: ObjectSpec, kind: str, build) -> Path:
     """The cache entry ``meshes/<name><kind>.obj`` of ``spec``, checked or built
-    (:func:`recoglib.cache.cached`; a mesh file's bytes are in ``spec.key()``)."""
+    (:func:`recoglib.cache.cached`; a mesh file's bytes are in ``spec.key()``). The entry's key
+    holds the mesh's content (:meth:`~recoglib.sim.mesh.Mesh.content_digest`), not only its
+    recipe: a generator edited without a new recipe rebuilds the file instead of serving the old
+    shape."""
     name = f"{_cache_name(spec)}{kind}"
-    return cached(cache_dir("meshes") / f"{name}.obj", {"mesh": name}, build)
+    key = {"mesh": name, "content": spec.geometry.content_digest()}
+    return cached(cache_dir("meshes") / f"{name}.obj", key, build)
 
 
 def visual_obj_path(spec: ObjectSpec) -> Path:
