@@ -40,6 +40,7 @@ from recoglib.cues.categoriser import CategoriserParams, fit_categoriser
 from recoglib.cues.classifiers import RULES
 from recoglib.cues.dataset import (
     DESCRIPTORS,
+    STEREO_HEAD,
     ViewParams,
     _view_args,
     _view_seed,
@@ -104,8 +105,9 @@ REDUCED_SUBSET = ABLATION_CATEGORIES
 #: reproduce module writes them: ``cues_sensor_ablation`` and ``cues_reduced_table2``.
 STORED_ABLATIONS = ("cues_sensor_ablation", "cues_reduced_table2")
 
-#: The stereo matcher's nearest depth in the ablations, from the rig's geometry (:func:`stereo_working_range`).
-ABLATION_MIN_DEPTH_M = 0.2
+#: The stereo matcher's nearest depth in the ablations, from the rig's geometry
+#: (:func:`stereo_working_range`): that of the sensed world's head (:data:`recoglib.cues.STEREO_HEAD`).
+ABLATION_MIN_DEPTH_M = STEREO_HEAD.min_depth_m
 
 #: The sensor of the stored ablation that is measured without categorisers.
 _DEPTH_ONLY = "StereoMatching, OpenCV's band"
@@ -121,7 +123,7 @@ def ablation_sensors() -> dict[str, DepthSensor]:
     band``: ``full_width=False``, measured without categorisers)."""
     return {
         "IdealDepth": IdealDepth(),
-        "StereoMatching": StereoMatching(min_depth_m=ABLATION_MIN_DEPTH_M),
+        "StereoMatching": STEREO_HEAD,
         _DEPTH_ONLY: StereoMatching(min_depth_m=ABLATION_MIN_DEPTH_M, full_width=False),
     }
 

@@ -79,6 +79,8 @@ __all__ = [
     "object_place",
     "SENSED_VIEWS",
     "STEREO_HEAD",
+    "camera_noise",
+    "check_depth_sensor",
     "object_views",
     "random_lighting",
     "render_cue_views",
@@ -155,11 +157,28 @@ class ViewParams:
             raise ArgumentTypeError(f"table must be a recoglib.sim.scene.TableSpec, got {type(self.table).__name__}")
         if not isinstance(self.true_mask, bool):
             raise ArgumentTypeError(f"true_mask must be a bool, got {self.true_mask!r}")
-        if self.depth_sensor is not None and not isinstance(self.depth_sensor, DepthSensor):
-            raise ArgumentTypeError(
-                "depth_sensor must be a recoglib.sim.sensors depth sensor (IdealDepth, StereoMatching, "
-                f"StructuredLight) or None, got {type(self.depth_sensor).__name__}"
-            )
+        check_depth_sensor(self.depth_sensor)
+
+
+def check_depth_sensor(sensor) -> None:
+    """Refuse a ``depth_sensor`` that is neither None nor a :mod:`recoglib.sim.sensors` depth
+    sensor (``ArgumentTypeError`` naming it): the check of :class:`ViewParams` and of the natural
+    scenes' :class:`~recoglib.cues.CueSceneParams`."""
+    if sensor is not None and not isinstance(sensor, DepthSensor):
+        raise ArgumentTypeError(
+            "depth_sensor must be a recoglib.sim.sensors depth sensor (IdealDepth, StereoMatching, "
+            f"StructuredLight) or None, got {type(sensor).__name__}"
+        )
+
+
+def camera_noise(params: ViewParams, intrinsics: CameraIntrinsics, depth_sensor=None) -> SensorNoise:
+    """The camera noise of views taken with ``params`` at ``intrinsics``: ``params.pixel_std`` grey
+    levels of colour noise, and, when no ``depth_sensor`` measures the depth, the Gaussian depth of
+    ``params.disparity_std_px`` (:meth:`~recoglib.sim.SensorNoise.from_disparity_std`); a sensor
+    models the depth error itself. The database's views and the natural scenes' overview share it."""
+    if depth_sensor is None:
+        return SensorNoise.from_disparity_std(params.disparity_std_px, intrinsics, pixel_std=params.pixel_std)
+    return SensorNoise(pixel_std=params.pixel_std)
 
 
 #: The stereo head of chapter 8's sensed world: OpenCV's semi-global matcher on the rig's pair
@@ -217,10 +236,7 @@ def _view_source(params: ViewParams):
     )
     if key not in _SOURCES:
         intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
-        if sensor is None:
-            noise = SensorNoise.from_disparity_std(params.disparity_std_px, intr, pixel_std=params.pixel_std)
-        else:  # the sensor models the depth error; the colour noise stays
-            noise = SensorNoise(pixel_std=params.pixel_std)
+        noise = camera_noise(params, intr, sensor)
         cam = StereoCamera(intrinsics=intr, noise=noise, background_rgb=SKY["lab"], depth_sensor=sensor)
         _SOURCES[key] = ViewSource(
             camera=cam,

@@ -32,7 +32,15 @@ import numpy as np
 
 from recoglib import rng
 from recoglib.cues.catalogue import CueObject
-from recoglib.cues.dataset import DESCRIPTORS, STEREO_HEAD, ViewParams, _view_source, random_lighting
+from recoglib.cues.dataset import (
+    DESCRIPTORS,
+    STEREO_HEAD,
+    ViewParams,
+    _view_source,
+    camera_noise,
+    check_depth_sensor,
+    random_lighting,
+)
 from recoglib.cues.descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
 from recoglib.cues.segmentation import SegmentationParams
 from recoglib.scenes import (
@@ -46,7 +54,7 @@ from recoglib.scenes import (
     scene_rig,
     select,
 )
-from recoglib.sim.camera import VIDERE_BASELINE_M, CameraIntrinsics, DepthSensor, SensorNoise, StereoCamera
+from recoglib.sim.camera import VIDERE_BASELINE_M, CameraIntrinsics, DepthSensor, StereoCamera
 from recoglib.sim.rig import viewpoint_pose
 from recoglib.sim.scene import SKY, TABLE, WOOD_TABLE, TableSpec
 from recoglib.sim.sensors import StereoMatching
@@ -118,11 +126,7 @@ class CueSceneParams:
     table: TableSpec = TABLE
 
     def __post_init__(self):
-        if self.depth_sensor is not None and not isinstance(self.depth_sensor, DepthSensor):
-            raise ArgumentTypeError(
-                "depth_sensor must be a recoglib.sim.sensors depth sensor (IdealDepth, StereoMatching, "
-                f"StructuredLight) or None, got {type(self.depth_sensor).__name__}"
-            )
+        check_depth_sensor(self.depth_sensor)
         if not isinstance(self.table, TableSpec):
             raise ArgumentTypeError(f"table must be a recoglib.sim.scene.TableSpec, got {type(self.table).__name__}")
 
@@ -206,15 +210,10 @@ def _scene_camera(params: CueSceneParams, seed: int) -> SceneCamera:
     """The overview camera: the rig's head at ``image_width x image_height`` with the database's
     depth and pixel noise (the depth by ``params.depth_sensor`` when it is set, the pixel noise
     staying) and the scene's seeded light, looking at the region's centre."""
-    views = ViewParams()
     intr = CameraIntrinsics.from_hfov(params.image_width, params.image_height, params.hfov_deg)
-    if params.depth_sensor is None:
-        noise = SensorNoise.from_disparity_std(views.disparity_std_px, intr, pixel_std=views.pixel_std)
-    else:  # the sensor models the depth error (as dataset's views do); the colour noise stays
-        noise = SensorNoise(pixel_std=views.pixel_std)
     stereo = StereoCamera(
         intrinsics=intr,
-        noise=noise,
+        noise=camera_noise(ViewParams(), intr, params.depth_sensor),
         lighting=random_lighting(seed),
         background_rgb=SKY["lab"],
         depth_sensor=params.depth_sensor,

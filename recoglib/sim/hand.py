@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
-__all__ = ["BH8_282", "BarrettHand", "BarrettHandSpec", "CloseResult", "FingerState", "FINGERS"]
+__all__ = ["BH8_282", "BarrettHand", "BarrettHandSpec", "CloseResult", "FingerState", "FINGERS", "palm_points"]
 
 FINGERS = ("f1", "f2", "f3")
 
@@ -475,6 +475,23 @@ class BarrettHand:
             proximal=track[:, 0].copy(),
             distal=track[:, 1].copy(),
         )
+
+
+def palm_points(spec: BarrettHandSpec, rings: int = 4, levels: int = 5, around: int = 16) -> np.ndarray:
+    """Points (N x 3, m) filling the palm's cylinder in the palm frame: ``rings`` radii from the
+    axis to :attr:`BarrettHandSpec.palm_radius` times ``levels`` heights from 0 to
+    ``palm_length``, each at ``around`` angles (the axis repeated). The palm's share of the hand
+    where a planner asks what the hand at a pose occupies (with :func:`finger_points`)."""
+    ring = np.linspace(0, 2 * np.pi, around, endpoint=False)
+    rr, zz = np.meshgrid(np.linspace(0, spec.palm_radius, rings), np.linspace(0, spec.palm_length, levels))
+    return np.stack(
+        [
+            (rr.ravel()[:, None] * np.cos(ring)).ravel(),
+            (rr.ravel()[:, None] * np.sin(ring)).ravel(),
+            np.repeat(zz.ravel(), ring.size),
+        ],
+        1,
+    )
 
 
 def finger_points(spec: BarrettHandSpec, spread: float, proximal, distal=None, samples: int = 8) -> np.ndarray:

@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
+from recoglib.cache import cached
 from recoglib.paths import cache_dir
-from recoglib.sim.mesh import atomic_write_bytes
 from recoglib.sim.textures import TextureSpec, texture_path
 
 __all__ = ["BACKGROUNDS", "SKY", "SceneBodies", "TABLE", "TableSpec", "WOOD_TABLE", "WOOD_TOP", "build_scene"]
@@ -150,19 +150,18 @@ def _box_body(client: int, half, position, rgba, friction: float) -> int:
 
 
 def _top_quad(sx: float, sy: float) -> Path:
-    """An OBJ file (in the cache) of the table top's face: a quad of ``sx`` x ``sy`` m at z = 0,
-    facing up, with texture coordinates u = (y + sy/2) / sy and v = (x + sx/2) / sx."""
-    path = cache_dir("scene") / f"table_top_{sx:.4f}_{sy:.4f}.obj"
-    if not path.exists():
-        hx, hy = sx / 2, sy / 2
-        text = (
-            "# recoglib table top\n"
-            f"v {-hx:.6f} {-hy:.6f} 0\nv {hx:.6f} {-hy:.6f} 0\nv {hx:.6f} {hy:.6f} 0\nv {-hx:.6f} {hy:.6f} 0\n"
-            "vt 0 0\nvt 0 1\nvt 1 1\nvt 1 0\nvn 0 0 1\n"
-            "f 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n"
-        )
-        atomic_write_bytes(path, text.encode("ascii"))
-    return path
+    """An OBJ file (in the cache, :func:`recoglib.cache.cached`) of the table top's face: a quad of
+    ``sx`` x ``sy`` m at z = 0, facing up, with texture coordinates u = (y + sy/2) / sy and
+    v = (x + sx/2) / sx."""
+    hx, hy = sx / 2, sy / 2
+    text = (
+        "# recoglib table top\n"
+        f"v {-hx:.6f} {-hy:.6f} 0\nv {hx:.6f} {-hy:.6f} 0\nv {hx:.6f} {hy:.6f} 0\nv {-hx:.6f} {hy:.6f} 0\n"
+        "vt 0 0\nvt 0 1\nvt 1 1\nvt 1 0\nvn 0 0 1\n"
+        "f 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n"
+    )
+    name = f"table_top_{sx:.4f}_{sy:.4f}"
+    return cached(cache_dir("scene") / f"{name}.obj", {"table_top": name}, lambda tmp: tmp.write_text(text))
 
 
 def build_scene(client_id: int, background: str = "black", table: TableSpec = TABLE) -> SceneBodies:

@@ -315,7 +315,6 @@ def _veneer(spec: TextureSpec, g: np.random.Generator, cols: np.ndarray, n: int)
     sinusoid of the phase is high (narrow dark bands), 20 % of fibre streaks along the grain
     mixed in, and 4 % of the surface in ray flecks 15 % darker (the medullary rays of beech and
     oak, a few millimetres long)."""
-    u, v = _grid(n)
     warp = spectral_noise((n, n), g, 3.0, stretch=4.0)
     # rings of varying width: the phase advances at a rate that drifts by up to a third (wet
     # and dry years), over a cumulative sum of smooth noise along v

@@ -45,7 +45,7 @@ import pandas as pd
 
 from recoglib.geometry import rot_z, transform
 from recoglib.sim.grasp import GraspRefused, ObjectGeometry, plan_grasp
-from recoglib.sim.hand import BH8_282, finger_points
+from recoglib.sim.hand import BH8_282, finger_points, palm_points
 from recoglib.tasknet.grasps import GraspParams, yaw_for_face
 from recoglib.tasknet.models import grasp_model
 from recoglib.validation import real
@@ -114,17 +114,7 @@ def planned_hand_points(candidate: pd.Series, diameter: float, params: GraspPara
     hand = BH8_282
     angles = np.radians(plan.contact_deg) if plan.contact_deg else np.zeros(3)
     fingers = np.concatenate([finger_points(hand, spread, [angles[f]])[0, f] for f in range(3)])
-    ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
-    rr, zz = np.meshgrid(np.linspace(0, hand.palm_radius, 4), np.linspace(0, hand.palm_length, 5))
-    palm = np.stack(
-        [
-            (rr.ravel()[:, None] * np.cos(ring)).ravel(),
-            (rr.ravel()[:, None] * np.sin(ring)).ravel(),
-            np.repeat(zz.ravel(), ring.size),
-        ],
-        1,
-    )
-    pts = np.concatenate([palm, fingers]) @ plan.T_world_palm[:3, :3].T + plan.T_world_palm[:3, 3]
+    pts = np.concatenate([palm_points(hand), fingers]) @ plan.T_world_palm[:3, :3].T + plan.T_world_palm[:3, 3]
     return (pts - T_obj[:3, 3]) @ T_obj[:3, :3]
 
 

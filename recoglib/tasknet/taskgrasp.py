@@ -113,10 +113,16 @@ def transfer_candidates(grasps: pd.DataFrame, category: str) -> pd.DataFrame:
     return g.reset_index(drop=True)
 
 
-def _state_scores(net: TaskNetwork, disc: Discretiser, candidates: pd.DataFrame, category: str, task: str):
-    """``P(pos, dir | obcl, task)`` of every candidate at its discretised (pos, dir) state."""
+def _states(disc: Discretiser, candidates: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """The discretised ``(pos, dir)`` states of every candidate."""
     s_pos = disc.states_of("pos", candidates[list(FEATURE_COLUMNS["pos"])].to_numpy())
     s_dir = disc.states_of("dir", candidates[list(FEATURE_COLUMNS["dir"])].to_numpy())
+    return s_pos, s_dir
+
+
+def _state_scores(net: TaskNetwork, disc: Discretiser, candidates: pd.DataFrame, category: str, task: str):
+    """``P(pos, dir | obcl, task)`` of every candidate at its discretised (pos, dir) state."""
+    s_pos, s_dir = _states(disc, candidates)
     return net.query(["pos", "dir"], {"obcl": category, "task": task})[s_pos, s_dir]
 
 
@@ -166,8 +172,7 @@ def choose_grasp(
     if candidates.empty:
         raise ValueError(f"no candidate grasps for category {category!r}")
     if task is None:
-        s_pos = disc.states_of("pos", candidates[list(FEATURE_COLUMNS["pos"])].to_numpy())
-        s_dir = disc.states_of("dir", candidates[list(FEATURE_COLUMNS["dir"])].to_numpy())
+        s_pos, s_dir = _states(disc, candidates)
         pair = s_pos * len(disc.centres["dir"]) + s_dir
         counts = np.bincount(pair)[pair]
         return int(np.argmax(counts))
