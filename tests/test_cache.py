@@ -316,13 +316,13 @@ def _render_from_a_damaged_mesh(out: str) -> None:
     """What the code before the cache layer did: a truncated visual OBJ accepted as it was, and a
     view rendered from it (in a process of its own: pybullet keeps a mesh file it has read, by its
     name, for the rest of the process)."""
-    from recoglib.sim.objects import visual_obj_path
+    from recoglib.sim.objects import mesh_entry_key, visual_obj_path
     from recoglib.views import Viewpoint, ViewSource
 
     obj = visual_obj_path(_box())
     text = obj.read_text().splitlines(keepends=True)
     faces = [i for i, line in enumerate(text) if line.startswith("f ")]
-    write_entry(obj, {"mesh": obj.stem}, lambda tmp: tmp.write_text("".join(text[: faces[len(faces) // 3]])))
+    write_entry(obj, mesh_entry_key(_box()), lambda tmp: tmp.write_text("".join(text[: faces[len(faces) // 3]])))
     with ViewSource() as src:
         np.save(out, src.view(_box(), Viewpoint(0.0, 40.0)).rgb)
 

@@ -72,6 +72,7 @@ __all__ = [
     "OBJECT_FIELDS",
     "catalogue_objects",
     "load_object_catalogue",
+    "mesh_entry_key",
     "object_pose",
     "spawn",
     "spawn_on",
@@ -705,8 +706,13 @@ def _mesh_entry(spec: ObjectSpec, kind: str, build) -> Path:
     recipe: a generator edited without a new recipe rebuilds the file instead of serving the old
     shape."""
     name = f"{_cache_name(spec)}{kind}"
-    key = {"mesh": name, "content": spec.geometry.content_digest()}
-    return cached(cache_dir("meshes") / f"{name}.obj", key, build)
+    return cached(cache_dir("meshes") / f"{name}.obj", mesh_entry_key(spec, kind), build)
+
+
+def mesh_entry_key(spec: ObjectSpec, kind: str = "") -> dict:
+    """The cache key of ``spec``'s mesh file (``kind``: ``""`` for the visual OBJ, ``"_collision"``
+    for the collision pieces): its name and the mesh's content digest."""
+    return {"mesh": f"{_cache_name(spec)}{kind}", "content": spec.geometry.content_digest()}
 
 
 def visual_obj_path(spec: ObjectSpec) -> Path:
