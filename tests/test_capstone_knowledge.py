@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from recoglib.capstone import CapstoneSceneParams, RejectRule, robot_knowledge
+from recoglib.capstone import CapstoneSceneParams, RejectRule, categoriser_params, chapter8_integration, robot_knowledge
 from recoglib.capstone.robot import (
     KNOWLEDGE_TABLES,
     _dense_floats,
@@ -20,10 +20,13 @@ from recoglib.cues import (
     Vocabulary,
     encodings_from_tables,
     encodings_tables,
+    integration_counts,
     load_cue_catalogue,
+    method_name,
+    table2_name,
 )
 from recoglib.cues.categoriser import CategoriserParams, categoriser_from_encodings
-from recoglib.results import load_manifest, result_paths
+from recoglib.results import load_manifest, load_results, result_paths
 
 
 def test_histograms_as_text_read_back_to_the_same_floats():
@@ -113,4 +116,15 @@ def test_the_stored_validation_rows_and_silhouettes_hold_what_the_reject_rule_ne
     sil = tables["capstone_silhouettes"]
     assert sil["curvedness"].dtype == float and set(sil["role"]) == {"train", "test"}
     enc = tables["capstone_encodings"]
-    assert enc["object"].nunique() == 46 and set(enc["descriptor"]) == set(CategoriserParams().cues)
+    assert enc["object"].nunique() == 46 and set(enc["descriptor"]) == set(categoriser_params().cues)
+
+
+def test_the_capstone_categoriser_integrates_as_chapter_8s_best_in_its_world():
+    cues, rule = chapter8_integration(CapstoneSceneParams().world)
+    params = categoriser_params()
+    assert (params.cues, params.rule) == (cues, rule) == (("SIFT", "opponentSIFT", "HoG", "FPFH"), "product")
+    # the most test views right of chapter 8's sensed world, alone (the next is 39 views behind)
+    counts = integration_counts(load_results(table2_name("cues_rates", SENSED_WORLD)))
+    assert counts.index[0] == method_name(cues, rule) and counts["views right"].iloc[1] < counts["views right"].iloc[0]
+    # the chapter 8 defaults are not the capstone's (they are chapter 9's triple, tied best in v1)
+    assert CategoriserParams().cues != params.cues and CategoriserParams().views != params.views

@@ -3,9 +3,11 @@ sources built, trained once, in the capstone's world (:attr:`recoglib.capstone.C
 chapter 8's sensed world: the v2 objects, every training view, validation look and silhouette
 look taking its depth by the stereo head on the wood table).
 
-- the integrated 2D-3D categoriser of chapter 8 (:func:`recoglib.cues.fit_categoriser`), taught the
-  task network's seven categories (:func:`recoglib.capstone.training_objects`) on views taken as
-  chapter 8's sensed world takes them (:func:`recoglib.capstone.categoriser_params`). Its reject threshold
+- the integrated 2D-3D categoriser of chapter 8 (:func:`recoglib.cues.fit_categoriser`) with the
+  cues and rule of chapter 8's best integration in that world
+  (:func:`recoglib.capstone.chapter8_integration`: all four cues by eq. 2's weighted product),
+  taught the task network's seven categories (:func:`recoglib.capstone.training_objects`) on views
+  taken as chapter 8's sensed world takes them (:func:`recoglib.capstone.categoriser_params`). Its reject threshold
   is then chosen on a curve (:func:`reject_curve`, :func:`operating_point`): on the candidates of
   validation tables (:func:`recoglib.capstone.validation_scenes`, seeds apart from the episodes':
   the validation objects and objects of four categories it is never taught, seen from the

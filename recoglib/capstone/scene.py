@@ -47,10 +47,13 @@ from recoglib.cues import (
     CategoriserParams,
     CueObject,
     ViewParams,
+    best_integration,
     cue_objects,
+    table2_name,
     table2_setup,
 )
 from recoglib.cues.dataset import camera_noise, check_depth_sensor
+from recoglib.results import load_results
 from recoglib.scenes import SceneCamera, TableRegion, TableScene, draw_placements
 from recoglib.sim import CameraIntrinsics, StereoCamera
 from recoglib.sim.camera import DepthSensor
@@ -67,6 +70,7 @@ __all__ = [
     "capstone_scene_rig",
     "capstone_views",
     "categoriser_params",
+    "chapter8_integration",
     "tallest_object",
     "training_objects",
     "validation_scenes",
@@ -231,12 +235,20 @@ def capstone_views(params: CapstoneSceneParams = CapstoneSceneParams()) -> ViewP
     return dataclasses.replace(params.views, n_views=CategoriserParams().views.n_views)
 
 
+def chapter8_integration(world: str = SENSED_WORLD) -> tuple[tuple[str, ...], str]:
+    """``(cues, rule)`` of chapter 8's best integration in the object world ``world``
+    (:func:`recoglib.cues.best_integration` on the stored Table II rates of that world: the most
+    test views right at Setup-50, summed over the repetitions; of tied ones, the fewest cues). In
+    the sensed world, the capstone's, it is all four cues by eq. 2's weighted product."""
+    return best_integration(load_results(table2_name("cues_rates", world)))
+
+
 def categoriser_params(params: CapstoneSceneParams = CapstoneSceneParams()) -> CategoriserParams:
-    """The categoriser's parameters: :class:`recoglib.cues.CategoriserParams`' defaults
-    (opponentSIFT, HoG and FPFH by eq. 2's weighted product: one of the two tied best integrations
-    of chapter 8's v1 world, where it was chosen, and the second in chapter 8's sensed world,
-    after all four cues -- chapter 10 prints both) with the training views of :func:`capstone_views`."""
-    return CategoriserParams(views=capstone_views(params))
+    """The categoriser's parameters: the cues and rule of chapter 8's best integration in the
+    capstone's world (:func:`chapter8_integration` of ``params.world``), the training views of
+    :func:`capstone_views` and otherwise :class:`recoglib.cues.CategoriserParams`' defaults."""
+    cues, rule = chapter8_integration(params.world)
+    return CategoriserParams(cues=tuple(cues), rule=rule, views=capstone_views(params))
 
 
 def training_objects(params: CapstoneSceneParams = CapstoneSceneParams()) -> dict[str, list[CueObject]]:
