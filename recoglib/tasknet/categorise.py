@@ -1,10 +1,12 @@
 """The categoriser's confidence ``C`` in the grasp order (Madry et al. 2012, Sec. IV-E; chapter 8).
 
 The paper ranks a scene's objects for a task by ``P(obcl, task) x C``
-(:func:`recoglib.tasknet.transfer.grasp_order`), with ``C`` the confidence vector of its 2D-3D
-categoriser. Here ``C`` comes from the cue-integration chapter's categoriser,
-:class:`recoglib.cues.CueCategoriser` (that chapter's best integration: the single-cue
-chi-square SVMs of opponentSIFT, HoG and FPFH fused by eq. 2's weighted product), trained small
+(:func:`recoglib.tasknet.transfer.grasp_order`), with ``C`` the object categorisation confidence
+of its eq. 1: one number per object. Here it comes from the cue-integration chapter's
+categoriser, :class:`recoglib.cues.CueCategoriser` (the single-cue chi-square SVMs of
+opponentSIFT, HoG and FPFH fused by eq. 2's weighted product: one of the two integrations tied
+best on counts of test views right in that chapter's v1 world, whose objects and sensing this
+categoriser is taught in), trained small
 so that the chapter stays within its time budget: on the cue-integration catalogue's objects of
 the seven task categories only (:data:`recoglib.tasknet.models.TASKNET_CATEGORIES`), a few instances
 per category for each role of that chapter's protocol (training, single-cue validation,
@@ -14,8 +16,10 @@ the scene's (another seed), so the scene objects are new to the categoriser.
 
 :func:`scene_confidences` describes each scene object as the table-top pipeline segmented it in
 the scene's camera image (its RGB pixels under the object's mask, its cloud, the camera centre)
-and returns the categoriser's integrated supports, one row per object over
-:data:`~recoglib.tasknet.models.TASKNET_CATEGORIES`: that row is ``C``.
+and returns the categoriser's integrated supports ``S``, one row per object over
+:data:`~recoglib.tasknet.models.TASKNET_CATEGORIES`: the scalar ``C`` of each row is eq. 1's
+margin on their logarithms (:func:`recoglib.tasknet.transfer.margin_confidence`), and the row itself
+is what the vector variant, not the paper's, weighs (:func:`recoglib.tasknet.transfer.grasp_order_vector`).
 """
 
 from __future__ import annotations
@@ -72,9 +76,10 @@ def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams()):
 
 
 def scene_confidences(scene: Scene, categoriser) -> tuple[np.ndarray, list]:
-    """``C`` for every object of ``scene``: the categoriser's integrated supports (n x 7, in
-    :data:`~recoglib.tasknet.models.TASKNET_CATEGORIES` order; zero for a category it was not taught),
-    and its answers (:class:`recoglib.cues.CandidateCategory`, one per object)."""
+    """The categoriser's integrated supports ``S`` of every object of ``scene`` (n x 7, in
+    :data:`~recoglib.tasknet.models.TASKNET_CATEGORIES` order; zero for a category it was not taught;
+    eq. 1's scalar ``C`` of a row: :func:`recoglib.tasknet.transfer.margin_confidence`), and its
+    answers (:class:`recoglib.cues.CandidateCategory`, one per object)."""
     if len(scene.masks) != len(scene.clouds):
         raise ValueError(f"the scene has {len(scene.clouds)} clouds but {len(scene.masks)} masks")
     viewpoint = np.asarray(scene.T_world_cam)[:3, 3]
