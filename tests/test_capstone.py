@@ -461,3 +461,33 @@ def test_a_request_is_served_only_if_the_object_came_off_the_table():
         by = g.set_index("request")
         if bool(by.loc[3, "remembered"]):
             assert bool(by.loc[1, "task_success"]), (scene, teacher)
+
+
+def test_best_category_by_object_counts_found_taught_looks_only():
+    from recoglib.capstone import best_category_by_object
+
+    rows = pd.DataFrame(
+        {
+            "object": ["mug_06", "mug_06", "mug_06", "mug_06", "can_06", "ball_07"],
+            "category": ["mug", "mug", "mug", "mug", "can", "ball"],
+            "found": [True, True, True, False, True, True],
+            "untaught": [False, False, False, False, True, False],
+            "best": ["mug", "ball", "ball", "", "mug", "ball"],
+        }
+    )
+    t = best_category_by_object(rows).set_index("object")
+    assert list(t.index) == ["ball_07", "mug_06"]  # the can is untaught, the unfound look dropped
+    assert t.loc["mug_06", ["looks", "best right"]].tolist() == [3, 1]
+    assert t.loc["mug_06", "most often taken for"] == "ball" and t.loc["ball_07", "most often taken for"] == "none"
+    # validation scores: the untaught candidates carry the category UNKNOWN
+    from recoglib.evaluation import UNKNOWN
+
+    val = pd.DataFrame(
+        {"object": ["tube_00", "box_04"], "category": [UNKNOWN, "box"], "eq. 1 margin: best": ["box", "box"]}
+    )
+    v = best_category_by_object(val, best="eq. 1 margin: best")
+    assert v["object"].tolist() == ["box_04"] and v["best right %"].tolist() == [100.0]
+    with pytest.raises(ValueError, match="'best'"):
+        best_category_by_object(val)
+    with pytest.raises(ValueError, match="no found candidate"):
+        best_category_by_object(rows[rows["untaught"]])

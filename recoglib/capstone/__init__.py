@@ -23,6 +23,7 @@ from recoglib.capstone.episodes import (
     SEEDS,
     TARGETS,
     Episode,
+    best_category_by_object,
     bootstrap_rates,
     episode_summary,
     episode_tables,
@@ -34,6 +35,7 @@ from recoglib.capstone.episodes import (
 )
 from recoglib.capstone.figures import (
     CATEGORY_COLOURS,
+    draw_best_by_object,
     draw_force_trace,
     draw_losses,
     draw_reject_curves,
@@ -118,6 +120,7 @@ __all__ = [
     "LOSS_STAGES",
     "TARGETS",
     "RejectRule",
+    "best_category_by_object",
     "bootstrap_rates",
     "grasp_scores",
     "operating_point",
@@ -159,6 +162,7 @@ __all__ = [
     "CapstoneTable",
     "CapstoneLook",
     "draw_force_trace",
+    "draw_best_by_object",
     "draw_losses",
     "draw_reject_curves",
     "draw_view",

@@ -38,7 +38,7 @@ from recoglib.capstone.pipeline import (
 )
 from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable, capstone_scene_rig, make_scene, scene_camera
-from recoglib.evaluation import accuracy
+from recoglib.evaluation import UNKNOWN, accuracy
 from recoglib.loc import EpisodicMemory
 from recoglib.openended import OpenEndedRecogniser
 from recoglib.results import run_parallel
@@ -51,6 +51,7 @@ __all__ = [
     "SEEDS",
     "TARGETS",
     "Episode",
+    "best_category_by_object",
     "bootstrap_rates",
     "episode_tables",
     "request_losses",
@@ -271,6 +272,44 @@ def episode_summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
             "teacher calls in the next view": int(later.drop_duplicates("scene")["teacher_calls"].sum()),
         }
     )
+
+
+def best_category_by_object(candidates: pd.DataFrame, best: str = "best") -> pd.DataFrame:
+    """Per taught object, how often the categoriser's best category (column ``best``) is right:
+    one row per object with its ``category``, ``looks`` (candidates counted), ``best right``,
+    ``best right %`` and ``most often taken for`` (the commonest wrong best category, ``"none"``
+    when there is none).
+
+    ``candidates`` is either the episodes' object rows (:func:`episode_tables`; only the found
+    objects of taught categories count) or the validation candidates' reject scores
+    (:func:`recoglib.capstone.validation_scores`, with ``best="eq. 1 margin: best"``; the
+    untaught candidates, category :data:`recoglib.evaluation.UNKNOWN`, do not count). Rows in the
+    order of category, then object."""
+    for col in ("object", "category", best):
+        if col not in candidates:
+            raise ValueError(f"candidates must have an {col!r} column, got {list(candidates.columns)}")
+    keep = candidates["category"].astype(str) != UNKNOWN
+    if "found" in candidates:
+        keep &= candidates["found"].astype(bool)
+    if "untaught" in candidates:
+        keep &= ~candidates["untaught"].astype(bool)
+    rows = []
+    for (category, name), d in candidates[keep].groupby(["category", "object"], sort=True):
+        right = d[best].astype(str) == category
+        wrong = d.loc[~right, best].astype(str).value_counts()
+        rows.append(
+            {
+                "object": name,
+                "category": category,
+                "looks": len(d),
+                "best right": int(right.sum()),
+                "best right %": 100.0 * float(right.mean()),
+                "most often taken for": wrong.index[0] if len(wrong) else "none",
+            }
+        )
+    if not rows:
+        raise ValueError("candidates hold no found candidate of a taught category")
+    return pd.DataFrame(rows)
 
 
 def target_counts(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.DataFrame:

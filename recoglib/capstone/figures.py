@@ -13,6 +13,7 @@ from recoglib.evaluation import UNKNOWN
 
 __all__ = [
     "CATEGORY_COLOURS",
+    "draw_best_by_object",
     "draw_force_trace",
     "draw_losses",
     "draw_reject_curves",
@@ -194,6 +195,40 @@ def draw_reject_score_curves(scores_by_seed: dict, target: float, axes=None):
     axes[0].set_ylabel("taught candidates named right (%)")
     axes[-1].legend(fontsize=6.5, loc="lower right")
     return axes
+
+
+def draw_best_by_object(on_tables, on_validation, ax=None):
+    """Per taught category, each object's share of looks whose best category is right: the
+    episodes' table objects (``on_tables``, filled dots) beside the validation objects the
+    reject threshold is chosen on (``on_validation``, open squares, left of the tick), both tables
+    of :func:`recoglib.capstone.best_category_by_object`, side by side in each category; a marker's
+    area grows with its looks."""
+    ax = ax or plt.subplots(figsize=(8, 3.6))[1]
+    categories = sorted(set(on_tables["category"]) | set(on_validation["category"]))
+    for table, dx, marker in ((on_tables, 0.06, "o"), (on_validation, -0.3, "s")):
+        # the k-th object of a category 0.08 to the right of the one before, so none hides another
+        k = table.groupby("category").cumcount().to_numpy()
+        x = np.array([categories.index(c) for c in table["category"]], dtype=float) + dx + 0.08 * k
+        colours = [CATEGORY_COLOURS.get(c, "grey") for c in table["category"]]
+        filled = marker == "o"
+        ax.scatter(
+            x,
+            table["best right %"],
+            s=12 * table["looks"],
+            marker=marker,
+            facecolors=colours if filled else "none",
+            edgecolors=colours,
+            linewidths=1.2,
+            alpha=0.8,
+        )
+    ax.set_xticks(range(len(categories)), categories)
+    ax.set(xlabel="taught category", ylabel="looks with the best category right (%)", ylim=(-5, 105))
+    handles = [
+        plt.Line2D([], [], marker="o", ls="", color="0.4", label="table objects (the episodes')"),
+        plt.Line2D([], [], marker="s", ls="", mfc="none", color="0.4", label="validation objects"),
+    ]
+    ax.legend(handles=handles, fontsize=8, loc="lower left")
+    return ax
 
 
 def draw_losses(losses, ax=None):
