@@ -108,19 +108,3 @@ def test_mixed_face_formats_name_the_line(tmp_path):
     (tmp_path / "mix.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nf 1/1 2/1 3/1\nf 1 2 4\n")
     with pytest.raises(ValueError, match=r"mix.obj, line 7: face corners mix formats"):
         read_mesh_file(tmp_path / "mix.obj")
-
-
-def test_png_bytes_is_lossless_at_its_level_and_refuses_other_levels():
-    import cv2
-
-    from recoglib.sim.mesh import PNG_COMPRESSION, png_bytes
-
-    img = np.random.default_rng(0).integers(0, 256, (48, 64, 3), dtype=np.uint8)
-    fast, default = png_bytes(img), png_bytes(img, compression=6)
-    assert fast != default and PNG_COMPRESSION == 1  # another file ...
-    for data in (fast, default):  # ... with the same pixels (RGB in, cv2 decodes BGR)
-        back = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
-        assert np.array_equal(back[..., ::-1], img)
-    for bad in (10, -1, 1.5, True, "1"):
-        with pytest.raises(ValueError, match="compression must be a zlib level 0-9"):
-            png_bytes(img, compression=bad)

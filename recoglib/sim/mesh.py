@@ -72,7 +72,6 @@ __all__ = [
     "mesh_file_atlas",
     "mesh_file_digest",
     "mesh_file_sources",
-    "PNG_COMPRESSION",
     "png_bytes",
     "compose",
     "rotation_matrix",
@@ -1234,21 +1233,9 @@ def _atlas_image(contents: Sequence[MeshFileContent], where: str) -> np.ndarray:
     return atlas
 
 
-PNG_COMPRESSION = 1
-"""zlib level of the cached texture PNGs (:func:`png_bytes`). PNG is lossless, so the level changes
-the file, not the pixels a render samples. On the 1024 x 1024 textures, level 1 against zlib's
-default 6: a quarter of the time to write (every texture is written once per empty cache), about
-as long for ``pybullet.loadTexture`` to read back (0.86-1.26 times in three runs on a shared
-machine, some 30 ms either way), and files about a quarter larger
-(``python benchmarks/bench_texture_png.py``)."""
-
-
-def png_bytes(image: np.ndarray, what: str = "image", compression: int = PNG_COMPRESSION) -> bytes:
-    """An RGB ``uint8`` image as PNG bytes (cv2, the same bytes on every run) at zlib level
-    ``compression`` (0-9, :data:`PNG_COMPRESSION` by default); ``what`` names it in the error
-    should cv2 fail."""
-    if isinstance(compression, bool) or not isinstance(compression, (int, np.integer)) or not 0 <= compression <= 9:
-        raise ValueError(f"png_bytes: compression must be a zlib level 0-9, got {compression!r}")
+def png_bytes(image: np.ndarray, what: str = "image", compression: int = 6) -> bytes:
+    """An RGB ``uint8`` image as PNG bytes (cv2, the same bytes on every run); ``what`` names it in
+    the error should cv2 fail."""
     ok, buf = cv2.imencode(".png", cv2.cvtColor(image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, compression])
     if not ok:  # pragma: no cover - cv2 failure
         raise RuntimeError(f"could not encode {what} as PNG")
@@ -1270,8 +1257,7 @@ def mesh_file_atlas(path) -> Path | None:
         tmp.write_bytes(png_bytes(_atlas_image(contents, where), f"the texture atlas of {where}"))
 
     sources = [s for p in paths for s in mesh_file_sources(p)]
-    key = {"atlas": digest, "png": PNG_COMPRESSION}
-    return cached(cache_dir("mesh_files") / f"atlas_{digest}.png", key, build, sources=sources)
+    return cached(cache_dir("mesh_files") / f"atlas_{digest}.png", {"atlas": digest}, build, sources=sources)
 
 
 def _component_hulls(mesh: Mesh) -> list[np.ndarray]:

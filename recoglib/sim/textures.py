@@ -43,7 +43,7 @@ import numpy as np
 from recoglib import rng
 from recoglib.cache import cached
 from recoglib.paths import cache_dir
-from recoglib.sim.mesh import PNG_COMPRESSION, mesh_file_atlas, png_bytes
+from recoglib.sim.mesh import mesh_file_atlas, png_bytes
 
 __all__ = [
     "KINDS",
@@ -407,6 +407,4 @@ def texture_path(spec: TextureSpec | FileTexture, seed: int = 0) -> Path:
     def build(tmp: Path) -> None:
         tmp.write_bytes(png_bytes(render_texture(spec, seed), f"texture {name}.png"))
 
-    # the zlib level is in the key: the file's bytes are part of recoglib.views.object_digest, so an
-    # older cache's file is rewritten rather than giving another digest for the same pixels
-    return cached(cache_dir("textures") / f"{name}.png", {"texture": name, "png": PNG_COMPRESSION}, build)
+    return cached(cache_dir("textures") / f"{name}.png", {"texture": name}, build)
