@@ -225,7 +225,13 @@ def content_digest(*parts: Any) -> str:
 
 def object_digest(spec, seed: int = 0) -> str:
     """Hash of what an object looks like and how it behaves on the table: its spec without the name,
-    its visual mesh's arrays and its texture image's bytes (so an edited mesh or texture counts)."""
+    its visual mesh's arrays and its texture image's bytes (so an edited mesh or texture counts).
+
+    The bytes are the cached PNG's (:func:`recoglib.sim.textures.texture_path`), not its pixels, and
+    a view's cache key, which holds this digest, seeds the view's sensor noise
+    (:meth:`ViewSource._render`): so the PNG encoder's settings (:func:`recoglib.sim.mesh.png_bytes`)
+    are part of every stored result of a textured object, and changing them moves those results
+    though every pixel stays the same (``tests/test_sim_appearance.py`` pins one such digest)."""
     mesh = spec.geometry
     h = hashlib.sha256()
     recipe = spec.to_dict()

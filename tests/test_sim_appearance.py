@@ -97,6 +97,17 @@ def test_v1_is_unchanged():
     assert _key(plans, cat) == "25e97ed80536be3f"
 
 
+def test_a_textured_objects_digest_is_pinned_with_its_png_bytes():
+    """object_digest hashes the cached texture PNG's bytes, and a view's cache key (which holds it)
+    seeds the view's sensor noise: a change of the PNG encoder (recoglib.sim.mesh.png_bytes' level,
+    the same pixels) moves every stored result of a textured object, and fails here first."""
+    from recoglib.views import object_digest
+
+    spec = world_instance(WORLD_V2, "household", "car", 2, seed=12)
+    assert spec.texture is not None
+    assert object_digest(spec) == "20ef63e519e1c4acceb17b2c"
+
+
 def test_v2_and_heldout_draw_their_own_objects():
     v1 = {o.name: o for o in cue_objects("v1", 1)}
     v2 = {o.name: o for o in cue_objects(WORLD_V2, 1)}

@@ -1235,7 +1235,11 @@ def _atlas_image(contents: Sequence[MeshFileContent], where: str) -> np.ndarray:
 
 def png_bytes(image: np.ndarray, what: str = "image", compression: int = 6) -> bytes:
     """An RGB ``uint8`` image as PNG bytes (cv2, the same bytes on every run); ``what`` names it in
-    the error should cv2 fail."""
+    the error should cv2 fail.
+
+    Keep ``compression`` (zlib's level) at 6 for the textures: their bytes are part of
+    :func:`recoglib.views.object_digest`, which seeds the views' sensor noise through their cache
+    keys, so another level (the same pixels) would move every stored result of a textured object."""
     ok, buf = cv2.imencode(".png", cv2.cvtColor(image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, compression])
     if not ok:  # pragma: no cover - cv2 failure
         raise RuntimeError(f"could not encode {what} as PNG")
