@@ -184,3 +184,20 @@ def test_a_planted_pickle_is_never_loaded_and_the_categoriser_is_rebuilt(objects
         assert rebuilt["npz_sha256"] == hashlib.sha256(npz.read_bytes()).hexdigest()
         assert npz.read_bytes() == good  # the same arrays give the same bytes
         _assert_identical(fresh, model, X, candidate)
+
+
+def test_the_cache_key_holds_the_views_content_not_only_the_specs(objects, capstone, monkeypatch):
+    # a view's content key changes with the object's mesh arrays and texture bytes (an edited
+    # generator, texture or PNG encoder) although its spec does not: that is another categoriser
+    args = _args(objects)
+    fit_categoriser(*args, params=PARAMS)
+    _stem(capstone)  # one cached categoriser
+    real = categoriser_module.descriptor_key
+    monkeypatch.setattr(categoriser_module, "descriptor_key", lambda o, p: real(o, p) + "-edited")
+
+    def refit(*args):
+        raise KeyError("refit")
+
+    monkeypatch.setattr(categoriser_module, "_fit_rows", refit)
+    with pytest.raises(KeyError, match="refit"):  # not the cached one: it fits again
+        fit_categoriser(*args, params=PARAMS)

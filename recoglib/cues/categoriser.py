@@ -32,8 +32,10 @@ correctly and the share of unknown views rejected (ties: the lowest); without un
 :func:`fit_categoriser` builds the system from the chapter's view database
 (:func:`recoglib.cues.object_views`): vocabularies on the training objects' views, bags of words
 of every view, and the fit above; the fitted categoriser is cached on disk under
-``cache_dir("capstone")``, keyed by a hash of the objects' specs, the parameters and the source of
-the code that makes it. The cache holds no code and no pickle: it keeps what the fit is made from
+``cache_dir("capstone")``, keyed by a hash of the objects' specs, the content of their views
+(:func:`recoglib.cues.dataset.descriptor_key`: every view's content key, which holds the object's
+mesh arrays and texture bytes, :func:`recoglib.views.object_digest`), the parameters and the source
+of the code that makes it. The cache holds no code and no pickle: it keeps what the fit is made from
 (each cue's vocabulary centres, the bags of words of every database view, their categories and
 roles) in an ``.npz`` read with ``allow_pickle=False``, beside a JSON file of the key, the format
 and the SHA-256 of the ``.npz``; a cached categoriser is the deterministic fit of those arrays, so
@@ -63,7 +65,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from recoglib.cues.bow import Vocabulary
 from recoglib.cues.catalogue import CueObject
 from recoglib.cues.classifiers import RULES, ChiSquareSVM, EvidenceFusion, confidence, fit_temperature
-from recoglib.cues.dataset import DESCRIPTORS, ViewParams, object_views
+from recoglib.cues.dataset import DESCRIPTORS, ViewParams, descriptor_key, object_views
 from recoglib.cues.descriptors import DescriptorError, DescriptorParams, dense_sift, fpfh, hog, opponent_sift
 from recoglib.cues.encodings import Encodings, encode_database
 from recoglib.evaluation import UNKNOWN, reject_label_for
@@ -471,6 +473,8 @@ def fit_categoriser(
         "categories": [[o.name, o.category] for objs in (*groups.values(), unknown) for o in objs],
         "params": asdict(params),
         "src": _source_digest(),
+        # what the views are made of: an edited generator, texture or PNG encoder is another key
+        "views": {o.name: descriptor_key(o, params.views) for objs in (*groups.values(), unknown) for o in objs},
     }
     key = hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()[:20]
     stem = cache_dir("capstone") / f"categoriser-{key}"
