@@ -48,11 +48,13 @@ __all__ = [
     "check_graspable",
     "choose_standoff",
     "closing_direction",
+    "default_approach_kind",
     "grasp_outcome",
     "grip_capacity",
     "hand_opening",
     "GraspPlan",
     "ObjectGeometry",
+    "APPROACH_KINDS",
     "TALL_OBJECT",
     "WeighResult",
     "WeighTiming",
@@ -67,6 +69,16 @@ __all__ = [
 
 TALL_OBJECT = 0.16
 """Objects taller than this (m) are grasped from the side by default (the fingers reach 0.12 m)."""
+
+APPROACH_KINDS = ("top", "side")
+"""The approach kinds a grasp can be asked for by name (:func:`approach_direction`)."""
+
+
+def default_approach_kind(geometry: ObjectGeometry) -> str:
+    """The approach kind of ``approach=None``: ``"side"`` for an object taller than
+    :data:`TALL_OBJECT`, else ``"top"``."""
+    return "side" if 2 * geometry.support((0, 0, 1)) > TALL_OBJECT else "top"
+
 
 _SHAPES = ("box", "cylinder", "sphere", "mesh")
 
@@ -296,9 +308,9 @@ def approach_direction(geometry: ObjectGeometry, approach=None) -> tuple[np.ndar
     ``"side"`` (horizontal, from the robot's base axis) or a 3-vector."""
     c = geometry.centre
     if approach is None:
-        approach = "side" if 2 * geometry.support((0, 0, 1)) > TALL_OBJECT else "top"
+        approach = default_approach_kind(geometry)
     if isinstance(approach, str):
-        if approach not in ("top", "side"):
+        if approach not in APPROACH_KINDS:
             raise ValueError(f"approach must be None, 'top', 'side' or a 3-vector, got {approach!r}")
         if approach == "top":
             a = np.array([0.0, 0.0, -1.0])

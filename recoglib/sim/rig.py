@@ -40,8 +40,8 @@ from recoglib.failures import Failure
 from recoglib.sim.camera import StereoCamera, StereoCapture, look_at_pose
 from recoglib.sim.ft_sensor import GRAVITY, WRIST_FT, ForceTorqueSensor
 from recoglib.sim.grasp import (
+    APPROACH_KINDS,
     DEFAULT_TIMING,
-    TALL_OBJECT,
     ForceTrace,
     GraspChecks,
     GraspRefused,
@@ -49,6 +49,7 @@ from recoglib.sim.grasp import (
     ObjectGeometry,
     WeighResult,
     WeighTiming,
+    default_approach_kind,
     estimate_mass,
     geometry_from_body,
     grasp_outcome,
@@ -131,17 +132,14 @@ VIEWER_MARGIN = 1.1
 """:meth:`Rig.frame_viewer` leaves this factor of room around the framed bodies (1: none)."""
 
 
-#: The approach kinds a grasp can be asked for by name (:func:`recoglib.sim.grasp.approach_direction`);
-#: :meth:`Rig.grasp_lift_weigh` also takes a tuple of them, tried in turn, and ``"any"``.
-APPROACH_KINDS = ("top", "side")
-
-
-def _approach_kinds(approach, tall: bool) -> tuple:
+def _approach_kinds(approach, geom: ObjectGeometry) -> tuple:
     """The approaches :meth:`Rig.grasp_lift_weigh` tries in turn for ``approach``: ``"any"`` -- the
-    default kind (side for a ``tall`` object, else top), then the other; a tuple or list of kinds
-    (checked: distinct, each of :data:`APPROACH_KINDS`) as given; anything else alone."""
+    default kind (:func:`~recoglib.sim.grasp.default_approach_kind` of ``geom``), then the other; a
+    tuple or list of kinds (checked: distinct, each of :data:`~recoglib.sim.grasp.APPROACH_KINDS`)
+    as given; anything else alone."""
     if isinstance(approach, str) and approach == "any":
-        return ("side", "top") if tall else ("top", "side")
+        first = default_approach_kind(geom)
+        return (first, *(k for k in APPROACH_KINDS if k != first))
     if not isinstance(approach, (tuple, list)) or not any(isinstance(a, str) for a in approach):
         return (approach,)
     if any(a not in APPROACH_KINDS for a in approach) or len(set(approach)) != len(approach):
@@ -880,14 +878,14 @@ class Rig:
         """A grasp plan (``turned`` as :func:`~recoglib.sim.grasp.plan_grasp` takes it) with its joint
         paths. For a default side grasp, horizontal approaches turned 0, -45, +45, -90 and +90 deg
         from the radial direction are tried in turn; the first the arm can execute is used. A tuple
-        of approach kinds (e.g. ``("side", "top")``, :data:`APPROACH_KINDS` each) or ``"any"``
+        of approach kinds (e.g. ``("side", "top")``, :data:`~recoglib.sim.grasp.APPROACH_KINDS` each) or ``"any"``
         (:func:`_approach_kinds`) tries each in turn, a side one with its five directions. An
         object the hand cannot take raises :class:`~recoglib.sim.grasp.GraspRefused` first."""
-        tall = 2 * geom.support((0, 0, 1)) > TALL_OBJECT
-        kinds = _approach_kinds(approach, tall)
         candidates, labels = [], []
-        for kind in kinds:
-            if (isinstance(kind, str) and kind == "side") or (kind is None and tall):
+        for kind in _approach_kinds(approach, geom):
+            if kind is None:
+                kind = default_approach_kind(geom)
+            if isinstance(kind, str) and kind == "side":
                 radial = np.arctan2(geom.centre[1], geom.centre[0])
                 for da in (0.0, -45.0, 45.0, -90.0, 90.0):
                     a = radial + np.radians(da)
@@ -1157,7 +1155,7 @@ class Rig:
                 plan=plan_grasp(
                     geom,
                     self.table.top_z,
-                    approach=_approach_kinds(approach, 2 * geom.support((0, 0, 1)) > TALL_OBJECT)[0],
+                    approach=_approach_kinds(approach, geom)[0],
                     spread=spread,
                 ),
                 close=None,
