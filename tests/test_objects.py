@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 import pybullet as pb
 import pytest
 
 from recoglib.paths import DATA_DIR
 from recoglib.sim import objects as O
-from recoglib.sim.textures import TextureSpec, render_texture, texture_path
+from recoglib.sim.textures import TextureSpec, render_texture, renderer_texture, texture_path
 
 DEMO = DATA_DIR / "catalogues" / "rig_demo.toml"
 
@@ -158,6 +159,32 @@ def test_textures_are_seeded_and_cached(cache):
     for kind, cols in [("solid", 1), ("stripes", 2), ("checker", 2), ("marble", 2), ("dots", 3)]:
         img = render_texture(TextureSpec(kind, ((0.9, 0.9, 0.9), (0.1, 0.2, 0.7), (0.8, 0.1, 0.1))[:cols]), seed=0)
         assert (img.std() > 5) == (kind != "solid")
+
+
+def test_the_renderers_texture_copy_has_the_pngs_pixels_and_follows_it(cache, world):
+    spec = TextureSpec("marble", ((0.8, 0.8, 0.75), (0.3, 0.3, 0.35)), size=64)
+    png = texture_path(spec, seed=3)
+    bmp = renderer_texture(png)
+    assert bmp.suffix == ".bmp" and bmp.parent == png.parent
+    np.testing.assert_array_equal(cv2.imread(str(bmp)), cv2.imread(str(png)))
+    # pybullet reads the same pixels from both: a textured box rendered with each
+    renders = []
+    for path in (png, bmp):
+        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.1] * 3, physicsClientId=world)
+        body = pb.createMultiBody(0, -1, vis, basePosition=(0, 0, 0.5), physicsClientId=world)
+        tid = pb.loadTexture(str(path), physicsClientId=world)
+        pb.changeVisualShape(body, -1, textureUniqueId=tid, physicsClientId=world)
+        view = pb.computeViewMatrix((0.4, 0.3, 0.8), (0, 0, 0.5), (0, 0, 1))
+        proj = pb.computeProjectionMatrixFOV(50, 4 / 3, 0.1, 2)
+        renders.append(np.asarray(pb.getCameraImage(80, 60, view, proj, physicsClientId=world)[2]))
+        pb.removeBody(body, physicsClientId=world)
+    np.testing.assert_array_equal(*renders)
+    # the PNG is the file of record: an edited PNG gets a new copy
+    other = render_texture(TextureSpec("checker", ((1, 1, 1), (0, 0, 0)), size=64))
+    cv2.imwrite(str(png), cv2.cvtColor(other, cv2.COLOR_RGB2BGR))
+    np.testing.assert_array_equal(cv2.imread(str(renderer_texture(png)))[..., ::-1], other)
+    with pytest.raises(ValueError, match="png must be a texture's .png file"):
+        renderer_texture(bmp)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -53,7 +53,7 @@ from recoglib.paths import cache_dir, inside, read_toml
 from recoglib.sim import shapes as _shapes  # registers the category generators
 from recoglib.sim.generators import GENERATORS, box_mesh, cylinder_mesh, uv_sphere
 from recoglib.sim.mesh import Mesh, load_mesh_file, mesh_file_digest
-from recoglib.sim.textures import FileTexture, TextureSpec, texture_path
+from recoglib.sim.textures import FileTexture, TextureSpec, renderer_texture, texture_path
 from recoglib.validation import ArgumentTypeError, as_vector, non_negative, positive
 
 __all__ = [
@@ -776,7 +776,7 @@ def _cached_texture(client_id: int, path: Path) -> int | None:
 def _apply_texture(client_id: int, body: int, path: Path) -> None:
     tid = _cached_texture(client_id, path)
     if tid is None:
-        tid = pb.loadTexture(str(path), physicsClientId=client_id)
+        tid = pb.loadTexture(str(renderer_texture(path)), physicsClientId=client_id)
         if tid < 0:  # pragma: no cover - pybullet failure
             raise RuntimeError(f"pybullet could not load texture {path}")
         token = f"{path.name}:{next(_token_counter)}"

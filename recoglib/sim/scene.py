@@ -27,7 +27,7 @@ import pybullet as p
 
 from recoglib.cache import cached
 from recoglib.paths import cache_dir
-from recoglib.sim.textures import TextureSpec, texture_path
+from recoglib.sim.textures import TextureSpec, renderer_texture, texture_path
 
 __all__ = ["BACKGROUNDS", "SKY", "SceneBodies", "TABLE", "TableSpec", "WOOD_TABLE", "WOOD_TOP", "build_scene"]
 
@@ -201,7 +201,7 @@ def build_scene(client_id: int, background: str = "black", table: TableSpec = TA
     body = p.createMultiBody(0.0, col, vis, basePosition=(cx, cy, table.height / 2), physicsClientId=c)
     p.changeDynamics(body, -1, lateralFriction=table.friction, physicsClientId=c)
     if table.top_texture is not None:
-        tid = p.loadTexture(str(texture_path(table.top_texture)), physicsClientId=c)
+        tid = p.loadTexture(str(renderer_texture(texture_path(table.top_texture))), physicsClientId=c)
         p.changeVisualShape(body, -1, shapeIndex=1, textureUniqueId=tid, physicsClientId=c)
     x_back = cx + sx / 2 + table.backdrop_gap
     backdrop = _box_body(

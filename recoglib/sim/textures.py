@@ -51,6 +51,7 @@ __all__ = [
     "TextureSpec",
     "register_kind",
     "render_texture",
+    "renderer_texture",
     "spectral_noise",
     "texture_path",
 ]
@@ -408,3 +409,29 @@ def texture_path(spec: TextureSpec | FileTexture, seed: int = 0) -> Path:
         tmp.write_bytes(png_bytes(render_texture(spec, seed), f"texture {name}.png"))
 
     return cached(cache_dir("textures") / f"{name}.png", {"texture": name}, build)
+
+
+def renderer_texture(png: str | Path) -> Path:
+    """The file pybullet loads for the texture PNG ``png`` (:func:`texture_path`): the same pixels
+    as an uncompressed 24-bit BMP beside it, written once (:func:`recoglib.cache.cached`, made from
+    the PNG's bytes, so an edited PNG gets a new copy).
+
+    pybullet loads a 1024 x 1024 texture from the BMP in a quarter of the time it takes from the PNG
+    (about 11 against 42 ms of CPU: ``benchmarks/bench_textures.py``), and every new rig loads its
+    objects' textures again. The PNG stays the texture's
+    file of record: its bytes are what :func:`recoglib.views.object_digest` and the caches' sources
+    hash, so the copy changes no key, no seed and no rendered pixel."""
+    png = Path(png)
+    if png.suffix.lower() != ".png":
+        raise ValueError(f"png must be a texture's .png file, got {str(png)!r}")
+
+    def build(tmp: Path) -> None:
+        image = cv2.imread(str(png), cv2.IMREAD_UNCHANGED)
+        if image is None or image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
+            raise ValueError(f"texture {png.name} is not an 8-bit RGB PNG, which the renderer's copy needs")
+        ok, buf = cv2.imencode(".bmp", image)
+        if not ok:  # pragma: no cover - cv2 failure
+            raise RuntimeError(f"could not encode texture {png.name} as BMP")
+        tmp.write_bytes(buf.tobytes())
+
+    return cached(png.with_suffix(".bmp"), {"renderer_texture": png.name}, build, sources=[png])
