@@ -391,14 +391,15 @@ def draw_placements(
 
 def _cached_placements(specs, region, seed, min_gap, n, attempts, largest_first, restarts, draw):
     """:func:`draw_placements`' result from the cache (``cache_dir("placements")``, one JSON entry
-    named by a hash of its content: every object's :func:`recoglib.views.object_digest`, the
+    named by a hash of its content: every object's :func:`recoglib.views.object_digest` without its
+    texture image (a placement is simulated, never rendered: its textures are not made), the
     region, the seed, the least gap and the draw options, the simulator's version; the bytes of the
     objects' collision OBJ files and of this module enter the entry's digest) or drawn by ``draw``."""
     ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
     key = content_digest(
         {
             "version": SCENE_CACHE_VERSION,
-            "objects": [object_digest(o) for o in specs],
+            "objects": [object_digest(o, appearance=False) for o in specs],
             "region": region,
             "seed": {"entropy": str(ss.entropy), "spawn_key": [int(k) for k in ss.spawn_key]},
             "min_gap": float(min_gap),
@@ -435,7 +436,9 @@ def _one_table(specs, order, region: TableRegion, g, min_gap: float, n: int, att
                 xy = (float(g.uniform(*region.x)), float(g.uniform(*region.y)))
                 yaw_deg = float(g.uniform(0.0, 360.0))
                 if body is None:
-                    body = rig.add_object(spec, xy, yaw_rad=np.radians(yaw_deg), check_penetration=False).body
+                    body = rig.add_object(
+                        spec, xy, yaw_rad=np.radians(yaw_deg), check_penetration=False, textured=False
+                    ).body
                 else:
                     _move(rig, body, spec, xy, np.radians(yaw_deg))
                 if _fits(rig, body, bodies, region, min_gap):

@@ -223,9 +223,11 @@ def content_digest(*parts: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def object_digest(spec, seed: int = 0) -> str:
+def object_digest(spec, seed: int = 0, appearance: bool = True) -> str:
     """Hash of what an object looks like and how it behaves on the table: its spec without the name,
-    its visual mesh's arrays and its texture image's bytes (so an edited mesh or texture counts).
+    its visual mesh's arrays and its texture image's bytes (so an edited mesh or texture counts);
+    with ``appearance=False`` the texture image is left out (its spec stays in), for what only
+    simulates the object, so that its texture need not be made.
 
     The bytes are the cached PNG's (:func:`recoglib.sim.textures.texture_path`), not its pixels, and
     a view's cache key, which holds this digest, seeds the view's sensor noise
@@ -242,7 +244,7 @@ def object_digest(spec, seed: int = 0) -> str:
         arr = getattr(mesh, name, None)
         if arr is not None:
             h.update(np.ascontiguousarray(arr).tobytes())
-    if spec.texture is not None:
+    if spec.texture is not None and appearance:
         h.update(texture_path(spec.texture, seed).read_bytes())
     return h.hexdigest()[:24]
 

@@ -8,7 +8,7 @@ import pytest
 
 from recoglib.capstone import CapstoneSceneParams, v4_ablation_table, v4_fitted, v4_scene_ablation
 from recoglib.capstone.robot import _read_exact
-from recoglib.capstone.v4_ablation import NOT_MATCHED
+from recoglib.capstone.v4_ablation import LIVE_V4_ABLATION, NOT_MATCHED
 from recoglib.cues import STEREO_HEAD
 from recoglib.results import result_paths
 from recoglib.sim.scene import WOOD_TABLE
@@ -73,7 +73,8 @@ def test_rows_of_a_live_table_follow_their_sensor():
 
     p = CapstoneSceneParams()
     assert p.sensor is STEREO_HEAD and p.table is WOOD_TABLE
-    rows = v4_scene_ablation(p, only=("test", 0, 0))
+    # chapter 10's live table: its looks are rendered once for both (the cache)
+    rows = v4_scene_ablation(p, only=LIVE_V4_ABLATION)
     assert list(dict.fromkeys(rows["condition"])) == ["a", "b", "c", "d", "e"] and len(rows) == 5 * 3 * 2
     stored = _read_exact(result_paths("capstone_silhouettes")[0])
     stored = stored[stored["role"] == "test"]
@@ -81,7 +82,7 @@ def test_rows_of_a_live_table_follow_their_sensor():
     both = c.merge(stored, on=["object", "cell", "pose"], suffixes=("", "_stored"))
     assert len(both) == len(c) > 0
     assert both["curvedness"].to_numpy().tobytes() == both["curvedness_stored"].to_numpy().tobytes()
-    ideal = v4_scene_ablation(replace(p, depth_sensor=IdealDepth()), only=("test", 0, 0))
+    ideal = v4_scene_ablation(replace(p, depth_sensor=IdealDepth()), only=LIVE_V4_ABLATION)
     by = lambda r, k: r[r["condition"] == k].reset_index(drop=True)  # noqa: E731
     pd.testing.assert_frame_equal(by(ideal, "b").drop(columns="condition"), by(rows, "c").drop(columns="condition"))
     # the colour cut changes the stereo masks' outlines

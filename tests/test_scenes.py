@@ -121,6 +121,22 @@ def test_placements_are_cached_by_content_and_equal_a_fresh_draw(cache):
     assert len(list((cache / "placements").glob("*.json"))) == 2
 
 
+def test_placements_neither_make_nor_hash_the_objects_textures(cache):
+    """A placement is simulated, never rendered: drawing one makes no texture, the entry's key holds
+    no texture image, and the placements are those of the same objects without their textures."""
+    from dataclasses import replace
+
+    from recoglib.sim.textures import TextureSpec
+
+    region = S.TableRegion((0.45, 0.8), (-0.25, 0.25))
+    marble = TextureSpec("marble", ((0.8, 0.8, 0.75), (0.3, 0.3, 0.35)), size=64)
+    pool = [replace(BOX, texture=marble), CAN, replace(BALL, texture=marble)]
+    drawn = S.draw_placements(pool, region, 7)
+    assert not list((cache / "textures").glob("*.png"))
+    assert drawn == S.draw_placements([BOX, CAN, BALL], region, 7)
+    assert len(list((cache / "placements").glob("*.json"))) == 2  # another spec, another entry
+
+
 def test_a_moved_body_stands_where_a_spawned_one_would():
     with Rig() as rig:
         a = rig.add_object(CAN, (0.6, 0.1), yaw_rad=0.0, check_penetration=False).body

@@ -791,13 +791,16 @@ def spawn(
     position: Sequence[float],
     orientation: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
     seed: int = 0,
+    *,
+    textured: bool = True,
 ) -> int:
     """Create ``spec`` as a pybullet body with its object frame at ``position`` (metres) and
     ``orientation`` (quaternion x, y, z, w) in the world; return the body id.
 
     Mass, the inertial frame (centre of mass, principal axes) and the principal moments are
     set explicitly (pybullet's own estimate for meshes is a bounding box). ``seed`` renders
-    the texture when the texture spec has no seed of its own.
+    the texture when the texture spec has no seed of its own; ``textured=False`` leaves the texture
+    off (a body only simulated, never rendered: its texture is then neither made nor loaded).
     """
     if not isinstance(spec, ObjectSpec):
         raise ValueError(f"spawn takes an ObjectSpec, got {type(spec).__name__}")
@@ -841,7 +844,7 @@ def spawn(
     )
     if spec.shape == "mesh":
         pb.changeDynamics(body, -1, collisionMargin=MESH_COLLISION_MARGIN, physicsClientId=cid)
-    if spec.texture is not None:
+    if spec.texture is not None and textured:
         _apply_texture(cid, body, texture_path(spec.texture, seed))
     return body
 
@@ -853,6 +856,8 @@ def spawn_on(
     xy: Sequence[float],
     yaw_rad: float = 0.0,
     seed: int = 0,
+    *,
+    textured: bool = True,
 ) -> int:
     """Spawn ``spec`` upright (its own z up) at ``xy`` (metres), turned by ``yaw_rad`` radians
     about z, with its lowest point on the surface at height ``support_top_z``."""
@@ -865,7 +870,7 @@ def spawn_on(
         raise ValueError(f"spawn_on takes an ObjectSpec, got {type(spec).__name__}")
     bottom = float(spec.local_bounds[0, 2])
     q = (0.0, 0.0, math.sin(yaw_rad / 2), math.cos(yaw_rad / 2))
-    return spawn(client_id, spec, (xy_[0], xy_[1], z - bottom), q, seed=seed)
+    return spawn(client_id, spec, (xy_[0], xy_[1], z - bottom), q, seed=seed, textured=textured)
 
 
 def check_body(client_id: int, body_id: int) -> int:

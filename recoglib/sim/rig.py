@@ -455,7 +455,14 @@ class Rig:
 
     # ------------------------------------------------------------------ objects
     def add_object(
-        self, spec, xy, yaw_rad: float = 0.0, seed: int | None = None, *, check_penetration: bool = True
+        self,
+        spec,
+        xy,
+        yaw_rad: float = 0.0,
+        seed: int | None = None,
+        *,
+        check_penetration: bool = True,
+        textured: bool = True,
     ) -> SceneObject:
         """Place the object ``spec`` (an :class:`~recoglib.sim.objects.ObjectSpec`) upright on the table at ``xy``.
 
@@ -464,6 +471,8 @@ class Rig:
         object already placed (or into the table) raises ValueError naming both and the depth;
         touching is allowed. ``check_penetration=False`` skips that check (the simulation then
         pushes the bodies apart as it runs): only for reproducing a stored layout that overlaps.
+        ``textured=False`` leaves the object's texture off, for a rig that only simulates (no
+        image of it is taken): :func:`recoglib.scenes.draw_placements` tries its placements so.
         """
         self._require_open()
         try:
@@ -484,6 +493,7 @@ class Rig:
             tuple(xy_arr),
             yaw_rad=float(yaw_rad),
             seed=self.seed if seed is None else seed,
+            textured=textured,
         )
         name = getattr(spec, "name", f"body{body}")
         if check_penetration:
