@@ -334,6 +334,18 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "objects and on the held-out family",
     ),
     StoredResult(
+        "cues_user_meshes",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "the sensed world's categoriser on the shipped user meshes, one row per mesh (16 views each)",
+    ),
+    StoredResult(
+        "cues_sensed_heldout",
+        "recoglib.cues.reproduce",
+        "08_cue_integration",
+        "the sensed world's categoriser on the held-out family, one row per object (two views each)",
+    ),
+    StoredResult(
         "tasknet_grasps",
         "recoglib.tasknet.reproduce",
         "09_task_grasping",

@@ -142,3 +142,28 @@ def test_without_stored_encodings_they_are_computed_as_the_reproduce_run_does(tm
     monkeypatch.setattr(me, "encode_repetition", lambda db, rep, params: calls.append(("encode", db, rep)) or "enc")
     assert world_encodings("v2") == "enc"
     assert calls == [("database", "v2"), ("encode", {"db": "v2"}, 0)]
+
+
+def test_the_live_subsets_are_seeded_draws_and_the_stored_tables_cover_them():
+    """Chapter 8's live meshes and held-out objects are the seed-0 draws their docstrings give, and
+    the stored tables (python -m recoglib.cues.reproduce --meshes-only) hold one row of each object."""
+    from recoglib import rng
+    from recoglib.cues import HELDOUT_NAME, LIVE_HELDOUT, LIVE_USER_MESHES, USER_MESHES_NAME, cue_objects
+
+    meshes = [o.name for o in me.mesh_objects(USER_MESH_CATALOGUE)]
+    heldout = [o.name for o in cue_objects("heldout", instances=2)]
+    assert LIVE_USER_MESHES == tuple(sorted(rng(0).choice(meshes, 2, replace=False).tolist()))
+    assert LIVE_HELDOUT == tuple(sorted(rng(0).choice(heldout, 4, replace=False).tolist()))
+    user, held = load_results(USER_MESHES_NAME), load_results(HELDOUT_NAME)
+    assert user["object"].tolist() == meshes and (user["views"] == SENSED_VIEWS.n_views).all()
+    assert held["object"].tolist() == heldout and (held["views"] == me.HELDOUT_VIEWS).all()
+    assert list(user.columns) == list(held.columns) == list(MESH_EVALUATION_COLUMNS)
+
+
+def test_only_names_objects_of_the_source(encodings, model):
+    with pytest.raises(ValueError, match="only must name meshes of the source"):
+        user_mesh_evaluation(USER_MESH_CATALOGUE, cues=CUES, encodings=encodings, categoriser=model, only=["teapot"])
+    with pytest.raises(ValueError, match="only must name held-out objects"):
+        me.heldout_evaluation(model, only=["teapot_00"])
+    with pytest.raises(ValueError, match="only must name held-out objects"):
+        me.heldout_evaluation(model, only=[])

@@ -145,7 +145,18 @@ from recoglib.cues.figures import (
     segment_outcomes,
 )
 from recoglib.cues.kernels import chi_square_distance, chi_square_kernel, histogram_intersection_kernel
-from recoglib.cues.mesh_evaluation import evaluate_meshes, user_mesh_evaluation, world_categoriser, world_encodings
+from recoglib.cues.mesh_evaluation import (
+    HELDOUT_NAME,
+    LIVE_HELDOUT,
+    LIVE_USER_MESHES,
+    USER_MESHES_NAME,
+    evaluate_meshes,
+    heldout_evaluation,
+    mesh_transfer_tables,
+    user_mesh_evaluation,
+    world_categoriser,
+    world_encodings,
+)
 from recoglib.cues.protocol import (
     ProtocolParams,
     Split,
@@ -268,6 +279,12 @@ __all__ = [
     "encodings_from_tables",
     "encodings_tables",
     "evaluate_meshes",
+    "heldout_evaluation",
+    "mesh_transfer_tables",
+    "HELDOUT_NAME",
+    "LIVE_HELDOUT",
+    "LIVE_USER_MESHES",
+    "USER_MESHES_NAME",
     "world_categoriser",
     "world_encodings",
     "fit_categoriser",

@@ -18,6 +18,12 @@ rendering a view: a user's meshes are then judged by the categoriser of the chap
 protocol and sensing. :func:`user_mesh_evaluation` puts the two together and answers, beside the
 meshes, the world's own test objects of that repetition from their stored views.
 
+The sensed world's categoriser on objects it never saw is stored (``python -m
+recoglib.cues.reproduce --meshes-only``, :func:`mesh_transfer_tables`): :data:`USER_MESHES_NAME`,
+the shipped user meshes' table, and :data:`HELDOUT_NAME`, the held-out family's
+(:func:`heldout_evaluation`). Chapter 8 recomputes the seeded subsets :data:`LIVE_USER_MESHES`
+and :data:`LIVE_HELDOUT` live (``only``) and checks them against the stored rows.
+
 A folder's files are taken in name order; a file in a sub-folder has that sub-folder's name as
 its true category (``folder/mug/my_mug.glb``), a file directly in the folder none (its views are
 answered but not scored) unless ``categories`` names one.
@@ -26,6 +32,7 @@ answered but not scored) unless ``categories`` names one.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -45,9 +52,15 @@ from recoglib.sim.mesh import MESH_FILE_TYPES
 from recoglib.validation import ArgumentTypeError
 
 __all__ = [
+    "HELDOUT_NAME",
+    "LIVE_HELDOUT",
+    "LIVE_USER_MESHES",
     "MESH_EVALUATION_COLUMNS",
+    "USER_MESHES_NAME",
     "evaluate_meshes",
+    "heldout_evaluation",
     "mesh_objects",
+    "mesh_transfer_tables",
     "user_mesh_evaluation",
     "world_categoriser",
     "world_encodings",
@@ -148,6 +161,21 @@ def _view_rows(views: ObjectViews, categoriser: CueCategoriser) -> np.ndarray:
     return np.hstack(blocks)
 
 
+#: The stored table of the sensed world's categoriser on the shipped user meshes (:func:`mesh_transfer_tables`).
+USER_MESHES_NAME = "cues_user_meshes"
+#: The stored table of the sensed world's categoriser on the held-out family (:func:`heldout_evaluation`).
+HELDOUT_NAME = "cues_sensed_heldout"
+#: The user meshes chapter 8 renders and answers live: two of the shipped six, drawn with seed 0
+#: (``sorted(rng(0).choice(names, 2, replace=False))``; ``tests/test_cues_mesh_evaluation.py``
+#: checks the draw).
+LIVE_USER_MESHES = ("ball", "screwdriver")
+#: The held-out objects chapter 8 renders and answers live: four of the 28, drawn so.
+LIVE_HELDOUT = ("can_01", "mobile_00", "mug_01", "tissue_01")
+#: The held-out family's views (:func:`heldout_evaluation`): the first two of the sensed world's
+#: ring at two views, 0 and 180 deg.
+HELDOUT_VIEWS = 2
+
+
 def _answer_row(obj: CueObject, answers: np.ndarray, file: str) -> dict:
     """The table row of ``obj`` whose views were answered ``answers`` (module docstring)."""
     answers = np.asarray(answers, dtype=str)
@@ -225,6 +253,41 @@ def evaluate_meshes(
         answers = categoriser.predict(_view_rows(object_views(obj, params), categoriser))
         rows.append(_answer_row(obj, answers, _mesh_file_names(obj.spec)))
     return pd.DataFrame(rows, columns=list(MESH_EVALUATION_COLUMNS))
+
+
+def heldout_evaluation(
+    categoriser: CueCategoriser, world: str = SENSED_WORLD, only: Sequence[str] | None = None
+) -> pd.DataFrame:
+    """``categoriser`` on the held-out family (``cue_objects("heldout", instances=2)``: the 14
+    categories drawn by other generators, never in any database), each object seen from
+    :data:`HELDOUT_VIEWS` views of ``world``'s ring (0 and 180 deg) as ``world``'s database views
+    are taken: :func:`evaluate_meshes`' table, one row per object. ``only`` names the objects to
+    take (the live subset :data:`LIVE_HELDOUT`); None takes all 28."""
+    objects = cue_objects("heldout", instances=2)
+    if only is not None:
+        names = [o.name for o in objects]
+        unknown = [n for n in only if n not in names]
+        if unknown or not len(only):
+            raise ValueError(f"only must name held-out objects ({names[0]}, ...), got {list(only)!r}")
+        objects = [o for o in objects if o.name in set(only)]
+    views = replace(table2_setup(world)[1], n_views=HELDOUT_VIEWS)
+    categories = {o.name: o.category for o in objects}
+    return evaluate_meshes(categoriser, [o.spec for o in objects], views=views, categories=categories)
+
+
+def mesh_transfer_tables(world: str = SENSED_WORLD, encodings: Encodings | None = None) -> dict[str, pd.DataFrame]:
+    """The stored tables (``python -m recoglib.cues.reproduce --meshes-only``): ``world``'s
+    categoriser (:func:`world_categoriser`, its Table II integration of repetition 0 from the stored
+    encodings) on the shipped user meshes (:data:`USER_MESHES_NAME`, :func:`user_mesh_evaluation`'s
+    first table) and on the held-out family (:data:`HELDOUT_NAME`, :func:`heldout_evaluation`)."""
+    from recoglib.sim.user_meshes import USER_MESH_CATALOGUE
+
+    enc = _checked_encodings(encodings, world)
+    model = world_categoriser(world, encodings=enc)
+    user, _ = user_mesh_evaluation(
+        USER_MESH_CATALOGUE, world, tuple(model.cues), model.rule, encodings=enc, categoriser=model
+    )
+    return {USER_MESHES_NAME: user, HELDOUT_NAME: heldout_evaluation(model, world)}
 
 
 def world_encodings(world: str = SENSED_WORLD) -> Encodings:
@@ -340,6 +403,7 @@ def user_mesh_evaluation(
     rule: str = "product",
     encodings: Encodings | None = None,
     categoriser: CueCategoriser | None = None,
+    only: Sequence[str] | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The categoriser of ``world``'s protocol (:func:`world_categoriser`) tried on the mesh files
     of ``source``, and, as a yardstick, on the world's own test objects.
@@ -357,6 +421,9 @@ def user_mesh_evaluation(
     world, cues, rule, encodings : as for :func:`world_categoriser`.
     categoriser : that categoriser, ``world_categoriser(world, cues, rule, encodings)``, when
         already fitted; None fits it.
+    only : the names of the meshes to render and answer (chapter 8's live subset
+        :data:`LIVE_USER_MESHES`); the test objects are still those of every mesh's category. None:
+        all of them.
 
     Returns
     -------
@@ -383,8 +450,14 @@ def user_mesh_evaluation(
             )
     enc = _checked_encodings(encodings, world)
     model = _fit_world(enc, world, cues, rule) if categoriser is None else categoriser
+    if only is not None:
+        names = [o.name for o in objects]
+        unknown = [n for n in only if n not in names]
+        if unknown or not len(only):
+            raise ValueError(f"only must name meshes of the source ({', '.join(names)}), got {list(only)!r}")
+    shown = objects if only is None else [o for o in objects if o.name in set(only)]
     user = evaluate_meshes(
-        model, [o.spec for o in objects], categories={o.name: o.category for o in objects if o.category}, world=world
+        model, [o.spec for o in shown], categories={o.name: o.category for o in shown if o.category}, world=world
     )
     by_name = {o.name: o for o in enc.objects}
     taught = {o.category for o in objects if o.category}

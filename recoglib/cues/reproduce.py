@@ -1,6 +1,6 @@
 """The paper-scale run of chapter 8 (Madry et al. 2012, sections IV-B to IV-D):
 ``python -m recoglib.cues.reproduce [--jobs N] [--scheduler ADDRESS]
-[--table2-only [--worlds v1 v2] | --scenes-only | --ablations-only]`` (or ``make reproduce``;
+[--table2-only [--worlds v1 v2] | --scenes-only | --ablations-only | --meshes-only]`` (or ``make reproduce``;
 ``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s).
 
 1. The database: every view of the 140 objects rendered, segmented and described once
@@ -15,6 +15,8 @@
 4. The chapter's costly ablations (:mod:`recoglib.cues.ablations`): the sensor ablation and the
    reduced Table II on the v1 and v2 objects with held-out transfer, one task per sensor and per
    (world, method) (:func:`recoglib.cues.ablation_tasks`).
+5. The sensed world's categoriser on objects it never saw (:func:`recoglib.cues.mesh_transfer_tables`):
+   the shipped user meshes (16 views each) and the held-out family (two views each).
 
 The chapter recomputes the segmentation rows and the encodings of
 :data:`recoglib.cues.LIVE_OBJECTS` live, and the second stage of repetition 0 of each world from
@@ -30,7 +32,9 @@ same five for the v2 objects with the suffix ``_v2`` (:func:`recoglib.cues.table
 best integration trained in its repetition 0); ``cues_sensor_ablation`` and ``cues_reduced_table2`` and
 ``cues_variation`` (the ablations' rows, of which the chapter recomputes one sensor's depth and
 segmentation columns live; the reduced Table II and the variation ratios it does not rerun, for
-their time: minutes with two workers).
+their time: minutes with two workers); ``cues_user_meshes`` and ``cues_sensed_heldout`` (step 5,
+of which the chapter recomputes :data:`recoglib.cues.LIVE_USER_MESHES` and
+:data:`recoglib.cues.LIVE_HELDOUT` live).
 """
 
 from __future__ import annotations
@@ -54,12 +58,13 @@ from recoglib.cues.catalogue import cue_objects
 from recoglib.cues.dataset import ViewParams
 from recoglib.cues.encodings import SENSED_WORLD, TABLE2_WORLDS, encodings_tables, table2_name, table2_setup
 from recoglib.cues.experiments import N_SCENES, REPETITIONS, best_integration, database, segmentation_table
+from recoglib.cues.mesh_evaluation import HELDOUT_VIEWS, mesh_transfer_tables
 from recoglib.cues.protocol import ProtocolParams, classify_repetition, encode_repetition, run_repetition
 from recoglib.cues.scenes import SENSED_SCENES, CueSceneParams, natural_scenes
 from recoglib.cues.variation import VariationParams, variation_ratios
 from recoglib.results import load_results, reproduce, reproduce_parser, result_paths, run_parallel, write_results
 
-__all__ = ["SCENE_WORLDS", "VARIATION_NAME", "VARIATION_WORLDS", "ablations", "main", "parser", "scenes"]
+__all__ = ["SCENE_WORLDS", "VARIATION_NAME", "VARIATION_WORLDS", "ablations", "main", "meshes", "parser", "scenes"]
 
 #: the stored within/between ratios of chapter 8 (written by :func:`ablations`)
 VARIATION_NAME = "cues_variation"
@@ -183,9 +188,21 @@ def ablations(n_jobs: int = 1) -> list[Path]:
     return paths
 
 
+def meshes(world: str = SENSED_WORLD) -> list[Path]:
+    """The sensed world's categoriser on objects it never saw (:func:`recoglib.cues.mesh_transfer_tables`:
+    the shipped user meshes and the held-out family), written as ``cues_user_meshes`` and
+    ``cues_sensed_heldout``; returns the CSV paths."""
+    t = time.perf_counter()
+    tables = mesh_transfer_tables(world)
+    elapsed = time.perf_counter() - t
+    params = {"world": world, "heldout_views": HELDOUT_VIEWS, "categoriser": "world_categoriser (repetition 0)"}
+    seeds = {"views": "zlib.crc32(name/view)", "world": world}
+    return [write_results(name, table, params, seeds, elapsed) for name, table in tables.items()]
+
+
 def parser() -> argparse.ArgumentParser:
     """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`),
-    ``--table2-only`` (with ``--worlds``), ``--scenes-only`` and ``--ablations-only``."""
+    ``--table2-only`` (with ``--worlds``), ``--scenes-only``, ``--ablations-only`` and ``--meshes-only``."""
     ap = reproduce_parser(__doc__)
     only = ap.add_mutually_exclusive_group()
     only.add_argument(
@@ -196,6 +213,12 @@ def parser() -> argparse.ArgumentParser:
     )
     only.add_argument("--scenes-only", action="store_true", help="only the natural scenes (repetition 0 retrained)")
     only.add_argument("--ablations-only", action="store_true", help="only the ablations (recoglib.cues.ablations)")
+    only.add_argument(
+        "--meshes-only",
+        action="store_true",
+        help="only the sensed world's categoriser on the user meshes and the held-out family "
+        "(cues_user_meshes, cues_sensed_heldout)",
+    )
     ap.add_argument(
         "--worlds",
         nargs="+",
@@ -213,6 +236,8 @@ def _run(args: argparse.Namespace) -> list[Path]:
         return [result_paths("cues_scenes")[0]]
     if args.ablations_only:
         return ablations(args.jobs)
+    if args.meshes_only:
+        return meshes()
     if not args.table2_only and SENSED_WORLD not in args.worlds:
         raise ValueError(
             f"worlds must include {SENSED_WORLD} unless --table2-only is given (the scenes use it), got {args.worlds}"
@@ -226,7 +251,7 @@ def _run(args: argparse.Namespace) -> list[Path]:
     if args.table2_only:
         return paths
     scenes(params, *sensed)
-    return [*paths, result_paths("cues_scenes")[0], *ablations(args.jobs)]
+    return [*paths, result_paths("cues_scenes")[0], *ablations(args.jobs), *meshes()]
 
 
 def main(argv=None) -> list[Path]:
