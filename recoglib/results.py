@@ -352,6 +352,18 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "the grasp database: every planned grasp of every model executed in PyBullet",
     ),
     StoredResult(
+        "tasknet_vocabularies",
+        "recoglib.tasknet.reproduce",
+        "09_task_grasping",
+        "the grasp order's categoriser's visual vocabularies, one row per cue and word (float32 centres)",
+    ),
+    StoredResult(
+        "tasknet_encodings",
+        "recoglib.tasknet.reproduce",
+        "09_task_grasping",
+        "the word counts of every view of the grasp order's categoriser's 28 objects, one row per view and cue",
+    ),
+    StoredResult(
         "tasknet_execution",
         "recoglib.tasknet.reproduce",
         "09_task_grasping",

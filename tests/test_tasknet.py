@@ -439,6 +439,27 @@ def test_trial_and_categoriser_inputs_are_checked():
         scene_confidences(scene, None)
 
 
+def test_the_stored_categoriser_is_its_parameters_and_refuses_others():
+    """The stored first stage was made for the default parameters: ``task_categoriser`` fits on it
+    then, and ``stored=True`` refuses other parameters (which ``stored=None`` would fit on views)."""
+    from recoglib.results import load_manifest
+    from recoglib.tasknet.categorise import (
+        CATEGORISER_TABLES,
+        TaskCategoriserParams,
+        categoriser_manifest_params,
+        task_categoriser,
+    )
+
+    for name in CATEGORISER_TABLES:
+        assert load_manifest(name)["params"] == categoriser_manifest_params()
+    with pytest.raises(ValueError, match="other parameters"):
+        task_categoriser(TaskCategoriserParams(n_views=2), stored=True)
+    with pytest.raises(ValueError, match="stored must be True, False or None"):
+        task_categoriser(stored="yes")
+    with pytest.raises(ValueError, match="params must be a TaskCategoriserParams"):
+        task_categoriser({"n_views": 4})
+
+
 class _Stop(Exception):
     pass
 

@@ -49,6 +49,7 @@ from recoglib.cues.protocol import ProtocolParams, _sets, encode_repetition, spl
 from recoglib.results import result_paths
 from recoglib.sim import ObjectSpec
 from recoglib.sim.mesh import MESH_FILE_TYPES
+from recoglib.sim.user_meshes import USER_MESH_CATALOGUE
 from recoglib.validation import ArgumentTypeError
 
 __all__ = [
@@ -280,8 +281,6 @@ def mesh_transfer_tables(world: str = SENSED_WORLD, encodings: Encodings | None 
     categoriser (:func:`world_categoriser`, its Table II integration of repetition 0 from the stored
     encodings) on the shipped user meshes (:data:`USER_MESHES_NAME`, :func:`user_mesh_evaluation`'s
     first table) and on the held-out family (:data:`HELDOUT_NAME`, :func:`heldout_evaluation`)."""
-    from recoglib.sim.user_meshes import USER_MESH_CATALOGUE
-
     enc = _checked_encodings(encodings, world)
     model = world_categoriser(world, encodings=enc)
     user, _ = user_mesh_evaluation(

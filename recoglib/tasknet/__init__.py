@@ -23,7 +23,14 @@ The chapter imports everything it uses from ``recoglib.tasknet``.
 
 from __future__ import annotations
 
-from recoglib.tasknet.categorise import TaskCategoriserParams, scene_confidences, task_categoriser
+from recoglib.tasknet.categorise import (
+    CATEGORISER_TABLES,
+    LIVE_CATEGORISER_OBJECTS,
+    TaskCategoriserParams,
+    live_categoriser_rows,
+    scene_confidences,
+    task_categoriser,
+)
 from recoglib.tasknet.database import TASKNET_GRASPS_RESULTS, grasp_jobs, live_check, load_grasps, run_grasps
 from recoglib.tasknet.discretise import STATES, Discretiser, fit_discretiser
 from recoglib.tasknet.figures import (
@@ -181,6 +188,9 @@ __all__ = [
     "structure_score",
     "surface_samples",
     "task_categoriser",
+    "CATEGORISER_TABLES",
+    "LIVE_CATEGORISER_OBJECTS",
+    "live_categoriser_rows",
     "task_labels",
     "task_rules",
     "task_scene",

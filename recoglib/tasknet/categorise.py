@@ -14,6 +14,15 @@ integration validation; :class:`TaskCategoriserParams`), each seen in a few view
 on disk by :func:`recoglib.cues.fit_categoriser`. The catalogue's objects are other shapes than
 the scene's (another seed), so the scene objects are new to the categoriser.
 
+Its first stage is stored (``python -m recoglib.tasknet.reproduce --stage categoriser``,
+:func:`categoriser_tables`): the vocabularies fitted on the training views and the word counts of
+every view (:data:`CATEGORISER_TABLES`, the form chapter 8 stores its encodings in, their manifests
+recording :func:`categoriser_manifest_params`). :func:`task_categoriser` fits the categoriser on
+them when they are stored for its parameters -- the same categoriser, bit for bit, as the one fitted
+on the rendered views (:func:`recoglib.cues.categoriser_from_encodings`) -- and chapter 9 renders,
+describes and encodes the views of :data:`LIVE_CATEGORISER_OBJECTS` live
+(:func:`live_categoriser_rows`) to check them against the stored counts.
+
 :func:`scene_confidences` describes each scene object as the table-top pipeline segmented it in
 the scene's camera image (its RGB pixels under the object's mask, its cloud, the camera centre)
 and returns the categoriser's integrated supports ``S``, one row per object over
@@ -24,15 +33,46 @@ is what the vector variant, not the paper's, weighs (:func:`recoglib.tasknet.tra
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from dataclasses import asdict, dataclass
 
 import numpy as np
+import pandas as pd
 
-from recoglib.cues import CategoriserParams, ViewParams, fit_categoriser, load_cue_catalogue
+from recoglib.cues import (
+    CategoriserParams,
+    ViewParams,
+    encode_database,
+    encodings_from_tables,
+    encodings_tables,
+    fit_categoriser,
+    load_cue_catalogue,
+    object_views,
+)
+from recoglib.cues.categoriser import categoriser_encodings, categoriser_from_encodings
+from recoglib.results import load_manifest, load_results, result_paths
 from recoglib.tasknet.models import TASKNET_CATEGORIES
 from recoglib.tasknet.scenes import Scene
 
-__all__ = ["TaskCategoriserParams", "scene_confidences", "task_categoriser"]
+__all__ = [
+    "CATEGORISER_TABLES",
+    "LIVE_CATEGORISER_OBJECTS",
+    "TaskCategoriserParams",
+    "categoriser_manifest_params",
+    "categoriser_tables",
+    "live_categoriser_rows",
+    "scene_confidences",
+    "task_categoriser",
+]
+
+#: The stored first stage of :func:`task_categoriser` and the keys of their rows.
+CATEGORISER_TABLES = {
+    "tasknet_vocabularies": ("repetition", "descriptor", "word"),
+    "tasknet_encodings": ("repetition", "object", "view", "descriptor"),
+}
+#: The training objects whose views chapter 9 renders, describes and encodes live (one of a
+#: container category, one of a tool) to check them against the stored word counts.
+LIVE_CATEGORISER_OBJECTS = ("mug_00", "screwdriver_01")
 
 
 @dataclass(frozen=True)
@@ -60,9 +100,10 @@ class TaskCategoriserParams:
             raise ValueError(f"n_views must be at least 1, got {self.n_views}")
 
 
-def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams()):
-    """The cue-integration categoriser trained on the seven task categories (module docstring);
-    cached on disk."""
+def _roles(params: TaskCategoriserParams) -> tuple[list, list, list]:
+    """The catalogue objects of the seven categories in each role: ``(train, val_single, val_integration)``."""
+    if not isinstance(params, TaskCategoriserParams):
+        raise ValueError(f"params must be a TaskCategoriserParams, got {type(params).__name__}")
     objects = [o for o in load_cue_catalogue() if o.category in TASKNET_CATEGORIES]
     missing = sorted(set(TASKNET_CATEGORIES) - {o.category for o in objects})
     if missing:
@@ -71,8 +112,75 @@ def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams()):
     def pick(instances):
         return [o for o in objects if o.instance in instances]
 
-    cat_params = CategoriserParams(views=ViewParams(n_views=params.n_views))
-    return fit_categoriser(pick(params.train), pick(params.val_single), pick(params.val_integration), params=cat_params)
+    return pick(params.train), pick(params.val_single), pick(params.val_integration)
+
+
+def _cue_params(params: TaskCategoriserParams) -> CategoriserParams:
+    return CategoriserParams(views=ViewParams(n_views=params.n_views))
+
+
+def categoriser_manifest_params(params: TaskCategoriserParams = TaskCategoriserParams()) -> dict:
+    """What the stored tables of :data:`CATEGORISER_TABLES` depend on, as their manifests record it:
+    the roles and views (``params``) and the cue categoriser's parameters."""
+    out = {"task_categoriser": asdict(params), "categoriser": asdict(_cue_params(params))}
+    return json.loads(json.dumps(out, default=repr))
+
+
+def categoriser_tables(params: TaskCategoriserParams = TaskCategoriserParams()) -> dict[str, pd.DataFrame]:
+    """The tables of :data:`CATEGORISER_TABLES`, computed from the rendered views (what ``python -m
+    recoglib.tasknet.reproduce --stage categoriser`` stores): the vocabularies and every view's word
+    counts (:func:`recoglib.cues.categoriser_encodings`, :func:`recoglib.cues.encodings_tables`)."""
+    counts, vocabularies = encodings_tables(categoriser_encodings(*_roles(params), params=_cue_params(params)))
+    return {"tasknet_vocabularies": vocabularies, "tasknet_encodings": counts}
+
+
+def _stored_tables(params: TaskCategoriserParams, required: bool) -> dict | None:
+    """The stored tables when every one is there for ``params``; else None (an error if ``required``)."""
+    want = categoriser_manifest_params(params)
+    for name in CATEGORISER_TABLES:
+        csv, manifest = result_paths(name)
+        if not (csv.is_file() and manifest.is_file()):
+            if required:
+                raise FileNotFoundError(
+                    f"stored results {name!r} not found at {csv}: run "
+                    "`python -m recoglib.tasknet.reproduce --stage categoriser`"
+                )
+            return None
+        if load_manifest(name).get("params") != want:
+            if required:
+                raise ValueError(f"the stored {name} were computed for other parameters than {want}")
+            return None
+    return {name: load_results(name) for name in CATEGORISER_TABLES}
+
+
+def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams(), stored: bool | None = None):
+    """The cue-integration categoriser trained on the seven task categories (module docstring):
+    fitted on the stored first stage (``stored=True``; None, the default: when it is stored for
+    ``params``) or on the rendered views (``stored=False``, or None without them; cached on disk).
+    The two are the same categoriser, bit for bit."""
+    if stored not in (None, True, False):
+        raise ValueError(f"stored must be True, False or None, got {stored!r}")
+    roles, cue_params = _roles(params), _cue_params(params)
+    tables = None if stored is False else _stored_tables(params, required=stored is True)
+    if tables is None:
+        return fit_categoriser(*roles, params=cue_params)
+    objects = [o for role in roles for o in role]
+    enc = encodings_from_tables(tables["tasknet_encodings"], tables["tasknet_vocabularies"], objects)
+    return categoriser_from_encodings(enc, *roles, params=cue_params)
+
+
+def live_categoriser_rows(categoriser, params: TaskCategoriserParams = TaskCategoriserParams()) -> pd.DataFrame:
+    """The word counts of the views of :data:`LIVE_CATEGORISER_OBJECTS`, rendered, segmented and
+    described now and encoded with ``categoriser``'s vocabularies, as rows of the stored
+    ``tasknet_encodings`` (to check with :func:`recoglib.results.assert_matches_stored`)."""
+    by_name = {o.name: o for role in _roles(params) for o in role}
+    missing = [n for n in LIVE_CATEGORISER_OBJECTS if n not in by_name]
+    if missing:
+        raise ValueError(f"LIVE_CATEGORISER_OBJECTS {missing} are not objects of the categoriser's roles")
+    views = _cue_params(params).views
+    database = {n: object_views(by_name[n], views) for n in LIVE_CATEGORISER_OBJECTS}
+    vocabs = dict(zip(categoriser.cues, categoriser.vocabularies))
+    return encodings_tables(encode_database(database, vocabs, 0))[0]
 
 
 def scene_confidences(scene: Scene, categoriser) -> tuple[np.ndarray, list]:

@@ -1,4 +1,4 @@
-"""The chapter's paper-scale runs: ``python -m recoglib.tasknet.reproduce [--stage grasps|execution|all]``.
+"""The chapter's paper-scale runs: ``python -m recoglib.tasknet.reproduce [--stage grasps|categoriser|execution|all]``.
 
 Also run by ``make reproduce``; ``--jobs`` and ``--scheduler`` are :func:`recoglib.results.reproduce_parser`'s.
 
@@ -7,6 +7,11 @@ Also run by ``make reproduce``; ``--jobs`` and ``--scheduler`` are :func:`recogl
 ``data/results/tasknet_grasps.csv`` with its manifest after every chunk
 (``recoglib.results.write_results``: parameters, seeds, package versions, elapsed seconds;
 ``params["planned_grasps"]`` against ``rows`` says whether the table is complete).
+
+``categoriser``: the first stage of the cue-integration categoriser of the grasp order
+(:func:`recoglib.tasknet.categorise.categoriser_tables`: its vocabularies and every view's word
+counts), written to ``data/results/tasknet_vocabularies.csv`` and ``tasknet_encodings.csv``; the
+stage checks that the categoriser fitted on them is the one fitted on the rendered views.
 
 ``execution``: from the stored grasp table, the chapter's network
 (:func:`recoglib.tasknet.network.select_network` on the labelled cases) and the executed
@@ -28,10 +33,17 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from recoglib.results import reproduce, reproduce_parser, result_paths, write_results
-from recoglib.tasknet.categorise import TaskCategoriserParams, task_categoriser
+from recoglib.tasknet.categorise import (
+    CATEGORISER_TABLES,
+    TaskCategoriserParams,
+    categoriser_manifest_params,
+    categoriser_tables,
+    task_categoriser,
+)
 from recoglib.tasknet.database import TASKNET_GRASPS_RESULTS, grasp_jobs, load_grasps, run_grasps
 from recoglib.tasknet.grasps import GraspParams
 from recoglib.tasknet.labels import cases
@@ -103,11 +115,29 @@ def run_execution(n_scenes: int = 24, seed: int = 0, n_jobs: int = -1) -> pd.Dat
     return trials
 
 
+def store_categoriser(params: TaskCategoriserParams | None = None) -> list[Path]:
+    """The first stage of the chapter's categoriser (stage ``categoriser``,
+    :func:`recoglib.tasknet.categorise.categoriser_tables`; default parameters for None), stored;
+    returns the CSV paths."""
+    params = params or TaskCategoriserParams()
+    t0 = time.time()
+    tables = categoriser_tables(params)
+    elapsed = time.time() - t0
+    manifest = categoriser_manifest_params(params)
+    seeds = {"views": "zlib.crc32(name/view)", "vocabularies": "CategoriserParams.seed"}
+    paths = [write_results(name, tables[name], manifest, seeds, elapsed) for name in CATEGORISER_TABLES]
+    # what is stored fits the categoriser fitted on the rendered views, bit for bit
+    stored, live = task_categoriser(params, stored=True), task_categoriser(params, stored=False)
+    if stored.threshold_ != live.threshold_ or not np.array_equal(stored.fusion_.weights_, live.fusion_.weights_):
+        raise AssertionError("the categoriser fitted on the stored tables is not the one fitted on the views")
+    return paths
+
+
 def parser() -> argparse.ArgumentParser:
     """The command line: ``--jobs``, ``--scheduler`` (:func:`recoglib.results.reproduce_parser`) and the
     stages' options."""
     ap = reproduce_parser(__doc__)
-    ap.add_argument("--stage", choices=("grasps", "execution", "all"), default="all")
+    ap.add_argument("--stage", choices=("grasps", "categoriser", "execution", "all"), default="all")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--chunk", type=int, default=56, help="grasps per chunk written to the table")
     ap.add_argument("--limit", type=int, default=None, help="execute only the first LIMIT grasps (development)")
@@ -120,6 +150,8 @@ def _run(args: argparse.Namespace) -> list[Path]:
     if args.stage in ("grasps", "all"):
         build_database(args.seed, args.jobs, args.chunk, args.limit)
         paths.append(result_paths(TASKNET_GRASPS_RESULTS)[0])
+    if args.stage in ("categoriser", "all"):
+        paths += store_categoriser()
     if args.stage in ("execution", "all"):
         run_execution(args.scenes, args.seed, args.jobs)
         paths.append(result_paths(EXECUTION_NAME)[0])
