@@ -24,7 +24,7 @@ from recoglib.cues import (
     world_encodings,
 )
 from recoglib.cues import mesh_evaluation as me
-from recoglib.cues.mesh_evaluation import MESH_EVALUATION_COLUMNS
+from recoglib.cues.mesh_evaluation import LIVE_USER_MESHES, MESH_EVALUATION_COLUMNS
 from recoglib.results import load_results
 from recoglib.sim.user_meshes import USER_MESH_CATALOGUE, USER_MESHES
 
@@ -72,15 +72,20 @@ def test_the_shipped_catalogue_in_the_sensed_world(encodings, model, monkeypatch
         return real(obj, params)
 
     monkeypatch.setattr(me, "object_views", spy)
-    user, tests = user_mesh_evaluation(USER_MESH_CATALOGUE, encodings=encodings, cues=CUES, categoriser=model)
-    assert seen and all(p == SENSED_VIEWS for p in seen)  # the stereo head on the wood table, 16 views
+    # chapter 8's two live meshes (their views cached for both; the six are stored)
+    user, tests = user_mesh_evaluation(
+        USER_MESH_CATALOGUE, encodings=encodings, cues=CUES, categoriser=model, only=LIVE_USER_MESHES
+    )
+    assert len(seen) == 2 and all(p == SENSED_VIEWS for p in seen)  # the stereo head on the wood table
     assert list(user.columns) == list(MESH_EVALUATION_COLUMNS) == list(tests.columns)
-    assert list(user["object"]) == ["can", "cereal", "mug", "screwdriver", "ball", "block"]
-    assert (user["views"] == 16).all() and user.loc[1, "file"] == "cereal.obj"
-    assert set(user["true category"]) == {"ball", "box", "can", "mug", "screwdriver"}
-    # the yardstick: repetition 0's test objects of those five categories, 16 stored views each
+    assert list(user["object"]) == ["screwdriver", "ball"]  # in the catalogue's order
+    assert (user["views"] == 16).all() and user.loc[0, "file"] == "screwdriver.obj"
+    assert set(user["true category"]) == {"ball", "screwdriver"}
+    # the yardstick: repetition 0's test objects of the five categories of all six meshes, 16 stored views each
+    categories = {o.category for o in me.mesh_objects(USER_MESH_CATALOGUE)}
+    assert categories == {"ball", "box", "can", "mug", "screwdriver"}
     split = split_objects(list(encodings.objects), 0)
-    assert set(tests["object"]) == {n for n in split.test if n.rsplit("_", 1)[0] in set(user["true category"])}
+    assert set(tests["object"]) == {n for n in split.test if n.rsplit("_", 1)[0] in categories}
     assert len(tests) == 20 and (tests["views"] == 16).all() and (tests["file"] == "-").all()
     assert not set(tests["object"]) & set(split.train)
     # a categoriser that names most test views right names the textured meshes better than chance
@@ -90,7 +95,7 @@ def test_the_shipped_catalogue_in_the_sensed_world(encodings, model, monkeypatch
     again = user_mesh_evaluation(
         {"ball": me.mesh_objects(USER_MESH_CATALOGUE)[4].spec}, cues=CUES, encodings=encodings
     )[0]
-    assert again.equals(user.iloc[[4]].reset_index(drop=True))
+    assert again.equals(user.iloc[[1]].reset_index(drop=True))
 
 
 def test_an_unknown_world_is_refused(model):
