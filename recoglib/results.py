@@ -404,6 +404,12 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "index or V4's failure code",
     ),
     StoredResult(
+        "capstone_look_changes",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "how far one object's candidate moves between the two look poses on the validation tables, one row per object",
+    ),
+    StoredResult(
         "capstone_objects",
         "recoglib.capstone.reproduce",
         "10_capstone",

@@ -491,3 +491,20 @@ def test_best_category_by_object_counts_found_taught_looks_only():
         best_category_by_object(val)
     with pytest.raises(ValueError, match="no found candidate"):
         best_category_by_object(rows[rows["untaught"]])
+
+
+def test_the_dimension_tolerance_is_the_rule_on_the_stored_look_pose_changes():
+    """PipelineParams' dimension tolerance is what the rule makes of the validation tables' stored
+    look-pose changes (python -m recoglib.capstone.reproduce --stage recall); the rule refuses bad input."""
+    from recoglib.capstone import LOOK_CHANGES_NAME, PipelineParams, dimension_tolerance_rule
+    from recoglib.results import load_results
+
+    changes = load_results(LOOK_CHANGES_NAME)
+    assert dimension_tolerance_rule(changes) == PipelineParams().dimension_tolerance == 0.12
+    # the place alone tells every validation object from its neighbours, within the recall radius
+    assert (changes["offset (m)"] < changes["nearest other (m)"]).all()
+    assert (changes["offset (m)"] <= PipelineParams().recall_radius).all()
+    with pytest.raises(ValueError, match="quantile"):
+        dimension_tolerance_rule(changes, quantile=0)
+    with pytest.raises(ValueError, match="look_pose_changes rows"):
+        dimension_tolerance_rule(changes.drop(columns="dD2 (m)"))

@@ -45,14 +45,17 @@ from recoglib.capstone.figures import (
 )
 from recoglib.capstone.pipeline import (
     CAPSTONE_FAILURES,
+    LOOK_CHANGES_NAME,
     CapstoneCandidate,
     CapstoneLook,
     PipelineParams,
     RequestOutcome,
     ServedObject,
+    dimension_tolerance_rule,
     grasp_model_of,
     grasp_scores,
     look_and_recognise,
+    look_pose_changes,
     resolve_unknowns,
     serve_request,
     served_candidate,
@@ -112,6 +115,9 @@ from recoglib.capstone.v4_ablation import (
 
 __all__ = [
     "ALONE_SEEDS",
+    "LOOK_CHANGES_NAME",
+    "dimension_tolerance_rule",
+    "look_pose_changes",
     "KNOWLEDGE_TABLES",
     "LIVE_KNOWLEDGE_OBJECTS",
     "knowledge_params",

@@ -66,11 +66,14 @@ arm cannot take the look pose) and ``no_table_plane`` (:data:`recoglib.tabletop.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import pandas as pd
 
 from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness
+from recoglib.capstone.scene import CapstoneSceneParams, capstone_scene_rig, scene_camera, validation_scenes
 from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
@@ -101,6 +104,9 @@ from recoglib.weight import ROBOTIQ_FT300, sensor_noise
 
 __all__ = [
     "CAPSTONE_FAILURES",
+    "LOOK_CHANGES_NAME",
+    "dimension_tolerance_rule",
+    "look_pose_changes",
     "CapstoneCandidate",
     "PipelineParams",
     "RequestOutcome",
@@ -137,7 +143,11 @@ class PipelineParams:
     - ``classification_threshold``: CT of eq. 7 in the open-ended memory.
     - ``recall_radius``: how far (m) from a stored encounter's place an object may stand to be that object.
     - ``dimension_tolerance``: how far (m) each of D1-D3 may differ from the stored encounter's (the
-      extents of a cloud seen from another pose differ by a few centimetres: its hidden side changes).
+      extents of a cloud seen from another pose differ by centimetres: its hidden side changes).
+      Chosen on the validation tables, not on the episodes (:func:`look_pose_changes`,
+      :func:`dimension_tolerance_rule`): the 95th percentile of one object's largest change of
+      D1-D3 between the two look poses, rounded up to the centimetre (0.12 m; the 4 cm used before
+      took 9 of the 32 validation objects for other objects).
     - ``min_affordance``: the least ``P(obcl | task)`` the chosen candidate's category needs (below it
       the robot says no object on the table serves the task).
     - ``confidence``: ``"scalar"`` (the paper's eq. 1 ``C`` in the grasp order) or ``"vector"`` (the
@@ -160,7 +170,7 @@ class PipelineParams:
     spin_images: SpinImageParams = field(default_factory=lambda: SpinImageParams(voxel_size=0.02, support_length=0.05))
     classification_threshold: float = 1.0
     recall_radius: float = 0.06
-    dimension_tolerance: float = 0.04
+    dimension_tolerance: float = 0.12
     min_affordance: float = 0.02
     confidence: str = "scalar"
     teacher: bool = True
@@ -552,3 +562,75 @@ def served_candidate(view: CapstoneLook, memo: ServedObject | None, params: Pipe
     if not np.all(np.abs(dims - np.asarray(memo.dims)) <= params.dimension_tolerance):
         return None
     return near.index, memo.label
+
+
+#: The stored :func:`look_pose_changes` (``python -m recoglib.capstone.reproduce --stage recall``).
+LOOK_CHANGES_NAME = "capstone_look_changes"
+
+
+def look_pose_changes(
+    params: CapstoneSceneParams | None = None,
+    validation_seeds: tuple[int, ...] = (0, 1),
+    only: tuple[int, int] | None = None,
+) -> pd.DataFrame:
+    """How far one object's candidate moves between the two look poses, on the validation tables
+    (:func:`recoglib.capstone.validation_scenes` of each of ``validation_seeds``; never the
+    episodes'): what the memories' match (:func:`served_candidate`, the episodic recall) must
+    allow. Each table is looked at from both poses (look seed ``10 000 + 100 seed + table``, plus
+    the pose) and segmented as in step 1; one row per object whose candidate both looks found:
+    ``validation seed``, ``table``, ``object``, ``offset (m)`` (between the two centroids on the
+    table), ``dD1 (m)``, ``dD2 (m)``, ``dD3 (m)`` (the changes of the sorted extents D1-D3) and
+    ``nearest other (m)`` (from the first centroid to the second look's nearest other object).
+    ``only=(seed, table)`` takes that one table (the chapter's live check)."""
+    params = params or CapstoneSceneParams()
+    cams = [scene_camera(params, pose) for pose in range(2)]
+    rows = []
+    for vseed in validation_seeds:
+        for t, table in enumerate(validation_scenes(params, seed=int(vseed))):
+            if only is not None and (int(vseed), t) != tuple(only):
+                continue
+            seed = 10_000 + 100 * int(vseed) + t
+            with capstone_scene_rig(table, params) as (rig, bodies):
+                ids, per = list(bodies), []
+                for k, cam in enumerate(cams):
+                    seen = scene_look(rig, cam, seed + k, tuple(bodies))
+                    found = scene_candidates(seen, params=TabletopParams(), seed=seed + k)
+                    per.append(
+                        {
+                            bodies[ids[c.object]].name: (
+                                np.asarray(c.centroid[:2], dtype=float),
+                                np.sort(np.ptp(c.points, axis=0))[::-1],
+                            )
+                            for c in found.candidates
+                            if c.matched
+                        }
+                    )
+            for name in [n for n in per[0] if n in per[1]]:
+                (w1, d1), (w2, d2) = per[0][name], per[1][name]
+                others = [float(np.linalg.norm(w1 - w)) for n, (w, _) in per[1].items() if n != name]
+                change = np.abs(d1 - d2)
+                rows.append(
+                    {
+                        "validation seed": int(vseed),
+                        "table": t,
+                        "object": name,
+                        "offset (m)": float(np.linalg.norm(w1 - w2)),
+                        "dD1 (m)": float(change[0]),
+                        "dD2 (m)": float(change[1]),
+                        "dD3 (m)": float(change[2]),
+                        "nearest other (m)": min(others) if others else float("nan"),
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def dimension_tolerance_rule(changes: pd.DataFrame, quantile: float = 0.95) -> float:
+    """The ``dimension_tolerance`` the ``changes`` (:func:`look_pose_changes`) call for: the
+    ``quantile`` of each object's largest change of D1-D3, rounded up to the centimetre (m)."""
+    if not 0.0 < float(quantile) <= 1.0:
+        raise ValueError(f"quantile must be in (0, 1], got {quantile}")
+    cols = ["dD1 (m)", "dD2 (m)", "dD3 (m)"]
+    if len(changes) == 0 or any(c not in changes.columns for c in cols):
+        raise ValueError(f"changes must be look_pose_changes rows (columns {cols}), got {list(changes.columns)}")
+    q = float(changes[cols].max(axis=1).quantile(float(quantile)))
+    return math.ceil(round(100 * q, 6)) / 100

@@ -1,7 +1,8 @@
 """The capstone's stored run: ``python -m recoglib.capstone.reproduce [--stage S] [--jobs N] [--scheduler ADDRESS]``.
 
 Also run by ``make reproduce`` (every stage); the options are :func:`recoglib.results.reproduce_parser`'s
-and ``--stage``: ``knowledge``, ``episodes``, ``v4_ablation`` or ``all`` (the default, all three in that order).
+and ``--stage``: ``knowledge``, ``recall``, ``episodes``, ``v4_ablation`` or ``all`` (the default, all four in
+that order).
 
 Every stage runs in the capstone's world, chapter 8's sensed world
 (:attr:`recoglib.capstone.CapstoneSceneParams.world`: the v2 objects, depth by the stereo head on
@@ -18,6 +19,12 @@ their manifests recording :func:`recoglib.capstone.knowledge_params`.
 is the knowledge trained live (the same reject threshold and operating points, fusion weights,
 SVMs' answers on the validation candidates and V4 class means), and the chapter recomputes a
 seeded subset live (:func:`recoglib.capstone.live_knowledge`) and checks it against the stored rows.
+
+**recall**: how far one object's candidate moves between the two look poses on the validation
+tables (:func:`recoglib.capstone.look_pose_changes`), stored as ``capstone_look_changes``; the
+stage checks that :attr:`recoglib.capstone.PipelineParams.dimension_tolerance` is what
+:func:`recoglib.capstone.dimension_tolerance_rule` makes of them. The chapter recomputes one table
+live.
 
 **episodes**:
 
@@ -50,7 +57,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib.capstone.episodes import ALONE_SEEDS, SEEDS, run_episodes
-from recoglib.capstone.pipeline import PipelineParams
+from recoglib.capstone.pipeline import LOOK_CHANGES_NAME, PipelineParams, dimension_tolerance_rule, look_pose_changes
 from recoglib.capstone.robot import KNOWLEDGE_TABLES, knowledge_params, knowledge_tables, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams
 from recoglib.capstone.v4_ablation import v4_scene_ablation
@@ -60,7 +67,7 @@ __all__ = ["main", "parser"]
 
 
 #: The stages of the run, in the order ``--stage all`` runs them.
-STAGES = ("knowledge", "episodes", "v4_ablation")
+STAGES = ("knowledge", "recall", "episodes", "v4_ablation")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -107,11 +114,33 @@ def _run(args: argparse.Namespace) -> list[Path]:
     scene_params = CapstoneSceneParams()
     t0 = time.time()
     paths = _knowledge_stage(scene_params, t0) if args.stage in ("knowledge", "all") else []
+    if args.stage in ("recall", "all"):
+        paths.append(_recall_stage(scene_params, t0))
     if args.stage in ("episodes", "all"):
         paths += _episodes_stage(args, scene_params, t0)
     if args.stage in ("v4_ablation", "all"):
         paths.append(_v4_ablation_stage(scene_params, t0))
     return paths
+
+
+def _recall_stage(scene_params: CapstoneSceneParams, t0: float) -> Path:
+    t1 = time.time()
+    rows = look_pose_changes(scene_params)
+    tolerance = dimension_tolerance_rule(rows)
+    path = write_results(
+        LOOK_CHANGES_NAME,
+        rows,
+        {"scene": asdict(scene_params), "validation_seeds": [0, 1]},
+        {"looks": "10000 + 100 * validation seed + table (+ pose)"},
+        time.time() - t1,
+    )
+    if tolerance != PipelineParams().dimension_tolerance:
+        raise AssertionError(
+            f"the look-pose changes call for dimension_tolerance {tolerance} m, "
+            f"PipelineParams has {PipelineParams().dimension_tolerance} m"
+        )
+    print(f"look-pose changes: {len(rows)} objects, dimension tolerance {tolerance} m, {time.time() - t0:.0f} s")
+    return path
 
 
 def _v4_ablation_stage(scene_params: CapstoneSceneParams, t0: float) -> Path:
