@@ -410,6 +410,12 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "how far one object's candidate moves between the two look poses on the validation tables, one row per object",
     ),
     StoredResult(
+        "capstone_mug_ties",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the task network's tied grasps for a mug and pouring, each executed on a mug of the tables",
+    ),
+    StoredResult(
         "capstone_objects",
         "recoglib.capstone.reproduce",
         "10_capstone",

@@ -508,3 +508,21 @@ def test_the_dimension_tolerance_is_the_rule_on_the_stored_look_pose_changes():
         dimension_tolerance_rule(changes, quantile=0)
     with pytest.raises(ValueError, match="look_pose_changes rows"):
         dimension_tolerance_rule(changes.drop(columns="dD2 (m)"))
+
+
+def test_the_stored_tied_grasps_are_the_networks_ties_and_the_live_subset_a_seeded_draw():
+    from recoglib import rng
+    from recoglib.capstone import LIVE_TIES, TIES_NAME, live_ties, robot_knowledge, tied_grasp_trials
+    from recoglib.results import load_results
+    from recoglib.tasknet import tied_best, transfer_candidates
+
+    knowledge = robot_knowledge()
+    ties = tied_best(knowledge.net, knowledge.disc, transfer_candidates(knowledge.grasps, "mug"), "mug", "pouring")
+    stored = load_results(TIES_NAME)
+    assert stored["candidate"].tolist() == [int(i) for i in ties]
+    live = live_ties(ties)
+    assert len(live) == LIVE_TIES and set(live) == set(rng(0).choice([int(i) for i in ties], LIVE_TIES, replace=False))
+    with pytest.raises(ValueError, match="only must name tied candidates"):
+        tied_grasp_trials(knowledge, only=[-1])
+    with pytest.raises(ValueError, match="at least"):
+        live_ties(ties[:2])

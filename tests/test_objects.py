@@ -9,6 +9,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
+from recoglib.cache import CacheWarning
 from recoglib.paths import DATA_DIR
 from recoglib.sim import objects as O
 from recoglib.sim.textures import TextureSpec, render_texture, renderer_texture, texture_path
@@ -182,7 +183,9 @@ def test_the_renderers_texture_copy_has_the_pngs_pixels_and_follows_it(cache, wo
     # the PNG is the file of record: an edited PNG gets a new copy
     other = render_texture(TextureSpec("checker", ((1, 1, 1), (0, 0, 0)), size=64))
     cv2.imwrite(str(png), cv2.cvtColor(other, cv2.COLOR_RGB2BGR))
-    np.testing.assert_array_equal(cv2.imread(str(renderer_texture(png)))[..., ::-1], other)
+    with pytest.warns(CacheWarning, match="made from other parameters or source files"):
+        again = renderer_texture(png)
+    np.testing.assert_array_equal(cv2.imread(str(again))[..., ::-1], other)
     with pytest.raises(ValueError, match="png must be a texture's .png file"):
         renderer_texture(bmp)
 

@@ -11,6 +11,7 @@
 - :mod:`recoglib.capstone.episodes` -- one episode end to end, many seeded ones, their tables and rates.
 - :mod:`recoglib.capstone.v4_ablation` -- V4 on the scene silhouettes: segmentation's mask on the stereo
   head's depth and on the exact depth, simulator's mask, object alone.
+- :mod:`recoglib.capstone.ties` -- the task network's tied grasps for a mug and pouring, executed.
 - :mod:`recoglib.capstone.figures` -- the chapter's figures.
 - :mod:`recoglib.capstone.reproduce` -- ``python -m recoglib.capstone.reproduce``: the stored knowledge
   (``--stage knowledge``) and episodes.
@@ -105,6 +106,7 @@ from recoglib.capstone.scene import (
     validation_scenes,
     view_margin,
 )
+from recoglib.capstone.ties import LIVE_TIES, TIE_TABLE, TIES_NAME, live_ties, tie_mug, tied_grasp_trials
 from recoglib.capstone.v4_ablation import (
     ABLATION_CONDITIONS,
     LIVE_V4_ABLATION,
@@ -115,6 +117,12 @@ from recoglib.capstone.v4_ablation import (
 
 __all__ = [
     "ALONE_SEEDS",
+    "LIVE_TIES",
+    "TIE_TABLE",
+    "TIES_NAME",
+    "live_ties",
+    "tie_mug",
+    "tied_grasp_trials",
     "LOOK_CHANGES_NAME",
     "dimension_tolerance_rule",
     "look_pose_changes",

@@ -1,8 +1,8 @@
 """The capstone's stored run: ``python -m recoglib.capstone.reproduce [--stage S] [--jobs N] [--scheduler ADDRESS]``.
 
 Also run by ``make reproduce`` (every stage); the options are :func:`recoglib.results.reproduce_parser`'s
-and ``--stage``: ``knowledge``, ``recall``, ``episodes``, ``v4_ablation`` or ``all`` (the default, all four in
-that order).
+and ``--stage``: ``knowledge``, ``recall``, ``episodes``, ``v4_ablation``, ``ties`` or ``all`` (the default, all
+five in that order).
 
 Every stage runs in the capstone's world, chapter 8's sensed world
 (:attr:`recoglib.capstone.CapstoneSceneParams.world`: the v2 objects, depth by the stereo head on
@@ -39,6 +39,10 @@ the reject rule's operating point on each validation seed
 :data:`~recoglib.capstone.episodes.LIVE_SEEDS` within its time budget and checks that their rows
 equal the stored ones.
 
+**ties**: the task network's tied grasps for a mug and pouring, executed on a mug of the tables
+(:func:`recoglib.capstone.tied_grasp_trials`), stored as ``capstone_mug_ties``; the chapter
+executes a seeded subset again (:func:`recoglib.capstone.live_ties`).
+
 **v4_ablation**: V4 on the scene silhouettes of its held-out objects under four conditions
 (:func:`recoglib.capstone.v4_scene_ablation`: the segmentation's mask on the stereo head's depth and
 on the exact depth, the simulator's mask, the object alone), stored as ``capstone_v4_ablation``
@@ -60,6 +64,7 @@ from recoglib.capstone.episodes import ALONE_SEEDS, SEEDS, run_episodes
 from recoglib.capstone.pipeline import LOOK_CHANGES_NAME, PipelineParams, dimension_tolerance_rule, look_pose_changes
 from recoglib.capstone.robot import KNOWLEDGE_TABLES, knowledge_params, knowledge_tables, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams
+from recoglib.capstone.ties import TIE_TABLE, TIES_NAME, tied_grasp_trials
 from recoglib.capstone.v4_ablation import v4_scene_ablation
 from recoglib.results import reproduce, reproduce_parser, write_results
 
@@ -67,7 +72,7 @@ __all__ = ["main", "parser"]
 
 
 #: The stages of the run, in the order ``--stage all`` runs them.
-STAGES = ("knowledge", "recall", "episodes", "v4_ablation")
+STAGES = ("knowledge", "recall", "episodes", "v4_ablation", "ties")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -120,6 +125,12 @@ def _run(args: argparse.Namespace) -> list[Path]:
         paths += _episodes_stage(args, scene_params, t0)
     if args.stage in ("v4_ablation", "all"):
         paths.append(_v4_ablation_stage(scene_params, t0))
+    if args.stage in ("ties", "all"):
+        t1 = time.time()
+        rows = tied_grasp_trials(robot_knowledge(scene_params), scene_params)
+        manifest = {"scene": asdict(scene_params), "table": TIE_TABLE, "task": "pouring"}
+        paths.append(write_results(TIES_NAME, rows, manifest, {"grasps": "database seeds"}, time.time() - t1))
+        print(f"tied grasps: {len(rows)} executed in {time.time() - t1:.0f} s", flush=True)
     return paths
 
 
