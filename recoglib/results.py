@@ -71,6 +71,7 @@ __all__ = [
     "code_commit",
     "load_manifest",
     "load_results",
+    "load_results_for",
     "package_versions",
     "parallel_session",
     "reproduce",
@@ -845,6 +846,25 @@ def load_results(name: str) -> pd.DataFrame:
     if problem:
         raise ValueError(f"the stored results {path} do not match {manifest.name}: {problem}; re-run `make reproduce`")
     return df
+
+
+def load_results_for(names: Sequence[str], params: Mapping, command: str, required: bool) -> dict | None:
+    """The stored tables ``names`` (:func:`load_results`) when every one is there and its manifest
+    records ``params`` (plain JSON data, compared as stored); otherwise None, or with ``required``
+    ``FileNotFoundError`` (telling to run ``command``) for a missing table and ``ValueError`` for one
+    stored for other parameters. For results a module can rebuild live: its caller computes them
+    when this returns None."""
+    for name in names:
+        csv, manifest = result_paths(name)
+        if not (csv.is_file() and manifest.is_file()):
+            if required:
+                raise FileNotFoundError(f"stored results {name!r} not found at {csv}: run `{command}`")
+            return None
+        if load_manifest(name).get("params") != params:
+            if required:
+                raise ValueError(f"the stored {name} were computed for other parameters than {params}")
+            return None
+    return {name: load_results(name) for name in names}
 
 
 def _upgrade_note(what: str) -> str:

@@ -256,6 +256,17 @@ def evaluate_meshes(
     return pd.DataFrame(rows, columns=list(MESH_EVALUATION_COLUMNS))
 
 
+def _only(objects: list, only: Sequence[str] | None, what: str) -> list:
+    """The ``objects`` named in ``only`` (all for None), in their order; ``ValueError`` saying that
+    ``only`` must name ``what`` for an empty ``only`` or a name not among them."""
+    if only is None:
+        return objects
+    names = {o.name for o in objects}
+    if not len(only) or any(n not in names for n in only):
+        raise ValueError(f"only must name {what}, got {list(only)!r}")
+    return [o for o in objects if o.name in set(only)]
+
+
 def heldout_evaluation(
     categoriser: CueCategoriser, world: str = SENSED_WORLD, only: Sequence[str] | None = None
 ) -> pd.DataFrame:
@@ -265,12 +276,7 @@ def heldout_evaluation(
     are taken: :func:`evaluate_meshes`' table, one row per object. ``only`` names the objects to
     take (the live subset :data:`LIVE_HELDOUT`); None takes all 28."""
     objects = cue_objects("heldout", instances=2)
-    if only is not None:
-        names = [o.name for o in objects]
-        unknown = [n for n in only if n not in names]
-        if unknown or not len(only):
-            raise ValueError(f"only must name held-out objects ({names[0]}, ...), got {list(only)!r}")
-        objects = [o for o in objects if o.name in set(only)]
+    objects = _only(objects, only, f"held-out objects ({objects[0].name}, ...)")
     views = replace(table2_setup(world)[1], n_views=HELDOUT_VIEWS)
     categories = {o.name: o.category for o in objects}
     return evaluate_meshes(categoriser, [o.spec for o in objects], views=views, categories=categories)
@@ -449,12 +455,7 @@ def user_mesh_evaluation(
             )
     enc = _checked_encodings(encodings, world)
     model = _fit_world(enc, world, cues, rule) if categoriser is None else categoriser
-    if only is not None:
-        names = [o.name for o in objects]
-        unknown = [n for n in only if n not in names]
-        if unknown or not len(only):
-            raise ValueError(f"only must name meshes of the source ({', '.join(names)}), got {list(only)!r}")
-    shown = objects if only is None else [o for o in objects if o.name in set(only)]
+    shown = _only(objects, only, f"meshes of the source ({', '.join(o.name for o in objects)})")
     user = evaluate_meshes(
         model, [o.spec for o in shown], categories={o.name: o.category for o in shown if o.category}, world=world
     )

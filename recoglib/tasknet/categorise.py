@@ -50,7 +50,7 @@ from recoglib.cues import (
     object_views,
 )
 from recoglib.cues.categoriser import categoriser_encodings, categoriser_from_encodings
-from recoglib.results import load_manifest, load_results, result_paths
+from recoglib.results import load_results_for
 from recoglib.tasknet.models import TASKNET_CATEGORIES
 from recoglib.tasknet.scenes import Scene
 
@@ -134,25 +134,6 @@ def categoriser_tables(params: TaskCategoriserParams = TaskCategoriserParams()) 
     return {"tasknet_vocabularies": vocabularies, "tasknet_encodings": counts}
 
 
-def _stored_tables(params: TaskCategoriserParams, required: bool) -> dict | None:
-    """The stored tables when every one is there for ``params``; else None (an error if ``required``)."""
-    want = categoriser_manifest_params(params)
-    for name in CATEGORISER_TABLES:
-        csv, manifest = result_paths(name)
-        if not (csv.is_file() and manifest.is_file()):
-            if required:
-                raise FileNotFoundError(
-                    f"stored results {name!r} not found at {csv}: run "
-                    "`python -m recoglib.tasknet.reproduce --stage categoriser`"
-                )
-            return None
-        if load_manifest(name).get("params") != want:
-            if required:
-                raise ValueError(f"the stored {name} were computed for other parameters than {want}")
-            return None
-    return {name: load_results(name) for name in CATEGORISER_TABLES}
-
-
 def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams(), stored: bool | None = None):
     """The cue-integration categoriser trained on the seven task categories (module docstring):
     fitted on the stored first stage (``stored=True``; None, the default: when it is stored for
@@ -161,7 +142,11 @@ def task_categoriser(params: TaskCategoriserParams = TaskCategoriserParams(), st
     if stored not in (None, True, False):
         raise ValueError(f"stored must be True, False or None, got {stored!r}")
     roles, cue_params = _roles(params), _cue_params(params)
-    tables = None if stored is False else _stored_tables(params, required=stored is True)
+    tables = None
+    if stored is not False:
+        command = "python -m recoglib.tasknet.reproduce --stage categoriser"
+        want = categoriser_manifest_params(params)
+        tables = load_results_for(CATEGORISER_TABLES, want, command, required=stored is True)
     if tables is None:
         return fit_categoriser(*roles, params=cue_params)
     objects = [o for role in roles for o in role]
