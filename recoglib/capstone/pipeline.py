@@ -72,8 +72,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pandas as pd
 
-from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness
-from recoglib.capstone.scene import CapstoneSceneParams, capstone_scene_rig, scene_camera, validation_scenes
+from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness, validation_looks
+from recoglib.capstone.scene import CapstoneSceneParams
 from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
@@ -147,7 +147,7 @@ class PipelineParams:
       Chosen on the validation tables, not on the episodes (:func:`look_pose_changes`,
       :func:`dimension_tolerance_rule`): the 95th percentile of one object's largest change of
       D1-D3 between the two look poses, rounded up to the centimetre (0.12 m; the 4 cm used before
-      took 9 of the 32 validation objects for other objects).
+      took 7 of the 31 validation objects for other objects).
     - ``min_affordance``: the least ``P(obcl | task)`` the chosen candidate's category needs (below it
       the robot says no object on the table serves the task).
     - ``confidence``: ``"scalar"`` (the paper's eq. 1 ``C`` in the grasp order) or ``"vector"`` (the
@@ -239,6 +239,12 @@ class CapstoneLook:
     found: SceneCandidates | None = field(default=None, repr=False)
 
 
+def cloud_dimensions(points: np.ndarray) -> np.ndarray:
+    """D1-D3 of a candidate's cloud (N x 3, world frame, m): its extents along the world axes,
+    largest first, as the memories compare them (:func:`served_candidate`, the episodic recall)."""
+    return np.sort(np.ptp(np.asarray(points), axis=0))[::-1]
+
+
 def look_and_recognise(
     rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0, outline: ColourRefinement | None = None
 ) -> CapstoneLook:
@@ -269,7 +275,7 @@ def look_and_recognise(
         except SegmentationError:  # an outline cut by the border or too small: V4 cannot tell
             c, shape = float("nan"), UNKNOWN
         obj = bodies[ids[cand.object]] if cand.matched else None
-        ext = np.sort(np.ptp(cand.points, axis=0))[::-1]
+        ext = cloud_dimensions(cand.points)
         cands.append(
             CapstoneCandidate(
                 index=cand.index,
@@ -576,38 +582,31 @@ def look_pose_changes(
     """How far one object's candidate moves between the two look poses, on the validation tables
     (:func:`recoglib.capstone.validation_scenes` of each of ``validation_seeds``; never the
     episodes'): what the memories' match (:func:`served_candidate`, the episodic recall) must
-    allow. Each table is looked at from both poses (look seed ``10 000 + 100 seed + table``, plus
-    the pose) and segmented as in step 1; one row per object whose candidate both looks found:
-    ``validation seed``, ``table``, ``object``, ``offset (m)`` (between the two centroids on the
-    table), ``dD1 (m)``, ``dD2 (m)``, ``dD3 (m)`` (the changes of the sorted extents D1-D3) and
-    ``nearest other (m)`` (from the first centroid to the second look's nearest other object).
-    ``only=(seed, table)`` takes that one table (the chapter's live check)."""
+    allow. The looks are those the reject threshold is chosen on
+    (:func:`recoglib.capstone.robot.validation_looks`: cached, segmented as in step 1); one row per
+    object whose candidate both looks found: ``validation seed``, ``table``, ``object``,
+    ``offset (m)`` (between the two centroids on the table), ``dD1 (m)``, ``dD2 (m)``, ``dD3 (m)``
+    (the changes of D1-D3, :func:`cloud_dimensions`) and ``nearest other (m)`` (from the first
+    centroid to the second look's nearest other object). ``only=(seed, table)`` takes that one
+    table (the chapter's live check)."""
     params = params or CapstoneSceneParams()
-    cams = [scene_camera(params, pose) for pose in range(2)]
     rows = []
     for vseed in validation_seeds:
-        for t, table in enumerate(validation_scenes(params, seed=int(vseed))):
-            if only is not None and (int(vseed), t) != tuple(only):
-                continue
-            seed = 10_000 + 100 * int(vseed) + t
-            with capstone_scene_rig(table, params) as (rig, bodies):
-                ids, per = list(bodies), []
-                for k, cam in enumerate(cams):
-                    seen = scene_look(rig, cam, seed + k, tuple(bodies))
-                    found = scene_candidates(seen, params=TabletopParams(), seed=seed + k)
-                    per.append(
-                        {
-                            bodies[ids[c.object]].name: (
-                                np.asarray(c.centroid[:2], dtype=float),
-                                np.sort(np.ptp(c.points, axis=0))[::-1],
-                            )
-                            for c in found.candidates
-                            if c.matched
-                        }
-                    )
-            for name in [n for n in per[0] if n in per[1]]:
-                (w1, d1), (w2, d2) = per[0][name], per[1][name]
-                others = [float(np.linalg.norm(w1 - w)) for n, (w, _) in per[1].items() if n != name]
+        tables = None if only is None or int(only[0]) != int(vseed) else (int(only[1]),)
+        if only is not None and tables is None:
+            continue
+        per: dict = {}  # table -> [{object name: (centroid xy, D1-D3)} per pose]
+        for t, table, _, _, found in validation_looks(params, int(vseed), tables):
+            per.setdefault(t, []).append(
+                {
+                    table.objects[c.object].name: (np.asarray(c.centroid[:2], dtype=float), cloud_dimensions(c.points))
+                    for c in found.matched
+                }
+            )
+        for t, (first, second) in per.items():
+            for name in [n for n in first if n in second]:
+                (w1, d1), (w2, d2) = first[name], second[name]
+                others = [float(np.linalg.norm(w1 - w)) for n, (w, _) in second.items() if n != name]
                 change = np.abs(d1 - d2)
                 rows.append(
                     {

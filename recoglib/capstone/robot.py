@@ -74,7 +74,7 @@ from recoglib.cues.categoriser import categoriser_encodings, categoriser_from_en
 from recoglib.cues.dataset import object_views
 from recoglib.evaluation import UNKNOWN
 from recoglib.paths import cache_dir
-from recoglib.results import load_manifest, load_results, result_paths
+from recoglib.results import load_results_for
 from recoglib.scenes import Placement, TableScene, candidates, capture, scene_key
 from recoglib.tabletop import TabletopParams
 from recoglib.tasknet import cases, load_grasps, selected_network
@@ -321,6 +321,20 @@ def _dense_floats(text: str, n: int) -> np.ndarray:
     return out
 
 
+def validation_looks(params: CapstoneSceneParams, seed: int = 0, tables=None):
+    """Every look at the validation tables of ``seed`` (those numbered in ``tables``, all by
+    default): ``(table index, table, pose, look, candidates)`` for each table and both look poses,
+    the look taken by :func:`recoglib.scenes.capture` (cached, look seed the pose) and segmented
+    and matched by :func:`recoglib.scenes.candidates` as in step 1 of the episodes."""
+    cams = [scene_camera(params, v) for v in range(2)]
+    for t_i, table in enumerate(validation_scenes(params, seed=seed)):
+        if tables is not None and t_i not in tables:
+            continue
+        for v, cam in enumerate(cams):
+            seen = capture(table.scene, cam, seed=v, cache_name="capstone", table=params.table)
+            yield t_i, table, v, seen, candidates(seen, params=TabletopParams(), seed=v)
+
+
 def _validation_rows(
     categoriser: CueCategoriser, params: CapstoneSceneParams, seed: int = 0, tables=None
 ) -> pd.DataFrame:
@@ -330,29 +344,23 @@ def _validation_rows(
     ``look``, ``candidate`` -- its index among the look's matched candidates --, ``object``,
     ``category`` -- :data:`~recoglib.evaluation.UNKNOWN` for an untaught one -- and ``histogram``,
     the categoriser's bags of words as :func:`_sparse_floats`)."""
-    cams = [scene_camera(params, v) for v in range(2)]
     rows = []
-    for t_i, table in enumerate(validation_scenes(params, seed=seed)):
-        if tables is not None and t_i not in tables:
-            continue
-        for v, cam in enumerate(cams):
-            seen = capture(table.scene, cam, seed=v, cache_name="capstone", table=params.table)
-            found = candidates(seen, params=TabletopParams(), seed=v)
-            at = seen.image.T_world_cam[:3, 3]
-            for c_i, cand in enumerate(found.matched):
-                obj = table.objects[cand.object]
-                x, _ = categoriser.histograms(seen.image.rgb, cand.mask, cand.points, at)
-                rows.append(
-                    {
-                        "validation seed": int(seed),
-                        "table": t_i,
-                        "look": v,
-                        "candidate": c_i,
-                        "object": obj.name,
-                        "category": obj.category if obj.category in params.taught else UNKNOWN,
-                        "histogram": _sparse_floats(x[0]),
-                    }
-                )
+    for t_i, table, v, seen, found in validation_looks(params, seed, tables):
+        at = seen.image.T_world_cam[:3, 3]
+        for c_i, cand in enumerate(found.matched):
+            obj = table.objects[cand.object]
+            x, _ = categoriser.histograms(seen.image.rgb, cand.mask, cand.points, at)
+            rows.append(
+                {
+                    "validation seed": int(seed),
+                    "table": t_i,
+                    "look": v,
+                    "candidate": c_i,
+                    "object": obj.name,
+                    "category": obj.category if obj.category in params.taught else UNKNOWN,
+                    "histogram": _sparse_floats(x[0]),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -506,23 +514,10 @@ def knowledge_tables(params: CapstoneSceneParams | None = None, reject: RejectRu
 
 def _stored_tables(params: CapstoneSceneParams, reject: RejectRule, required: bool) -> dict | None:
     """The stored knowledge tables (each checked against its manifest, floats read back exactly),
-    or None when one is missing or was stored for other parameters (``ValueError`` then if
-    ``required``)."""
-    want = knowledge_params(params, reject)
-    for name in KNOWLEDGE_TABLES:
-        csv, manifest = result_paths(name)
-        if not (csv.is_file() and manifest.is_file()):
-            if required:
-                raise FileNotFoundError(
-                    f"stored results {name!r} not found at {csv}: run "
-                    "`python -m recoglib.capstone.reproduce --stage knowledge`"
-                )
-            return None
-        if load_manifest(name).get("params") != want:
-            if required:
-                raise ValueError(f"the stored {name} were computed for other parameters than {want}")
-            return None
-    return {name: load_results(name) for name in KNOWLEDGE_TABLES}  # checked against the manifests
+    or None when one is missing or was stored for other parameters (an error then if ``required``:
+    :func:`recoglib.results.load_results_for`)."""
+    command = "python -m recoglib.capstone.reproduce --stage knowledge"
+    return load_results_for(KNOWLEDGE_TABLES, knowledge_params(params, reject), command, required)
 
 
 def live_knowledge(knowledge: RobotKnowledge, params: CapstoneSceneParams | None = None) -> dict:
