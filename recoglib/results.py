@@ -411,6 +411,12 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "how far one object's candidate moves between the two look poses on the validation tables, one row per object",
     ),
     StoredResult(
+        "capstone_relabelling",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "step 2 on the validation tables' second looks, with and without finding the first look's objects again",
+    ),
+    StoredResult(
         "capstone_mug_ties",
         "recoglib.capstone.reproduce",
         "10_capstone",

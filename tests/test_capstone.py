@@ -526,3 +526,100 @@ def test_the_stored_tied_grasps_are_the_networks_ties_and_the_live_subset_a_seed
         tied_grasp_trials(knowledge, only=[-1])
     with pytest.raises(ValueError, match="at least"):
         live_ties(ties[:2])
+
+
+def _candidate(index, where, dims, label, rejected, source="", name=None, truth=None):
+    """A hand-made CapstoneCandidate: a box cloud of extents ``dims`` at ``where`` on the table."""
+    from recoglib.capstone import CapstoneCandidate
+    from recoglib.cues import CandidateCategory
+    from recoglib.evaluation import UNKNOWN
+
+    g = np.random.default_rng(index)
+    pts = g.uniform(-0.5, 0.5, size=(400, 3)) * np.asarray(dims) + np.array([*where, 0.2])
+    answer = CandidateCategory(label=UNKNOWN if rejected else label, best=label, confidence=0.1, support={})
+    source = source or ("" if rejected else "categoriser")
+    return CapstoneCandidate(
+        index=index,
+        mask=np.zeros((2, 2), bool),
+        points=pts,
+        body=None if name is None else index,
+        name=name,
+        truth=truth,
+        iou=0.9,
+        where=tuple(where),
+        dims=tuple(sorted(dims, reverse=True)),
+        answer=answer,
+        shape="",
+        curvedness=float("nan"),
+        label=answer.label if source != "teacher" else label,
+        source=source,
+    )
+
+
+def _plain_look(cands) -> CapstoneLook:
+    return CapstoneLook((0.0, 0.0, 0.0), None, None, [], list(cands))
+
+
+def test_a_later_look_finds_the_earlier_objects_again_and_keeps_what_the_teacher_said():
+    """match_looks pairs candidates one to one by place within the recall radius, D1-D3 within the
+    tolerance; resolve_unknowns then keeps the teacher's name of an object found again (even over
+    this look's accepted answer) and any earlier name of one this look rejects, asking no one."""
+    from recoglib.capstone import match_looks, resolve_unknowns
+    from recoglib.openended import OpenEndedRecogniser
+
+    p = PipelineParams()
+    earlier = _plain_look(
+        [
+            _candidate(0, (0.50, 0.00), (0.08, 0.08, 0.20), "mug", True, "teacher", "mug_1", "mug"),
+            _candidate(1, (0.50, 0.10), (0.06, 0.06, 0.06), "ball", False, "categoriser", "ball_1", "ball"),
+            _candidate(2, (0.70, 0.00), (0.10, 0.10, 0.10), "box", False, "categoriser", "box_1", "box"),
+        ]
+    )
+    later = _plain_look(
+        [
+            _candidate(10, (0.52, 0.09), (0.06, 0.06, 0.07), "citrus", True, name="ball_1", truth="ball"),
+            _candidate(11, (0.51, 0.01), (0.08, 0.08, 0.18), "bottle", False, name="mug_1", truth="mug"),
+            _candidate(12, (0.70, 0.03), (0.10, 0.10, 0.10), "car", False, name="box_1", truth="box"),
+            _candidate(13, (0.30, 0.30), (0.05, 0.05, 0.05), "ball", False),  # nothing was there before
+        ]
+    )
+    assert match_looks(earlier, later, p) == {0: 1, 1: 0, 2: 2}
+    # a candidate too far away or too different in size is no earlier object
+    assert match_looks(earlier, later, replace(p, recall_radius=0.02)) == {1: 0}
+    assert 0 not in match_looks(earlier, later, replace(p, dimension_tolerance=0.005))
+    memory = OpenEndedRecogniser()
+    try:
+        got, asked = resolve_unknowns(later, memory, first=False, params=p, earlier=earlier)
+        labels = [(c.label, c.source) for c in got.candidates]
+        assert asked == 0
+        # rejected now, named by the earlier look; the teacher's name wins over an accepted answer;
+        # an accepted answer stands against the earlier categoriser's; the new object keeps its own
+        assert labels == [
+            ("ball", "earlier look"),
+            ("mug", "earlier look"),
+            ("car", "categoriser"),
+            ("ball", "categoriser"),
+        ]
+        # without re-identification the rejected one goes to the teacher (the memory knows nothing yet)
+        off, asked = resolve_unknowns(later, memory, first=False, params=replace(p, reidentify=False), earlier=earlier)
+        assert asked == 1 and [c.source for c in off.candidates] == ["teacher", *["categoriser"] * 3]
+        with pytest.raises(ValueError, match="the first look has no earlier look"):
+            resolve_unknowns(later, memory, first=True, params=p, earlier=earlier)
+    finally:
+        memory.close()
+    with pytest.raises(ValueError, match="earlier must be a CapstoneLook"):
+        match_looks(object(), later, p)
+
+
+def test_the_stored_relabelling_finds_validation_objects_again_and_names_them_better():
+    """The stored validation relabelling (--stage recall): every object found again is the same
+    object, and with re-identification more rejected objects are named right than by the memory."""
+    from recoglib.capstone import RELABELLING_NAME
+    from recoglib.results import load_results
+
+    r = load_results(RELABELLING_NAME)
+    real = r[r["object"] != ""]
+    assert len(real) > 20 and (real.loc[real["found again"], "same object"]).all()
+    rej = real[real["rejected"].astype(bool)]
+    assert (rej["label"] == rej["category"]).sum() > (rej["label without"] == rej["category"]).sum()
+    assert set(r["source"]) <= {"categoriser", "memory", "teacher", "earlier look"}

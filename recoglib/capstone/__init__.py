@@ -47,6 +47,7 @@ from recoglib.capstone.figures import (
 from recoglib.capstone.pipeline import (
     CAPSTONE_FAILURES,
     LOOK_CHANGES_NAME,
+    RELABELLING_NAME,
     CapstoneCandidate,
     CapstoneLook,
     PipelineParams,
@@ -57,9 +58,11 @@ from recoglib.capstone.pipeline import (
     grasp_scores,
     look_and_recognise,
     look_pose_changes,
+    match_looks,
     resolve_unknowns,
     serve_request,
     served_candidate,
+    validation_relabelling,
 )
 from recoglib.capstone.reject_scores import (
     REJECT_SCORES,
@@ -124,6 +127,9 @@ __all__ = [
     "tie_mug",
     "tied_grasp_trials",
     "LOOK_CHANGES_NAME",
+    "RELABELLING_NAME",
+    "match_looks",
+    "validation_relabelling",
     "dimension_tolerance_rule",
     "look_pose_changes",
     "KNOWLEDGE_TABLES",

@@ -127,7 +127,7 @@ def run_episode(
             served: dict = {}  # task -> ServedObject, the requests served so far
             r1 = serve_request(rig, bodies, v1, knowledge, params.first_task, episodic, params, seed, served)
             v2 = look_and_recognise(rig, bodies, cams[1], knowledge, seed=seed + 1, outline=outline)
-            v2, asked2 = resolve_unknowns(v2, memory, first=False, params=params)
+            v2, asked2 = resolve_unknowns(v2, memory, first=False, params=params, earlier=v1)
             t2 = second_task(seed, params.first_task)
             r2 = serve_request(rig, bodies, v2, knowledge, t2, episodic, params, seed + 2, served)
             r3 = serve_request(rig, bodies, v2, knowledge, params.first_task, episodic, params, seed + 3, served)

@@ -16,8 +16,14 @@
    and the open-ended memory of chapter 6 (:class:`recoglib.openended.OpenEndedRecogniser`) learns
    its spin images under that name on the spot. On a later look a rejected candidate is first
    asked of that memory (eq. 7's unknown rule with its threshold CT); the teacher is called only
-   when the memory does not know it. Every call is counted; with ``PipelineParams.teacher=False``
-   there is no teacher, and a rejected candidate the memory does not know stays unknown.
+   when the memory does not know it. Before either, a later look finds the earlier look's objects
+   again (:func:`match_looks`: the one-to-one pairing of least summed distance between places, within
+   ``recall_radius`` and D1-D3 within ``dimension_tolerance``, the memories' rule) and an object
+   found again keeps the teacher's name for it, or, when this look's categoriser rejects it, any
+   name the earlier look gave it (``PipelineParams.reidentify``; chosen on the validation tables,
+   :func:`validation_relabelling`, not on the episodes). Every call is counted; with
+   ``PipelineParams.teacher=False`` there is no teacher, and a rejected candidate the memory does
+   not know stays unknown.
 3. :func:`serve_request` -- a request the robot has served before in the episode (the third, which
    repeats the first) goes first to the object that served it: the robot remembers, of every
    request it served, the object's category, place and dimensions (a :class:`ServedObject`), and
@@ -71,6 +77,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import linear_sum_assignment
 
 from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness, validation_looks
 from recoglib.capstone.scene import CapstoneSceneParams
@@ -107,6 +114,8 @@ __all__ = [
     "LOOK_CHANGES_NAME",
     "dimension_tolerance_rule",
     "look_pose_changes",
+    "RELABELLING_NAME",
+    "validation_relabelling",
     "CapstoneCandidate",
     "PipelineParams",
     "RequestOutcome",
@@ -116,6 +125,7 @@ __all__ = [
     "grasp_model_of",
     "grasp_scores",
     "look_and_recognise",
+    "match_looks",
     "resolve_unknowns",
     "serve_request",
 ]
@@ -160,6 +170,11 @@ class PipelineParams:
       hand-over, pouring and dishwashing a grasp whose planned hand lies over the container's opening is
       ranked after those that keep it free; module docstring, step 3), or None for the network's
       answer alone.
+    - ``reidentify``: whether a later look first finds the earlier look's objects among its
+      candidates by place and D1-D3 (:func:`match_looks`, the memories' rule with ``recall_radius``
+      and ``dimension_tolerance``) and keeps what was said of them: the teacher's name of an
+      object, and any known name of an object this look's categoriser rejects (module docstring,
+      step 2); False for the robot that asks the open-ended memory about every rejected candidate.
     - ``weighing_approach``: how the weighing grasp in the scene is approached
       (:meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`): ``"any"`` -- the rig's default kind (from
       the side for a tall object, else from the top), then the other when every approach of the
@@ -177,6 +192,7 @@ class PipelineParams:
     first_task: str = "pouring"
     opening: OpeningRule | None = OpeningRule()
     remember_served: bool = True
+    reidentify: bool = True
     weighing_approach: str | None = "any"
 
     def __post_init__(self):
@@ -202,8 +218,9 @@ class CapstoneCandidate:
       axes, largest first (m).
     - ``answer``: the categoriser's answer; ``shape``: V4's class from the silhouette, ``curvedness`` its index.
     - ``label``: what the robot believes it is after this look; ``source``: who said so
-      (``"categoriser"``, ``"memory"``, ``"teacher"``, or ``"served"`` for the object a repeated
-      request was served with before: :class:`ServedObject`).
+      (``"categoriser"``, ``"memory"``, ``"teacher"``, ``"earlier look"`` for an object found
+      again whose name an earlier look gave (:func:`match_looks`), or ``"served"`` for the object
+      a repeated request was served with before: :class:`ServedObject`).
     """
 
     index: int
@@ -245,6 +262,27 @@ def cloud_dimensions(points: np.ndarray) -> np.ndarray:
     return np.sort(np.ptp(np.asarray(points), axis=0))[::-1]
 
 
+def _capstone_candidate(cand, obj, body, answer: CandidateCategory, shape: str, curvedness: float) -> CapstoneCandidate:
+    """The :class:`CapstoneCandidate` of a :class:`recoglib.scenes.Candidate` paired with ``obj``
+    (its catalogue object, None for a spurious cluster; ``body`` its body id), as step 1 leaves it."""
+    return CapstoneCandidate(
+        index=cand.index,
+        mask=cand.mask,
+        points=cand.points,
+        body=body,
+        name=None if obj is None else obj.name,
+        truth=None if obj is None else obj.category,
+        iou=float(cand.iou),
+        where=(float(cand.centroid[0]), float(cand.centroid[1])),
+        dims=tuple(float(v) for v in cloud_dimensions(cand.points)),
+        answer=answer,
+        shape=shape,
+        curvedness=curvedness,
+        label=answer.label,
+        source="categoriser" if not answer.rejected else "",
+    )
+
+
 def look_and_recognise(
     rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0, outline: ColourRefinement | None = None
 ) -> CapstoneLook:
@@ -275,39 +313,66 @@ def look_and_recognise(
         except SegmentationError:  # an outline cut by the border or too small: V4 cannot tell
             c, shape = float("nan"), UNKNOWN
         obj = bodies[ids[cand.object]] if cand.matched else None
-        ext = cloud_dimensions(cand.points)
-        cands.append(
-            CapstoneCandidate(
-                index=cand.index,
-                mask=cand.mask,
-                points=cand.points,
-                body=ids[cand.object] if cand.matched else None,
-                name=None if obj is None else obj.name,
-                truth=None if obj is None else obj.category,
-                iou=float(cand.iou),
-                where=(float(cand.centroid[0]), float(cand.centroid[1])),
-                dims=tuple(float(v) for v in ext),
-                answer=answer,
-                shape=shape,
-                curvedness=c,
-                label=answer.label,
-                source="categoriser" if not answer.rejected else "",
-            )
-        )
+        cands.append(_capstone_candidate(cand, obj, ids[cand.object] if cand.matched else None, answer, shape, c))
     return CapstoneLook(pose, image, found.segmentation, list(found.objects), cands, failure, found)
 
 
+def match_looks(
+    earlier: CapstoneLook, later: CapstoneLook, params: PipelineParams = PipelineParams()
+) -> dict[int, int]:
+    """Which of ``earlier``'s candidates each of ``later``'s is (positions in their ``candidates``
+    lists, later -> earlier): the one-to-one assignment of least summed distance between places
+    (:attr:`CapstoneCandidate.where`) among the pairs the memories' rule admits -- places within
+    ``params.recall_radius`` and every one of D1-D3 within ``params.dimension_tolerance``
+    (:func:`served_candidate`, the episodic recall). A candidate with no admissible partner is
+    left out."""
+    for name, v in (("earlier", earlier), ("later", later)):
+        if not isinstance(v, CapstoneLook):
+            raise ValueError(f"{name} must be a CapstoneLook, got {type(v).__name__}")
+    if not earlier.candidates or not later.candidates:
+        return {}
+    w1 = np.array([c.where for c in earlier.candidates], dtype=float)
+    w2 = np.array([c.where for c in later.candidates], dtype=float)
+    d1 = np.array([c.dims for c in earlier.candidates], dtype=float)
+    d2 = np.array([c.dims for c in later.candidates], dtype=float)
+    dist = np.linalg.norm(w2[:, None, :] - w1[None, :, :], axis=2)
+    ok = (dist <= params.recall_radius) & np.all(
+        np.abs(d2[:, None, :] - d1[None, :, :]) <= params.dimension_tolerance, axis=2
+    )
+    if not ok.any():
+        return {}
+    cost = np.where(ok, dist, 1e6)
+    rows, cols = linear_sum_assignment(cost)
+    return {int(r): int(c) for r, c in zip(rows, cols) if ok[r, c]}
+
+
 def resolve_unknowns(
-    view: CapstoneLook, memory: OpenEndedRecogniser, first: bool, params: PipelineParams = PipelineParams()
+    view: CapstoneLook,
+    memory: OpenEndedRecogniser,
+    first: bool,
+    params: PipelineParams = PipelineParams(),
+    earlier: CapstoneLook | None = None,
 ) -> tuple[CapstoneLook, int]:
     """Step 2 (module docstring): the view with every rejected candidate labelled, and the number
     of times the teacher was asked. On the ``first`` look the teacher names every rejected
     candidate; later the memory is asked first. A spurious cluster the teacher is asked about is
     "not an object" and stays unknown. Without a teacher (``params.teacher`` false) a rejected
-    candidate the memory does not know stays unknown and no call is counted."""
+    candidate the memory does not know stays unknown and no call is counted.
+
+    ``earlier``: the episode's earlier look, already resolved. With ``params.reidentify`` its
+    objects are found again first (:func:`match_looks`): a candidate found again keeps the name
+    the teacher gave it, or, when this look's categoriser rejects it, any name the earlier look
+    gave it (source ``"earlier look"``); neither the memory nor the teacher is asked about it."""
+    if earlier is not None and first:
+        raise ValueError("the first look has no earlier look: pass earlier only with first=False")
     cam = view.image.T_world_cam[:3, 3] if view.image is not None else np.zeros(3)
+    again = match_looks(earlier, view, params) if earlier is not None and params.reidentify else {}
     out, asked = [], 0
-    for c in view.candidates:
+    for pos, c in enumerate(view.candidates):
+        e = earlier.candidates[again[pos]] if pos in again else None
+        if e is not None and e.label != UNKNOWN and (e.source == "teacher" or c.answer.rejected):
+            out.append(replace(c, label=e.label, source="earlier look"))
+            continue
         desc = describe_view(c.points, params.spin_images, viewpoint=cam)
         if not c.answer.rejected:
             if first:
@@ -633,3 +698,88 @@ def dimension_tolerance_rule(changes: pd.DataFrame, quantile: float = 0.95) -> f
         raise ValueError(f"changes must be look_pose_changes rows (columns {cols}), got {list(changes.columns)}")
     q = float(changes[cols].max(axis=1).quantile(float(quantile)))
     return math.ceil(round(100 * q, 6)) / 100
+
+
+#: The stored :func:`validation_relabelling` (``python -m recoglib.capstone.reproduce --stage recall``).
+RELABELLING_NAME = "capstone_relabelling"
+
+
+def _validation_look(knowledge: RobotKnowledge, table, seen, found: SceneCandidates) -> CapstoneLook:
+    """A validation look as step 1 makes one, without V4 (the shape plays no part in step 2):
+    every candidate categorised by ``knowledge``'s categoriser, paired with its object."""
+    cam = seen.image.T_world_cam[:3, 3]
+    cands = []
+    for cand in found.candidates:
+        x, failed = knowledge.categoriser.histograms(seen.image.rgb, cand.mask, cand.points, cam)
+        answer = knowledge.categoriser.answer(x, failed)
+        obj = table.objects[cand.object] if cand.matched else None
+        cands.append(_capstone_candidate(cand, obj, cand.object if cand.matched else None, answer, UNKNOWN, math.nan))
+    return CapstoneLook(
+        (0.0, 0.0, 0.0), seen.image, found.segmentation, list(found.objects), cands, found.failure, found
+    )
+
+
+def validation_relabelling(
+    knowledge: RobotKnowledge,
+    params: CapstoneSceneParams | None = None,
+    pipeline: PipelineParams | None = None,
+    validation_seeds: tuple[int, ...] = (0, 1),
+    only: tuple[int, int] | None = None,
+) -> pd.DataFrame:
+    """Step 2 on the validation tables (:func:`recoglib.capstone.validation_scenes` of each of
+    ``validation_seeds``; never the episodes'), with and without re-identification: each table's
+    first look is resolved with the teacher (:func:`resolve_unknowns`, ``first=True``; the
+    looks are :func:`recoglib.capstone.robot.validation_looks`'), its second look once with
+    ``pipeline.reidentify`` and once without, each from a fresh copy of what the first look taught
+    the open-ended memory. One row per candidate of the second look: ``validation seed``,
+    ``table``, ``object`` ("" for a spurious cluster), ``category`` (its true one, "" for a
+    spurious cluster), ``rejected`` (by the categoriser), ``found again`` (whether
+    :func:`match_looks` paired it with a candidate of the first look), ``same object`` (and that
+    candidate is of the same object), then ``label`` and ``source`` with re-identification and
+    ``label without`` and ``source without`` without it, and whether the teacher was asked about
+    it (``asked``, ``asked without``: 1 or 0; spurious clusters are not matched to an object, so
+    the teacher's "not an object" is their right answer). ``only=(seed, table)`` takes that one table (the
+    chapter's live check)."""
+    params = params or CapstoneSceneParams()
+    pipeline = pipeline or PipelineParams()
+    rows = []
+    for vseed in validation_seeds:
+        if only is not None and int(only[0]) != int(vseed):
+            continue
+        tables = None if only is None else (int(only[1]),)
+        looks: dict = {}
+        for t, table, _, seen, found in validation_looks(params, int(vseed), tables):
+            looks.setdefault(t, []).append(_validation_look(knowledge, table, seen, found))
+        for t, (look1, look2) in looks.items():
+            outcome = {}
+            for reid in (True, False):
+                memory = OpenEndedRecogniser(classification_threshold=pipeline.classification_threshold)
+                try:
+                    resolved, _ = resolve_unknowns(look1, memory, first=True, params=pipeline)
+                    p = replace(pipeline, reidentify=reid)
+                    got, _ = resolve_unknowns(look2, memory, first=False, params=p, earlier=resolved)
+                    outcome[reid] = got.candidates
+                finally:
+                    memory.close()
+            again = match_looks(look1, look2, pipeline)
+            for pos, c in enumerate(look2.candidates):
+                w, wo = outcome[True][pos], outcome[False][pos]
+                e = look1.candidates[again[pos]] if pos in again else None
+                rows.append(
+                    {
+                        "validation seed": int(vseed),
+                        "table": int(t),
+                        "object": c.name or "",
+                        "category": c.truth or "",
+                        "rejected": bool(c.answer.rejected),
+                        "found again": e is not None,
+                        "same object": e is not None and c.name is not None and e.name == c.name,
+                        "label": w.label,
+                        "source": w.source,
+                        "asked": int(w.source == "teacher"),
+                        "label without": wo.label,
+                        "source without": wo.source,
+                        "asked without": int(wo.source == "teacher"),
+                    }
+                )
+    return pd.DataFrame(rows)

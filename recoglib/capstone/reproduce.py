@@ -23,8 +23,10 @@ seeded subset live (:func:`recoglib.capstone.live_knowledge`) and checks it agai
 **recall**: how far one object's candidate moves between the two look poses on the validation
 tables (:func:`recoglib.capstone.look_pose_changes`), stored as ``capstone_look_changes``; the
 stage checks that :attr:`recoglib.capstone.PipelineParams.dimension_tolerance` is what
-:func:`recoglib.capstone.dimension_tolerance_rule` makes of them. The chapter recomputes one table
-live.
+:func:`recoglib.capstone.dimension_tolerance_rule` makes of them. Then step 2 on the same tables'
+second looks, with and without finding the first look's objects again
+(:func:`recoglib.capstone.validation_relabelling`), stored as ``capstone_relabelling``. The chapter
+recomputes one table of each live.
 
 **episodes**:
 
@@ -61,7 +63,14 @@ import numpy as np
 import pandas as pd
 
 from recoglib.capstone.episodes import ALONE_SEEDS, SEEDS, run_episodes
-from recoglib.capstone.pipeline import LOOK_CHANGES_NAME, PipelineParams, dimension_tolerance_rule, look_pose_changes
+from recoglib.capstone.pipeline import (
+    LOOK_CHANGES_NAME,
+    RELABELLING_NAME,
+    PipelineParams,
+    dimension_tolerance_rule,
+    look_pose_changes,
+    validation_relabelling,
+)
 from recoglib.capstone.robot import KNOWLEDGE_TABLES, knowledge_params, knowledge_tables, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams
 from recoglib.capstone.ties import TIE_TABLE, TIES_NAME, tied_grasp_trials
@@ -120,7 +129,7 @@ def _run(args: argparse.Namespace) -> list[Path]:
     t0 = time.time()
     paths = _knowledge_stage(scene_params, t0) if args.stage in ("knowledge", "all") else []
     if args.stage in ("recall", "all"):
-        paths.append(_recall_stage(scene_params, t0))
+        paths += _recall_stage(scene_params, t0)
     if args.stage in ("episodes", "all"):
         paths += _episodes_stage(args, scene_params, t0)
     if args.stage in ("v4_ablation", "all"):
@@ -134,7 +143,7 @@ def _run(args: argparse.Namespace) -> list[Path]:
     return paths
 
 
-def _recall_stage(scene_params: CapstoneSceneParams, t0: float) -> Path:
+def _recall_stage(scene_params: CapstoneSceneParams, t0: float) -> list[Path]:
     t1 = time.time()
     rows = look_pose_changes(scene_params)
     tolerance = dimension_tolerance_rule(rows)
@@ -151,7 +160,21 @@ def _recall_stage(scene_params: CapstoneSceneParams, t0: float) -> Path:
             f"PipelineParams has {PipelineParams().dimension_tolerance} m"
         )
     print(f"look-pose changes: {len(rows)} objects, dimension tolerance {tolerance} m, {time.time() - t0:.0f} s")
-    return path
+    t1 = time.time()
+    pipeline = PipelineParams()
+    rows = validation_relabelling(robot_knowledge(scene_params), scene_params, pipeline)
+    paths = [path]
+    paths.append(
+        write_results(
+            RELABELLING_NAME,
+            rows,
+            {"scene": asdict(scene_params), "pipeline": asdict(pipeline), "validation_seeds": [0, 1]},
+            {"looks": "10000 + 100 * validation seed + table (+ pose)"},
+            time.time() - t1,
+        )
+    )
+    print(f"relabelling: {len(rows)} candidates of the second looks, {time.time() - t0:.0f} s", flush=True)
+    return paths
 
 
 def _v4_ablation_stage(scene_params: CapstoneSceneParams, t0: float) -> Path:

@@ -351,6 +351,15 @@ class CueCategoriser(ClassifierMixin, BaseEstimator):
         """Describe a segmented candidate -- RGB image (H x W x 3 uint8), its mask (H x W) and its
         points (N x 3, world; ``viewpoint`` the camera centre) -- and categorise it."""
         x, failed = self.histograms(rgb, mask, points, viewpoint)
+        return self.answer(x, failed)
+
+    def answer(self, x, failed_cues: tuple[str, ...] = ()) -> CandidateCategory:
+        """The answer for one candidate's row of ``X`` (1 x n_features, :meth:`histograms`):
+        eq. 2's supports, eq. 1's confidence and the reject rule; ``failed_cues`` are passed on."""
+        x = self._check(x)
+        if x.shape[0] != 1:
+            raise ValueError(f"x must be one candidate's row (1 x n_features), got shape {x.shape}")
+        failed = tuple(str(f) for f in failed_cues)
         S = self.predict_proba(x)[0]
         c = float(self.confidence(x)[0])
         best = str(self.classes_[int(np.argmax(S))])
