@@ -623,3 +623,28 @@ def test_the_stored_relabelling_finds_validation_objects_again_and_names_them_be
     rej = real[real["rejected"].astype(bool)]
     assert (rej["label"] == rej["category"]).sum() > (rej["label without"] == rej["category"]).sum()
     assert set(r["source"]) <= {"categoriser", "memory", "teacher", "earlier look"}
+
+
+def test_ranked_grasps_orders_every_candidate_from_the_networks_choice_and_the_robot_skips_unreachable_ones():
+    """ranked_grasps is a permutation of the candidates that starts with choose_grasp's answer and
+    keeps the network's order (opening rule: the covering ones last); the capstone takes the next
+    grasp only when the plan finds one out of reach (PipelineParams.next_reachable)."""
+    from recoglib.capstone import robot_knowledge
+    from recoglib.tasknet import OpeningRule, choose_grasp, ranked_grasps, transfer_candidates
+    from recoglib.tasknet.taskgrasp import _state_scores
+
+    k = robot_knowledge()
+    for cat, task in (("mug", "pouring"), ("ball", "playing"), ("screwdriver", "tool-use"), ("bottle", None)):
+        cands = transfer_candidates(k.grasps, cat)
+        r = list(ranked_grasps(k.net, k.disc, cands, cat, task))
+        assert sorted(r) == list(range(len(cands))) and r[0] == choose_grasp(k.net, k.disc, cands, cat, task)
+        if task is not None:
+            score = _state_scores(k.net, k.disc, cands, cat, task)[r]
+            assert (np.diff(score) <= 0).all()
+    cands = transfer_candidates(k.grasps, "mug")
+    r = list(ranked_grasps(k.net, k.disc, cands, "mug", "pouring", opening=OpeningRule(), diameter=0.12))
+    assert sorted(r) == list(range(len(cands)))
+    assert r[0] == choose_grasp(k.net, k.disc, cands, "mug", "pouring", opening=OpeningRule(), diameter=0.12)
+    with pytest.raises(ValueError, match="diameter"):
+        next(ranked_grasps(k.net, k.disc, cands, "mug", "pouring", opening=OpeningRule()))
+    assert PipelineParams().next_reachable and not PipelineParams(next_reachable=False).next_reachable

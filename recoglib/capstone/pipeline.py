@@ -49,7 +49,9 @@
    the grasp's target at the object's size, keeps the opening free (the opening rule,
    ``PipelineParams.opening``, :mod:`recoglib.tasknet.opening`; a grasp over the opening only
    when every candidate is), transferred to the object's size (its
-   cloud's minimum bounding sphere) and executed by the PA10 and BarrettHand
+   cloud's minimum bounding sphere) and executed by the PA10 and BarrettHand; a grasp whose plan
+   finds it out of the arm's reach gives way to the next in that order
+   (``PipelineParams.next_reachable``)
    (:func:`recoglib.tasknet.taskgrasp.execute_choice`: the object alone at the grasping spot, as in
    chapter 9) and judged (:func:`recoglib.tasknet.taskgrasp.task_success`). Before it, the
    episodic memory of chapter 5 (:class:`recoglib.loc.recall.EpisodicMemory`) is asked for this
@@ -89,6 +91,7 @@ from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_vi
 from recoglib.scenes import SceneCamera, SceneCandidates, select
 from recoglib.scenes import candidates as scene_candidates
 from recoglib.scenes import look as scene_look
+from recoglib.sim.kinematics import REACH_FAILURES
 from recoglib.tabletop import ColourRefinement, TabletopParams, candidate_outlines
 from recoglib.tasknet import (
     AFFORDS,
@@ -96,12 +99,12 @@ from recoglib.tasknet import (
     GraspModel,
     OpeningRule,
     box_decomposition,
-    choose_grasp,
     execute_choice,
     filter_cloud,
     grasp_order,
     grasp_order_vector,
     minimum_bounding_sphere,
+    ranked_grasps,
     surface_samples,
     task_success,
     transfer_candidates,
@@ -175,6 +178,10 @@ class PipelineParams:
       and ``dimension_tolerance``) and keeps what was said of them: the teacher's name of an
       object, and any known name of an object this look's categoriser rejects (module docstring,
       step 2); False for the robot that asks the open-ended memory about every rejected candidate.
+    - ``next_reachable``: whether a task grasp the arm cannot reach at the grasping spot (its plan
+      fails with a reach code, :data:`recoglib.sim.kinematics.REACH_FAILURES`, before the arm
+      moves) gives way to the next in the grasp order (:func:`recoglib.tasknet.ranked_grasps`);
+      False for the robot that stops at the network's first choice.
     - ``weighing_approach``: how the weighing grasp in the scene is approached
       (:meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`): ``"any"`` -- the rig's default kind (from
       the side for a tall object, else from the top), then the other when every approach of the
@@ -193,6 +200,7 @@ class PipelineParams:
     opening: OpeningRule | None = OpeningRule()
     remember_served: bool = True
     reidentify: bool = True
+    next_reachable: bool = True
     weighing_approach: str | None = "any"
 
     def __post_init__(self):
@@ -576,9 +584,7 @@ def serve_request(
     cands = transfer_candidates(knowledge.grasps, c.label)
     cloud = filter_cloud(c.points) if len(c.points) > 20 else c.points
     diameter = 2.0 * minimum_bounding_sphere(cloud)[1]
-    pick = choose_grasp(knowledge.net, knowledge.disc, cands, c.label, task, opening=params.opening, diameter=diameter)
-    row = cands.iloc[pick]
-    outcome = execute_choice(grasp_model_of(bodies[c.body]), row, diameter)
+    row, outcome = _task_grasp(knowledge, cands, grasp_model_of(bodies[c.body]), c.label, task, diameter, params)
     ok = task_success(task, outcome)
     failure = None
     if not outcome["lifted"]:
@@ -616,6 +622,19 @@ def serve_request(
         grasp_reason=str(outcome["reason"]),
         remembered=remembered is not None,
     )
+
+
+def _task_grasp(knowledge: RobotKnowledge, cands: pd.DataFrame, model, label: str, task: str, diameter: float, params):
+    """``(database grasp, outcome)`` of the task grasp executed on ``model`` (step 3): the first
+    of the grasp order, or with ``params.next_reachable`` the first whose plan is in reach."""
+    ranked = ranked_grasps(knowledge.net, knowledge.disc, cands, label, task, opening=params.opening, diameter=diameter)
+    for pick in ranked:
+        row = cands.iloc[pick]
+        outcome = execute_choice(model, row, diameter, code=True)
+        # the plan tells that a grasp is out of the arm's reach before the arm moves: take the next
+        if not params.next_reachable or outcome["code"] not in REACH_FAILURES:
+            break
+    return row, outcome
 
 
 def served_candidate(view: CapstoneLook, memo: ServedObject | None, params: PipelineParams) -> tuple[int, str] | None:

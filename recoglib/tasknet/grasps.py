@@ -241,8 +241,12 @@ def _in_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
     return np.any(np.all((points[:, None] >= boxes[None, :, 0]) & (points[:, None] <= boxes[None, :, 1]), -1), 1)
 
 
-def execute_grasp(model: GraspModel, cand: GraspCandidate, params: GraspParams = GraspParams()) -> dict:
-    """Execute one grasp candidate in a fresh rig; return its outcome and features as a flat row."""
+def execute_grasp(
+    model: GraspModel, cand: GraspCandidate, params: GraspParams = GraspParams(), code: bool = False
+) -> dict:
+    """Execute one grasp candidate in a fresh rig; return its outcome and features as a flat row
+    (with ``code``, also the rig's failure code under ``code``: "" when the grasp held; the
+    database's rows leave it out)."""
     D = max(model.extents)
     row = {
         "model": model.key,
@@ -282,6 +286,8 @@ def execute_grasp(model: GraspModel, cand: GraspCandidate, params: GraspParams =
         # the stored table's ``reason`` is for people: the failure message's headline (the text before
         # its first colon); every decision reads the code, ``res.failure.code``
         row["reason"] = "" if res.failure is None else res.failure.message.split(":")[0]
+        if code:
+            row["code"] = "" if res.failure is None else res.failure.code
         T = rig.geometry(obj).T_world_obj
         T_op = np.linalg.inv(T) @ rig.palm_pose()
         q = Rotation.from_matrix(T_op[:3, :3]).as_quat()

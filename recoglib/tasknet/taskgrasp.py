@@ -57,6 +57,7 @@ __all__ = [
     "TIE_BREAKS",
     "TRIAL_KEYS",
     "choose_grasp",
+    "ranked_grasps",
     "tied_best",
     "execute_choice",
     "execution_summary",
@@ -164,7 +165,24 @@ def choose_grasp(
     :data:`recoglib.tasknet.opening.OPENING_TASKS`, a candidate whose planned hand lies over the
     container's opening (:func:`recoglib.tasknet.opening.covers_opening_planned`) is ranked after
     every candidate that keeps it free, whatever their ``P``; among those kept, the order above.
+    The first of :func:`ranked_grasps`.
     """
+    return next(ranked_grasps(net, disc, candidates, category, task, tie_break, opening, diameter))
+
+
+def ranked_grasps(
+    net: TaskNetwork,
+    disc: Discretiser,
+    candidates: pd.DataFrame,
+    category: str,
+    task: str | None,
+    tie_break: str = "first",
+    opening: OpeningRule | None = None,
+    diameter: float | None = None,
+):
+    """Every row of ``candidates`` (indices), best first, in :func:`choose_grasp`'s order: a
+    generator, so that the opening rule plans a candidate's hand only when it is reached (the
+    robot that finds its best grasp out of the arm's reach takes the next)."""
     if task is not None and task not in TASKS:
         raise ValueError(f"unknown task {task!r}; expected one of {list(TASKS)}")
     if tie_break not in TIE_BREAKS:
@@ -175,7 +193,9 @@ def choose_grasp(
         s_pos, s_dir = _states(disc, candidates)
         pair = s_pos * len(disc.centres["dir"]) + s_dir
         counts = np.bincount(pair)[pair]
-        return int(np.argmax(counts))
+        # the most frequent state first (np.argmax's first on a tie)
+        yield from (int(i) for i in np.lexsort((np.arange(len(candidates)), -counts)))
+        return
     if opening is not None and not isinstance(opening, OpeningRule):
         raise ValueError(f"opening must be an OpeningRule or None, got {type(opening).__name__}")
     if opening is not None and diameter is None:
@@ -187,17 +207,26 @@ def choose_grasp(
         passed = np.array([task_rules(row)[task] for _, row in candidates.iterrows()], dtype=bool)
         # highest P first, then a grasp that passed the task in the database, then the first row
         order = np.lexsort((np.arange(len(candidates)), ~passed, -score))
-    if opening is not None and task in OPENING_TASKS:
-        # the first in that order whose planned hand keeps the opening free (planned lazily, in order)
-        for i in order:
-            if not covers_opening_planned(candidates.iloc[int(i)], diameter, opening):
-                return int(i)
-    return int(order[0])
+    if opening is None or task not in OPENING_TASKS:
+        yield from (int(i) for i in order)
+        return
+    # those whose planned hand keeps the opening free, in that order (planned lazily), then the rest
+    covered = []
+    for i in order:
+        if covers_opening_planned(candidates.iloc[int(i)], diameter, opening):
+            covered.append(int(i))
+        else:
+            yield int(i)
+    yield from covered
 
 
-def execute_choice(model: GraspModel, candidate: pd.Series, diameter: float, params: GraspParams | None = None) -> dict:
+def execute_choice(
+    model: GraspModel, candidate: pd.Series, diameter: float, params: GraspParams | None = None, code: bool = False
+) -> dict:
     """Execute the database grasp ``candidate`` (a row of :func:`transfer_candidates`) on
-    ``model``, its target scaled by ``diameter`` (m, the estimated largest dimension)."""
+    ``model``, its target scaled by ``diameter`` (m, the estimated largest dimension). With
+    ``code`` the outcome also holds the rig's failure code (``code``, "" when it held:
+    :func:`recoglib.tasknet.grasps.execute_grasp`)."""
     params = params or GraspParams()
     if not (np.isfinite(diameter) and diameter > 0):
         raise ValueError(f"diameter must be positive, got {float(diameter)}")
@@ -209,7 +238,7 @@ def execute_choice(model: GraspModel, candidate: pd.Series, diameter: float, par
         spread=float(candidate["t_spread"]),
         elevation_deg=float(candidate["t_elevation"]),
     )
-    return execute_grasp(model, c, params)
+    return execute_grasp(model, c, params, code=code)
 
 
 def task_success(task: str, outcome) -> bool:
