@@ -751,7 +751,8 @@ def validation_relabelling(
     looks are :func:`recoglib.capstone.robot.validation_looks`'), its second look once with
     ``pipeline.reidentify`` and once without, each from a fresh copy of what the first look taught
     the open-ended memory. One row per candidate of the second look: ``validation seed``,
-    ``table``, ``object`` ("" for a spurious cluster), ``category`` (its true one, "" for a
+    ``table``, ``candidate`` (its place among the look's candidates), ``object`` ("" for a
+    spurious cluster), ``category`` (its true one, "" for a
     spurious cluster), ``rejected`` (by the categoriser), ``found again`` (whether
     :func:`match_looks` paired it with a candidate of the first look), ``same object`` (and that
     candidate is of the same object), then ``label`` and ``source`` with re-identification and
@@ -788,6 +789,7 @@ def validation_relabelling(
                     {
                         "validation seed": int(vseed),
                         "table": int(t),
+                        "candidate": int(pos),
                         "object": c.name or "",
                         "category": c.truth or "",
                         "rejected": bool(c.answer.rejected),
