@@ -591,7 +591,7 @@ def test_a_later_look_finds_the_earlier_objects_again_and_keeps_what_the_teacher
     try:
         got, asked = resolve_unknowns(later, memory, first=False, params=p, earlier=earlier)
         labels = [(c.label, c.source) for c in got.candidates]
-        assert asked == 0
+        assert asked == 0 and [c.found_again for c in got.candidates] == [True, True, True, False]
         # rejected now, named by the earlier look; the teacher's name wins over an accepted answer;
         # an accepted answer stands against the earlier categoriser's; the new object keeps its own
         assert labels == [
@@ -648,3 +648,33 @@ def test_ranked_grasps_orders_every_candidate_from_the_networks_choice_and_the_r
     with pytest.raises(ValueError, match="diameter"):
         next(ranked_grasps(k.net, k.disc, cands, "mug", "pouring", opening=OpeningRule()))
     assert PipelineParams().next_reachable and not PipelineParams(next_reachable=False).next_reachable
+
+
+def test_the_object_rates_are_the_rule_on_the_stored_relabelling_and_weight_a_later_looks_grasp_order():
+    """PipelineParams.object_rates is what object_rates_rule makes of the stored validation
+    relabelling; on a later look a candidate not found again has its P(obcl, task) . C weighted
+    down by it, the first look is never weighted, and bad rates are refused."""
+    from recoglib.capstone import RELABELLING_NAME, grasp_scores, object_rates_rule, robot_knowledge
+    from recoglib.results import load_results
+
+    stored = load_results(RELABELLING_NAME)
+    assert object_rates_rule(stored) == PipelineParams().object_rates == (0.875, 0.182)
+    with pytest.raises(ValueError, match="validation_relabelling rows"):
+        object_rates_rule(stored.drop(columns="found again"))
+    with pytest.raises(ValueError, match="found again and candidates not found again"):
+        object_rates_rule(stored[stored["found again"].astype(bool)])
+    for bad in ((0.5,), (0.5, 1.5), (True, 0.2), "ab"):
+        with pytest.raises(ValueError, match="object_rates"):
+            PipelineParams(object_rates=bad)
+    k = robot_knowledge()
+    a = _candidate(0, (0.5, 0.0), (0.2, 0.08, 0.08), "screwdriver", False)
+    b = _candidate(1, (0.6, 0.1), (0.2, 0.08, 0.08), "screwdriver", False)
+    first = _plain_look([a, b])
+    _, plain = grasp_scores(first, k, "tool-use")
+    later = _plain_look([replace(a, found_again=False), replace(b, found_again=True)])
+    _, weighted = grasp_scores(later, k, "tool-use")
+    assert np.allclose(weighted, plain * np.array([0.182, 0.875]))
+    order, _ = grasp_scores(later, k, "tool-use")
+    assert order[0] == 1
+    _, off = grasp_scores(later, k, "tool-use", PipelineParams(object_rates=None))
+    assert np.allclose(off, plain)

@@ -227,11 +227,17 @@ def run_episodes(
 
 
 def episode_summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
-    """Each step's outcome over the episodes (rates in %, weight error in g)."""
+    """Each step's outcome over the episodes (rates in %, weight error in g). An untaught object
+    the teacher named on the first look is *recognised in the next view* when the next look names
+    it right from what was learnt: by the open-ended memory or by finding it again (sources
+    ``"memory"`` and ``"earlier look"``)."""
     v1 = objects[objects["view"] == 1]
     taught = objects[~objects["untaught"] & objects["found"]]
     unk1 = v1[v1["untaught"]]
     v2 = objects[(objects["view"] == 2) & objects["untaught"]]
+    # the untaught objects the teacher named on the first look of the same episode
+    named1 = set(map(tuple, unk1.loc[unk1["source"] == "teacher", ["scene", "object"]].to_numpy().tolist()))
+    learnt_v2 = pd.Series([k in named1 for k in zip(v2["scene"], v2["object"])], index=v2.index, dtype=bool)
     # an object without a primitive shape has none to score ("" in the table; NaN where a caller
     # read the stored CSV with pandas' own reader rather than recoglib.results.load_results)
     has_shape = objects["shape_truth"].fillna("") != ""
@@ -252,13 +258,7 @@ def episode_summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
             "untaught objects detected (first look) %": 100 * unk1["rejected"].mean(),
             "untaught objects learnt (first look)": int((unk1["source"] == "teacher").sum()),
             "learnt objects recognised in the next view %": 100
-            * float(
-                (
-                    v2["object"].isin(unk1[unk1["source"] == "teacher"]["object"])
-                    & (v2["label"] == v2["category"])
-                    & (v2["source"] == "memory")
-                ).sum()
-            )
+            * float((learnt_v2 & (v2["label"] == v2["category"]) & v2["source"].isin(["memory", "earlier look"])).sum())
             / max(1, int((unk1["source"] == "teacher").sum())),
             "V4 shape right %": accuracy(shaped["shape_truth"], shaped["shape"], empty=np.nan),
             "task object affords the task %": 100 * requests["affords"].mean(),

@@ -32,7 +32,9 @@
    ``dimension_tolerance`` is chosen, under the remembered category
    (``PipelineParams.remember_served``; the choice is marked ``remembered``). Otherwise the task
    network of chapter 9 ranks the candidates for the task by
-   the paper's ``P(obcl, task) . C`` (:func:`recoglib.tasknet.transfer.grasp_order`) and the best
+   the paper's ``P(obcl, task) . C`` (:func:`recoglib.tasknet.transfer.grasp_order`; on a later
+   look weighted by the chance that the candidate is an object at all, which is higher for one
+   found again from the earlier look: ``PipelineParams.object_rates``) and the best
    is chosen (the ``"highest_score"`` selection policy of :func:`recoglib.scenes.select`, the
    first on a tie), ``obcl`` the category the robot believes a candidate is and ``C`` the
    scalar confidence of eq. 1: for an accepted candidate the categoriser's confidence (its margin
@@ -118,6 +120,7 @@ __all__ = [
     "dimension_tolerance_rule",
     "look_pose_changes",
     "RELABELLING_NAME",
+    "object_rates_rule",
     "validation_relabelling",
     "CapstoneCandidate",
     "PipelineParams",
@@ -178,6 +181,13 @@ class PipelineParams:
       and ``dimension_tolerance``) and keeps what was said of them: the teacher's name of an
       object, and any known name of an object this look's categoriser rejects (module docstring,
       step 2); False for the robot that asks the open-ended memory about every rejected candidate.
+    - ``object_rates``: ``(found again, not found again)``: the share of a later look's candidates
+      that are objects of the table (not spurious clusters), of those found again from the earlier
+      look and of the others. On a later look, the grasp order's ``P(obcl, task) . C`` of each
+      candidate is weighted by the share of its kind: the chance that it is an object at all.
+      Fitted on the validation tables, not on the episodes (:func:`object_rates_rule` on
+      :func:`validation_relabelling`: 28 of the 32 candidates found again are objects, 6 of the 33
+      others). None: unweighted (the first look is never weighted).
     - ``next_reachable``: whether a task grasp the arm cannot reach at the grasping spot (its plan
       fails with a reach code, :data:`recoglib.sim.kinematics.REACH_FAILURES`, before the arm
       moves) gives way to the next in the grasp order (:func:`recoglib.tasknet.ranked_grasps`);
@@ -201,6 +211,7 @@ class PipelineParams:
     remember_served: bool = True
     reidentify: bool = True
     next_reachable: bool = True
+    object_rates: tuple[float, float] | None = (0.875, 0.182)
     weighing_approach: str | None = "any"
 
     def __post_init__(self):
@@ -208,6 +219,15 @@ class PipelineParams:
             raise ValueError(f"weighing_approach must be 'any' or None, got {self.weighing_approach!r}")
         if self.opening is not None and not isinstance(self.opening, OpeningRule):
             raise ValueError(f"opening must be an OpeningRule or None, got {type(self.opening).__name__}")
+        if self.object_rates is not None:
+            rates = tuple(self.object_rates)
+            if len(rates) != 2 or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and 0.0 <= float(v) <= 1.0 for v in rates
+            ):
+                raise ValueError(
+                    f"object_rates must be two shares in [0, 1] (found again, not found again) or None, "
+                    f"got {self.object_rates!r}"
+                )
         if self.confidence not in ("scalar", "vector"):
             raise ValueError(f"confidence must be 'scalar' or 'vector', got {self.confidence!r}")
         if not 0.0 <= float(self.min_affordance) < 1.0:
@@ -229,6 +249,8 @@ class CapstoneCandidate:
       (``"categoriser"``, ``"memory"``, ``"teacher"``, ``"earlier look"`` for an object found
       again whose name an earlier look gave (:func:`match_looks`), or ``"served"`` for the object
       a repeated request was served with before: :class:`ServedObject`).
+    - ``found_again``: on a later look, whether it was found again from the earlier look
+      (:func:`match_looks`); None on the first look or without ``PipelineParams.reidentify``.
     """
 
     index: int
@@ -245,6 +267,7 @@ class CapstoneCandidate:
     curvedness: float
     label: str = UNKNOWN
     source: str = ""
+    found_again: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -377,6 +400,8 @@ def resolve_unknowns(
     again = match_looks(earlier, view, params) if earlier is not None and params.reidentify else {}
     out, asked = [], 0
     for pos, c in enumerate(view.candidates):
+        if earlier is not None and params.reidentify:
+            c = replace(c, found_again=pos in again)
         e = earlier.candidates[again[pos]] if pos in again else None
         if e is not None and e.label != UNKNOWN and (e.source == "teacher" or c.answer.rejected):
             out.append(replace(c, label=e.label, source="earlier look"))
@@ -488,7 +513,18 @@ class RequestOutcome:
 
 def grasp_scores(view: CapstoneLook, knowledge: RobotKnowledge, task: str, params: PipelineParams = PipelineParams()):
     """Step 3's order of the ``view``'s candidates for ``task`` (module docstring): indices, best
-    first, and each candidate's :math:`P(obcl, task) \\cdot C`, by ``params.confidence``."""
+    first, and each candidate's :math:`P(obcl, task) \\cdot C`, by ``params.confidence``; on a
+    later look weighted by ``params.object_rates`` (the chance that the candidate is an object)."""
+    order, score = _grasp_scores(view, knowledge, task, params)
+    kinds = [c.found_again for c in view.candidates]
+    if params.object_rates is None or all(k is None for k in kinds):
+        return order, score
+    w = np.array([1.0 if k is None else params.object_rates[0 if k else 1] for k in kinds])
+    score = np.asarray(score, dtype=float) * w
+    return np.argsort(-score, kind="stable"), score
+
+
+def _grasp_scores(view: CapstoneLook, knowledge: RobotKnowledge, task: str, params: PipelineParams):
     if params.confidence == "vector":
         C = np.zeros((len(view.candidates), len(TASKNET_CATEGORIES)))
         for i, c in enumerate(view.candidates):
@@ -717,6 +753,22 @@ def dimension_tolerance_rule(changes: pd.DataFrame, quantile: float = 0.95) -> f
         raise ValueError(f"changes must be look_pose_changes rows (columns {cols}), got {list(changes.columns)}")
     q = float(changes[cols].max(axis=1).quantile(float(quantile)))
     return math.ceil(round(100 * q, 6)) / 100
+
+
+def object_rates_rule(relabelling: pd.DataFrame) -> tuple[float, float]:
+    """The ``object_rates`` the ``relabelling`` (:func:`validation_relabelling`) calls for: of the
+    second looks' candidates found again from the first look, and of the others, the share that
+    are objects of the table (``object`` not empty), each rounded to three decimals."""
+    cols = ["found again", "object"]
+    if len(relabelling) == 0 or any(c not in relabelling.columns for c in cols):
+        raise ValueError(
+            f"relabelling must be validation_relabelling rows (columns {cols}), got {list(relabelling.columns)}"
+        )
+    again = relabelling["found again"].astype(bool)
+    real = relabelling["object"].fillna("").astype(str) != ""
+    if again.all() or not again.any():
+        raise ValueError("relabelling needs candidates found again and candidates not found again")
+    return round(float(real[again].mean()), 3), round(float(real[~again].mean()), 3)
 
 
 #: The stored :func:`validation_relabelling` (``python -m recoglib.capstone.reproduce --stage recall``).

@@ -25,8 +25,9 @@ tables (:func:`recoglib.capstone.look_pose_changes`), stored as ``capstone_look_
 stage checks that :attr:`recoglib.capstone.PipelineParams.dimension_tolerance` is what
 :func:`recoglib.capstone.dimension_tolerance_rule` makes of them. Then step 2 on the same tables'
 second looks, with and without finding the first look's objects again
-(:func:`recoglib.capstone.validation_relabelling`), stored as ``capstone_relabelling``. The chapter
-recomputes one table of each live.
+(:func:`recoglib.capstone.validation_relabelling`), stored as ``capstone_relabelling``; the stage
+checks that :attr:`recoglib.capstone.PipelineParams.object_rates` is what
+:func:`recoglib.capstone.object_rates_rule` makes of it. The chapter recomputes one table of each live.
 
 **episodes**:
 
@@ -69,6 +70,7 @@ from recoglib.capstone.pipeline import (
     PipelineParams,
     dimension_tolerance_rule,
     look_pose_changes,
+    object_rates_rule,
     validation_relabelling,
 )
 from recoglib.capstone.robot import KNOWLEDGE_TABLES, knowledge_params, knowledge_tables, robot_knowledge
@@ -173,7 +175,12 @@ def _recall_stage(scene_params: CapstoneSceneParams, t0: float) -> list[Path]:
             time.time() - t1,
         )
     )
-    print(f"relabelling: {len(rows)} candidates of the second looks, {time.time() - t0:.0f} s", flush=True)
+    rates = object_rates_rule(rows)
+    if rates != PipelineParams().object_rates:
+        raise AssertionError(
+            f"the relabelling calls for object_rates {rates}, PipelineParams has {PipelineParams().object_rates}"
+        )
+    print(f"relabelling: {len(rows)} candidates of the second looks, object rates {rates}, {time.time() - t0:.0f} s")
     return paths
 
 
