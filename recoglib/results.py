@@ -390,6 +390,13 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "candidate, with its category and histogram (%.17g)",
     ),
     StoredResult(
+        "capstone_training_looks",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the candidates of the categoriser's training tables, one row per training seed, table, look and "
+        "candidate, with its category and histogram (%.17g)",
+    ),
+    StoredResult(
         "capstone_silhouettes",
         "recoglib.capstone.reproduce",
         "10_capstone",

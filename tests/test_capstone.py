@@ -678,3 +678,43 @@ def test_the_object_rates_are_the_rule_on_the_stored_relabelling_and_weight_a_la
     assert order[0] == 1
     _, off = grasp_scores(later, k, "tool-use", PipelineParams(object_rates=None))
     assert np.allclose(off, plain)
+
+
+def test_the_training_tables_hold_the_training_objects_and_their_looks_join_the_categoriser():
+    """training_scenes places every training object (none of the validation or scene instances) on
+    tables of their own seeds; the stored training looks are candidates of taught categories; the
+    categoriser refuses extra training rows of the wrong width or an untrained category."""
+    from recoglib.capstone import TRAINING_TABLE_SEEDS, robot_knowledge, training_scenes
+    from recoglib.capstone.robot import _stored_tables, _training_arrays
+    from recoglib.cues import encodings_from_tables
+    from recoglib.cues.categoriser import categoriser_from_encodings
+
+    p = CapstoneSceneParams()
+    train = {o.name for o in training_objects(p)["train"]}
+    for seed in TRAINING_TABLE_SEEDS:
+        tables = training_scenes(p, seed)
+        names = [o.name for t in tables for o in t.objects]
+        assert len(names) == len(set(names)) and set(names) <= train and len(names) >= len(train) - 3
+        assert all(30_000 <= t.scene.seed < 40_000 for t in tables)
+    assert {o.name for t in validation_scenes(p) for o in t.objects}.isdisjoint(train)
+    k = robot_knowledge()
+    tables = _stored_tables(p, RejectRule(), required=True)
+    looks = tables["capstone_training_looks"]
+    assert set(looks["category"]) <= set(p.taught) and set(looks["training seed"]) == set(TRAINING_TABLE_SEEDS)
+    n = sum(v.length for v in k.categoriser.vocabularies)
+    X, y = _training_arrays(looks, n)
+    assert X.shape == (len(looks), n) and len(y) == len(looks)
+    roles = training_objects(p)
+    groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
+    enc = encodings_from_tables(
+        tables["capstone_encodings"], tables["capstone_vocabularies"], [o for g in groups for o in g]
+    )
+    from recoglib.capstone import categoriser_params
+
+    cp = categoriser_params(p)
+    with pytest.raises(ValueError, match="extra_train must be"):
+        categoriser_from_encodings(enc, *groups, params=cp, extra_train=(X[:, :-1], y))
+    with pytest.raises(ValueError, match="no training views"):
+        categoriser_from_encodings(enc, *groups, params=cp, extra_train=(X[:2], np.array(["tube", "tube"])))
+    with pytest.raises(ValueError, match="finite histograms"):
+        categoriser_from_encodings(enc, *groups, params=cp, extra_train=(-X[:2] - 1, y[:2]))

@@ -81,6 +81,7 @@ from recoglib.capstone.robot import (
     KNOWLEDGE_TABLES,
     LIVE_KNOWLEDGE_OBJECTS,
     SHAPE_OF,
+    TRAINING_TABLE_SEEDS,
     RejectRule,
     RobotKnowledge,
     knowledge_params,
@@ -107,6 +108,7 @@ from recoglib.capstone.scene import (
     scene_camera,
     tallest_object,
     training_objects,
+    training_scenes,
     validation_scenes,
     view_margin,
 )
@@ -135,6 +137,7 @@ __all__ = [
     "dimension_tolerance_rule",
     "look_pose_changes",
     "KNOWLEDGE_TABLES",
+    "TRAINING_TABLE_SEEDS",
     "LIVE_KNOWLEDGE_OBJECTS",
     "knowledge_params",
     "knowledge_tables",
@@ -210,6 +213,7 @@ __all__ = [
     "episode_summary",
     "tallest_object",
     "training_objects",
+    "training_scenes",
     "validation_scenes",
     "view_margin",
 ]

@@ -7,7 +7,12 @@ look taking its depth by the stereo head on the wood table).
   cues and rule of chapter 8's best integration in that world
   (:func:`recoglib.capstone.chapter8_integration`: all four cues by eq. 2's weighted product),
   taught the task network's seven categories (:func:`recoglib.capstone.training_objects`) on views
-  taken as chapter 8's sensed world takes them (:func:`recoglib.capstone.categoriser_params`). Its reject threshold
+  taken as chapter 8's sensed world takes them (:func:`recoglib.capstone.categoriser_params`) and,
+  beside them, on the candidates of its training objects' own table looks
+  (:func:`recoglib.capstone.training_scenes` of :data:`TRAINING_TABLE_SEEDS`, seen from the two
+  look poses and segmented as the episodes' looks are, each named by its object's category: a
+  deviation from chapter 8, which learns from single objects only, so that the categoriser
+  learns from candidates cut out of clutter, as it is used). Its reject threshold
   is then chosen on a curve (:func:`reject_curve`, :func:`operating_point`): on the candidates of
   validation tables (:func:`recoglib.capstone.validation_scenes`, seeds apart from the episodes':
   the validation objects and objects of four categories it is never taught, seen from the
@@ -32,7 +37,8 @@ look taking its depth by the stereo head on the wood table).
 rendering, segmenting and describing the 46 database objects' views, the validation tables and
 V4's silhouettes is beyond a chapter's budget, so ``python -m recoglib.capstone.reproduce --stage
 knowledge`` stores them as text in ``data/results`` (:data:`KNOWLEDGE_TABLES`: the categoriser's
-vocabularies and every view's word counts, the validation candidates' histograms and categories,
+vocabularies and every view's word counts, the training and validation tables' candidates'
+histograms and categories,
 the silhouettes' curvedness; floats ``%.17g``, read back bit for bit). :func:`robot_knowledge`
 builds from them the categoriser, reject rule and V4 it would train live -- the same threshold,
 fusion weights and answers -- and chapter 10 recomputes a seeded subset (:func:`live_knowledge`)
@@ -58,6 +64,7 @@ from recoglib.capstone.scene import (
     categoriser_params,
     scene_camera,
     training_objects,
+    training_scenes,
     validation_scenes,
 )
 from recoglib.cues import (
@@ -84,6 +91,7 @@ from recoglib.views import content_digest
 
 __all__ = [
     "KNOWLEDGE_TABLES",
+    "TRAINING_TABLE_SEEDS",
     "LIVE_KNOWLEDGE_OBJECTS",
     "SHAPE_OF",
     "RejectRule",
@@ -118,8 +126,12 @@ KNOWLEDGE_TABLES = {
     "capstone_vocabularies": ("repetition", "descriptor", "word"),
     "capstone_encodings": ("repetition", "object", "view", "descriptor"),
     "capstone_validation": ("validation seed", "table", "look", "candidate"),
+    "capstone_training_looks": ("training seed", "table", "look", "candidate"),
     "capstone_silhouettes": ("object", "cell", "pose"),
 }
+#: The seeds of the training tables (:func:`recoglib.capstone.training_scenes`) whose looks'
+#: candidates join the categoriser's training views.
+TRAINING_TABLE_SEEDS = (0, 1, 2)
 #: The database objects whose views chapter 10 renders, describes and encodes live (a training
 #: object and an untaught one) to check them against the stored word counts.
 LIVE_KNOWLEDGE_OBJECTS = ("mug_00", "tube_00")
@@ -326,8 +338,18 @@ def validation_looks(params: CapstoneSceneParams, seed: int = 0, tables=None):
     default): ``(table index, table, pose, look, candidates)`` for each table and both look poses,
     the look taken by :func:`recoglib.scenes.capture` (cached, look seed the pose) and segmented
     and matched by :func:`recoglib.scenes.candidates` as in step 1 of the episodes."""
+    yield from _table_looks(validation_scenes(params, seed=seed), params, tables)
+
+
+def training_looks(params: CapstoneSceneParams, seed: int = 0, tables=None):
+    """Every look at the training tables of ``seed`` (:func:`recoglib.capstone.training_scenes`),
+    as :func:`validation_looks` takes them."""
+    yield from _table_looks(training_scenes(params, seed=seed), params, tables)
+
+
+def _table_looks(scenes, params: CapstoneSceneParams, tables):
     cams = [scene_camera(params, v) for v in range(2)]
-    for t_i, table in enumerate(validation_scenes(params, seed=seed)):
+    for t_i, table in enumerate(scenes):
         if tables is not None and t_i not in tables:
             continue
         for v, cam in enumerate(cams):
@@ -344,15 +366,25 @@ def _validation_rows(
     ``look``, ``candidate`` -- its index among the look's matched candidates --, ``object``,
     ``category`` -- :data:`~recoglib.evaluation.UNKNOWN` for an untaught one -- and ``histogram``,
     the categoriser's bags of words as :func:`_sparse_floats`)."""
+    return _look_rows(categoriser, validation_looks(params, seed, tables), params, "validation seed", seed)
+
+
+def _training_rows(categoriser: CueCategoriser, params: CapstoneSceneParams, seed: int = 0, tables=None):
+    """The candidates of the training tables of ``seed`` (:func:`training_looks`), as
+    :func:`_validation_rows` gives the validation tables' (``training seed`` for ``validation seed``)."""
+    return _look_rows(categoriser, training_looks(params, seed, tables), params, "training seed", seed)
+
+
+def _look_rows(categoriser: CueCategoriser, looks, params: CapstoneSceneParams, seed_column: str, seed: int):
     rows = []
-    for t_i, table, v, seen, found in validation_looks(params, seed, tables):
+    for t_i, table, v, seen, found in looks:
         at = seen.image.T_world_cam[:3, 3]
         for c_i, cand in enumerate(found.matched):
             obj = table.objects[cand.object]
             x, _ = categoriser.histograms(seen.image.rgb, cand.mask, cand.points, at)
             rows.append(
                 {
-                    "validation seed": int(seed),
+                    seed_column: int(seed),
                     "table": t_i,
                     "look": v,
                     "candidate": c_i,
@@ -362,6 +394,13 @@ def _validation_rows(
                 }
             )
     return pd.DataFrame(rows)
+
+
+def _training_arrays(rows: pd.DataFrame, n_features: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(X, y)`` of :func:`_training_rows`' rows of every training seed, in seed, table, look and
+    candidate order: the categoriser's extra training rows."""
+    parts = [_validation_arrays(g, n_features) for _, g in rows.groupby("training seed", sort=True)]
+    return np.vstack([X for X, _ in parts]), np.concatenate([y for _, y in parts])
 
 
 def _validation_arrays(rows: pd.DataFrame, n_features: int) -> tuple[np.ndarray, np.ndarray]:
@@ -480,6 +519,7 @@ def knowledge_params(params: CapstoneSceneParams | None = None, reject: RejectRu
         "scene": scene,
         "categoriser": asdict(categoriser_params(params)),
         "validation_seeds": [int(s) for s in reject.validation_seeds],
+        "training_table_seeds": [int(s) for s in TRAINING_TABLE_SEEDS],
     }
     return json.loads(json.dumps(out, default=repr))
 
@@ -502,12 +542,14 @@ def knowledge_tables(params: CapstoneSceneParams | None = None, reject: RejectRu
     validation = pd.concat(
         [_validation_rows(categoriser, params, int(s)) for s in reject.validation_seeds], ignore_index=True
     )
+    training = pd.concat([_training_rows(categoriser, params, int(s)) for s in TRAINING_TABLE_SEEDS], ignore_index=True)
     silhouettes = v4_silhouettes(params)
     silhouettes = silhouettes.assign(curvedness=[f"{c:.17g}" for c in silhouettes["curvedness"]])
     return {
         "capstone_vocabularies": vocabularies,
         "capstone_encodings": counts,
         "capstone_validation": validation,
+        "capstone_training_looks": training,
         "capstone_silhouettes": silhouettes,
     }
 
@@ -543,6 +585,7 @@ def live_knowledge(knowledge: RobotKnowledge, params: CapstoneSceneParams | None
     return {
         "capstone_encodings": counts,
         "capstone_validation": _validation_rows(cat, params, seed, tables=(0,)),
+        "capstone_training_looks": _training_rows(cat, params, TRAINING_TABLE_SEEDS[0], tables=(0,)),
         "capstone_silhouettes": silhouettes,
     }
 
@@ -577,14 +620,21 @@ def robot_knowledge(
     groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
     tables = None if stored is False else _stored_tables(params, reject, required=stored is True)
     if tables is None:
-        categoriser = fit_categoriser(*groups, params=categoriser_params(params))
+        # the histograms of the training tables' candidates need only the vocabularies, which the
+        # database views alone fit; the categoriser is then fitted on both
+        database_only = fit_categoriser(*groups, params=categoriser_params(params))
+        n_features = sum(v.length for v in database_only.vocabularies)
+        looks = pd.concat([_training_rows(database_only, params, int(s)) for s in TRAINING_TABLE_SEEDS])
+        extra = _training_arrays(looks, n_features)
+        categoriser = fit_categoriser(*groups, params=categoriser_params(params), extra_train=extra)
         validation = {int(s): _scene_validation(categoriser, params, seed=int(s)) for s in reject.validation_seeds}
         silhouettes = v4_silhouettes(params)
     else:
         objects = [o for objs in groups for o in objs]
         enc = encodings_from_tables(tables["capstone_encodings"], tables["capstone_vocabularies"], objects)
-        categoriser = categoriser_from_encodings(enc, *groups, params=categoriser_params(params))
-        n_features = sum(v.length for v in categoriser.vocabularies)
+        n_features = sum(enc.vocabularies[c].length for c in categoriser_params(params).cues)
+        extra = _training_arrays(tables["capstone_training_looks"], n_features)
+        categoriser = categoriser_from_encodings(enc, *groups, params=categoriser_params(params), extra_train=extra)
         rows = tables["capstone_validation"]
         validation = {
             int(s): _validation_arrays(rows[rows["validation seed"] == int(s)], n_features)

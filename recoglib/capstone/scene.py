@@ -73,6 +73,7 @@ __all__ = [
     "chapter8_integration",
     "tallest_object",
     "training_objects",
+    "training_scenes",
     "validation_scenes",
     "view_margin",
 ]
@@ -321,6 +322,20 @@ def capstone_scene_rig(
         raise ValueError(f"table must be a CapstoneTable (make_scene), got {type(table).__name__}")
     with table_scenes.scene_rig(table.scene, scene_camera(params), table=params.table) as (rig, bodies):
         yield rig, dict(zip(bodies, table.objects, strict=True))
+
+
+def training_scenes(params: CapstoneSceneParams = CapstoneSceneParams(), seed: int = 0) -> list[CapstoneTable]:
+    """Tables of the categoriser's training objects (every training instance of every taught
+    category), six to a table, placed as the capstone's tables are
+    (:func:`recoglib.scenes.draw_placements`, table seeds from 30 000 on, apart from the
+    episodes' and the validation tables'): the looks whose candidates join the categoriser's
+    training views (:mod:`recoglib.capstone.robot`), so that it learns from candidates cut out
+    of a cluttered scene as it will be used. An object left out of its table for want of room
+    is left out."""
+    objs = training_objects(params)["train"]
+    order = [objs[int(i)] for i in rng(np.random.SeedSequence([int(seed), 3])).permutation(len(objs))]
+    n = params.n_taught + params.n_untaught[1]
+    return [_placed(order[k : k + n], 30_000 + 100 * int(seed) + k // n, params) for k in range(0, len(order), n)]
 
 
 def validation_scenes(params: CapstoneSceneParams = CapstoneSceneParams(), seed: int = 0) -> list[CapstoneTable]:

@@ -470,11 +470,14 @@ def fit_categoriser(
     val_integration: list[CueObject],
     unknown: list[CueObject] = (),
     params: CategoriserParams = CategoriserParams(),
+    extra_train: tuple | None = None,
 ) -> CueCategoriser:
     """A :class:`CueCategoriser` fitted on the view database of the objects given per role
     (``unknown``: objects of categories never taught, with the integration validation views, to
     choose the reject threshold). Every category of ``val_single`` and ``val_integration`` must have
-    training objects. Cached on disk (module docstring)."""
+    training objects. ``extra_train``: ``(X, y)``, more training rows (bags of words with these
+    vocabularies, :meth:`CueCategoriser.histograms`, and their taught categories) beside the
+    training views. Cached on disk (module docstring)."""
     groups, unknown = _roles(train, val_single, val_integration, unknown)
     payload = {
         "objects": {r: [o.spec.to_dict() | {"name": o.name} for o in objs] for r, objs in groups.items()},
@@ -491,7 +494,7 @@ def fit_categoriser(
     if encodings is None:
         encodings = _fit_rows(_database_encodings(groups, unknown, params), groups, unknown, params)
         _save_encodings(stem, key, encodings)
-    return _build(params, encodings)
+    return _build(params, _with_extra(encodings, extra_train))
 
 
 def categoriser_encodings(
@@ -517,18 +520,44 @@ def categoriser_from_encodings(
     val_integration: list[CueObject],
     unknown: list[CueObject] = (),
     params: CategoriserParams = CategoriserParams(),
+    extra_train: tuple | None = None,
 ) -> CueCategoriser:
     """The :class:`CueCategoriser` of :func:`fit_categoriser` fitted on ``encodings``
     (:func:`categoriser_encodings`, or :func:`recoglib.cues.encodings_from_tables` of its stored
     tables) instead of the rendered views: the bags of words are the pyramid histograms of the
     stored word counts (eq. of :func:`~recoglib.cues.bow.pyramid_histogram`), the same floats as
     the live encoding's. ``ValueError`` if a cue of ``params`` has no vocabulary or a view of an
-    object given has no counts."""
+    object given has no counts. ``extra_train``: as for :func:`fit_categoriser`."""
     groups, unknown = _roles(train, val_single, val_integration, unknown)
     missing = [c for c in params.cues if c not in encodings.vocabularies]
     if missing:
         raise ValueError(f"encodings has no vocabulary of the cues {missing}")
-    return _build(params, _fit_rows(encodings, groups, unknown, params))
+    return _build(params, _with_extra(_fit_rows(encodings, groups, unknown, params), extra_train))
+
+
+def _with_extra(enc: _Encodings, extra_train) -> _Encodings:
+    """``enc`` with the rows of ``extra_train`` (``(X, y)`` or None) added as training rows."""
+    if extra_train is None:
+        return enc
+    X, y = extra_train
+    X = np.asarray(X, dtype=np.float64)
+    y = np.asarray(y, dtype=object)
+    if X.ndim != 2 or X.shape[1] != enc.X.shape[1] or len(y) != len(X):
+        raise ValueError(
+            f"extra_train must be (X, y) with X of {enc.X.shape[1]} columns and one category per row, "
+            f"got shapes {X.shape} and {y.shape}"
+        )
+    unknown_cats = sorted(set(map(str, y)) - set(map(str, enc.y[enc.role == "train"])))
+    if unknown_cats:
+        raise ValueError(f"extra_train holds categories with no training views: {unknown_cats}")
+    if not np.all(np.isfinite(X)) or X.min(initial=0.0) < 0:
+        raise ValueError("extra_train's X must be finite histograms (>= 0)")
+    return _Encodings(
+        enc.vocabularies,
+        np.vstack([enc.X, X]),
+        np.concatenate([enc.y, y]),
+        np.concatenate([enc.role, np.full(len(y), "train", dtype=object)]),
+    )
 
 
 #: Version of the cached categoriser's files (``categoriser-<key>.npz`` and ``.json``).
