@@ -99,6 +99,7 @@ __all__ = [
     "operating_point",
     "reject_curve",
     "score_curve",
+    "table_look_ablation",
     "threshold_column",
     "knowledge_params",
     "knowledge_tables",
@@ -588,6 +589,36 @@ def live_knowledge(knowledge: RobotKnowledge, params: CapstoneSceneParams | None
         "capstone_training_looks": _training_rows(cat, params, TRAINING_TABLE_SEEDS[0], tables=(0,)),
         "capstone_silhouettes": silhouettes,
     }
+
+
+def table_look_ablation(
+    knowledge: RobotKnowledge, params: CapstoneSceneParams | None = None, reject: RejectRule | None = None
+) -> pd.DataFrame:
+    """What the training tables' looks give the categoriser: the operating point of every
+    validation seed for the categoriser fitted on the database views alone and for ``knowledge``'s
+    (the views and the training tables' candidates), from the stored tables. One row per
+    ``training`` (``"database views"``, ``"views and table looks"``) and ``validation seed``: the
+    operating point's columns (:func:`operating_point`) and ``best category right %`` of the taught
+    candidates."""
+    params = params or CapstoneSceneParams()
+    reject = reject or RejectRule()
+    tables = _stored_tables(params, reject, required=True)
+    roles = training_objects(params)
+    groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
+    enc = encodings_from_tables(
+        tables["capstone_encodings"], tables["capstone_vocabularies"], [o for g in groups for o in g]
+    )
+    alone = categoriser_from_encodings(enc, *groups, params=categoriser_params(params))
+    rows = []
+    for name, cat in (("database views", alone), ("views and table looks", knowledge.categoriser)):
+        _, points = _operating_points(cat, knowledge.validation, reject)
+        for point in points:
+            X, y = knowledge.validation[int(point["validation seed"])]
+            taught = np.array([str(v) != UNKNOWN for v in y])
+            best = cat.classes_[cat.predict_proba(X).argmax(1)]
+            right = 100 * float(np.mean(best[taught] == y[taught]))
+            rows.append({"training": name, **point, "best category right %": right})
+    return pd.DataFrame(rows)
 
 
 def _operating_points(categoriser: CueCategoriser, validation: dict, reject: RejectRule) -> tuple[dict, list]:
