@@ -718,3 +718,18 @@ def test_the_training_tables_hold_the_training_objects_and_their_looks_join_the_
         categoriser_from_encodings(enc, *groups, params=cp, extra_train=(X[:2], np.array(["tube", "tube"])))
     with pytest.raises(ValueError, match="finite histograms"):
         categoriser_from_encodings(enc, *groups, params=cp, extra_train=(-X[:2] - 1, y[:2]))
+
+
+def test_the_table_look_ablation_holds_the_robots_operating_points_beside_the_views_alone():
+    """table_look_ablation: the 'views and table looks' rows are the knowledge's own operating
+    points; the 'database views' rows refit from the same stored tables without the table looks."""
+    from recoglib.capstone import robot_knowledge, table_look_ablation
+
+    k = robot_knowledge()
+    a = table_look_ablation(k)
+    assert list(a["training"].unique()) == ["database views", "views and table looks"]
+    mine = a[a["training"] == "views and table looks"].drop(columns=["training", "best category right %"])
+    pd.testing.assert_frame_equal(mine.reset_index(drop=True), k.operating_points, check_dtype=False)
+    alone = a[a["training"] == "database views"]
+    assert (alone["taught named right %"].to_numpy() < mine["taught named right %"].to_numpy()).all()
+    assert a["best category right %"].between(0, 100).all()
