@@ -131,6 +131,7 @@ __all__ = [
     "grasp_model_of",
     "grasp_scores",
     "look_and_recognise",
+    "dimensions_agree",
     "match_looks",
     "resolve_unknowns",
     "serve_request",
@@ -293,6 +294,15 @@ def cloud_dimensions(points: np.ndarray) -> np.ndarray:
     return np.sort(np.ptp(np.asarray(points), axis=0))[::-1]
 
 
+def dimensions_agree(a, b, params: PipelineParams) -> np.ndarray:
+    """Whether D1-D3 ``a`` and ``b`` (m; ``(..., 3)`` arrays, broadcast against each other) are one
+    object's as the memories judge it: every one of the three within ``params.dimension_tolerance``
+    (:func:`served_candidate`, the episodic recall of step 3, :func:`match_looks`)."""
+    return np.all(
+        np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float)) <= params.dimension_tolerance, axis=-1
+    )
+
+
 def _capstone_candidate(cand, obj, body, answer: CandidateCategory, shape: str, curvedness: float) -> CapstoneCandidate:
     """The :class:`CapstoneCandidate` of a :class:`recoglib.scenes.Candidate` paired with ``obj``
     (its catalogue object, None for a spurious cluster; ``body`` its body id), as step 1 leaves it."""
@@ -367,9 +377,7 @@ def match_looks(
     d1 = np.array([c.dims for c in earlier.candidates], dtype=float)
     d2 = np.array([c.dims for c in later.candidates], dtype=float)
     dist = np.linalg.norm(w2[:, None, :] - w1[None, :, :], axis=2)
-    ok = (dist <= params.recall_radius) & np.all(
-        np.abs(d2[:, None, :] - d1[None, :, :]) <= params.dimension_tolerance, axis=2
-    )
+    ok = (dist <= params.recall_radius) & dimensions_agree(d2[:, None, :], d1[None, :, :], params)
     if not ok.any():
         return {}
     cost = np.where(ok, dist, 1e6)
@@ -611,9 +619,7 @@ def serve_request(
             failure=Failure("spurious_choice", "the chosen candidate is a spurious cluster"),
         )
     enc = episodic.recall(c.label, c.where, radius=params.recall_radius)
-    if enc is not None and np.all(
-        np.abs(np.asarray(enc.features[:3]) - np.asarray(c.dims)) <= params.dimension_tolerance
-    ):
+    if enc is not None and dimensions_agree(enc.features[:3], c.dims, params):
         recalled, before, grip = True, float(enc.weight), grip_force(float(enc.weight))
     else:
         recalled, before, grip = False, None, None
@@ -684,8 +690,7 @@ def served_candidate(view: CapstoneLook, memo: ServedObject | None, params: Pipe
     near = select(view.found, "nearest_point", point=memo.where, max_offset=params.recall_radius)
     if near is None:
         return None
-    dims = np.asarray(view.candidates[near.index].dims)
-    if not np.all(np.abs(dims - np.asarray(memo.dims)) <= params.dimension_tolerance):
+    if not dimensions_agree(view.candidates[near.index].dims, memo.dims, params):
         return None
     return near.index, memo.label
 
