@@ -69,6 +69,7 @@ from recoglib.capstone.scene import (
 )
 from recoglib.cues import (
     CueCategoriser,
+    Encodings,
     bow,
     descriptors,
     encode_database,
@@ -534,8 +535,7 @@ def knowledge_tables(params: CapstoneSceneParams | None = None, reject: RejectRu
     curvedness ``%.17g``)."""
     params = params or CapstoneSceneParams()
     reject = reject or RejectRule()
-    roles = training_objects(params)
-    groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
+    groups = _categoriser_groups(params)
     cat_params = categoriser_params(params)
     enc = categoriser_encodings(*groups, params=cat_params)
     counts, vocabularies = encodings_tables(enc)
@@ -591,6 +591,20 @@ def live_knowledge(knowledge: RobotKnowledge, params: CapstoneSceneParams | None
     }
 
 
+def _categoriser_groups(params: CapstoneSceneParams) -> tuple[list, list, list, list]:
+    """The categoriser's objects in :func:`recoglib.cues.fit_categoriser`'s order of roles:
+    train, val_single, val_integration, unknown (:func:`recoglib.capstone.training_objects`)."""
+    roles = training_objects(params)
+    return roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"]
+
+
+def _stored_encodings(tables: dict, groups) -> Encodings:
+    """The categoriser's first stage (:class:`recoglib.cues.Encodings`) read back from the stored
+    knowledge ``tables`` for the objects of ``groups``."""
+    objects = [o for objs in groups for o in objs]
+    return encodings_from_tables(tables["capstone_encodings"], tables["capstone_vocabularies"], objects)
+
+
 def table_look_ablation(
     knowledge: RobotKnowledge, params: CapstoneSceneParams | None = None, reject: RejectRule | None = None
 ) -> pd.DataFrame:
@@ -602,12 +616,8 @@ def table_look_ablation(
     candidates."""
     params = params or CapstoneSceneParams()
     reject = reject or RejectRule()
-    tables = _stored_tables(params, reject, required=True)
-    roles = training_objects(params)
-    groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
-    enc = encodings_from_tables(
-        tables["capstone_encodings"], tables["capstone_vocabularies"], [o for g in groups for o in g]
-    )
+    groups = _categoriser_groups(params)
+    enc = _stored_encodings(_stored_tables(params, reject, required=True), groups)
     alone = categoriser_from_encodings(enc, *groups, params=categoriser_params(params))
     rows = []
     for name, cat in (("database views", alone), ("views and table looks", knowledge.categoriser)):
@@ -647,8 +657,7 @@ def robot_knowledge(
     reject = reject or RejectRule()
     if stored not in (None, True, False):
         raise ValueError(f"stored must be True, False or None, got {stored!r}")
-    roles = training_objects(params)
-    groups = (roles["train"], roles["val_single"], roles["val_integration"], roles["unknown"])
+    groups = _categoriser_groups(params)
     tables = None if stored is False else _stored_tables(params, reject, required=stored is True)
     if tables is None:
         # the histograms of the training tables' candidates need only the vocabularies, which the
@@ -661,8 +670,7 @@ def robot_knowledge(
         validation = {int(s): _scene_validation(categoriser, params, seed=int(s)) for s in reject.validation_seeds}
         silhouettes = v4_silhouettes(params)
     else:
-        objects = [o for objs in groups for o in objs]
-        enc = encodings_from_tables(tables["capstone_encodings"], tables["capstone_vocabularies"], objects)
+        enc = _stored_encodings(tables, groups)
         n_features = sum(enc.vocabularies[c].length for c in categoriser_params(params).cues)
         extra = _training_arrays(tables["capstone_training_looks"], n_features)
         categoriser = categoriser_from_encodings(enc, *groups, params=categoriser_params(params), extra_train=extra)
