@@ -25,6 +25,7 @@ from recoglib.capstone import (
     serve_request,
     target_counts,
     training_objects,
+    v4_outcomes,
     validation_scenes,
 )
 from recoglib.cues import SENSED_VIEWS, SENSED_WORLD, STEREO_HEAD, cue_objects, table2_setup
@@ -434,6 +435,30 @@ def test_v4_is_scored_alike_on_the_stored_table_read_by_pandas_or_by_load_result
     )
 
 
+def test_v4_outcomes_count_each_look_alone_and_with_exploration():
+    """V4's answers from the look alone and after exploring, on the primitive-shaped objects found
+    only; read back from CSV (empty shape cells NaN) the counts are the same."""
+    objects = pd.DataFrame(
+        {
+            "shape_truth": ["box", "box", "sphere", "", "cylinder", "sphere"],
+            "found": [True, True, True, True, True, False],
+            "look_shape": ["unclassified", "cylinder", "unclassified", "unclassified", "cylinder", "unclassified"],
+            "shape": ["box", "cylinder", "unclassified", "cylinder", "cylinder", "sphere"],
+            "shape_moves": [1, 0, 3, 2, 0, 1],
+        }
+    )
+    out = v4_outcomes(objects).set_index(["answer", "shape"])
+    alone, explored = out.loc[("look alone", "all")], out.loc[("with exploration", "all")]
+    assert (alone["object-looks"], alone["right"], alone["refused"], alone["wrong"]) == (4, 1, 2, 1)
+    assert (explored["right"], explored["refused"], explored["wrong"], explored["exploratory looks"]) == (2, 1, 1, 4)
+    assert out.loc[("with exploration", "box"), "right %"] == 50.0
+    assert list(out.loc["look alone"].index) == ["box", "cylinder", "sphere", "all"]
+    csv = objects.assign(shape_truth=objects["shape_truth"].replace("", np.nan))
+    pd.testing.assert_frame_equal(v4_outcomes(csv), v4_outcomes(objects))
+    with pytest.raises(ValueError, match="look_shape"):
+        v4_outcomes(objects.drop(columns="look_shape"))
+
+
 def test_the_validation_cache_key_follows_the_vocabularies():
     """The validation histograms' cache key is the categoriser's cues, descriptors and the bytes
     of its vocabularies: another vocabulary, another key; the same content, the same key."""
@@ -733,3 +758,80 @@ def test_the_table_look_ablation_holds_the_robots_operating_points_beside_the_vi
     alone = a[a["training"] == "database views"]
     assert (alone["taught named right %"].to_numpy() < mine["taught named right %"].to_numpy()).all()
     assert a["best category right %"].between(0, 100).all()
+
+
+class _ScriptedV4:
+    """A stand-in for V4 that answers from a script, one answer per silhouette it is shown."""
+
+    def __init__(self, answers):
+        self.answers, self.shown = list(answers), 0
+
+    def predict(self, c):
+        self.shown += 1
+        return [self.answers.pop(0)]
+
+
+def test_explore_shape_looks_again_at_the_candidate_by_the_stated_moves():
+    """V4's exploratory looks (chapter 2's policy) aim at the candidate's place, follow the stated
+    viewpoints, stop at the first shape, and give up after three moves; a place off the table is
+    brought to its edge, and a look that finds nothing there is one more move."""
+    from recoglib.capstone import RobotKnowledge, explore_shape, scene_camera
+    from recoglib.scenes import Placement, TableScene, candidates, capture
+    from recoglib.v4 import ExplorationPolicy
+    from recoglib.views import Viewpoint
+
+    by = {o.name: o for o in _world_objects()}
+    p = CapstoneSceneParams()
+    box = by["box_06"]
+    scene = TableScene((box.spec,), (Placement((0.6, 0.1), 20.0),), 0)
+    calls, heights = [], []
+
+    def observe(cam, seed):
+        calls.append((cam.target, cam.azimuth_deg, cam.elevation_deg, cam.distance, seed))
+        heights.append(cam.target_height)
+        return capture(scene, cam, seed=0, cache_name="capstone", table=p.table)
+
+    camera = scene_camera(p, 0)
+    (seen,) = candidates(capture(scene, camera, seed=0, cache_name="capstone", table=p.table), ()).candidates
+    where = tuple(float(v) for v in seen.centroid)  # where the look found the box
+    first = explore_shape(
+        observe, camera, where, RobotKnowledge(None, _ScriptedV4(["box"]), None, None, None), table=p.table
+    )
+    assert first[0] == "box" and np.isfinite(first[1]) and first[2] == 1
+    expected = ExplorationPolicy().viewpoints(Viewpoint(*p.look_poses[0][:2]))
+    ((target, az, el, dist, _),) = calls
+    assert target == where[:2] and (az, el) == (expected[1].azimuth_deg, expected[1].elevation_deg)
+    assert dist == camera.distance and heights == [pytest.approx(where[2] - p.table.top_z)]
+    # three refusals: three moves, the seeds of the moves differ, the answer stays unclassified
+    calls.clear()
+    v4 = _ScriptedV4(["unclassified"] * 3)
+    shape, c, moves = explore_shape(observe, camera, where, RobotKnowledge(None, v4, None, None, None), table=p.table)
+    assert (shape, moves, v4.shown) == ("unclassified", 3, 3) and np.isfinite(c)
+    assert [(a, e) for _, a, e, _, _ in calls] == [(v.azimuth_deg, v.elevation_deg) for v in expected[1:]]
+    assert len({s for *_, s in calls}) == 3
+    # nothing within the recall radius of the place: V4 is never asked, every move is made (the
+    # looks are the box's, wherever the camera is aimed, so that nothing more is rendered)
+    looked = observe(replace(camera, target=where[:2]), 0)
+
+    def observe(cam, seed):
+        calls.append((cam.target, cam.azimuth_deg, cam.elevation_deg, cam.distance, seed))
+        return looked
+
+    calls.clear()
+    v4 = _ScriptedV4([])
+    shape, c, moves = explore_shape(
+        observe, camera, (0.4, -0.3, 0.8), RobotKnowledge(None, v4, None, None, None), table=p.table
+    )
+    assert (shape, moves, v4.shown) == ("unclassified", 3, 0) and np.isnan(c)
+    # a place beyond the table's edge is aimed at on the edge
+    calls.clear()
+    explore_shape(
+        observe, camera, (0.6, 0.9, 0.8), RobotKnowledge(None, _ScriptedV4([]), None, None, None), table=p.table
+    )
+    assert all(t == (0.6, p.table.y_range[1]) for t, *_ in calls)
+    with pytest.raises(ValueError, match="where must be"):
+        explore_shape(observe, camera, (0.6, 0.1), RobotKnowledge(None, v4, None, None, None), table=p.table)
+    with pytest.raises(ValueError, match="v4_exploration is None"):
+        explore_shape(observe, camera, where, None, params=PipelineParams(v4_exploration=None), table=p.table)
+    with pytest.raises(ValueError, match="v4_exploration must be"):
+        PipelineParams(v4_exploration=3)

@@ -10,8 +10,19 @@ three requests:
    of the open-ended memory first; request 2, another of the five tasks (seeded), and request
    3, the first task again, both served from the second view, with what was learnt and recalled.
 
+On each look, a candidate whose shape V4 cannot tell gets chapter 2's exploratory looks
+(:func:`recoglib.capstone.explore_shape`, ``PipelineParams.v4_exploration``). They are taken of
+the table as it was set (:func:`recoglib.scenes.capture`: a fresh simulation of the same table,
+cached), not in the episode's running world: there each look's settling steps let a rolling
+object move on by millimetres (in episode 0 the exploration of one look moved a screwdriver 3.5
+mm), so the grasps after it would differ by chance, and pybullet's ``saveState`` /
+``restoreState`` around them does not give the same run back either (episode 0's weighings then
+differ). So V4's exploration changes V4's answers and nothing else of an episode.
+
 :func:`episode_tables` turns an episode into two tables: one row per object on the table and
-look (segmentation, categorisation, unknown handling, V4 class) and one row per request; both
+look (segmentation, categorisation, unknown handling, V4 class; ``look_shape`` V4's answer from
+the look alone and ``shape_moves`` the exploratory looks it took, :func:`recoglib.capstone.explore_shape`)
+and one row per request; both
 carry ``teacher``, whether a teacher answered (``PipelineParams.teacher``).
 :func:`run_episodes` runs seeded episodes through :func:`recoglib.results.run_parallel` (joblib;
 Dask under ``joblib.parallel_config(backend="dask")``) and :func:`episode_summary` gives each step's
@@ -42,6 +53,7 @@ from recoglib.evaluation import UNKNOWN, accuracy
 from recoglib.loc import EpisodicMemory
 from recoglib.openended import OpenEndedRecogniser
 from recoglib.results import run_parallel
+from recoglib.scenes import capture
 from recoglib.tasknet import AFFORDS, TASKS
 
 __all__ = [
@@ -60,6 +72,7 @@ __all__ = [
     "second_task",
     "episode_summary",
     "target_counts",
+    "v4_outcomes",
 ]
 
 #: The stored episodes' seeds (``python -m recoglib.capstone.reproduce``).
@@ -122,11 +135,16 @@ def run_episode(
     try:
         with capstone_scene_rig(scene, scene_params) as (rig, bodies):
             outline = scene_params.outline
-            v1 = look_and_recognise(rig, bodies, cams[0], knowledge, seed=seed, outline=outline)
+
+            def again(cam, look_seed):  # V4's exploratory looks, of the table as it was set
+                return capture(scene.scene, cam, look_seed, cache_name="capstone", table=scene_params.table)
+
+            look = dict(outline=outline, params=params, observe_again=again)
+            v1 = look_and_recognise(rig, bodies, cams[0], knowledge, seed=seed, **look)
             v1, asked1 = resolve_unknowns(v1, memory, first=True, params=params)
             served: dict = {}  # task -> ServedObject, the requests served so far
             r1 = serve_request(rig, bodies, v1, knowledge, params.first_task, episodic, params, seed, served)
-            v2 = look_and_recognise(rig, bodies, cams[1], knowledge, seed=seed + 1, outline=outline)
+            v2 = look_and_recognise(rig, bodies, cams[1], knowledge, seed=seed + 1, **look)
             v2, asked2 = resolve_unknowns(v2, memory, first=False, params=params, earlier=v1)
             t2 = second_task(seed, params.first_task)
             r2 = serve_request(rig, bodies, v2, knowledge, t2, episodic, params, seed + 2, served)
@@ -169,6 +187,8 @@ def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None)
                     "source": c.source if c else "",
                     "shape_truth": SHAPE_OF.get(o.category, ""),
                     "shape": c.shape if c else "",
+                    "look_shape": c.look_shape if c else "",
+                    "shape_moves": c.shape_moves if c else 0,
                 }
             )
     req_rows = []
@@ -272,6 +292,37 @@ def episode_summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
             "teacher calls in the next view": int(later.drop_duplicates("scene")["teacher_calls"].sum()),
         }
     )
+
+
+def v4_outcomes(objects: pd.DataFrame) -> pd.DataFrame:
+    """V4's answers on the primitive-shaped objects found (object-looks of :func:`episode_tables`),
+    from each look alone (``look_shape``) and after the exploratory looks (``shape``): one row per
+    ``answer`` (``"look alone"``, ``"with exploration"``) and true ``shape`` (and ``"all"``), with
+    ``object-looks``, ``right``, ``refused`` (``"unclassified"``), ``wrong`` (another shape) and
+    ``right %``; and ``exploratory looks`` (``shape_moves`` summed over the rows counted)."""
+    need = {"shape_truth", "found", "shape", "look_shape", "shape_moves"}
+    if not need <= set(objects.columns):
+        raise ValueError(f"objects must hold the columns {sorted(need)}, got {list(objects.columns)}")
+    shaped = objects[(objects["shape_truth"].fillna("") != "") & objects["found"].astype(bool)]
+    rows = []
+    for answer, col in (("look alone", "look_shape"), ("with exploration", "shape")):
+        for shape in [*sorted(shaped["shape_truth"].unique()), "all"]:
+            r = shaped if shape == "all" else shaped[shaped["shape_truth"] == shape]
+            right = int((r[col] == r["shape_truth"]).sum())
+            refused = int((r[col] == UNKNOWN).sum())
+            rows.append(
+                {
+                    "answer": answer,
+                    "shape": shape,
+                    "object-looks": len(r),
+                    "right": right,
+                    "refused": refused,
+                    "wrong": len(r) - right - refused,
+                    "right %": 100.0 * right / len(r) if len(r) else float("nan"),
+                    "exploratory looks": int(r["shape_moves"].sum()) if col == "shape" else 0,
+                }
+            )
+    return pd.DataFrame(rows)
 
 
 def best_category_by_object(candidates: pd.DataFrame, best: str = "best") -> pd.DataFrame:

@@ -1,5 +1,6 @@
 """The capstone's figures (chapter 10): a look with its segmentation and labels, the wrist
-sensor's force trace, the step rates, and the segmented scene cloud in 3D."""
+sensor's force trace, the step rates, V4's answers with and without exploration, and the
+segmented scene cloud in 3D."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ __all__ = [
     "draw_losses",
     "draw_reject_curves",
     "draw_reject_score_curves",
+    "draw_v4_outcomes",
     "draw_view",
     "scene_cloud_figure",
 ]
@@ -261,6 +263,39 @@ def draw_losses(losses, ax=None):
     ax.invert_yaxis()
     ax.set(xlabel=f"requests (of {len(losses)})", ylabel="lost at")
     ax.legend(title="failure code", fontsize=7, title_fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    return ax
+
+
+def draw_v4_outcomes(outcomes, ax=None):
+    """V4's answers on the primitive-shaped object-looks (``outcomes``:
+    :func:`recoglib.capstone.v4_outcomes`), per true shape: a pair of stacked bars, from the look
+    alone and with the exploratory looks, each split into right, refused and wrong."""
+    ax = ax or plt.subplots(figsize=(7, 3.2))[1]
+    shapes = [s for s in dict.fromkeys(outcomes["shape"]) if s != "all"]
+    colours = {"right": "#1b9e77", "refused": "#bdbdbd", "wrong": "#d95f02"}
+    width = 0.38
+    for k, (answer, hatch) in enumerate((("look alone", ""), ("with exploration", "//"))):
+        rows = outcomes[outcomes["answer"] == answer].set_index("shape").reindex(shapes)
+        x = np.arange(len(shapes)) + (k - 0.5) * width
+        bottom = np.zeros(len(shapes))
+        for part, col in colours.items():
+            ax.bar(
+                x,
+                rows[part],
+                width,
+                bottom=bottom,
+                color=col,
+                hatch=hatch,
+                edgecolor="white",
+                label=f"{part}" if k == 0 else None,
+            )
+            bottom += rows[part].to_numpy()
+        for xi, n, r in zip(x, bottom, rows["right"]):
+            ax.text(xi, n + 0.5, f"{int(r)}/{int(n)}", ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(np.arange(len(shapes)), shapes)
+    ax.set(xlabel="true shape (left bar: the look alone; right, hatched: with exploration)", ylabel="object-looks")
+    ax.legend(title="V4's answer", fontsize=7, title_fontsize=7, loc="upper left")
+    ax.margins(y=0.15)
     return ax
 
 

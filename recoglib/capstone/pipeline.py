@@ -94,6 +94,7 @@ from recoglib.scenes import SceneCamera, SceneCandidates, select
 from recoglib.scenes import candidates as scene_candidates
 from recoglib.scenes import look as scene_look
 from recoglib.sim.kinematics import REACH_FAILURES
+from recoglib.sim.scene import TABLE, TableSpec
 from recoglib.tabletop import ColourRefinement, TabletopParams, candidate_outlines
 from recoglib.tasknet import (
     AFFORDS,
@@ -111,7 +112,9 @@ from recoglib.tasknet import (
     task_success,
     transfer_candidates,
 )
-from recoglib.v4 import SegmentationError
+from recoglib.v4 import ExplorationPolicy, SegmentationError
+from recoglib.validation import count
+from recoglib.views import Viewpoint
 from recoglib.weight import ROBOTIQ_FT300, sensor_noise
 
 __all__ = [
@@ -131,6 +134,7 @@ __all__ = [
     "grasp_model_of",
     "grasp_scores",
     "look_and_recognise",
+    "explore_shape",
     "dimensions_agree",
     "match_looks",
     "resolve_unknowns",
@@ -193,6 +197,12 @@ class PipelineParams:
       fails with a reach code, :data:`recoglib.sim.kinematics.REACH_FAILURES`, before the arm
       moves) gives way to the next in the grasp order (:func:`recoglib.tasknet.ranked_grasps`);
       False for the robot that stops at the network's first choice.
+    - ``v4_exploration``: the exploratory moves of chapter 2 (:class:`recoglib.v4.ExplorationPolicy`,
+      its stated sequence: elevation toward 40 deg by 20 deg a move, the azimuth swung +20, -20, +40
+      deg, at most three moves) for a candidate whose shape V4 cannot tell from a look (its answer
+      ``"unclassified"``, or an outline it cannot trace: cut by the image border, too small): the
+      arm camera looks again at the candidate's place from the next viewpoint until V4 answers
+      (:func:`explore_shape`); None for the robot that keeps the look's answer.
     - ``weighing_approach``: how the weighing grasp in the scene is approached
       (:meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`): ``"any"`` -- the rig's default kind (from
       the side for a tall object, else from the top), then the other when every approach of the
@@ -214,8 +224,14 @@ class PipelineParams:
     next_reachable: bool = True
     object_rates: tuple[float, float] | None = (0.875, 0.182)
     weighing_approach: str | None = "any"
+    v4_exploration: ExplorationPolicy | None = field(default_factory=ExplorationPolicy)
 
     def __post_init__(self):
+        if self.v4_exploration is not None and not isinstance(self.v4_exploration, ExplorationPolicy):
+            raise ValueError(
+                "v4_exploration must be a recoglib.v4.ExplorationPolicy or None, got "
+                f"{type(self.v4_exploration).__name__}"
+            )
         if self.weighing_approach not in (None, "any"):
             raise ValueError(f"weighing_approach must be 'any' or None, got {self.weighing_approach!r}")
         if self.opening is not None and not isinstance(self.opening, OpeningRule):
@@ -245,7 +261,10 @@ class CapstoneCandidate:
     - ``iou``: the pair's intersection over union.
     - ``where``: the cloud's centroid on the table (m, x and y); ``dims``: D1-D3, its extents along the world
       axes, largest first (m).
-    - ``answer``: the categoriser's answer; ``shape``: V4's class from the silhouette, ``curvedness`` its index.
+    - ``answer``: the categoriser's answer; ``shape``: V4's class from the silhouette, ``curvedness`` its index;
+      ``shape_moves``: the exploratory looks made for the shape (:func:`explore_shape`; 0 when
+      the look's own silhouette told it, or without ``PipelineParams.v4_exploration``), and
+      ``look_shape`` V4's answer from the look's own silhouette, before any exploration.
     - ``label``: what the robot believes it is after this look; ``source``: who said so
       (``"categoriser"``, ``"memory"``, ``"teacher"``, ``"earlier look"`` for an object found
       again whose name an earlier look gave (:func:`match_looks`), or ``"served"`` for the object
@@ -269,6 +288,8 @@ class CapstoneCandidate:
     label: str = UNKNOWN
     source: str = ""
     found_again: bool | None = None
+    shape_moves: int = 0
+    look_shape: str = ""
 
 
 @dataclass(frozen=True)
@@ -303,7 +324,9 @@ def dimensions_agree(a, b, params: PipelineParams) -> np.ndarray:
     )
 
 
-def _capstone_candidate(cand, obj, body, answer: CandidateCategory, shape: str, curvedness: float) -> CapstoneCandidate:
+def _capstone_candidate(
+    cand, obj, body, answer: CandidateCategory, shape: str, curvedness: float, shape_moves: int = 0
+) -> CapstoneCandidate:
     """The :class:`CapstoneCandidate` of a :class:`recoglib.scenes.Candidate` paired with ``obj``
     (its catalogue object, None for a spurious cluster; ``body`` its body id), as step 1 leaves it."""
     return CapstoneCandidate(
@@ -321,19 +344,111 @@ def _capstone_candidate(cand, obj, body, answer: CandidateCategory, shape: str, 
         curvedness=curvedness,
         label=answer.label,
         source="categoriser" if not answer.rejected else "",
+        shape_moves=int(shape_moves),
+        look_shape=shape,
     )
 
 
+def _v4_answer(mask, knowledge: RobotKnowledge) -> tuple[str, float]:
+    """V4's answer and curvedness index for a candidate's silhouette ``mask`` (H x W bool);
+    ``"unclassified"`` and NaN for an outline V4 cannot trace (cut by the image border, too small)."""
+    try:
+        c = silhouette_curvedness(mask)
+    except SegmentationError:
+        return UNKNOWN, float("nan")
+    return str(knowledge.v4.predict([c])[0]), c
+
+
+def _silhouette(found: SceneCandidates, image, cand, outline) -> np.ndarray:
+    """The silhouette V4 reads for candidate ``cand`` of ``found``: its depth mask re-cut by colour
+    with ``outline`` (:func:`recoglib.tabletop.candidate_outlines`), the mask itself with None."""
+    if outline is None:
+        return cand.mask
+    return candidate_outlines(found.segmentation, image, outline) == cand.index
+
+
+def explore_shape(
+    observe,
+    camera: SceneCamera,
+    where,
+    knowledge: RobotKnowledge,
+    seed: int = 0,
+    outline: ColourRefinement | None = None,
+    params: PipelineParams = PipelineParams(),
+    table: TableSpec = TABLE,
+) -> tuple[str, float, int]:
+    """V4's exploratory moves (chapter 2; thesis section 8.5.2: when no class reaches 70 %, look
+    again from another viewpoint) for the candidate whose cloud's centroid is ``where`` (m, world
+    x, y and z), seen first from ``camera``: ``(shape, curvedness, moves)``.
+
+    The viewpoints are ``params.v4_exploration``'s (:meth:`recoglib.v4.ExplorationPolicy.viewpoints`
+    from ``camera``'s azimuth and elevation) at ``camera``'s distance, aimed at ``where`` (its
+    height above ``table``'s top, a place beyond the table's edge, where a spurious cluster may
+    lie, brought to the edge), so the candidate stands at the image centre, whole.
+    ``observe(camera, seed)`` takes each look (a :class:`recoglib.scenes.SceneLook`: the arm
+    camera's, :func:`recoglib.scenes.look`, or :func:`recoglib.scenes.capture`'s; its seed drawn
+    from ``seed`` and the move), which is segmented as the look is; the candidate is the one whose
+    centroid lies nearest ``where`` on the table (x and y), within ``params.recall_radius``, and V4
+    names its silhouette as in :func:`look_and_recognise`. It stops at the first answer that is a
+    shape; a look that finds no candidate there, or whose outline V4 cannot trace, counts as
+    unclassified and the next move is made. ``shape`` is ``"unclassified"`` (``curvedness`` NaN,
+    or the last measured index) when every move fails; ``moves`` is the looks made."""
+    policy = params.v4_exploration
+    if policy is None:
+        raise ValueError("params.v4_exploration is None: there is no exploration to make")
+    if not isinstance(camera, SceneCamera):
+        raise ValueError(f"camera must be a recoglib.scenes.SceneCamera, got {type(camera).__name__}")
+    if not isinstance(table, TableSpec):
+        raise ValueError(f"table must be a recoglib.sim.scene.TableSpec, got {type(table).__name__}")
+    xyz = np.asarray(where, dtype=float)
+    if xyz.shape != (3,) or not np.all(np.isfinite(xyz)):
+        raise ValueError(f"where must be a finite world point (x, y, z) in metres, got {where!r}")
+    seed = count("seed", seed, what="a seed")
+    (x0, x1), (y0, y1) = table.x_range, table.y_range
+    aim = (float(np.clip(xyz[0], x0, x1)), float(np.clip(xyz[1], y0, y1)))
+    height = float(np.clip(xyz[2] - table.top_z, 0.0, 1.0))
+    shape, c, moves = UNKNOWN, float("nan"), 0
+    for k, vp in enumerate(policy.viewpoints(Viewpoint(camera.azimuth_deg, camera.elevation_deg))[1:], start=1):
+        moves = k
+        cam = replace(
+            camera, target=aim, azimuth_deg=vp.azimuth_deg, elevation_deg=vp.elevation_deg, target_height=height
+        )
+        look_seed = int(np.random.SeedSequence([seed, 8, k]).generate_state(1)[0] >> 1)
+        seen = observe(cam, look_seed)
+        found = scene_candidates(seen, (), params=TabletopParams(), seed=look_seed)
+        if found.segmentation is None or not found.candidates:
+            continue
+        gaps = [float(np.hypot(*(np.asarray(cd.centroid[:2]) - xyz[:2]))) for cd in found.candidates]
+        j = int(np.argmin(gaps))
+        if gaps[j] > params.recall_radius:
+            continue
+        shape, c = _v4_answer(_silhouette(found, seen.image, found.candidates[j], outline), knowledge)
+        if shape != UNKNOWN:
+            break
+    return shape, c, moves
+
+
 def look_and_recognise(
-    rig, bodies: dict, camera, knowledge: RobotKnowledge, seed: int = 0, outline: ColourRefinement | None = None
+    rig,
+    bodies: dict,
+    camera,
+    knowledge: RobotKnowledge,
+    seed: int = 0,
+    outline: ColourRefinement | None = None,
+    params: PipelineParams = PipelineParams(),
+    observe_again=None,
 ) -> CapstoneLook:
     """Step 1 (module docstring): look from ``camera`` (a :class:`recoglib.scenes.SceneCamera`,
     :func:`recoglib.capstone.scene_camera`) by :func:`recoglib.scenes.look`, find and match the
     candidates by :func:`recoglib.scenes.candidates`, categorise and shape-classify every
     candidate (V4 on its depth mask re-cut by colour with ``outline``,
     :attr:`recoglib.capstone.CapstoneSceneParams.outline` in the episodes; on the depth mask
-    itself with None). ``bodies`` maps the table's body ids (in the order of its objects) to
-    their catalogue objects."""
+    itself with None), and explore for the shape of every candidate V4 cannot tell
+    (:func:`explore_shape`, with ``params.v4_exploration``; after the whole look is categorised,
+    so the exploratory looks change nothing the look's other answers rest on; ``observe_again(camera,
+    seed)`` takes them, by default the rig's arm camera, :func:`recoglib.scenes.look`; the episodes
+    take them of the table as it was set, :func:`recoglib.capstone.run_episode`). ``bodies`` maps
+    the table's body ids (in the order of its objects) to their catalogue objects."""
     if not isinstance(camera, SceneCamera):
         raise ValueError(f"camera must be a recoglib.scenes.SceneCamera, got {type(camera).__name__}")
     pose = (camera.azimuth_deg, camera.elevation_deg, camera.distance)
@@ -348,13 +463,23 @@ def look_and_recognise(
     cands = []
     for cand in found.candidates:
         answer = knowledge.categoriser.categorise(image.rgb, cand.mask, cand.points, cam)
-        try:
-            c = silhouette_curvedness(cand.mask if outlines is None else outlines == cand.index)
-            shape = str(knowledge.v4.predict([c])[0])
-        except SegmentationError:  # an outline cut by the border or too small: V4 cannot tell
-            c, shape = float("nan"), UNKNOWN
+        shape, c = _v4_answer(cand.mask if outlines is None else outlines == cand.index, knowledge)
         obj = bodies[ids[cand.object]] if cand.matched else None
         cands.append(_capstone_candidate(cand, obj, ids[cand.object] if cand.matched else None, answer, shape, c))
+    unknown = [i for i, cc in enumerate(cands) if cc.shape == UNKNOWN]
+    if params.v4_exploration is not None and unknown:
+        if observe_again is None:
+
+            def observe_again(cam, look_seed):
+                return scene_look(rig, cam, look_seed, tuple(bodies))
+
+        for i in unknown:
+            cc = cands[i]
+            centre = np.asarray(cc.points).mean(axis=0)
+            shape, c, moves = explore_shape(observe_again, camera, centre, knowledge, seed, outline, params, rig.table)
+            if shape == UNKNOWN and math.isnan(c):
+                c = cc.curvedness
+            cands[i] = replace(cc, shape=shape, curvedness=c, shape_moves=moves)
     return CapstoneLook(pose, image, found.segmentation, list(found.objects), cands, failure, found)
 
 
