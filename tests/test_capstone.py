@@ -212,6 +212,9 @@ def test_summary_counts_each_step(tmp_path, monkeypatch):
     assert s["taught objects, best category right %"] == 100.0
     assert s["untaught objects detected (first look) %"] == 100.0 and s["untaught objects learnt (first look)"] == 1
     assert s["learnt objects recognised in the next view %"] == 100.0
+    # an untaught object the first look did not find is neither detected nor missed
+    unfound = objects.assign(found=[True, False, True, False], rejected=[False, False, True, True])
+    assert np.isnan(episode_summary(unfound, requests)["untaught objects detected (first look) %"])
     assert s["weight mean abs error g"] == pytest.approx(2.0) and s["repeat request recalled %"] == 100.0
     assert s["task successful %"] == pytest.approx(100 / 3) and s["teacher calls in the next view"] == 0
     # V4 is scored on the primitive-shaped objects only (the can, found in view 1): one right of one.
@@ -393,6 +396,10 @@ def test_target_counts_bootstrap_and_losses():
     assert counts.loc[0, "teacher_calls"] == 3 and counts.loc[0, "untaught_on_table"] == 1
     assert counts["shaped"].tolist() == [2, 2] and counts["shape_right"].tolist() == [1, 2]
     assert counts["untaught_rejected"].tolist() == [1, 0] and counts["recalled"].tolist() == [1, 0]
+    # an untaught object the segmentation did not find is counted neither rejected nor accepted,
+    # but it is still on the table for the teacher's cost
+    unfound = target_counts(objects.assign(found=[True] * 5 + [False]), requests)
+    assert unfound["untaught"].tolist() == [1, 0] and unfound["untaught_on_table"].tolist() == [1, 1]
     rates = bootstrap_rates(counts, n_boot=200, seed=1)
     assert list(rates.index) == list(TARGETS)
     assert rates.loc["taught objects named right %", "rate %"] == pytest.approx(200 / 3)

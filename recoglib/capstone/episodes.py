@@ -275,7 +275,7 @@ def episode_summary(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.Series:
             "taught objects categorised right %": accuracy(taught["category"], taught["predicted"], empty=np.nan),
             "taught objects, best category right %": accuracy(taught["category"], taught["best"], empty=np.nan),
             "taught objects rejected %": 100 * taught["rejected"].mean(),
-            "untaught objects detected (first look) %": 100 * unk1["rejected"].mean(),
+            "untaught objects detected (first look) %": 100 * unk1.loc[unk1["found"], "rejected"].mean(),
             "untaught objects learnt (first look)": int((unk1["source"] == "teacher").sum()),
             "learnt objects recognised in the next view %": 100
             * float((learnt_v2 & (v2["label"] == v2["category"]) & v2["source"].isin(["memory", "earlier look"])).sum())
@@ -365,13 +365,16 @@ def best_category_by_object(candidates: pd.DataFrame, best: str = "best") -> pd.
 
 def target_counts(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.DataFrame:
     """Per episode (one row per ``scene``) the counts behind :data:`TARGETS`: taught objects found
-    (both looks) and named right by the categoriser, untaught objects on the first look and
-    rejected, teacher calls (both looks) and untaught objects on the table, primitive-shaped
+    (both looks) and named right by the categoriser, untaught objects found on the first look and
+    rejected (an object the segmentation did not find was never categorised, so it is counted
+    neither way, as a taught object not found is not), teacher calls (both looks) and untaught
+    objects on the table, primitive-shaped
     objects found and V4's shape right, requests and their task served, repeat requests and
     recalled."""
     o = objects.copy()
     taught = o[~o["untaught"].astype(bool) & o["found"].astype(bool)]
     unk1 = o[o["untaught"].astype(bool) & (o["view"] == 1)]
+    unk1_found = unk1[unk1["found"].astype(bool)]
     shaped = o[(o["shape_truth"].fillna("") != "") & o["found"].astype(bool)]
     calls = requests[requests["request"] <= 2].groupby("scene")["teacher_calls"].sum()
     scenes = pd.Index(sorted(o["scene"].unique()), name="scene")
@@ -384,8 +387,8 @@ def target_counts(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.DataFrame
         {
             "taught": per(taught),
             "taught_right": per(taught.assign(r=taught["predicted"] == taught["category"]), "r"),
-            "untaught": per(unk1),
-            "untaught_rejected": per(unk1.assign(r=unk1["rejected"].astype(bool)), "r"),
+            "untaught": per(unk1_found),
+            "untaught_rejected": per(unk1_found.assign(r=unk1_found["rejected"].astype(bool)), "r"),
             "teacher_calls": calls.reindex(scenes, fill_value=0).astype(int),
             "untaught_on_table": per(unk1),
             "shaped": per(shaped),
