@@ -295,7 +295,8 @@ def draw_v4_outcomes(outcomes, ax=None):
     ax.set_xticks(np.arange(len(shapes)), shapes)
     ax.set(xlabel="true shape (left bar: the look alone; right, hatched: with exploration)", ylabel="object-looks")
     ax.legend(title="V4's answer", fontsize=7, title_fontsize=7, loc="upper left")
-    ax.margins(y=0.15)
+    top = outcomes.loc[outcomes["shape"] != "all", "object-looks"].max()
+    ax.set_ylim(0, 1.18 * top)
     return ax
 
 
