@@ -9,7 +9,9 @@
    of chapter 8 (:meth:`recoglib.cues.CueCategoriser.categorise`, with its confidence and reject
    option) and gets V4's shape class from its silhouette (chapter 2): its depth mask re-cut by
    colour (:func:`recoglib.tabletop.candidate_outlines`,
-   :attr:`recoglib.capstone.CapstoneSceneParams.outline`).
+   :attr:`recoglib.capstone.CapstoneSceneParams.outline`). A candidate whose shape V4 cannot tell
+   from the look gets chapter 2's exploratory looks, aimed at it (:func:`explore_shape`,
+   ``PipelineParams.v4_exploration``).
 2. :func:`resolve_unknowns` -- a candidate the categoriser rejects is *unknown*. The robot asks
    only about what it rejects: on the first look the simulated teacher names its category (the
    teacher knows what the object is: here the simulator's label of the object the candidate is)
