@@ -38,6 +38,15 @@ def _world_objects() -> list:
     return cue_objects(table2_setup(SENSED_WORLD)[0])
 
 
+@pytest.fixture(scope="module")
+def stored_knowledge():
+    """The robot's knowledge built from the stored tables, once for this module's tests, which
+    only read it (robot_knowledge takes some 5-10 s each time)."""
+    from recoglib.capstone import robot_knowledge
+
+    return robot_knowledge()
+
+
 def test_the_capstone_runs_in_chapter_8s_sensed_world():
     """Objects, training views and scene looks are chapter 8's sensed world's: the v2 objects, the
     stereo head's depth, the wood table; only the scene looks' sensor can be swapped (ablations)."""
@@ -542,13 +551,13 @@ def test_the_dimension_tolerance_is_the_rule_on_the_stored_look_pose_changes():
         dimension_tolerance_rule(changes.drop(columns="dD2 (m)"))
 
 
-def test_the_stored_tied_grasps_are_the_networks_ties_and_the_live_subset_a_seeded_draw():
+def test_the_stored_tied_grasps_are_the_networks_ties_and_the_live_subset_a_seeded_draw(stored_knowledge):
     from recoglib import rng
-    from recoglib.capstone import LIVE_TIES, TIES_NAME, live_ties, robot_knowledge, tied_grasp_trials
+    from recoglib.capstone import LIVE_TIES, TIES_NAME, live_ties, tied_grasp_trials
     from recoglib.results import load_results
     from recoglib.tasknet import tied_best, transfer_candidates
 
-    knowledge = robot_knowledge()
+    knowledge = stored_knowledge
     ties = tied_best(knowledge.net, knowledge.disc, transfer_candidates(knowledge.grasps, "mug"), "mug", "pouring")
     stored = load_results(TIES_NAME)
     assert stored["candidate"].tolist() == [int(i) for i in ties]
@@ -657,15 +666,16 @@ def test_the_stored_relabelling_finds_validation_objects_again_and_names_them_be
     assert set(r["source"]) <= {"categoriser", "memory", "teacher", "earlier look"}
 
 
-def test_ranked_grasps_orders_every_candidate_from_the_networks_choice_and_the_robot_skips_unreachable_ones():
+def test_ranked_grasps_orders_every_candidate_from_the_networks_choice_and_the_robot_skips_unreachable_ones(
+    stored_knowledge,
+):
     """ranked_grasps is a permutation of the candidates that starts with choose_grasp's answer and
     keeps the network's order (opening rule: the covering ones last); the capstone takes the next
     grasp only when the plan finds one out of reach (PipelineParams.next_reachable)."""
-    from recoglib.capstone import robot_knowledge
     from recoglib.tasknet import OpeningRule, choose_grasp, ranked_grasps, transfer_candidates
     from recoglib.tasknet.taskgrasp import _state_scores
 
-    k = robot_knowledge()
+    k = stored_knowledge
     for cat, task in (("mug", "pouring"), ("ball", "playing"), ("screwdriver", "tool-use"), ("bottle", None)):
         cands = transfer_candidates(k.grasps, cat)
         r = list(ranked_grasps(k.net, k.disc, cands, cat, task))
@@ -682,11 +692,11 @@ def test_ranked_grasps_orders_every_candidate_from_the_networks_choice_and_the_r
     assert PipelineParams().next_reachable and not PipelineParams(next_reachable=False).next_reachable
 
 
-def test_the_object_rates_are_the_rule_on_the_stored_relabelling_and_weight_a_later_looks_grasp_order():
+def test_the_object_rates_are_the_rule_on_the_stored_relabelling_and_weight_a_later_looks_grasp_order(stored_knowledge):
     """PipelineParams.object_rates is what object_rates_rule makes of the stored validation
     relabelling; on a later look a candidate not found again has its P(obcl, task) . C weighted
     down by it, the first look is never weighted, and bad rates are refused."""
-    from recoglib.capstone import RELABELLING_NAME, grasp_scores, object_rates_rule, robot_knowledge
+    from recoglib.capstone import RELABELLING_NAME, grasp_scores, object_rates_rule
     from recoglib.results import load_results
 
     stored = load_results(RELABELLING_NAME)
@@ -698,7 +708,7 @@ def test_the_object_rates_are_the_rule_on_the_stored_relabelling_and_weight_a_la
     for bad in ((0.5,), (0.5, 1.5), (True, 0.2), "ab"):
         with pytest.raises(ValueError, match="object_rates"):
             PipelineParams(object_rates=bad)
-    k = robot_knowledge()
+    k = stored_knowledge
     a = _candidate(0, (0.5, 0.0), (0.2, 0.08, 0.08), "screwdriver", False)
     b = _candidate(1, (0.6, 0.1), (0.2, 0.08, 0.08), "screwdriver", False)
     first = _plain_look([a, b])
@@ -712,11 +722,11 @@ def test_the_object_rates_are_the_rule_on_the_stored_relabelling_and_weight_a_la
     assert np.allclose(off, plain)
 
 
-def test_the_training_tables_hold_the_training_objects_and_their_looks_join_the_categoriser():
+def test_the_training_tables_hold_the_training_objects_and_their_looks_join_the_categoriser(stored_knowledge):
     """training_scenes places every training object (none of the validation or scene instances) on
     tables of their own seeds; the stored training looks are candidates of taught categories; the
     categoriser refuses extra training rows of the wrong width or an untrained category."""
-    from recoglib.capstone import TRAINING_TABLE_SEEDS, robot_knowledge, training_scenes
+    from recoglib.capstone import TRAINING_TABLE_SEEDS, training_scenes
     from recoglib.capstone.robot import _stored_tables, _training_arrays
     from recoglib.cues import encodings_from_tables
     from recoglib.cues.categoriser import categoriser_from_encodings
@@ -729,7 +739,7 @@ def test_the_training_tables_hold_the_training_objects_and_their_looks_join_the_
         assert len(names) == len(set(names)) and set(names) <= train and len(names) >= len(train) - 3
         assert all(30_000 <= t.scene.seed < 40_000 for t in tables)
     assert {o.name for t in validation_scenes(p) for o in t.objects}.isdisjoint(train)
-    k = robot_knowledge()
+    k = stored_knowledge
     tables = _stored_tables(p, RejectRule(), required=True)
     looks = tables["capstone_training_looks"]
     assert set(looks["category"]) <= set(p.taught) and set(looks["training seed"]) == set(TRAINING_TABLE_SEEDS)
@@ -752,12 +762,12 @@ def test_the_training_tables_hold_the_training_objects_and_their_looks_join_the_
         categoriser_from_encodings(enc, *groups, params=cp, extra_train=(-X[:2] - 1, y[:2]))
 
 
-def test_the_table_look_ablation_holds_the_robots_operating_points_beside_the_views_alone():
+def test_the_table_look_ablation_holds_the_robots_operating_points_beside_the_views_alone(stored_knowledge):
     """table_look_ablation: the 'views and table looks' rows are the knowledge's own operating
     points; the 'database views' rows refit from the same stored tables without the table looks."""
-    from recoglib.capstone import robot_knowledge, table_look_ablation
+    from recoglib.capstone import table_look_ablation
 
-    k = robot_knowledge()
+    k = stored_knowledge
     a = table_look_ablation(k)
     assert list(a["training"].unique()) == ["database views", "views and table looks"]
     mine = a[a["training"] == "views and table looks"].drop(columns=["training", "best category right %"])
