@@ -424,7 +424,9 @@ def explore_shape(
         j = int(np.argmin(gaps))
         if gaps[j] > params.recall_radius:
             continue
-        shape, c = _v4_answer(_silhouette(found, seen.image, found.candidates[j], outline), knowledge)
+        shape, measured = _v4_answer(_silhouette(found, seen.image, found.candidates[j], outline), knowledge)
+        if not math.isnan(measured):
+            c = measured
         if shape != UNKNOWN:
             break
     return shape, c, moves
