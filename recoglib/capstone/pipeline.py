@@ -200,8 +200,8 @@ class PipelineParams:
       moves) gives way to the next in the grasp order (:func:`recoglib.tasknet.ranked_grasps`);
       False for the robot that stops at the network's first choice.
     - ``v4_exploration``: the exploratory moves of chapter 2 (:class:`recoglib.v4.ExplorationPolicy`,
-      its stated sequence: elevation toward 40 deg by 20 deg a move, the azimuth swung +20, -20, +40
-      deg, at most three moves) for a candidate whose shape V4 cannot tell from a look (its answer
+      its stated sequence: the elevation up to 20 deg a move closer to 40 deg, the azimuth swung +20,
+      -20, +40 deg, at most three moves) for a candidate whose shape V4 cannot tell from a look (its answer
       ``"unclassified"``, or an outline it cannot trace: cut by the image border, too small): the
       arm camera looks again at the candidate's place from the next viewpoint until V4 answers
       (:func:`explore_shape`); None for the robot that keeps the look's answer.
