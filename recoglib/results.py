@@ -424,6 +424,13 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "step 2 on the validation tables' second looks, with and without finding the first look's objects again",
     ),
     StoredResult(
+        "capstone_table_curve",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the capstone categoriser's learning curve over its training tables, one row per number of "
+        "training-table seeds and validation seed, with the operating point's rates",
+    ),
+    StoredResult(
         "capstone_mug_ties",
         "recoglib.capstone.reproduce",
         "10_capstone",

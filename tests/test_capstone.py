@@ -852,3 +852,23 @@ def test_explore_shape_looks_again_at_the_candidate_by_the_stated_moves():
         explore_shape(observe, camera, where, None, params=PipelineParams(v4_exploration=None), table=p.table)
     with pytest.raises(ValueError, match="v4_exploration must be"):
         PipelineParams(v4_exploration=3)
+
+
+def test_the_table_look_curve_ends_where_the_ablation_and_the_robot_stand(stored_knowledge):
+    """table_look_curve's points of 0 and 3 training-table seeds are table_look_ablation's rows (the
+    database views alone, and the robot's own categoriser); sizes out of range are refused."""
+    from recoglib.capstone import TRAINING_TABLE_SEEDS, table_look_ablation, table_look_curve
+
+    own = len(TRAINING_TABLE_SEEDS)
+    curve = table_look_curve(stored_knowledge, sizes=(0, own))
+    ablation = table_look_ablation(stored_knowledge)
+    for n, training in ((0, "database views"), (own, "views and table looks")):
+        got = curve[curve["training tables"] == n].drop(columns=["training tables", "table-look candidates"])
+        want = ablation[ablation["training"] == training].drop(columns="training")
+        pd.testing.assert_frame_equal(got.reset_index(drop=True), want.reset_index(drop=True), check_dtype=False)
+    assert curve.loc[curve["training tables"] == 0, "table-look candidates"].eq(0).all()
+    n_looks = len(load_results("capstone_training_looks"))
+    assert curve.loc[curve["training tables"] == own, "table-look candidates"].eq(n_looks).all()
+    for bad in ((), (-1,), (10,)):
+        with pytest.raises(ValueError, match="sizes"):
+            table_look_curve(stored_knowledge, sizes=bad)

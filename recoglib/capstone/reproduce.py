@@ -1,8 +1,8 @@
 """The capstone's stored run: ``python -m recoglib.capstone.reproduce [--stage S] [--jobs N] [--scheduler ADDRESS]``.
 
 Also run by ``make reproduce`` (every stage); the options are :func:`recoglib.results.reproduce_parser`'s
-and ``--stage``: ``knowledge``, ``recall``, ``episodes``, ``v4_ablation``, ``ties`` or ``all`` (the default, all
-five in that order).
+and ``--stage``: ``knowledge``, ``recall``, ``episodes``, ``v4_ablation``, ``ties``, ``curve`` or ``all``
+(the default, all six in that order).
 
 Every stage runs in the capstone's world, chapter 8's sensed world
 (:attr:`recoglib.capstone.CapstoneSceneParams.world`: the v2 objects, depth by the stereo head on
@@ -46,6 +46,13 @@ equal the stored ones.
 (:func:`recoglib.capstone.tied_grasp_trials`), stored as ``capstone_mug_ties``; the chapter
 executes a seeded subset again (:func:`recoglib.capstone.live_ties`).
 
+**curve**: the categoriser's learning curve over its training tables
+(:func:`recoglib.capstone.table_look_curve`: fitted on the database views and the table looks of
+0, 1, 2, 3, 6 and 9 training-table seeds, each scored on the validation tables at its own
+operating point), stored as ``capstone_table_curve``. The chapter recomputes the rows of 0 and 3
+seeds (the database views alone and the robot's own categoriser, both from the stored tables)
+live and checks them against the stored rows.
+
 **v4_ablation**: V4 on the scene silhouettes of its held-out objects under four conditions
 (:func:`recoglib.capstone.v4_scene_ablation`: the segmentation's mask on the stereo head's depth and
 on the exact depth, the simulator's mask, the object alone), stored as ``capstone_v4_ablation``
@@ -73,7 +80,16 @@ from recoglib.capstone.pipeline import (
     object_rates_rule,
     validation_relabelling,
 )
-from recoglib.capstone.robot import KNOWLEDGE_TABLES, knowledge_params, knowledge_tables, robot_knowledge
+from recoglib.capstone.robot import (
+    KNOWLEDGE_TABLES,
+    TABLE_CURVE_NAME,
+    TABLE_CURVE_SEEDS,
+    TABLE_CURVE_SIZES,
+    knowledge_params,
+    knowledge_tables,
+    robot_knowledge,
+    table_look_curve,
+)
 from recoglib.capstone.scene import CapstoneSceneParams
 from recoglib.capstone.ties import TIE_TABLE, TIES_NAME, tied_grasp_trials
 from recoglib.capstone.v4_ablation import v4_scene_ablation
@@ -83,7 +99,7 @@ __all__ = ["main", "parser"]
 
 
 #: The stages of the run, in the order ``--stage all`` runs them.
-STAGES = ("knowledge", "recall", "episodes", "v4_ablation", "ties")
+STAGES = ("knowledge", "recall", "episodes", "v4_ablation", "ties", "curve")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -142,6 +158,13 @@ def _run(args: argparse.Namespace) -> list[Path]:
         manifest = {"scene": asdict(scene_params), "table": TIE_TABLE, "task": "pouring"}
         paths.append(write_results(TIES_NAME, rows, manifest, {"grasps": "database seeds"}, time.time() - t1))
         print(f"tied grasps: {len(rows)} executed in {time.time() - t1:.0f} s", flush=True)
+    if args.stage in ("curve", "all"):
+        t1 = time.time()
+        rows = table_look_curve(robot_knowledge(scene_params), scene_params)
+        manifest = {"scene": asdict(scene_params), "sizes": list(TABLE_CURVE_SIZES)}
+        seeds = {"training_table_seeds": list(TABLE_CURVE_SEEDS), "validation_seeds": [0, 1]}
+        paths.append(write_results(TABLE_CURVE_NAME, rows, manifest, seeds, time.time() - t1))
+        print(f"table-look curve: {len(rows)} rows in {time.time() - t1:.0f} s", flush=True)
     return paths
 
 

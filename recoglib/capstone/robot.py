@@ -100,7 +100,11 @@ __all__ = [
     "operating_point",
     "reject_curve",
     "score_curve",
+    "TABLE_CURVE_NAME",
+    "TABLE_CURVE_SEEDS",
+    "TABLE_CURVE_SIZES",
     "table_look_ablation",
+    "table_look_curve",
     "threshold_column",
     "knowledge_params",
     "knowledge_tables",
@@ -134,6 +138,13 @@ KNOWLEDGE_TABLES = {
 #: The seeds of the training tables (:func:`recoglib.capstone.training_scenes`) whose looks'
 #: candidates join the categoriser's training views.
 TRAINING_TABLE_SEEDS = (0, 1, 2)
+#: The training-table seeds of the categoriser's learning curve over its table looks
+#: (:func:`table_look_curve`): the robot's own (:data:`TRAINING_TABLE_SEEDS`) and six more.
+TABLE_CURVE_SEEDS = tuple(range(9))
+#: How many of :data:`TABLE_CURVE_SEEDS` (the first ones) each point of the curve learns from.
+TABLE_CURVE_SIZES = (0, 1, 2, 3, 6, 9)
+#: The stored curve (``python -m recoglib.capstone.reproduce --stage curve``).
+TABLE_CURVE_NAME = "capstone_table_curve"
 #: The database objects whose views chapter 10 renders, describes and encodes live (a training
 #: object and an untaught one) to check them against the stored word counts.
 LIVE_KNOWLEDGE_OBJECTS = ("mug_00", "tube_00")
@@ -623,12 +634,68 @@ def table_look_ablation(
     for name, cat in (("database views", alone), ("views and table looks", knowledge.categoriser)):
         _, points = _operating_points(cat, knowledge.validation, reject)
         for point in points:
-            X, y = knowledge.validation[int(point["validation seed"])]
-            taught = np.array([str(v) != UNKNOWN for v in y])
-            best = cat.classes_[cat.predict_proba(X).argmax(1)]
-            right = 100 * float(np.mean(best[taught] == y[taught]))
+            right = _best_right(cat, *knowledge.validation[int(point["validation seed"])])
             rows.append({"training": name, **point, "best category right %": right})
     return pd.DataFrame(rows)
+
+
+def table_look_curve(
+    knowledge: RobotKnowledge,
+    params: CapstoneSceneParams | None = None,
+    reject: RejectRule | None = None,
+    sizes=TABLE_CURVE_SIZES,
+) -> pd.DataFrame:
+    """The categoriser's learning curve over its training tables: for each ``n`` of ``sizes``, the
+    categoriser fitted (from the stored first stage, as :func:`robot_knowledge` fits it) on the
+    database views and the candidates of the training tables of the first ``n`` seeds of
+    :data:`TABLE_CURVE_SEEDS`, scored on every validation seed at its own operating point. ``n =
+    0`` is the database views alone (:func:`table_look_ablation`'s first rows), ``n =
+    len(TRAINING_TABLE_SEEDS)`` the robot's own categoriser. The candidates of the robot's own
+    training seeds are read from the stored ``capstone_training_looks``; those of the other
+    seeds are computed (:func:`training_looks`: rendered, segmented and described, cached).
+
+    One row per ``n`` and validation seed: ``training tables`` (``n``), ``table-look candidates``
+    (learnt from), ``validation seed``, the operating point's columns (:func:`operating_point`,
+    ``taught``, ``untaught``) and ``best category right %`` of the taught validation candidates."""
+    params = params or CapstoneSceneParams()
+    reject = reject or RejectRule()
+    sizes = [int(n) for n in sizes]
+    if not sizes or any(n < 0 or n > len(TABLE_CURVE_SEEDS) for n in sizes):
+        raise ValueError(f"sizes must be numbers of seeds in 0..{len(TABLE_CURVE_SEEDS)}, got {sizes}")
+    groups = _categoriser_groups(params)
+    tables = _stored_tables(params, reject, required=True)
+    enc = _stored_encodings(tables, groups)
+    n_features = sum(enc.vocabularies[c].length for c in categoriser_params(params).cues)
+    stored = tables["capstone_training_looks"]
+    looks = {}
+    for s in TABLE_CURVE_SEEDS[: max(sizes)]:
+        if s in TRAINING_TABLE_SEEDS:
+            looks[s] = stored[stored["training seed"] == s]
+        else:
+            looks[s] = _training_rows(knowledge.categoriser, params, int(s))
+    rows = []
+    for n in sizes:
+        chosen = [looks[s] for s in TABLE_CURVE_SEEDS[:n]]
+        extra = _training_arrays(pd.concat(chosen, ignore_index=True), n_features) if n else None
+        cat = categoriser_from_encodings(enc, *groups, params=categoriser_params(params), extra_train=extra)
+        _, points = _operating_points(cat, knowledge.validation, reject)
+        for point in points:
+            rows.append(
+                {
+                    "training tables": n,
+                    "table-look candidates": 0 if extra is None else len(extra[1]),
+                    **point,
+                    "best category right %": _best_right(cat, *knowledge.validation[int(point["validation seed"])]),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _best_right(categoriser: CueCategoriser, X, y) -> float:
+    """The share (%) of the taught candidates among ``(X, y)`` whose best category is right."""
+    taught = np.array([str(v) != UNKNOWN for v in y])
+    best = categoriser.classes_[categoriser.predict_proba(X).argmax(1)]
+    return 100 * float(np.mean(best[taught] == np.asarray(y)[taught]))
 
 
 def _operating_points(categoriser: CueCategoriser, validation: dict, reject: RejectRule) -> tuple[dict, list]:
