@@ -852,6 +852,11 @@ def test_explore_shape_looks_again_at_the_candidate_by_the_stated_moves():
         explore_shape(observe, camera, where, None, params=PipelineParams(v4_exploration=None), table=p.table)
     with pytest.raises(ValueError, match="v4_exploration must be"):
         PipelineParams(v4_exploration=3)
+    # the episodes' observer takes a capstone table, not a bare TableScene
+    from recoglib.capstone import TableAsSet
+
+    with pytest.raises(ValueError, match="CapstoneTable"):
+        TableAsSet(scene)
 
 
 def test_the_table_look_curve_ends_where_the_ablation_and_the_robot_stand(stored_knowledge):

@@ -12,12 +12,12 @@ three requests:
 
 On each look, a candidate whose shape V4 cannot tell gets chapter 2's exploratory looks
 (:func:`recoglib.capstone.explore_shape`, ``PipelineParams.v4_exploration``). They are taken of
-the table as it was set (:func:`recoglib.scenes.capture`: a fresh simulation of the same table,
-cached), not in the episode's running world: there each look's settling steps let a rolling
-object move on by millimetres (in episode 0 the exploration of one look moved a screwdriver 3.5
-mm), so the grasps after it would differ by chance, and pybullet's ``saveState`` /
-``restoreState`` around them does not give the same run back either (episode 0's weighings then
-differ). So V4's exploration changes V4's answers and nothing else of an episode.
+the table as it was set (:class:`recoglib.capstone.TableAsSet`: :func:`recoglib.scenes.capture`, a
+fresh simulation of the same table, cached), not in the episode's running world: there each
+look's settling steps let a rolling object move on by millimetres (in episode 0 the exploration
+of one look moved a screwdriver 3.5 mm), so the grasps after it would differ by chance, and
+pybullet's ``saveState`` / ``restoreState`` around them does not give the same run back either
+(episode 0's weighings then differ). So V4's exploration changes V4's answers and nothing else of an episode.
 
 :func:`episode_tables` turns an episode into two tables: one row per object on the table and
 look (segmentation, categorisation, unknown handling, V4 class; ``look_shape`` V4's answer from
@@ -43,6 +43,7 @@ from recoglib.capstone.pipeline import (
     CapstoneLook,
     PipelineParams,
     RequestOutcome,
+    TableAsSet,
     look_and_recognise,
     resolve_unknowns,
     serve_request,
@@ -53,7 +54,6 @@ from recoglib.evaluation import UNKNOWN, accuracy
 from recoglib.loc import EpisodicMemory
 from recoglib.openended import OpenEndedRecogniser
 from recoglib.results import run_parallel
-from recoglib.scenes import capture
 from recoglib.tasknet import AFFORDS, TASKS
 
 __all__ = [
@@ -135,11 +135,8 @@ def run_episode(
     try:
         with capstone_scene_rig(scene, scene_params) as (rig, bodies):
             outline = scene_params.outline
-
-            def again(cam, look_seed):  # V4's exploratory looks, of the table as it was set
-                return capture(scene.scene, cam, look_seed, cache_name="capstone", table=scene_params.table)
-
-            look = dict(outline=outline, params=params, observe_again=again)
+            # V4's exploratory looks, of the table as it was set
+            look = dict(outline=outline, params=params, observe_again=TableAsSet(scene, scene_params))
             v1 = look_and_recognise(rig, bodies, cams[0], knowledge, seed=seed, **look)
             v1, asked1 = resolve_unknowns(v1, memory, first=True, params=params)
             served: dict = {}  # task -> ServedObject, the requests served so far

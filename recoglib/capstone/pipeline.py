@@ -86,13 +86,13 @@ import pandas as pd
 from scipy.optimize import linear_sum_assignment
 
 from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness, validation_looks
-from recoglib.capstone.scene import CapstoneSceneParams
+from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable
 from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
 from recoglib.failures import Failure, register_codes
 from recoglib.loc import grip_force
 from recoglib.openended import OpenEndedRecogniser, SpinImageParams, describe_view
-from recoglib.scenes import SceneCamera, SceneCandidates, select
+from recoglib.scenes import SceneCamera, SceneCandidates, capture, select
 from recoglib.scenes import candidates as scene_candidates
 from recoglib.scenes import look as scene_look
 from recoglib.sim.kinematics import REACH_FAILURES
@@ -137,6 +137,7 @@ __all__ = [
     "grasp_scores",
     "look_and_recognise",
     "explore_shape",
+    "TableAsSet",
     "dimensions_agree",
     "match_looks",
     "resolve_unknowns",
@@ -367,6 +368,29 @@ def _silhouette(found: SceneCandidates, image, cand, outline) -> np.ndarray:
     if outline is None:
         return cand.mask
     return candidate_outlines(found.segmentation, image, outline) == cand.index
+
+
+@dataclass
+class TableAsSet:
+    """An ``observe(camera, seed)`` for :func:`explore_shape`: the look from ``camera`` of
+    ``table`` as it was set (:func:`recoglib.scenes.capture` on ``params.table``: a fresh
+    simulation of the same table, cached), not of a running episode's world, whose objects the
+    looks' settling steps would move on (:func:`recoglib.capstone.run_episode`). Every look it
+    takes is kept in ``looks``, in order."""
+
+    table: CapstoneTable
+    params: CapstoneSceneParams = field(default_factory=CapstoneSceneParams)
+    looks: list = field(default_factory=list, repr=False)
+
+    def __post_init__(self):
+        if not isinstance(self.table, CapstoneTable):
+            raise ValueError(f"table must be a CapstoneTable (make_scene), got {type(self.table).__name__}")
+
+    def __call__(self, camera: SceneCamera, seed: int):
+        """The :class:`recoglib.scenes.SceneLook` from ``camera`` (look seed ``seed``), kept in ``looks``."""
+        look = capture(self.table.scene, camera, seed, cache_name="capstone", table=self.params.table)
+        self.looks.append(look)
+        return look
 
 
 def explore_shape(
