@@ -357,6 +357,93 @@ def test_pipeline_params_refuse_unknown_forms():
     with pytest.raises(ValueError, match="weighing_approach"):
         PipelineParams(weighing_approach="side")
     assert PipelineParams().weighing_approach == "any" and PipelineParams(weighing_approach=None)
+    for name, bad in (
+        ("grasp_attempts", 0),
+        ("grasp_attempts", 1.5),
+        ("weighing_attempts", 3),
+        ("weighing_attempts", True),
+    ):
+        with pytest.raises(ValueError, match=name):
+            PipelineParams(**{name: bad})
+    assert (PipelineParams().grasp_attempts, PipelineParams().weighing_attempts) == (3, 2)
+
+
+def _scripted_grasps(monkeypatch, codes):
+    """pipeline's grasp order and executor replaced: the order is 0, 1, 2, ..., and grasp i ends
+    with ``codes[i]`` ("" held)."""
+    import recoglib.capstone.pipeline as pl
+
+    tried = []
+    monkeypatch.setattr(pl, "ranked_grasps", lambda *a, **k: iter(range(len(codes))))
+
+    def execute(model, row, diameter, code=False):
+        tried.append(int(row["i"]))
+        c = codes[int(row["i"])]
+        return {"lifted": c == "", "code": c, "reason": c}
+
+    monkeypatch.setattr(pl, "execute_choice", execute)
+    cands = pd.DataFrame({"i": range(len(codes))})
+    knowledge = SimpleNamespace(net=None, disc=None)
+    return tried, (lambda params: pl._task_grasp(knowledge, cands, None, "mug", "pouring", 0.1, params))
+
+
+def test_the_task_grasp_after_one_that_did_not_hold_is_the_next_of_the_order_up_to_grasp_attempts(monkeypatch):
+    """A grasp out of reach is skipped and not counted; one that did not hold gives way to the next
+    until ``grasp_attempts`` grasps were made; the first that holds ends it."""
+    tried, run = _scripted_grasps(monkeypatch, ["out_of_reach", "not_lifted", "empty_grasp", "", "not_lifted"])
+    row, outcome, made = run(PipelineParams())
+    assert tried == [0, 1, 2, 3] and made == 3 and outcome["lifted"] and int(row["i"]) == 3
+    tried.clear()
+    row, outcome, made = run(PipelineParams(grasp_attempts=2))
+    assert tried == [0, 1, 2] and made == 2 and not outcome["lifted"] and int(row["i"]) == 2
+    tried.clear()
+    row, outcome, made = run(PipelineParams(grasp_attempts=1))  # the robot that stops at its first grasp
+    assert tried == [0, 1] and made == 1 and outcome["code"] == "not_lifted"
+    tried.clear()
+    row, outcome, made = run(PipelineParams(next_reachable=False))
+    assert tried == [0] and made == 0 and outcome["code"] == "out_of_reach"
+
+
+class _WeighRig:
+    """A rig whose weighing grasps end as scripted: ``(lifted, plan kind or None, code)`` each."""
+
+    def __init__(self, script):
+        self.script, self.approaches = list(script), []
+
+    def grasp_lift_weigh(self, obj, approach=None, seed=0):
+        from recoglib.failures import Failure
+
+        lifted, kind, code = self.script[len(self.approaches)]
+        self.approaches.append(approach)
+        plan = None if kind is None else SimpleNamespace(kind=kind)
+        return SimpleNamespace(lifted=lifted, plan=plan, failure=None if lifted else Failure(code, code))
+
+
+def test_a_weighing_grasp_that_lifted_nothing_is_made_once_more_from_the_other_kind(monkeypatch):
+    """``weighing_attempts=2``: a grasp the arm made from the top that lifted nothing is made again
+    from the side (chapter 4's other_approach_kind); a refusal before the arm moved, a plan out of
+    reach, or a lift ends it; 1 weighs once."""
+    import contextlib
+
+    import recoglib.capstone.pipeline as pl
+    from recoglib.weight import other_approach_kind
+
+    monkeypatch.setattr(pl, "sensor_noise", lambda *a, **k: contextlib.nullcontext())
+    for script, params, approaches in (
+        ([(False, "top", "not_lifted"), (True, "side", "")], PipelineParams(), ["any", "side"]),
+        ([(False, "side", "slipping"), (False, "top", "not_lifted")], PipelineParams(), ["any", "top"]),
+        ([(False, "top", "not_lifted")], PipelineParams(weighing_attempts=1), ["any"]),
+        ([(False, None, "too_wide")], PipelineParams(), ["any"]),
+        ([(False, "top", "out_of_reach")], PipelineParams(), ["any"]),
+        ([(True, "top", "")], PipelineParams(), ["any"]),
+    ):
+        rig = _WeighRig(script)
+        result, made = pl._weigh_in_scene(rig, object(), params, seed=4)
+        assert rig.approaches == approaches and made == len(approaches)
+        assert result.lifted == script[len(approaches) - 1][0]
+    assert other_approach_kind("top") == "side" and other_approach_kind("side") == "top"
+    with pytest.raises(ValueError, match="kind"):
+        other_approach_kind("vector")
 
 
 def _tables():

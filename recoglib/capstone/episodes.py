@@ -210,6 +210,8 @@ def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None)
                 "true_kg": np.nan if r.true_mass is None else round(r.true_mass, 4),
                 "teacher_calls": ep.taught[0] if i == 1 else ep.taught[1],
                 "grasp_reason": r.grasp_reason,
+                "task_grasps": int(r.task_grasps),
+                "weighings": int(r.weighings),
                 "failure": "" if r.failure is None else r.failure.code,
                 "weighing_code": "" if r.weighing is None or r.weighing.failure is None else r.weighing.failure.code,
             }

@@ -55,7 +55,8 @@
    when every candidate is), transferred to the object's size (its
    cloud's minimum bounding sphere) and executed by the PA10 and BarrettHand; a grasp whose plan
    finds it out of the arm's reach gives way to the next in that order
-   (``PipelineParams.next_reachable``)
+   (``PipelineParams.next_reachable``), and so does one that did not hold the object, up to
+   three grasps made (``PipelineParams.grasp_attempts``)
    (:func:`recoglib.tasknet.taskgrasp.execute_choice`: the object alone at the grasping spot, as in
    chapter 9) and judged (:func:`recoglib.tasknet.taskgrasp.task_success`). Before it, the
    episodic memory of chapter 5 (:class:`recoglib.loc.recall.EpisodicMemory`) is asked for this
@@ -64,7 +65,8 @@
    ``dimension_tolerance`` -- then its weight is known before the grasp and the grip is set
    from it (:func:`recoglib.loc.recall.grip_force`). Otherwise the object is weighed where it
    stands in the scene (the rig's default approach, then the other kind when every approach of the
-   first is out of reach among the neighbours, ``PipelineParams.weighing_approach``): grasped, lifted
+   first is out of reach among the neighbours, ``PipelineParams.weighing_approach``; after a
+   grasp that lifted nothing, once more from the other kind, ``PipelineParams.weighing_attempts``): grasped, lifted
    and read by the wrist sensor with the noise of chapter
    4 (:func:`recoglib.weight.sensor_noise`, Robotiq FT 300), and the encounter (category,
    dimensions and weight, place) is stored. A request is served only when the task grasp serves
@@ -117,7 +119,7 @@ from recoglib.tasknet import (
 from recoglib.v4 import ExplorationPolicy, SegmentationError
 from recoglib.validation import count
 from recoglib.views import Viewpoint
-from recoglib.weight import ROBOTIQ_FT300, sensor_noise
+from recoglib.weight import ROBOTIQ_FT300, other_approach_kind, sensor_noise
 
 __all__ = [
     "CAPSTONE_FAILURES",
@@ -200,6 +202,12 @@ class PipelineParams:
       fails with a reach code, :data:`recoglib.sim.kinematics.REACH_FAILURES`, before the arm
       moves) gives way to the next in the grasp order (:func:`recoglib.tasknet.ranked_grasps`);
       False for the robot that stops at the network's first choice.
+    - ``grasp_attempts``: how many grasps of the grasp order the arm makes at the grasping spot
+      for one request: after a grasp that did not hold the object (the wrist sensor reads no load,
+      the hand closed on empty air, the object slipped: any failed lift of
+      :func:`recoglib.tasknet.taskgrasp.execute_choice`), the next in the order; a plan out of reach
+      is not a grasp made. 3, as chapter 4's weighing (:func:`recoglib.weight.weigh_object`'s
+      ``max_attempts``); 1 for the robot that stops at its first grasp.
     - ``v4_exploration``: the exploratory moves of chapter 2 (:class:`recoglib.v4.ExplorationPolicy`,
       its stated sequence: the elevation up to 20 deg a move closer to 40 deg, the azimuth swung +20,
       -20, +40 deg, at most three moves) for a candidate whose shape V4 cannot tell from a look (its answer
@@ -210,6 +218,9 @@ class PipelineParams:
       (:meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`): ``"any"`` -- the rig's default kind (from
       the side for a tall object, else from the top), then the other when every approach of the
       first is out of reach or touches a neighbour; None for the default kind alone.
+    - ``weighing_attempts``: 2 -- after a weighing grasp that the arm made but that did not lift
+      the object, one more from the other approach kind, chapter 4's retry
+      (:func:`recoglib.weight.other_approach_kind`); 1 for the robot that weighs once.
     """
 
     min_iou: float = 0.5
@@ -227,6 +238,8 @@ class PipelineParams:
     next_reachable: bool = True
     object_rates: tuple[float, float] | None = (0.875, 0.182)
     weighing_approach: str | None = "any"
+    grasp_attempts: int = 3
+    weighing_attempts: int = 2
     v4_exploration: ExplorationPolicy | None = field(default_factory=ExplorationPolicy)
 
     def __post_init__(self):
@@ -235,6 +248,11 @@ class PipelineParams:
                 "v4_exploration must be a recoglib.v4.ExplorationPolicy or None, got "
                 f"{type(self.v4_exploration).__name__}"
             )
+        for name, most in (("grasp_attempts", None), ("weighing_attempts", 2)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1 or (most and v > most):
+                limit = f"1 to {most}" if most else "at least 1"
+                raise ValueError(f"{name} must be a whole number of attempts, {limit}, got {v!r}")
         if self.weighing_approach not in (None, "any"):
             raise ValueError(f"weighing_approach must be 'any' or None, got {self.weighing_approach!r}")
         if self.opening is not None and not isinstance(self.opening, OpeningRule):
@@ -635,14 +653,16 @@ class RequestOutcome:
     - ``grasp``: the database grasp executed; ``lifted``: whether it held; ``task_success``: whether the
       request was served -- the task grasp serves the task and the object came off the table (the
       weighing grasp in the scene lifted it, or its weight was recalled and none was made);
-      ``grasp_reason``: the rig's reason when the task grasp did not hold (for people; empty otherwise).
+      ``grasp_reason``: the rig's reason when the task grasp did not hold (for people; empty otherwise);
+      ``task_grasps``: the grasps the arm made at the grasping spot (``PipelineParams.grasp_attempts``).
     - ``remembered``: whether the object was chosen as the one that served this task before
       (:class:`ServedObject`), not by the grasp order;
       ``recalled``: whether the episodic memory knew this very object; ``weight_before``: the weight
       known before the grasp (kg, recalled) or None; ``grip_force``: the grip set from it (N).
     - ``measured``: the weight the wrist sensor read in this request (kg) or None; ``true_mass`` (kg).
-    - ``weighing``: the rig's :class:`~recoglib.sim.grasp.WeighResult` of the weighing grasp (None if
-      none was made), with the force trace.
+    - ``weighing``: the rig's :class:`~recoglib.sim.grasp.WeighResult` of the last weighing grasp
+      (None if none was made), with the force trace; ``weighings``: the weighing grasps made
+      (``PipelineParams.weighing_attempts``).
     - ``failure``: why the request was not served (:data:`CAPSTONE_FAILURES`), or None.
     """
 
@@ -665,6 +685,8 @@ class RequestOutcome:
     failure: Failure | None = None
     grasp_reason: str = ""
     remembered: bool = False
+    task_grasps: int = 0
+    weighings: int = 0
 
     @property
     def weight(self) -> float | None:
@@ -779,18 +801,17 @@ def serve_request(
     cands = transfer_candidates(knowledge.grasps, c.label)
     cloud = filter_cloud(c.points) if len(c.points) > 20 else c.points
     diameter = 2.0 * minimum_bounding_sphere(cloud)[1]
-    row, outcome = _task_grasp(knowledge, cands, grasp_model_of(bodies[c.body]), c.label, task, diameter, params)
+    row, outcome, made = _task_grasp(knowledge, cands, grasp_model_of(bodies[c.body]), c.label, task, diameter, params)
     ok = task_success(task, outcome)
     failure = None
     if not outcome["lifted"]:
         failure = Failure("task_grasp_failed", f"the task grasp did not hold: {outcome['reason']}")
     elif not ok:
         failure = Failure("task_failed", f"the grasp lifted the object but does not serve {task}")
-    measured, weighing = None, None
+    measured, weighing, weighings = None, None, 0
     true_mass = float(rig.object_mass(rig.objects[c.body]))
     if not recalled:
-        with sensor_noise(rig, ROBOTIQ_FT300, seed=seed):
-            weighing = rig.grasp_lift_weigh(rig.objects[c.body], approach=params.weighing_approach, seed=seed)
+        weighing, weighings = _weigh_in_scene(rig, rig.objects[c.body], params, seed)
         if weighing.lifted:
             measured = float(weighing.mass)
             episodic.remember(c.label, np.array([*c.dims, measured]), c.where, measured)
@@ -816,20 +837,47 @@ def serve_request(
         failure=failure,
         grasp_reason=str(outcome["reason"]),
         remembered=remembered is not None,
+        task_grasps=made,
+        weighings=weighings,
     )
 
 
+def _weigh_in_scene(rig, obj, params: PipelineParams, seed: int):
+    """``(WeighResult, weighing grasps made)``: ``obj`` grasped, lifted and read where it stands
+    (step 3, ``params.weighing_approach``); a grasp the arm made that lifted nothing is made once
+    more from the other approach kind when ``params.weighing_attempts`` is 2 (chapter 4's retry)."""
+    approach, made = params.weighing_approach, 0
+    while True:
+        with sensor_noise(rig, ROBOTIQ_FT300, seed=seed + made):
+            weighing = rig.grasp_lift_weigh(obj, approach=approach, seed=seed + made)
+        made += 1
+        plan, failure = weighing.plan, weighing.failure
+        if weighing.lifted or made >= params.weighing_attempts or plan is None or plan.kind not in ("top", "side"):
+            return weighing, made
+        if failure is not None and failure.code in REACH_FAILURES:
+            return weighing, made
+        approach = other_approach_kind(plan.kind)
+
+
 def _task_grasp(knowledge: RobotKnowledge, cands: pd.DataFrame, model, label: str, task: str, diameter: float, params):
-    """``(database grasp, outcome)`` of the task grasp executed on ``model`` (step 3): the first
-    of the grasp order, or with ``params.next_reachable`` the first whose plan is in reach."""
+    """``(database grasp, outcome, grasps made)`` of the task grasp executed on ``model`` (step 3):
+    the first of the grasp order, or with ``params.next_reachable`` the first whose plan is in
+    reach; after one the arm made that did not hold, the next, up to ``params.grasp_attempts``
+    grasps made (a plan out of reach is not one)."""
     ranked = ranked_grasps(knowledge.net, knowledge.disc, cands, label, task, opening=params.opening, diameter=diameter)
+    made = 0
     for pick in ranked:
         row = cands.iloc[pick]
         outcome = execute_choice(model, row, diameter, code=True)
         # the plan tells that a grasp is out of the arm's reach before the arm moves: take the next
-        if not params.next_reachable or outcome["code"] not in REACH_FAILURES:
+        if outcome["code"] in REACH_FAILURES:
+            if not params.next_reachable:
+                break
+            continue
+        made += 1
+        if outcome["lifted"] or made >= params.grasp_attempts:
             break
-    return row, outcome
+    return row, outcome, made
 
 
 def served_candidate(view: CapstoneLook, memo: ServedObject | None, params: PipelineParams) -> tuple[int, str] | None:

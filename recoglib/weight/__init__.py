@@ -62,6 +62,7 @@ from recoglib.weight.weigh import (
     hanging_check,
     look_and_measure,
     measured_geometry,
+    other_approach_kind,
     weigh_object,
 )
 
@@ -99,6 +100,7 @@ __all__ = [
     "hanging_check",
     "look_and_measure",
     "measured_geometry",
+    "other_approach_kind",
     "plot_force_trace",
     "plot_weighing",
     "repeat_trials",

@@ -51,6 +51,7 @@ __all__ = [
     "hanging_check",
     "look_and_measure",
     "measured_geometry",
+    "other_approach_kind",
     "refused_reading",
     "weigh_object",
 ]
@@ -271,6 +272,14 @@ class WeighOutcome:
         return max(0, len(self.attempts) - 1)
 
 
+def other_approach_kind(kind: str) -> str:
+    """The approach kind a retry after a failed grasp takes: from the side after one from the top,
+    from the top after one from the side (module docstring, step 3)."""
+    if kind not in ("top", "side"):
+        raise ValueError(f"kind must be 'top' or 'side', got {kind!r}")
+    return "side" if kind == "top" else "top"
+
+
 def weigh_object(rig, obj, target, viewpoints, max_attempts: int = 3, seed: int = 0, **grasp_kwargs) -> WeighOutcome:
     """Look, measure, plan and weigh ``obj``, retrying failed grasps (module docstring).
 
@@ -298,7 +307,7 @@ def weigh_object(rig, obj, target, viewpoints, max_attempts: int = 3, seed: int 
         plan = plan_approach(m)
         kind = plan.kind
         if len(attempts) % 2 == 1:  # the retry after a failure comes the other way
-            kind = "side" if plan.kind == "top" else "top"
+            kind = other_approach_kind(plan.kind)
         approach = plan.approach if kind == plan.kind else kind
         measurement = m
         result = grasp_measured(rig, obj, m, approach=approach, seed=seed, **grasp_kwargs)
