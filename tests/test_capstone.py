@@ -365,7 +365,7 @@ def test_pipeline_params_refuse_unknown_forms():
     ):
         with pytest.raises(ValueError, match=name):
             PipelineParams(**{name: bad})
-    assert (PipelineParams().grasp_attempts, PipelineParams().weighing_attempts) == (3, 2)
+    assert (PipelineParams().grasp_attempts, PipelineParams().weighing_attempts) == (3, 1)
 
 
 def _scripted_grasps(monkeypatch, codes):
@@ -422,20 +422,21 @@ class _WeighRig:
 def test_a_weighing_grasp_that_lifted_nothing_is_made_once_more_from_the_other_kind(monkeypatch):
     """``weighing_attempts=2``: a grasp the arm made from the top that lifted nothing is made again
     from the side (chapter 4's other_approach_kind); a refusal before the arm moved, a plan out of
-    reach, or a lift ends it; 1 weighs once."""
+    reach, or a lift ends it; 1, the robot's, weighs once."""
     import contextlib
 
     import recoglib.capstone.pipeline as pl
     from recoglib.weight import other_approach_kind
 
     monkeypatch.setattr(pl, "sensor_noise", lambda *a, **k: contextlib.nullcontext())
+    twice = PipelineParams(weighing_attempts=2)
     for script, params, approaches in (
-        ([(False, "top", "not_lifted"), (True, "side", "")], PipelineParams(), ["any", "side"]),
-        ([(False, "side", "slipping"), (False, "top", "not_lifted")], PipelineParams(), ["any", "top"]),
-        ([(False, "top", "not_lifted")], PipelineParams(weighing_attempts=1), ["any"]),
-        ([(False, None, "too_wide")], PipelineParams(), ["any"]),
-        ([(False, "top", "out_of_reach")], PipelineParams(), ["any"]),
-        ([(True, "top", "")], PipelineParams(), ["any"]),
+        ([(False, "top", "not_lifted"), (True, "side", "")], twice, ["any", "side"]),
+        ([(False, "side", "slipping"), (False, "top", "not_lifted")], twice, ["any", "top"]),
+        ([(False, "top", "not_lifted")], PipelineParams(), ["any"]),  # the robot weighs once
+        ([(False, None, "too_wide")], twice, ["any"]),
+        ([(False, "top", "out_of_reach")], twice, ["any"]),
+        ([(True, "top", "")], twice, ["any"]),
     ):
         rig = _WeighRig(script)
         result, made = pl._weigh_in_scene(rig, object(), params, seed=4)

@@ -65,8 +65,7 @@
    ``dimension_tolerance`` -- then its weight is known before the grasp and the grip is set
    from it (:func:`recoglib.loc.recall.grip_force`). Otherwise the object is weighed where it
    stands in the scene (the rig's default approach, then the other kind when every approach of the
-   first is out of reach among the neighbours, ``PipelineParams.weighing_approach``; after a
-   grasp that lifted nothing, once more from the other kind, ``PipelineParams.weighing_attempts``): grasped, lifted
+   first is out of reach among the neighbours, ``PipelineParams.weighing_approach``): grasped, lifted
    and read by the wrist sensor with the noise of chapter
    4 (:func:`recoglib.weight.sensor_noise`, Robotiq FT 300), and the encounter (category,
    dimensions and weight, place) is stored. A request is served only when the task grasp serves
@@ -218,9 +217,12 @@ class PipelineParams:
       (:meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`): ``"any"`` -- the rig's default kind (from
       the side for a tall object, else from the top), then the other when every approach of the
       first is out of reach or touches a neighbour; None for the default kind alone.
-    - ``weighing_attempts``: 2 -- after a weighing grasp that the arm made but that did not lift
-      the object, one more from the other approach kind, chapter 4's retry
-      (:func:`recoglib.weight.other_approach_kind`); 1 for the robot that weighs once.
+    - ``weighing_attempts``: 1, the robot that weighs once; 2 -- after a weighing grasp that the arm
+      made but that did not lift the object, one more from the other approach kind, chapter 4's
+      retry (:func:`recoglib.weight.other_approach_kind`). The robot weighs once: run on the
+      episodes, each retry after a grasp that lifted nothing found the other kind out of reach
+      among the neighbours (the rig's ``"any"`` approach had taken the first kind for that), so
+      it served no request.
     """
 
     min_iou: float = 0.5
@@ -239,7 +241,7 @@ class PipelineParams:
     object_rates: tuple[float, float] | None = (0.875, 0.182)
     weighing_approach: str | None = "any"
     grasp_attempts: int = 3
-    weighing_attempts: int = 2
+    weighing_attempts: int = 1
     v4_exploration: ExplorationPolicy | None = field(default_factory=ExplorationPolicy)
 
     def __post_init__(self):
