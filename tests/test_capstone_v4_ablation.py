@@ -89,3 +89,61 @@ def test_rows_of_a_live_table_follow_their_sensor():
     assert not np.allclose(by(rows, "a")["curvedness"], by(rows, "b")["curvedness"], equal_nan=True)
     with pytest.raises(ValueError, match="outline"):
         v4_scene_ablation(replace(p, outline=None), only=("test", 0, 0))
+
+
+def test_the_elongation_sweep_takes_a_disc_for_a_sphere_and_a_long_ellipse_out_of_the_sphere_class():
+    """Ideal ellipses that differ only in elongation: a disc is all curve (index 1, a sphere);
+    at twice as long as wide the index has fallen and V4 no longer answers sphere; the
+    posteriors are V4's own and sum to one; bad sweeps are refused."""
+    from recoglib.capstone import elongation_sweep
+
+    v4 = _v4()
+    sweep = elongation_sweep(v4, (1.0, 2.0))
+    assert list(sweep.columns) == ["elongation", "curvedness", "shape", "P(box)", "P(cylinder)", "P(sphere)"]
+    disc, long = sweep.iloc[0], sweep.iloc[1]
+    assert disc["curvedness"] == pytest.approx(1.0) and disc["shape"] == "sphere"
+    assert long["curvedness"] < disc["curvedness"] - 0.1 and long["shape"] != "sphere"
+    probs = sweep[["P(box)", "P(cylinder)", "P(sphere)"]].to_numpy()
+    assert np.allclose(probs.sum(axis=1), 1.0)
+    assert np.allclose(probs[1], v4.predict_proba([long["curvedness"]])[0])
+    for bad in ((0.5,), (), (1.0, np.nan)):
+        with pytest.raises(ValueError, match="elongations"):
+            elongation_sweep(v4, bad)
+    with pytest.raises(ValueError, match="minor_px"):
+        elongation_sweep(v4, (1.0,), minor_px=5)
+    with pytest.raises(ValueError, match="v4 must be"):
+        elongation_sweep("v4", (1.0,))
+
+
+def test_v4_by_object_counts_each_objects_looks_with_its_catalogue_size(tmp_path):
+    """Per primitive-shaped object found: its looks, right from the look alone and with
+    exploration, and D1, D2 from its catalogue mesh; also on rows read back from CSV (empty
+    shape_truth as NaN); an object outside the catalogue is refused."""
+    from recoglib.capstone import v4_by_object
+    from recoglib.capstone.scene import _catalogue
+
+    objects = pd.DataFrame(
+        {
+            "object": ["citrus_06", "citrus_06", "citrus_06", "mug_07", "ball_08"],
+            "category": ["citrus", "citrus", "citrus", "mug", "ball"],
+            "found": [True, True, False, True, True],
+            "shape_truth": ["sphere", "sphere", "sphere", "", "sphere"],
+            "shape": ["sphere", "cylinder", "", "cylinder", "sphere"],
+            "look_shape": ["unclassified", "cylinder", "", "cylinder", "sphere"],
+        }
+    )
+    path = tmp_path / "objects.csv"
+    objects.to_csv(path, index=False)
+    for table in (objects, pd.read_csv(path)):
+        out = v4_by_object(table).set_index("object")
+        assert list(out.index) == ["ball_08", "citrus_06"]
+        lemon = out.loc["citrus_06"]
+        assert (lemon["object-looks"], lemon["right, look alone"], lemon["right"], lemon["right %"]) == (2, 0, 1, 50.0)
+        spec = _catalogue(CapstoneSceneParams())["citrus"][6].spec
+        lo, hi = np.asarray(spec.local_bounds)
+        d = np.sort(hi - lo)[::-1]
+        assert lemon["D1 (cm)"] == round(100 * d[0], 1) and lemon["elongation"] == round(d[0] / d[1], 2)
+    with pytest.raises(ValueError, match="not an object"):
+        v4_by_object(objects.assign(object=["lemon_99"] * 5))
+    with pytest.raises(ValueError, match="columns"):
+        v4_by_object(objects.drop(columns=["look_shape"]))

@@ -42,6 +42,7 @@ from recoglib.capstone.figures import (
     draw_losses,
     draw_reject_curves,
     draw_reject_score_curves,
+    draw_v4_elongation,
     draw_v4_outcomes,
     draw_view,
     scene_cloud_figure,
@@ -125,9 +126,12 @@ from recoglib.capstone.scene import (
 from recoglib.capstone.ties import LIVE_TIES, TIE_TABLE, TIES_NAME, live_ties, tie_mug, tied_grasp_trials
 from recoglib.capstone.v4_ablation import (
     ABLATION_CONDITIONS,
+    ELONGATIONS,
     LIVE_V4_ABLATION,
+    elongation_sweep,
     stored_v4_ablation,
     v4_ablation_table,
+    v4_by_object,
     v4_scene_ablation,
 )
 
@@ -183,6 +187,9 @@ __all__ = [
     "ABLATION_CONDITIONS",
     "LIVE_V4_ABLATION",
     "stored_v4_ablation",
+    "ELONGATIONS",
+    "elongation_sweep",
+    "v4_by_object",
     "v4_ablation_table",
     "v4_fitted",
     "v4_learning_curve",
@@ -204,6 +211,7 @@ __all__ = [
     "draw_force_trace",
     "draw_best_by_object",
     "draw_losses",
+    "draw_v4_elongation",
     "draw_v4_outcomes",
     "draw_reject_curves",
     "draw_view",

@@ -19,6 +19,7 @@ __all__ = [
     "draw_losses",
     "draw_reject_curves",
     "draw_reject_score_curves",
+    "draw_v4_elongation",
     "draw_v4_outcomes",
     "draw_view",
     "scene_cloud_figure",
@@ -298,6 +299,45 @@ def draw_v4_outcomes(outcomes, ax=None):
     top = outcomes.loc[outcomes["shape"] != "all", "object-looks"].max()
     ax.set_ylim(0, 1.18 * top)
     return ax
+
+
+def draw_v4_elongation(sweep, by_object, axes, threshold: float = 0.7):
+    """Two panels on ``axes``: left, V4's posteriors on the ideal ellipses of ``sweep``
+    (:func:`recoglib.capstone.elongation_sweep`) over their elongation, with V4's decision
+    ``threshold`` and the elongations of the citrus fruit of ``by_object`` shaded; right, the share of each
+    primitive-shaped object's looks V4 named right (``by_object``: :func:`recoglib.capstone.v4_by_object`)
+    over the object's elongation D1 / D2, one marker per object, by true shape, sized by its looks."""
+    left, right = axes
+    citrus = by_object.loc[by_object["category"] == "citrus", "elongation"]
+    if len(citrus):
+        left.axvspan(citrus.min(), citrus.max(), color="#fdd49e", alpha=0.6, label="the citrus fruit's D1 / D2")
+    for shape, col in (("box", "#7570b3"), ("cylinder", "#1b9e77"), ("sphere", "#d95f02")):
+        left.plot(sweep["elongation"], sweep[f"P({shape})"], "o-", color=col, ms=3, label=f"P({shape})")
+    left.axhline(threshold, color="0.4", ls="--", lw=1, label=f"decision threshold {threshold:.0%}")
+    left.set(xlabel="ellipse elongation (major / minor axis)", ylabel="V4 posterior", ylim=(-0.02, 1.02))
+    left.set_title("ideal outlines", fontsize=9)
+    left.legend(fontsize=7, loc="center right")
+    markers = {"box": "s", "cylinder": "D", "sphere": "o"}
+    colours = {"box": "#7570b3", "cylinder": "#1b9e77", "sphere": "#d95f02"}
+    for shape, rows in by_object.groupby("shape"):
+        citrus_rows = rows["category"] == "citrus"
+        for part, face in ((rows[~citrus_rows], colours[shape]), (rows[citrus_rows], "white")):
+            if part.empty:
+                continue
+            name = shape if face != "white" else "sphere (citrus)"
+            right.scatter(
+                part["elongation"],
+                part["right %"],
+                s=12 * part["object-looks"],
+                marker=markers[shape],
+                facecolor=face,
+                edgecolor=colours[shape],
+                label=name,
+            )
+    right.set(xlabel="object elongation D1 / D2", ylabel="object-looks named right (%)", ylim=(-5, 110))
+    right.set_title("the episodes' objects (size: looks)", fontsize=9)
+    right.legend(fontsize=7, loc="lower right")
+    return axes
 
 
 def scene_cloud_figure(view, title: str = ""):

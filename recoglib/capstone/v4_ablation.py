@@ -195,3 +195,77 @@ def v4_ablation_table(rows: pd.DataFrame, v4: CurvednessClassifier) -> pd.DataFr
             }
         )
     return pd.DataFrame(out)
+
+
+#: The outline elongations (major over minor axis) of :func:`elongation_sweep`: from a disc to
+#: twice as long as wide, past the citrus fruit of the catalogue (elongation 1.1-1.5 by
+#: ``data/catalogues/shape_ranges.toml``, lemons' tips added).
+ELONGATIONS = (1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0)
+
+
+def elongation_sweep(v4: CurvednessClassifier, elongations=ELONGATIONS, minor_px: int = 40) -> pd.DataFrame:
+    """V4 on ideal silhouettes that differ in one thing, their elongation: filled ellipses whose
+    major axis is ``elongation`` times the minor (``minor_px`` pixels, about a 7 cm fruit's width in
+    the look images), no noise, no neighbour, no segmentation. One row per ``elongation``, with
+    the silhouette's ``curvedness`` index (chapter 2, eq. 8.3), V4's ``shape`` (eq. 8.4) and its
+    posteriors ``P(box)``, ``P(cylinder)``, ``P(sphere)`` (``v4`` fitted as the robot fits it:
+    :attr:`recoglib.capstone.RobotKnowledge.v4`)."""
+    if not isinstance(v4, CurvednessClassifier):
+        raise ValueError(f"v4 must be a fitted recoglib.v4.CurvednessClassifier, got {type(v4).__name__}")
+    e = np.asarray(elongations, dtype=float)
+    if e.ndim != 1 or len(e) == 0 or not np.isfinite(e).all() or (e < 1.0).any() or (e > 4.0).any():
+        raise ValueError(f"elongations must be major/minor axis ratios from 1 to 4, got {elongations!r}")
+    if isinstance(minor_px, bool) or not isinstance(minor_px, (int, np.integer)) or not 10 <= minor_px <= 200:
+        raise ValueError(f"minor_px must be a whole number of pixels from 10 to 200, got {minor_px!r}")
+    b = minor_px / 2.0
+    rows = []
+    for k in e:
+        a = k * b
+        h, w = int(2 * b + 40), int(2 * a + 40)
+        yy, xx = np.mgrid[:h, :w]
+        mask = ((xx - w / 2) / a) ** 2 + ((yy - h / 2) / b) ** 2 <= 1.0
+        c = silhouette_curvedness(mask)
+        post = v4.predict_proba([c])[0]
+        rows.append({"elongation": float(k), "curvedness": c, "shape": str(v4.predict([c])[0])})
+        rows[-1] |= {f"P({s})": float(p) for s, p in zip(v4.classes_, post)}
+    return pd.DataFrame(rows)
+
+
+def v4_by_object(objects: pd.DataFrame, params: CapstoneSceneParams | None = None) -> pd.DataFrame:
+    """V4's answers per primitive-shaped object of stored episodes (``objects``, rows of
+    :func:`recoglib.capstone.episode_tables`, found ones only): one row per ``object`` with its
+    ``category``, true ``shape``, its size as the catalogue builds it -- ``D1 (cm)`` and ``D2
+    (cm)``, the two largest extents of its mesh -- and ``elongation`` (D1 / D2), the
+    ``object-looks`` found, and how many V4 named right from the look alone (``right, look
+    alone``) and after the exploratory looks (``right``), with ``right %``."""
+    need = {"object", "category", "found", "shape_truth", "shape", "look_shape"}
+    if not isinstance(objects, pd.DataFrame) or not need <= set(objects.columns):
+        raise ValueError(f"objects must be episode rows with the columns {sorted(need)}")
+    from recoglib.capstone.scene import _catalogue
+
+    params = params or CapstoneSceneParams()
+    by_name = {o.name: o for per in _catalogue(params).values() for o in per.values()}
+    shaped = objects[(objects["shape_truth"].fillna("") != "") & objects["found"].astype(bool)]
+    rows = []
+    for name, r in shaped.groupby("object", sort=True):
+        if name not in by_name:
+            raise ValueError(f"objects names {name!r}, which is not an object of the capstone's catalogue")
+        lo, hi = np.asarray(by_name[name].spec.local_bounds, dtype=float)
+        d = np.sort(hi - lo)[::-1]
+        truth = r["shape_truth"].iloc[0]
+        rows.append(
+            {
+                "object": name,
+                "category": r["category"].iloc[0],
+                "shape": truth,
+                "D1 (cm)": round(100 * d[0], 1),
+                "D2 (cm)": round(100 * d[1], 1),
+                "elongation": round(float(d[0] / d[1]), 2),
+                "object-looks": len(r),
+                "right, look alone": int((r["look_shape"] == truth).sum()),
+                "right": int((r["shape"] == truth).sum()),
+            }
+        )
+    out = pd.DataFrame(rows)
+    out["right %"] = (100.0 * out["right"] / out["object-looks"]).round(1)
+    return out
