@@ -42,7 +42,7 @@ import numpy as np
 import pandas as pd
 
 from recoglib.capstone.robot import SHAPE_OF, _v4_tables, silhouette_curvedness
-from recoglib.capstone.scene import CapstoneSceneParams, scene_camera
+from recoglib.capstone.scene import CapstoneSceneParams, _catalogue, scene_camera
 from recoglib.results import load_results
 from recoglib.scenes import TableScene, candidates, capture
 from recoglib.sim.sensors import IdealDepth
@@ -241,8 +241,6 @@ def v4_by_object(objects: pd.DataFrame, params: CapstoneSceneParams | None = Non
     need = {"object", "category", "found", "shape_truth", "shape", "look_shape"}
     if not isinstance(objects, pd.DataFrame) or not need <= set(objects.columns):
         raise ValueError(f"objects must be episode rows with the columns {sorted(need)}")
-    from recoglib.capstone.scene import _catalogue
-
     params = params or CapstoneSceneParams()
     by_name = {o.name: o for per in _catalogue(params).values() for o in per.values()}
     shaped = objects[(objects["shape_truth"].fillna("") != "") & objects["found"].astype(bool)]
