@@ -21,7 +21,10 @@ pybullet's ``saveState`` / ``restoreState`` around them does not give the same r
 
 :func:`episode_tables` turns an episode into two tables: one row per object on the table and
 look (segmentation, categorisation, unknown handling, V4 class; ``look_shape`` V4's answer from
-the look alone and ``shape_moves`` the exploratory looks it took, :func:`recoglib.capstone.explore_shape`)
+the look alone and ``shape_moves`` the exploratory looks it took, :func:`recoglib.capstone.explore_shape`;
+``mask_curvedness``, for a primitive-shaped object, the curvedness index of the simulator's own
+mask of it in that look, known to the simulator only, as ``iou`` is, so that V4 can be scored on
+the object's outline without the sensing and the segmentation: :func:`recoglib.capstone.v4_by_object`)
 and one row per request; both
 carry ``teacher``, whether a teacher answered (``PipelineParams.teacher``).
 :func:`run_episodes` runs seeded episodes through :func:`recoglib.results.run_parallel` (joblib;
@@ -48,13 +51,14 @@ from recoglib.capstone.pipeline import (
     resolve_unknowns,
     serve_request,
 )
-from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge
+from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge, silhouette_curvedness
 from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable, capstone_scene_rig, make_scene, scene_camera
 from recoglib.evaluation import UNKNOWN, accuracy
 from recoglib.loc import EpisodicMemory
 from recoglib.openended import OpenEndedRecogniser
 from recoglib.results import run_parallel
 from recoglib.tasknet import AFFORDS, TASKS
+from recoglib.v4 import SegmentationError
 
 __all__ = [
     "ALONE_SEEDS",
@@ -156,6 +160,18 @@ def run_episode(
     return Episode(scene, (v1, v2), (asked1, asked2), (r1, r2, r3), learnt, encounters, params.teacher)
 
 
+def _mask_curvedness(view, score) -> float:
+    """V4's curvedness index of the simulator's mask of the scored object (``score``, a row of
+    :attr:`recoglib.scenes.SceneCandidates.objects`) in ``view``'s image; NaN when V4 cannot trace
+    it (cut by the image border, too small, hidden) or the look has no image."""
+    if view.image is None or score is None:
+        return float("nan")
+    try:
+        return round(silhouette_curvedness(view.image.mask_of(int(score["body"]))), 4)
+    except SegmentationError:
+        return float("nan")
+
+
 def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """``(objects, requests)``: one row per object on the table and look, one row per request (module docstring)."""
     scene_params = scene_params or CapstoneSceneParams()
@@ -186,6 +202,7 @@ def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None)
                     "shape": c.shape if c else "",
                     "look_shape": c.look_shape if c else "",
                     "shape_moves": c.shape_moves if c else 0,
+                    "mask_curvedness": _mask_curvedness(view, score) if o.category in SHAPE_OF else np.nan,
                 }
             )
     req_rows = []

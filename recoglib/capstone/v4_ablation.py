@@ -231,16 +231,25 @@ def elongation_sweep(v4: CurvednessClassifier, elongations=ELONGATIONS, minor_px
     return pd.DataFrame(rows)
 
 
-def v4_by_object(objects: pd.DataFrame, params: CapstoneSceneParams | None = None) -> pd.DataFrame:
+def v4_by_object(
+    objects: pd.DataFrame, params: CapstoneSceneParams | None = None, v4: CurvednessClassifier | None = None
+) -> pd.DataFrame:
     """V4's answers per primitive-shaped object of stored episodes (``objects``, rows of
     :func:`recoglib.capstone.episode_tables`, found ones only): one row per ``object`` with its
     ``category``, true ``shape``, its size as the catalogue builds it -- ``D1 (cm)`` and ``D2
     (cm)``, the two largest extents of its mesh -- and ``elongation`` (D1 / D2), the
     ``object-looks`` found, and how many V4 named right from the look alone (``right, look
-    alone``) and after the exploratory looks (``right``), with ``right %``."""
+    alone``) and after the exploratory looks (``right``), with ``right %``. With ``v4`` (fitted as
+    the robot fits it), also ``right, simulator's mask``: the same looks named right by ``v4`` from
+    the simulator's own mask of the object (``mask_curvedness``; an outline it cannot trace counts
+    as not named), the object's outline with no sensing and no segmentation."""
     need = {"object", "category", "found", "shape_truth", "shape", "look_shape"}
     if not isinstance(objects, pd.DataFrame) or not need <= set(objects.columns):
         raise ValueError(f"objects must be episode rows with the columns {sorted(need)}")
+    if v4 is not None and not isinstance(v4, CurvednessClassifier):
+        raise ValueError(f"v4 must be a fitted recoglib.v4.CurvednessClassifier or None, got {type(v4).__name__}")
+    if v4 is not None and "mask_curvedness" not in objects.columns:
+        raise ValueError("objects has no mask_curvedness column to score v4 on the simulator's masks")
     params = params or CapstoneSceneParams()
     by_name = {o.name: o for per in _catalogue(params).values() for o in per.values()}
     shaped = objects[(objects["shape_truth"].fillna("") != "") & objects["found"].astype(bool)]
@@ -264,6 +273,11 @@ def v4_by_object(objects: pd.DataFrame, params: CapstoneSceneParams | None = Non
                 "right": int((r["shape"] == truth).sum()),
             }
         )
+        if v4 is not None:
+            c = pd.to_numeric(r["mask_curvedness"], errors="coerce").to_numpy(dtype=float)
+            traced = c[np.isfinite(c)]
+            named = v4.predict(traced) if len(traced) else np.array([])
+            rows[-1]["right, simulator's mask"] = int((np.asarray(named) == truth).sum())
     out = pd.DataFrame(rows)
     out["right %"] = (100.0 * out["right"] / out["object-looks"]).round(1)
     return out
