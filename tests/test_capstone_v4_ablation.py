@@ -130,6 +130,7 @@ def test_v4_by_object_counts_each_objects_looks_with_its_catalogue_size(tmp_path
             "shape_truth": ["sphere", "sphere", "sphere", "", "sphere"],
             "shape": ["sphere", "cylinder", "", "cylinder", "sphere"],
             "look_shape": ["unclassified", "cylinder", "", "cylinder", "sphere"],
+            "mask_curvedness": [0.97, 0.5, 1.0, np.nan, np.nan],
         }
     )
     path = tmp_path / "objects.csv"
@@ -143,6 +144,14 @@ def test_v4_by_object_counts_each_objects_looks_with_its_catalogue_size(tmp_path
         lo, hi = np.asarray(spec.local_bounds)
         d = np.sort(hi - lo)[::-1]
         assert lemon["D1 (cm)"] == round(100 * d[0], 1) and lemon["elongation"] == round(d[0] / d[1], 2)
+    # V4 on the simulator's masks: the lemon's first look (0.97) a sphere, its second (0.5) not,
+    # the found ball's outline untraced (NaN) not named
+    ideal = v4_by_object(objects, v4=_v4()).set_index("object")["right, simulator's mask"]
+    assert ideal.to_dict() == {"ball_08": 0, "citrus_06": 1}
+    with pytest.raises(ValueError, match="mask_curvedness"):
+        v4_by_object(objects.drop(columns=["mask_curvedness"]), v4=_v4())
+    with pytest.raises(ValueError, match="v4 must be"):
+        v4_by_object(objects, v4="v4")
     with pytest.raises(ValueError, match="not an object"):
         v4_by_object(objects.assign(object=["lemon_99"] * 5))
     with pytest.raises(ValueError, match="columns"):

@@ -316,7 +316,7 @@ def draw_v4_elongation(sweep, by_object, axes, threshold: float = 0.7):
     left.axhline(threshold, color="0.4", ls="--", lw=1, label=f"decision threshold {threshold:.0%}")
     left.set(xlabel="ellipse elongation (major / minor axis)", ylabel="V4 posterior", ylim=(-0.02, 1.02))
     left.set_title("ideal outlines", fontsize=9)
-    left.legend(fontsize=7, loc="center right")
+    left.legend(fontsize=7, loc="center left")
     markers = {"box": "s", "cylinder": "D", "sphere": "o"}
     colours = {"box": "#7570b3", "cylinder": "#1b9e77", "sphere": "#d95f02"}
     for shape, rows in by_object.groupby("shape"):

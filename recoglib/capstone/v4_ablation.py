@@ -203,10 +203,11 @@ def v4_ablation_table(rows: pd.DataFrame, v4: CurvednessClassifier) -> pd.DataFr
 ELONGATIONS = (1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0)
 
 
-def elongation_sweep(v4: CurvednessClassifier, elongations=ELONGATIONS, minor_px: int = 40) -> pd.DataFrame:
+def elongation_sweep(v4: CurvednessClassifier, elongations=ELONGATIONS, minor_px: int = 73) -> pd.DataFrame:
     """V4 on ideal silhouettes that differ in one thing, their elongation: filled ellipses whose
-    major axis is ``elongation`` times the minor (``minor_px`` pixels, about a 7 cm fruit's width in
-    the look images), no noise, no neighbour, no segmentation. One row per ``elongation``, with
+    major axis is ``elongation`` times the minor, ``minor_px`` pixels (73: an 8 cm fruit's width at
+    the look's 0.75 m, the camera's focal length being 686 px; the curvedness index depends on the
+    outline's size in pixels), no noise, no neighbour, no segmentation. One row per ``elongation``, with
     the silhouette's ``curvedness`` index (chapter 2, eq. 8.3), V4's ``shape`` (eq. 8.4) and its
     posteriors ``P(box)``, ``P(cylinder)``, ``P(sphere)`` (``v4`` fitted as the robot fits it:
     :attr:`recoglib.capstone.RobotKnowledge.v4`)."""
