@@ -360,12 +360,12 @@ def test_pipeline_params_refuse_unknown_forms():
     for name, bad in (
         ("grasp_attempts", 0),
         ("grasp_attempts", 1.5),
-        ("weighing_attempts", 3),
+        ("weighing_attempts", 0),
         ("weighing_attempts", True),
     ):
         with pytest.raises(ValueError, match=name):
             PipelineParams(**{name: bad})
-    assert (PipelineParams().grasp_attempts, PipelineParams().weighing_attempts) == (3, 1)
+    assert (PipelineParams().grasp_attempts, PipelineParams().weighing_attempts) == (3, 3)
 
 
 def _scripted_grasps(monkeypatch, codes):
@@ -419,29 +419,50 @@ class _WeighRig:
         return SimpleNamespace(lifted=lifted, plan=plan, failure=None if lifted else Failure(code, code))
 
 
-def test_a_weighing_grasp_that_lifted_nothing_is_made_once_more_from_the_other_kind(monkeypatch):
-    """``weighing_attempts=2``: a grasp the arm made from the top that lifted nothing is made again
-    from the side (chapter 4's other_approach_kind); a refusal before the arm moved, a plan out of
-    reach, or a lift ends it; 1, the robot's, weighs once."""
+def test_a_weighing_grasp_that_lifted_nothing_is_made_again_from_the_other_kind_or_the_same(monkeypatch):
+    """``weighing_attempts`` (3): after a grasp the arm made that lifted nothing, the next comes
+    from the other kind (chapter 4's other_approach_kind), or the same kind again when the planner
+    finds the other out of reach; a plan out of reach is not a grasp made, a refusal before the
+    arm moved or a lift ends it, and the result is the last grasp made; 1 weighs once."""
     import contextlib
 
     import recoglib.capstone.pipeline as pl
     from recoglib.weight import other_approach_kind
 
     monkeypatch.setattr(pl, "sensor_noise", lambda *a, **k: contextlib.nullcontext())
-    twice = PipelineParams(weighing_attempts=2)
-    for script, params, approaches in (
-        ([(False, "top", "not_lifted"), (True, "side", "")], twice, ["any", "side"]),
-        ([(False, "side", "slipping"), (False, "top", "not_lifted")], twice, ["any", "top"]),
-        ([(False, "top", "not_lifted")], PipelineParams(), ["any"]),  # the robot weighs once
-        ([(False, None, "too_wide")], twice, ["any"]),
-        ([(False, "top", "out_of_reach")], twice, ["any"]),
-        ([(True, "top", "")], twice, ["any"]),
+    top_fails = (False, "top", "not_lifted")
+    for script, params, approaches, made, code in (
+        ([top_fails, (True, "side", "")], PipelineParams(), ["any", "side"], 2, None),
+        (
+            [(False, "side", "slipping"), top_fails, (False, "side", "not_lifted")],
+            PipelineParams(),
+            ["any", "top", "side"],
+            3,
+            "not_lifted",
+        ),
+        (
+            [top_fails, (False, "side", "out_of_reach"), (True, "top", "")],
+            PipelineParams(),
+            ["any", "side", "top"],
+            2,
+            None,
+        ),
+        (
+            [top_fails, (False, "side", "out_of_reach"), (False, "top", "out_of_reach")],
+            PipelineParams(),
+            ["any", "side", "top"],
+            1,
+            "not_lifted",
+        ),
+        ([top_fails], PipelineParams(weighing_attempts=1), ["any"], 1, "not_lifted"),  # weighs once
+        ([(False, None, "too_wide")], PipelineParams(), ["any"], 0, "too_wide"),
+        ([(False, "top", "out_of_reach")], PipelineParams(), ["any"], 0, "out_of_reach"),
+        ([(True, "top", "")], PipelineParams(), ["any"], 1, None),
     ):
         rig = _WeighRig(script)
-        result, made = pl._weigh_in_scene(rig, object(), params, seed=4)
-        assert rig.approaches == approaches and made == len(approaches)
-        assert result.lifted == script[len(approaches) - 1][0]
+        result, n = pl._weigh_in_scene(rig, object(), params, seed=4)
+        assert (rig.approaches, n) == (approaches, made)
+        assert (None if result.failure is None else result.failure.code) == code
     assert other_approach_kind("top") == "side" and other_approach_kind("side") == "top"
     with pytest.raises(ValueError, match="kind"):
         other_approach_kind("vector")

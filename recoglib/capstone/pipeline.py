@@ -65,7 +65,8 @@
    ``dimension_tolerance`` -- then its weight is known before the grasp and the grip is set
    from it (:func:`recoglib.loc.recall.grip_force`). Otherwise the object is weighed where it
    stands in the scene (the rig's default approach, then the other kind when every approach of the
-   first is out of reach among the neighbours, ``PipelineParams.weighing_approach``): grasped, lifted
+   first is out of reach among the neighbours, ``PipelineParams.weighing_approach``; after a grasp
+   that lifted nothing, again, up to three grasps made, ``PipelineParams.weighing_attempts``): grasped, lifted
    and read by the wrist sensor with the noise of chapter
    4 (:func:`recoglib.weight.sensor_noise`, Robotiq FT 300), and the encounter (category,
    dimensions and weight, place) is stored. A request is served only when the task grasp serves
@@ -217,12 +218,13 @@ class PipelineParams:
       (:meth:`recoglib.sim.rig.Rig.grasp_lift_weigh`): ``"any"`` -- the rig's default kind (from
       the side for a tall object, else from the top), then the other when every approach of the
       first is out of reach or touches a neighbour; None for the default kind alone.
-    - ``weighing_attempts``: 1, the robot that weighs once; 2 -- after a weighing grasp that the arm
-      made but that did not lift the object, one more from the other approach kind, chapter 4's
-      retry (:func:`recoglib.weight.other_approach_kind`). The robot weighs once: run on the
-      episodes, each retry after a grasp that lifted nothing found the other kind out of reach
-      among the neighbours (the rig's ``"any"`` approach had taken the first kind for that), so
-      it served no request.
+    - ``weighing_attempts``: how many weighing grasps the arm makes in the scene for one request:
+      after a grasp that did not lift the object, the next comes from the other approach kind,
+      chapter 4's retry (:func:`recoglib.weight.other_approach_kind`), or the same kind again when
+      the other is out of reach among the neighbours (the rig's ``"any"`` approach takes the
+      other kind only when the first is blocked, so it mostly is); a plan out of reach is not a
+      grasp made. 3, as chapter 4's :func:`recoglib.weight.weigh_object` (``max_attempts``); 1
+      for the robot that weighs once.
     """
 
     min_iou: float = 0.5
@@ -241,7 +243,7 @@ class PipelineParams:
     object_rates: tuple[float, float] | None = (0.875, 0.182)
     weighing_approach: str | None = "any"
     grasp_attempts: int = 3
-    weighing_attempts: int = 1
+    weighing_attempts: int = 3
     v4_exploration: ExplorationPolicy | None = field(default_factory=ExplorationPolicy)
 
     def __post_init__(self):
@@ -250,11 +252,10 @@ class PipelineParams:
                 "v4_exploration must be a recoglib.v4.ExplorationPolicy or None, got "
                 f"{type(self.v4_exploration).__name__}"
             )
-        for name, most in (("grasp_attempts", None), ("weighing_attempts", 2)):
+        for name in ("grasp_attempts", "weighing_attempts"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1 or (most and v > most):
-                limit = f"1 to {most}" if most else "at least 1"
-                raise ValueError(f"{name} must be a whole number of attempts, {limit}, got {v!r}")
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name} must be a whole number of attempts, at least 1, got {v!r}")
         if self.weighing_approach not in (None, "any"):
             raise ValueError(f"weighing_approach must be 'any' or None, got {self.weighing_approach!r}")
         if self.opening is not None and not isinstance(self.opening, OpeningRule):
@@ -846,19 +847,28 @@ def serve_request(
 
 def _weigh_in_scene(rig, obj, params: PipelineParams, seed: int):
     """``(WeighResult, weighing grasps made)``: ``obj`` grasped, lifted and read where it stands
-    (step 3, ``params.weighing_approach``); a grasp the arm made that lifted nothing is made once
-    more from the other approach kind when ``params.weighing_attempts`` is 2 (chapter 4's retry)."""
-    approach, made = params.weighing_approach, 0
-    while True:
+    (step 3, ``params.weighing_approach``). After a grasp the arm made that lifted nothing, the next
+    comes from the other approach kind (chapter 4's retry), or, when the planner finds that kind
+    out of reach among the neighbours before the arm moves, the same kind again, up to
+    ``params.weighing_attempts`` grasps made; a plan out of reach is not a grasp made. The result
+    is the last grasp made (or the planner's refusal when none was made)."""
+    approach, made, last = params.weighing_approach, 0, None
+    while made < params.weighing_attempts:
         with sensor_noise(rig, ROBOTIQ_FT300, seed=seed + made):
             weighing = rig.grasp_lift_weigh(obj, approach=approach, seed=seed + made)
-        made += 1
         plan, failure = weighing.plan, weighing.failure
-        if weighing.lifted or made >= params.weighing_attempts or plan is None or plan.kind not in ("top", "side"):
-            return weighing, made
-        if failure is not None and failure.code in REACH_FAILURES:
-            return weighing, made
+        if plan is not None and failure is not None and failure.code in REACH_FAILURES:
+            if last is None or approach == last.plan.kind:
+                break  # nothing to fall back to: the first approach, or the same kind again
+            approach = last.plan.kind  # the other kind is blocked: the same kind again
+            continue
+        if plan is None:
+            break  # refused before the arm moved (too wide, too heavy)
+        made, last = made + 1, weighing
+        if weighing.lifted or plan.kind not in ("top", "side"):
+            break
         approach = other_approach_kind(plan.kind)
+    return (last if last is not None else weighing), made
 
 
 def _task_grasp(knowledge: RobotKnowledge, cands: pd.DataFrame, model, label: str, task: str, diameter: float, params):
