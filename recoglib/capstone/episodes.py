@@ -51,14 +51,13 @@ from recoglib.capstone.pipeline import (
     resolve_unknowns,
     serve_request,
 )
-from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, robot_knowledge, silhouette_curvedness
+from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, measured_curvedness, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable, capstone_scene_rig, make_scene, scene_camera
 from recoglib.evaluation import UNKNOWN, accuracy
 from recoglib.loc import EpisodicMemory
 from recoglib.openended import OpenEndedRecogniser
 from recoglib.results import run_parallel
 from recoglib.tasknet import AFFORDS, TASKS
-from recoglib.v4 import SegmentationError
 
 __all__ = [
     "ALONE_SEEDS",
@@ -166,10 +165,8 @@ def _mask_curvedness(view, score) -> float:
     it (cut by the image border, too small, hidden) or the look has no image."""
     if view.image is None or score is None:
         return float("nan")
-    try:
-        return round(silhouette_curvedness(view.image.mask_of(int(score["body"]))), 4)
-    except SegmentationError:
-        return float("nan")
+    c, _ = measured_curvedness(view.image.mask_of(int(score["body"])))
+    return round(c, 4)
 
 
 def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:

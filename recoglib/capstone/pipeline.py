@@ -87,7 +87,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import linear_sum_assignment
 
-from recoglib.capstone.robot import RobotKnowledge, silhouette_curvedness, validation_looks
+from recoglib.capstone.robot import RobotKnowledge, measured_curvedness, validation_looks
 from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable
 from recoglib.cues import CandidateCategory
 from recoglib.evaluation import UNKNOWN
@@ -116,7 +116,7 @@ from recoglib.tasknet import (
     task_success,
     transfer_candidates,
 )
-from recoglib.v4 import ExplorationPolicy, SegmentationError
+from recoglib.v4 import ExplorationPolicy
 from recoglib.validation import count
 from recoglib.views import Viewpoint
 from recoglib.weight import ROBOTIQ_FT300, other_approach_kind, sensor_noise
@@ -376,10 +376,9 @@ def _capstone_candidate(
 def _v4_answer(mask, knowledge: RobotKnowledge) -> tuple[str, float]:
     """V4's answer and curvedness index for a candidate's silhouette ``mask`` (H x W bool);
     ``"unclassified"`` and NaN for an outline V4 cannot trace (cut by the image border, too small)."""
-    try:
-        c = silhouette_curvedness(mask)
-    except SegmentationError:
-        return UNKNOWN, float("nan")
+    c, failed = measured_curvedness(mask)
+    if failed:
+        return UNKNOWN, c
     return str(knowledge.v4.predict([c])[0]), c
 
 

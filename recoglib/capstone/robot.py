@@ -198,6 +198,16 @@ def silhouette_curvedness(mask) -> float:
     return float(curvedness_index(outer_contour(np.asarray(mask, dtype=bool))))
 
 
+def measured_curvedness(mask) -> tuple[float, str]:
+    """``(curvedness, "")`` of ``mask`` (:func:`silhouette_curvedness`), or ``(NaN, code)`` for an
+    outline V4 cannot trace (cut by the image border, too small, empty: the code of the
+    :class:`recoglib.v4.SegmentationError`)."""
+    try:
+        return silhouette_curvedness(mask), ""
+    except SegmentationError as err:
+        return float("nan"), str(err.code)
+
+
 def v4_silhouettes(params: CapstoneSceneParams | None = None) -> pd.DataFrame:
     """V4's silhouettes: every catalogue object of the categories ball, box and toilet roll among
     the categoriser's training and validation instances, standing on three spots of the table in
@@ -262,9 +272,8 @@ def _silhouette_rows(params: CapstoneSceneParams, only: tuple[str, int, int] | N
         for p_i in range(2):
             seen = capture(scene, scene_camera(params, p_i), seed=0, cache_name="capstone", table=params.table)
             for body, o, cell in zip(seen.bodies, group, at):
-                try:
-                    c = silhouette_curvedness(seen.image.mask_of(body))
-                except SegmentationError:
+                c, failed = measured_curvedness(seen.image.mask_of(body))
+                if failed:
                     continue
                 rows.append(
                     {

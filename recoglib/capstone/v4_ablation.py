@@ -41,13 +41,13 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from recoglib.capstone.robot import SHAPE_OF, _v4_tables, silhouette_curvedness
+from recoglib.capstone.robot import SHAPE_OF, _v4_tables, measured_curvedness, silhouette_curvedness
 from recoglib.capstone.scene import CapstoneSceneParams, _catalogue, scene_camera
 from recoglib.results import load_results
 from recoglib.scenes import TableScene, candidates, capture
 from recoglib.sim.sensors import IdealDepth
 from recoglib.tabletop import TabletopParams, candidate_outlines
-from recoglib.v4 import V4_SEGMENTATION_FAILURES, CurvednessClassifier, SegmentationError
+from recoglib.v4 import V4_SEGMENTATION_FAILURES, CurvednessClassifier
 
 __all__ = [
     "ABLATION_CONDITIONS",
@@ -73,22 +73,14 @@ LIVE_V4_ABLATION = ("test", 3, 1)
 NOT_MATCHED = "not_matched"
 
 
-def _measure(mask) -> tuple[float, str]:
-    """The curvedness index of ``mask`` and ``""``, or NaN and V4's failure code."""
-    try:
-        return silhouette_curvedness(mask), ""
-    except SegmentationError as err:
-        return float("nan"), str(err.code)
-
-
 def _segmented(found, i: int, outlines=None) -> tuple[float, str]:
-    """:func:`_measure` of the mask of the segmentation's candidate matched to object ``i`` (its
-    colour-cut outline of ``outlines``, :func:`~recoglib.tabletop.candidate_outlines`, when given),
-    or NaN and :data:`NOT_MATCHED`."""
+    """:func:`~recoglib.capstone.robot.measured_curvedness` of the mask of the segmentation's
+    candidate matched to object ``i`` (its colour-cut outline of ``outlines``,
+    :func:`~recoglib.tabletop.candidate_outlines`, when given), or NaN and :data:`NOT_MATCHED`."""
     cand = None if found.segmentation is None else found.of_object(i)
     if cand is None:
         return float("nan"), NOT_MATCHED
-    return _measure(cand.mask if outlines is None else outlines == cand.index)
+    return measured_curvedness(cand.mask if outlines is None else outlines == cand.index)
 
 
 def v4_scene_ablation(
@@ -139,8 +131,8 @@ def v4_scene_ablation(
                     "a": _segmented(found, i, recut),
                     "b": _segmented(found, i),
                     "c": _segmented(found_ideal, i),
-                    "d": _measure(seen.image.mask_of(body)),
-                    "e": _measure(alone.image.mask_of(alone.bodies[0])),
+                    "d": measured_curvedness(seen.image.mask_of(body)),
+                    "e": measured_curvedness(alone.image.mask_of(alone.bodies[0])),
                 }
                 for cond, (c, failure) in measured.items():
                     rows.append(
