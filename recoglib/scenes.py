@@ -643,6 +643,10 @@ class Candidate:
       ``matched``: whether that pair's IoU reaches the minimum (module docstring).
     - ``precision``, ``recall``, ``iou``: against the assigned object (0 without one).
     - ``objects_per_candidate``: scene objects holding at least :data:`OBJECT_SHARE` of its pixels.
+    - ``majority``: the index of the scene object holding more than half of its pixels, -1 for none
+      (the table, the background or several objects hold the rest): the object a grasp planned on
+      the candidate's cloud closes on, matched or not (a half of an object the segmentation split
+      in two is that object to the hand).
     """
 
     index: int
@@ -656,6 +660,7 @@ class Candidate:
     recall: float
     iou: float
     objects_per_candidate: int
+    majority: int = -1
 
 
 @dataclass(frozen=True)
@@ -717,16 +722,19 @@ def mask_scores(mask, truth) -> dict[str, float]:
     }
 
 
-def _objects_per_candidate(segmentation: TabletopSegmentation, image, bodies) -> np.ndarray:
-    """Per candidate, the scene objects holding at least :data:`OBJECT_SHARE` of its pixels."""
+def _objects_per_candidate(segmentation: TabletopSegmentation, image, bodies) -> tuple[np.ndarray, np.ndarray]:
+    """Per candidate, the scene objects holding at least :data:`OBJECT_SHARE` of its pixels, and
+    the index of the one holding more than half of them (-1 for none)."""
     K = len(segmentation.objects)
     labels, truth = segmentation.labels, image.segmentation[segmentation.valid_mask]
     found = np.bincount(labels[labels >= 0], minlength=K).astype(float)
     out = np.zeros(K, dtype=np.int64)
-    for b in bodies:
+    majority = np.full(K, -1, dtype=np.int64)
+    for i, b in enumerate(bodies):
         hit = np.bincount(labels[(truth == b) & (labels >= 0)], minlength=K)
         out += hit >= OBJECT_SHARE * found
-    return out * (found > 0)
+        majority[(found > 0) & (hit > 0.5 * found)] = i
+    return out * (found > 0), majority
 
 
 def candidates(
@@ -790,7 +798,10 @@ def candidates(
         for i, r in enumerate(score_segmentation(seg, image, bodies) if bodies else ())
     ]
     partner = {r["candidate"]: r for r in rows if r["candidate"] >= 0}
-    per = _objects_per_candidate(seg, image, bodies) if bodies else np.zeros(len(seg.objects), dtype=np.int64)
+    if bodies:
+        per, majority = _objects_per_candidate(seg, image, bodies)
+    else:
+        per, majority = np.zeros(len(seg.objects), dtype=np.int64), np.full(len(seg.objects), -1, dtype=np.int64)
     cands = []
     for k, obj in enumerate(seg.objects):
         r = partner.get(k)
@@ -807,6 +818,7 @@ def candidates(
                 recall=0.0 if r is None else r["recall"],
                 iou=0.0 if r is None else r["iou"],
                 objects_per_candidate=int(per[k]),
+                majority=int(majority[k]),
             )
         )
     return SceneCandidates(tuple(cands), tuple(rows), image, seg, None, min_iou)

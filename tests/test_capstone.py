@@ -986,3 +986,83 @@ def test_the_table_look_curve_ends_where_the_ablation_and_the_robot_stand(stored
     for bad in ((), (-1,), (10,)):
         with pytest.raises(ValueError, match="sizes"):
             table_look_curve(stored_knowledge, sizes=bad)
+
+
+def _scripted_candidates(monkeypatch, codes, believed=None):
+    """serve_request with its grasp order 0, 1, 2, ... over len(codes) candidates, each believed to
+    afford the task unless ``believed`` says otherwise, and candidate i's try ending with
+    ``codes[i]`` ("" served)."""
+    import recoglib.capstone.pipeline as pl
+    from recoglib.failures import Failure
+
+    n, tried = len(codes), []
+    believed = set(range(n)) if believed is None else set(believed)
+    monkeypatch.setattr(pl, "grasp_scores", lambda *a, **k: (np.arange(n), np.linspace(1.0, 0.5, n)))
+    monkeypatch.setattr(pl, "select", lambda found, policy, scores: SimpleNamespace(index=int(np.argmax(scores))))
+    monkeypatch.setattr(pl, "_believed_to_afford", lambda c, score, *a: c.index in believed)
+
+    def serve(rig, bodies, view, k, knowledge, task, episodic, params, seed, score, remembered):
+        tried.append((k, seed))
+        code = codes[k]
+        return pl.RequestOutcome(
+            task,
+            k,
+            "mug",
+            None,
+            None,
+            False,
+            float(score),
+            None,
+            code == "",
+            code == "",
+            False,
+            None,
+            None,
+            None,
+            None,
+            failure=None if code == "" else Failure(code, code),
+        )
+
+    monkeypatch.setattr(pl, "_serve_candidate", serve)
+    view = SimpleNamespace(
+        candidates=[SimpleNamespace(index=i, label="mug", where=(0, 0), dims=(0.1,) * 3) for i in range(n)],
+        found=object(),
+    )
+    return tried, (
+        lambda params, served=None: pl.serve_request(None, {}, view, None, "pouring", None, params, 5, served)
+    )
+
+
+def test_after_a_failure_the_robot_senses_it_takes_the_next_candidate_up_to_candidate_attempts(monkeypatch):
+    """``candidate_attempts`` (3): a spurious cluster's empty grasp, a task grasp that never held
+    and a weighing that lifted nothing give way to the next candidate of the grasp order believed
+    to afford the task; a failure the robot does not sense (the task not served by a grasp that
+    held) or a success ends it; the first try keeps the request's seed; 1 stays with the first."""
+    from recoglib.capstone.pipeline import SENSED_FAILURES
+
+    assert SENSED_FAILURES == ("spurious_choice", "task_grasp_failed", "weighing_failed")
+    tried, run = _scripted_candidates(monkeypatch, ["spurious_choice", "weighing_failed", "", ""])
+    served = {}
+    out = run(PipelineParams(), served)
+    assert [k for k, _ in tried] == [0, 1, 2] and tried[0][1] == 5 and len({s for _, s in tried}) == 3
+    assert out.task_success and out.candidate == 2 and out.candidates_tried == 3
+    assert out.passed_over == ("spurious_choice", "weighing_failed") and served["pouring"].task == "pouring"
+    tried.clear()
+    out = run(PipelineParams(candidate_attempts=2))  # two tries, both failed: the last one's failure
+    assert [k for k, _ in tried] == [0, 1] and out.failure.code == "weighing_failed"
+    assert (out.candidates_tried, out.passed_over) == (2, ("spurious_choice",))
+    tried.clear()
+    out = run(PipelineParams(candidate_attempts=1))  # the robot that stays with its first choice
+    assert [k for k, _ in tried] == [0] and (out.candidates_tried, out.passed_over) == (1, ())
+    tried, run = _scripted_candidates(monkeypatch, ["task_grasp_failed", "task_failed", ""])
+    out = run(PipelineParams())
+    assert [k for k, _ in tried] == [0, 1] and out.failure.code == "task_failed" and out.candidates_tried == 2
+    # a candidate not believed to afford the task is passed by; none at all: nothing tried
+    tried, run = _scripted_candidates(monkeypatch, ["task_grasp_failed", "", ""], believed={0, 2})
+    out = run(PipelineParams())
+    assert [k for k, _ in tried] == [0, 2] and out.task_success
+    tried, run = _scripted_candidates(monkeypatch, ["", ""], believed=())
+    out = run(PipelineParams())
+    assert tried == [] and out.failure.code == "no_task_object" and out.candidates_tried == 0
+    with pytest.raises(ValueError, match="candidate_attempts"):
+        PipelineParams(candidate_attempts=0)

@@ -215,3 +215,19 @@ def test_bad_input_is_refused_with_a_clear_error(cache):
         S.candidates(np.zeros((4, 4)))
     with pytest.raises(ValueError, match="mask and truth must have one shape"):
         S.mask_scores(np.zeros((2, 2), bool), np.zeros((3, 3), bool))
+
+
+def test_a_candidates_majority_object_is_the_one_holding_more_than_half_its_pixels():
+    """``Candidate.majority``: the scene object holding more than half of a candidate's valid
+    pixels, matched or not; -1 where the table or an even split holds the rest."""
+    from types import SimpleNamespace
+
+    from recoglib.scenes import _objects_per_candidate
+
+    # four candidates over valid pixels: 0 all body 7; 1 six of ten body 8 (a fragment); 2 half
+    # body 7, half body 8; 3 the table (body 1)
+    labels = np.array([0] * 5 + [1] * 10 + [2] * 4 + [3] * 3)
+    truth = np.array([7] * 5 + [8] * 6 + [1] * 4 + [7, 7, 8, 8] + [1] * 3)
+    seg = SimpleNamespace(objects=[None] * 4, labels=labels, valid_mask=np.ones(len(labels), bool))
+    per, majority = _objects_per_candidate(seg, SimpleNamespace(segmentation=truth), [7, 8])
+    assert majority.tolist() == [0, 1, -1, -1] and per.tolist() == [1, 1, 2, 0]

@@ -226,6 +226,8 @@ def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None)
                 "grasp_reason": r.grasp_reason,
                 "task_grasps": int(r.task_grasps),
                 "weighings": int(r.weighings),
+                "candidates_tried": int(r.candidates_tried),
+                "passed_over": ";".join(r.passed_over),
                 "failure": "" if r.failure is None else r.failure.code,
                 "weighing_code": "" if r.weighing is None or r.weighing.failure is None else r.weighing.failure.code,
             }

@@ -72,6 +72,14 @@
    dimensions and weight, place) is stored. A request is served only when the task grasp serves
    the task and the object came off the table: a weighing grasp that fails among the neighbours
    loses it (``weighing_failed``), and only a served request is remembered (:class:`ServedObject`).
+   The grasps act on the object the chosen candidate's cloud lies on: its match, or, for a
+   candidate matched to none, the object holding more than half of its pixels
+   (:attr:`recoglib.scenes.Candidate.majority`: half of an object the segmentation split in two
+   is that object to the hand); a cluster on no object (the table's edge, the background) is a
+   spurious choice, whose grasp closes on nothing. After a failure the robot senses
+   (:data:`SENSED_FAILURES`: the spurious cluster's empty grasp, no task grasp that held, no
+   weighing grasp that lifted), it takes the next candidate of the grasp order that it believes
+   affords the task, up to three candidates (``PipelineParams.candidate_attempts``).
 
 Failures carry the reason codes of :data:`CAPSTONE_FAILURES`, and a look that cannot be made
 those of the shared steps: ``out_of_reach`` (:data:`recoglib.sim.kinematics.REACH_FAILURES`, the
@@ -225,6 +233,11 @@ class PipelineParams:
       other kind only when the first is blocked, so it mostly is); a plan out of reach is not a
       grasp made. 3, as chapter 4's :func:`recoglib.weight.weigh_object` (``max_attempts``); 1
       for the robot that weighs once.
+    - ``candidate_attempts``: how many candidates the robot tries for one request: after a failure
+      it senses with the chosen one (:data:`SENSED_FAILURES`: a spurious cluster's grasp closes on
+      nothing, no task grasp held it, no weighing grasp lifted it), the next of the grasp order that
+      it believes affords the task. 3, as the grasps; 1 for the robot that stays with its first
+      choice.
     """
 
     min_iou: float = 0.5
@@ -244,6 +257,7 @@ class PipelineParams:
     weighing_approach: str | None = "any"
     grasp_attempts: int = 3
     weighing_attempts: int = 3
+    candidate_attempts: int = 3
     v4_exploration: ExplorationPolicy | None = field(default_factory=ExplorationPolicy)
 
     def __post_init__(self):
@@ -252,7 +266,7 @@ class PipelineParams:
                 "v4_exploration must be a recoglib.v4.ExplorationPolicy or None, got "
                 f"{type(self.v4_exploration).__name__}"
             )
-        for name in ("grasp_attempts", "weighing_attempts"):
+        for name in ("grasp_attempts", "weighing_attempts", "candidate_attempts"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                 raise ValueError(f"{name} must be a whole number of attempts, at least 1, got {v!r}")
@@ -665,6 +679,9 @@ class RequestOutcome:
     - ``weighing``: the rig's :class:`~recoglib.sim.grasp.WeighResult` of the last weighing grasp
       (None if none was made), with the force trace; ``weighings``: the weighing grasps made
       (``PipelineParams.weighing_attempts``).
+    - ``candidates_tried``: the candidates the robot tried (``PipelineParams.candidate_attempts``;
+      0 when it believed none affords the task), the last of which every field above describes;
+      ``passed_over``: the failure codes of those it gave up, in order (:data:`SENSED_FAILURES`).
     - ``failure``: why the request was not served (:data:`CAPSTONE_FAILURES`), or None.
     """
 
@@ -689,6 +706,8 @@ class RequestOutcome:
     remembered: bool = False
     task_grasps: int = 0
     weighings: int = 0
+    candidates_tried: int = 1
+    passed_over: tuple[str, ...] = ()
 
     @property
     def weight(self) -> float | None:
@@ -749,6 +768,7 @@ def serve_request(
             measured=None,
             true_mass=None,
             failure=Failure("no_task_object", "the view has no candidate"),
+            candidates_tried=0,
         )
     if view.found is None:
         raise ValueError("view must come from look(): it holds no recoglib.scenes.SceneCandidates")
@@ -760,14 +780,9 @@ def serve_request(
         view = replace(
             view, candidates=[replace(c, label=label, source="served") if c.index == k else c for c in view.candidates]
         )
-    _, score = grasp_scores(view, knowledge, task, params)
+    order, score = grasp_scores(view, knowledge, task, params)
     best = remembered[0] if remembered is not None else select(view.found, "highest_score", scores=score).index
-    c = view.candidates[best]
-    if (
-        c.label not in TASKNET_CATEGORIES
-        or score[best] <= 0
-        or knowledge.net.distribution("obcl", {"task": task})[c.label] < params.min_affordance
-    ):
+    if not _believed_to_afford(view.candidates[best], score[best], knowledge, task, params):
         return RequestOutcome(
             task,
             **empty,
@@ -775,17 +790,82 @@ def serve_request(
             measured=None,
             true_mass=None,
             failure=Failure("no_task_object", f"no candidate is believed to afford {task}"),
+            candidates_tried=0,
         )
+    # after a failure the robot senses, the next candidate of the grasp order believed to afford the task
+    tries = [best] + [
+        int(k)
+        for k in order
+        if int(k) != best and _believed_to_afford(view.candidates[int(k)], score[int(k)], knowledge, task, params)
+    ]
+    tries = tries[: params.candidate_attempts]
+    passed: list[str] = []  # the failure codes of the candidates given up, in order
+    for j, k in enumerate(tries):
+        cand_seed = seed if j == 0 else int(np.random.SeedSequence([seed, 11, j]).generate_state(1)[0] >> 1)
+        first = remembered is not None and j == 0
+        out = _serve_candidate(rig, bodies, view, k, knowledge, task, episodic, params, cand_seed, score[k], first)
+        if out.failure is None or out.failure.code not in SENSED_FAILURES or j == len(tries) - 1:
+            break
+        passed.append(out.failure.code)
+    if out.task_success and served is not None:
+        c = view.candidates[k]
+        served[task] = ServedObject(task, c.label, c.where, c.dims)
+    return replace(out, candidates_tried=len(passed) + 1, passed_over=tuple(passed))
+
+
+#: The failures after which the robot takes the next candidate (``PipelineParams.candidate_attempts``):
+#: it senses each -- the hand closes on nothing, the wrist sensor reads no load.
+SENSED_FAILURES = ("spurious_choice", "task_grasp_failed", "weighing_failed")
+
+
+def _believed_to_afford(c: CapstoneCandidate, score: float, knowledge: RobotKnowledge, task: str, params) -> bool:
+    """Whether the robot believes candidate ``c`` (grasp-order ``score``) affords ``task``: a
+    category of the task network, a positive score and ``P(obcl | task)`` of at least
+    ``params.min_affordance``."""
+    return (
+        c.label in TASKNET_CATEGORIES
+        and score > 0
+        and knowledge.net.distribution("obcl", {"task": task})[c.label] >= params.min_affordance
+    )
+
+
+def _serve_candidate(
+    rig,
+    bodies,
+    view: CapstoneLook,
+    k: int,
+    knowledge,
+    task: str,
+    episodic,
+    params,
+    seed: int,
+    score: float,
+    remembered: bool,
+) -> RequestOutcome:
+    """Step 3 for one candidate ``k`` of ``view`` (:func:`serve_request`): recall, task grasp,
+    weighing. The object grasped is the one the candidate's cloud lies on: its match, or for a
+    candidate matched to none the object holding more than half of its pixels
+    (:attr:`recoglib.scenes.Candidate.majority`); a cluster no object holds the most of is a
+    spurious choice, whose grasp closes on nothing (not simulated: the robot senses the empty
+    hand)."""
+    none = dict(lifted=False, task_success=False, recalled=False, weight_before=None, grip_force=None)
+    c = view.candidates[k]
+    body = c.body
+    if body is None and view.found.candidates[k].majority >= 0:
+        body = int(view.found.objects[view.found.candidates[k].majority]["body"])
+    obj = bodies[body] if body is not None else None
+    truth = c.truth if obj is None else obj.category
     allowed = AFFORDS[task]
     chosen = dict(
         candidate=c.index,
         believed=c.label,
-        name=c.name,
-        truth=c.truth,
-        affords=c.truth is not None and (allowed is None or c.truth in allowed),
-        score=float(score[best]),
+        name=None if obj is None else obj.name,
+        truth=truth,
+        affords=truth is not None and (allowed is None or truth in allowed),
+        score=float(score),
+        remembered=remembered,
     )
-    if c.body is None:
+    if body is None:
         return RequestOutcome(
             task,
             **chosen,
@@ -803,7 +883,7 @@ def serve_request(
     cands = transfer_candidates(knowledge.grasps, c.label)
     cloud = filter_cloud(c.points) if len(c.points) > 20 else c.points
     diameter = 2.0 * minimum_bounding_sphere(cloud)[1]
-    row, outcome, made = _task_grasp(knowledge, cands, grasp_model_of(bodies[c.body]), c.label, task, diameter, params)
+    row, outcome, made = _task_grasp(knowledge, cands, grasp_model_of(obj), c.label, task, diameter, params)
     ok = task_success(task, outcome)
     failure = None
     if not outcome["lifted"]:
@@ -811,9 +891,9 @@ def serve_request(
     elif not ok:
         failure = Failure("task_failed", f"the grasp lifted the object but does not serve {task}")
     measured, weighing, weighings = None, None, 0
-    true_mass = float(rig.object_mass(rig.objects[c.body]))
+    true_mass = float(rig.object_mass(rig.objects[body]))
     if not recalled:
-        weighing, weighings = _weigh_in_scene(rig, rig.objects[c.body], params, seed)
+        weighing, weighings = _weigh_in_scene(rig, rig.objects[body], params, seed)
         if weighing.lifted:
             measured = float(weighing.mass)
             episodic.remember(c.label, np.array([*c.dims, measured]), c.where, measured)
@@ -822,8 +902,6 @@ def serve_request(
     # served only if the object also came off the table: an object the weighing grasp could not lift
     # out of the clutter does not reach the grasping spot, whatever its task grasp there would do
     ok = bool(ok) and (weighing is None or bool(weighing.lifted))
-    if ok and served is not None:
-        served[task] = ServedObject(task, c.label, c.where, c.dims)
     return RequestOutcome(
         task,
         **chosen,
@@ -838,7 +916,6 @@ def serve_request(
         weighing=weighing,
         failure=failure,
         grasp_reason=str(outcome["reason"]),
-        remembered=remembered is not None,
         task_grasps=made,
         weighings=weighings,
     )
