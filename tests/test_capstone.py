@@ -1037,7 +1037,9 @@ def test_after_a_failure_the_robot_senses_it_takes_the_next_candidate_up_to_cand
     """``candidate_attempts`` (3): a spurious cluster's empty grasp, a task grasp that never held
     and a weighing that lifted nothing give way to the next candidate of the grasp order believed
     to afford the task; a failure the robot does not sense (the task not served by a grasp that
-    held) or a success ends it; the first try keeps the request's seed; 1 stays with the first."""
+    held) or a success ends it, and that candidate describes the request; when every one tried
+    failed as the robot senses, the first does; the first try keeps the request's seed; 1 stays
+    with the first."""
     from recoglib.capstone.pipeline import SENSED_FAILURES
 
     assert SENSED_FAILURES == ("spurious_choice", "task_grasp_failed", "weighing_failed")
@@ -1046,21 +1048,21 @@ def test_after_a_failure_the_robot_senses_it_takes_the_next_candidate_up_to_cand
     out = run(PipelineParams(), served)
     assert [k for k, _ in tried] == [0, 1, 2] and tried[0][1] == 5 and len({s for _, s in tried}) == 3
     assert out.task_success and out.candidate == 2 and out.candidates_tried == 3
-    assert out.passed_over == ("spurious_choice", "weighing_failed") and served["pouring"].task == "pouring"
+    assert out.tried_failures == ("spurious_choice", "weighing_failed", "") and served["pouring"].task == "pouring"
     tried.clear()
-    out = run(PipelineParams(candidate_attempts=2))  # two tries, both failed: the last one's failure
-    assert [k for k, _ in tried] == [0, 1] and out.failure.code == "weighing_failed"
-    assert (out.candidates_tried, out.passed_over) == (2, ("spurious_choice",))
+    out = run(PipelineParams(candidate_attempts=2))  # two tries, both failed: the first describes it
+    assert [k for k, _ in tried] == [0, 1] and out.failure.code == "spurious_choice" and out.candidate == 0
+    assert (out.candidates_tried, out.tried_failures) == (2, ("spurious_choice", "weighing_failed"))
     tried.clear()
     out = run(PipelineParams(candidate_attempts=1))  # the robot that stays with its first choice
-    assert [k for k, _ in tried] == [0] and (out.candidates_tried, out.passed_over) == (1, ())
+    assert [k for k, _ in tried] == [0] and (out.candidates_tried, out.tried_failures) == (1, ("spurious_choice",))
     tried, run = _scripted_candidates(monkeypatch, ["task_grasp_failed", "task_failed", ""])
     out = run(PipelineParams())
-    assert [k for k, _ in tried] == [0, 1] and out.failure.code == "task_failed" and out.candidates_tried == 2
+    assert [k for k, _ in tried] == [0, 1] and out.failure.code == "task_failed" and out.candidate == 1
     # a candidate not believed to afford the task is passed by; none at all: nothing tried
     tried, run = _scripted_candidates(monkeypatch, ["task_grasp_failed", "", ""], believed={0, 2})
     out = run(PipelineParams())
-    assert [k for k, _ in tried] == [0, 2] and out.task_success
+    assert [k for k, _ in tried] == [0, 2] and out.task_success and out.candidates_tried == 2
     tried, run = _scripted_candidates(monkeypatch, ["", ""], believed=())
     out = run(PipelineParams())
     assert tried == [] and out.failure.code == "no_task_object" and out.candidates_tried == 0

@@ -227,7 +227,7 @@ def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None)
                 "task_grasps": int(r.task_grasps),
                 "weighings": int(r.weighings),
                 "candidates_tried": int(r.candidates_tried),
-                "passed_over": ";".join(r.passed_over),
+                "tried_failures": ";".join(r.tried_failures),
                 "failure": "" if r.failure is None else r.failure.code,
                 "weighing_code": "" if r.weighing is None or r.weighing.failure is None else r.weighing.failure.code,
             }

@@ -79,7 +79,8 @@
    spurious choice, whose grasp closes on nothing. After a failure the robot senses
    (:data:`SENSED_FAILURES`: the spurious cluster's empty grasp, no task grasp that held, no
    weighing grasp that lifted), it takes the next candidate of the grasp order that it believes
-   affords the task, up to three candidates (``PipelineParams.candidate_attempts``).
+   affords the task, up to three candidates (``PipelineParams.candidate_attempts``); when every
+   one tried fails so, the request is told by the first, the robot's own choice.
 
 Failures carry the reason codes of :data:`CAPSTONE_FAILURES`, and a look that cannot be made
 those of the shared steps: ``out_of_reach`` (:data:`recoglib.sim.kinematics.REACH_FAILURES`, the
@@ -680,8 +681,10 @@ class RequestOutcome:
       (None if none was made), with the force trace; ``weighings``: the weighing grasps made
       (``PipelineParams.weighing_attempts``).
     - ``candidates_tried``: the candidates the robot tried (``PipelineParams.candidate_attempts``;
-      0 when it believed none affords the task), the last of which every field above describes;
-      ``passed_over``: the failure codes of those it gave up, in order (:data:`SENSED_FAILURES`).
+      0 when it believed none affords the task); every field above describes the one that ended
+      the request (served, or failed in a way the robot does not sense), or, when every one tried
+      failed as the robot senses (:data:`SENSED_FAILURES`), the first, the robot's own choice;
+      ``tried_failures``: the failure code of each candidate tried, in order ("" for one served).
     - ``failure``: why the request was not served (:data:`CAPSTONE_FAILURES`), or None.
     """
 
@@ -707,7 +710,7 @@ class RequestOutcome:
     task_grasps: int = 0
     weighings: int = 0
     candidates_tried: int = 1
-    passed_over: tuple[str, ...] = ()
+    tried_failures: tuple[str, ...] = ()
 
     @property
     def weight(self) -> float | None:
@@ -798,19 +801,23 @@ def serve_request(
         for k in order
         if int(k) != best and _believed_to_afford(view.candidates[int(k)], score[int(k)], knowledge, task, params)
     ]
-    tries = tries[: params.candidate_attempts]
-    passed: list[str] = []  # the failure codes of the candidates given up, in order
-    for j, k in enumerate(tries):
+    outcomes = []
+    for j, k in enumerate(tries[: params.candidate_attempts]):
         cand_seed = seed if j == 0 else int(np.random.SeedSequence([seed, 11, j]).generate_state(1)[0] >> 1)
         first = remembered is not None and j == 0
-        out = _serve_candidate(rig, bodies, view, k, knowledge, task, episodic, params, cand_seed, score[k], first)
-        if out.failure is None or out.failure.code not in SENSED_FAILURES or j == len(tries) - 1:
+        outcomes.append(
+            _serve_candidate(rig, bodies, view, k, knowledge, task, episodic, params, cand_seed, score[k], first)
+        )
+        if outcomes[-1].failure is None or outcomes[-1].failure.code not in SENSED_FAILURES:
             break
-        passed.append(out.failure.code)
+    # the candidate that ended it, or when every one tried failed as the robot senses, its first choice
+    sensed = outcomes[-1].failure is not None and outcomes[-1].failure.code in SENSED_FAILURES
+    out = outcomes[0] if sensed else outcomes[-1]
     if out.task_success and served is not None:
-        c = view.candidates[k]
+        c = view.candidates[out.candidate]
         served[task] = ServedObject(task, c.label, c.where, c.dims)
-    return replace(out, candidates_tried=len(passed) + 1, passed_over=tuple(passed))
+    codes = tuple("" if o.failure is None else o.failure.code for o in outcomes)
+    return replace(out, candidates_tried=len(outcomes), tried_failures=codes)
 
 
 #: The failures after which the robot takes the next candidate (``PipelineParams.candidate_attempts``):
