@@ -1068,3 +1068,73 @@ def test_after_a_failure_the_robot_senses_it_takes_the_next_candidate_up_to_cand
     assert tried == [] and out.failure.code == "no_task_object" and out.candidates_tried == 0
     with pytest.raises(ValueError, match="candidate_attempts"):
         PipelineParams(candidate_attempts=0)
+
+
+def test_a_request_that_finds_no_object_for_its_task_looks_again_by_the_stated_moves(monkeypatch):
+    """``search_and_serve``: when serve_request says no candidate is believed to afford the task,
+    the robot looks again by ``params.search``'s moves from the camera's pose (chapter 2's policy),
+    names each look's candidates as a later look's (earlier = the request's look) without the
+    teacher and without V4's exploration, and serves from the first look that holds such a
+    candidate; with none, the look's own outcome, every move counted; None gives up at once."""
+    import recoglib.capstone.pipeline as pl
+    from recoglib.failures import Failure
+    from recoglib.scenes import SceneCamera
+    from recoglib.v4 import ExplorationPolicy
+
+    def outcome(code):
+        return pl.RequestOutcome(
+            "pouring",
+            None,
+            None,
+            None,
+            None,
+            False,
+            0.0,
+            None,
+            False,
+            code == "",
+            False,
+            None,
+            None,
+            None,
+            None,
+            failure=None if code == "" else Failure(code, code),
+        )
+
+    looks, resolved = [], []
+
+    def run(script, params=None):
+        params = params or PipelineParams()
+        looks.clear(), resolved.clear()
+        answers = iter(script)
+        monkeypatch.setattr(pl, "serve_request", lambda rig, bodies, view, *a: outcome(next(answers)))
+
+        def look(rig, bodies, cam, knowledge, seed=0, outline=None, params=None):
+            looks.append((cam.azimuth_deg, cam.elevation_deg, cam.distance, params.teacher, params.v4_exploration))
+            return f"look {len(looks)}"
+
+        def resolve(view, memory, first, params, earlier):
+            resolved.append((view, first, params.teacher, earlier))
+            return view, 0
+
+        monkeypatch.setattr(pl, "look_and_recognise", look)
+        monkeypatch.setattr(pl, "resolve_unknowns", resolve)
+        camera = SceneCamera((0.575, 0.0), 0.0, 55.0, 0.75)
+        return pl.search_and_serve(None, {}, "the look", camera, None, "pouring", None, None, params, seed=3)
+
+    out = run(["no_task_object", "no_task_object", ""])
+    assert out.task_success and out.search_looks == 2
+    moves = ExplorationPolicy().viewpoints(pl.Viewpoint(0.0, 55.0))[1:3]
+    assert [(a, e) for a, e, *_ in looks] == [(v.azimuth_deg, v.elevation_deg) for v in moves]
+    assert all(d == 0.75 and not teacher and v4 is None for _, _, d, teacher, v4 in looks)
+    assert resolved == [("look 1", False, False, "the look"), ("look 2", False, False, "the look")]
+    out = run(["no_task_object"] * 4)  # nothing found: the look's own outcome, every move made
+    assert out.failure.code == "no_task_object" and out.search_looks == 3 and len(looks) == 3
+    out = run(["no_task_object", "spurious_choice"])  # another failure ends the search
+    assert out.failure.code == "spurious_choice" and out.search_looks == 1
+    out = run(["task_grasp_failed"])  # the look held a candidate for the task: no search
+    assert out.search_looks == 0 and looks == []
+    out = run(["no_task_object"], PipelineParams(search=None))
+    assert out.search_looks == 0 and looks == []
+    with pytest.raises(ValueError, match="search"):
+        PipelineParams(search="around")

@@ -49,7 +49,7 @@ from recoglib.capstone.pipeline import (
     TableAsSet,
     look_and_recognise,
     resolve_unknowns,
-    serve_request,
+    search_and_serve,
 )
 from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, measured_curvedness, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable, capstone_scene_rig, make_scene, scene_camera
@@ -143,12 +143,16 @@ def run_episode(
             v1 = look_and_recognise(rig, bodies, cams[0], knowledge, seed=seed, **look)
             v1, asked1 = resolve_unknowns(v1, memory, first=True, params=params)
             served: dict = {}  # task -> ServedObject, the requests served so far
-            r1 = serve_request(rig, bodies, v1, knowledge, params.first_task, episodic, params, seed, served)
+            # a request finds no object it believes affords the task: the robot looks again
+            search = dict(memory=memory, params=params, served=served, outline=outline)
+            r1 = search_and_serve(rig, bodies, v1, cams[0], knowledge, params.first_task, episodic, seed=seed, **search)
             v2 = look_and_recognise(rig, bodies, cams[1], knowledge, seed=seed + 1, **look)
             v2, asked2 = resolve_unknowns(v2, memory, first=False, params=params, earlier=v1)
             t2 = second_task(seed, params.first_task)
-            r2 = serve_request(rig, bodies, v2, knowledge, t2, episodic, params, seed + 2, served)
-            r3 = serve_request(rig, bodies, v2, knowledge, params.first_task, episodic, params, seed + 3, served)
+            r2 = search_and_serve(rig, bodies, v2, cams[1], knowledge, t2, episodic, seed=seed + 2, **search)
+            r3 = search_and_serve(
+                rig, bodies, v2, cams[1], knowledge, params.first_task, episodic, seed=seed + 3, **search
+            )
         learnt = {str(c): int(memory.n_views(c)) for c in memory.categories}
         encounters = [
             {"label": e.label, "x": e.where[0], "y": e.where[1], "weight_kg": e.weight} for e in episodic.encounters()
@@ -228,6 +232,7 @@ def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None)
                 "weighings": int(r.weighings),
                 "candidates_tried": int(r.candidates_tried),
                 "tried_failures": ";".join(r.tried_failures),
+                "search_looks": int(r.search_looks),
                 "failure": "" if r.failure is None else r.failure.code,
                 "weighing_code": "" if r.weighing is None or r.weighing.failure is None else r.weighing.failure.code,
             }

@@ -80,7 +80,10 @@
    (:data:`SENSED_FAILURES`: the spurious cluster's empty grasp, no task grasp that held, no
    weighing grasp that lifted), it takes the next candidate of the grasp order that it believes
    affords the task, up to three candidates (``PipelineParams.candidate_attempts``); when every
-   one tried fails so, the request is told by the first, the robot's own choice.
+   one tried fails so, the request is told by the first, the robot's own choice. When the robot
+   believes no candidate of the look affords the task, it looks again before it gives up
+   (:func:`search_and_serve`, ``PipelineParams.search``: chapter 2's stated moves from the look's
+   pose; the teacher is not asked about what those looks show).
 
 Failures carry the reason codes of :data:`CAPSTONE_FAILURES`, and a look that cannot be made
 those of the shared steps: ``out_of_reach`` (:data:`recoglib.sim.kinematics.REACH_FAILURES`, the
@@ -153,6 +156,7 @@ __all__ = [
     "match_looks",
     "resolve_unknowns",
     "serve_request",
+    "search_and_serve",
 ]
 
 CAPSTONE_FAILURES = register_codes(
@@ -239,6 +243,10 @@ class PipelineParams:
       nothing, no task grasp held it, no weighing grasp lifted it), the next of the grasp order that
       it believes affords the task. 3, as the grasps; 1 for the robot that stays with its first
       choice.
+    - ``search``: the looks the robot takes of the table when it believes no candidate of the
+      look affords the task (:func:`search_and_serve`): chapter 2's stated moves
+      (:class:`recoglib.v4.ExplorationPolicy`, as ``v4_exploration``) from the look's pose, aimed
+      where the look is; None for the robot that gives up at once.
     """
 
     min_iou: float = 0.5
@@ -259,9 +267,14 @@ class PipelineParams:
     grasp_attempts: int = 3
     weighing_attempts: int = 3
     candidate_attempts: int = 3
+    search: ExplorationPolicy | None = field(default_factory=ExplorationPolicy)
     v4_exploration: ExplorationPolicy | None = field(default_factory=ExplorationPolicy)
 
     def __post_init__(self):
+        if self.search is not None and not isinstance(self.search, ExplorationPolicy):
+            raise ValueError(
+                f"search must be a recoglib.v4.ExplorationPolicy or None, got {type(self.search).__name__}"
+            )
         if self.v4_exploration is not None and not isinstance(self.v4_exploration, ExplorationPolicy):
             raise ValueError(
                 "v4_exploration must be a recoglib.v4.ExplorationPolicy or None, got "
@@ -685,6 +698,8 @@ class RequestOutcome:
       the request (served, or failed in a way the robot does not sense), or, when every one tried
       failed as the robot senses (:data:`SENSED_FAILURES`), the first, the robot's own choice;
       ``tried_failures``: the failure code of each candidate tried, in order ("" for one served).
+    - ``search_looks``: the looks :func:`search_and_serve` took for it (0 when the look it was
+      served from held a candidate believed to afford the task).
     - ``failure``: why the request was not served (:data:`CAPSTONE_FAILURES`), or None.
     """
 
@@ -711,6 +726,7 @@ class RequestOutcome:
     weighings: int = 0
     candidates_tried: int = 1
     tried_failures: tuple[str, ...] = ()
+    search_looks: int = 0
 
     @property
     def weight(self) -> float | None:
@@ -823,6 +839,48 @@ def serve_request(
 #: The failures after which the robot takes the next candidate (``PipelineParams.candidate_attempts``):
 #: it senses each -- the hand closes on nothing, the wrist sensor reads no load.
 SENSED_FAILURES = ("spurious_choice", "task_grasp_failed", "weighing_failed")
+
+
+def search_and_serve(
+    rig,
+    bodies: dict,
+    view: CapstoneLook,
+    camera: SceneCamera,
+    knowledge: RobotKnowledge,
+    task: str,
+    episodic,
+    memory: OpenEndedRecogniser,
+    params: PipelineParams = PipelineParams(),
+    seed: int = 0,
+    served: dict | None = None,
+    outline: ColourRefinement | None = None,
+) -> RequestOutcome:
+    """:func:`serve_request` for ``task`` from ``view`` (taken from ``camera``); when the robot
+    believes no candidate of it affords the task (``no_task_object``), it looks again
+    (``params.search``: the policy's moves from ``camera``'s azimuth and elevation, at its distance,
+    aimed where it is aimed; each look by :func:`look_and_recognise` in the running world, without
+    V4's exploration, its seed drawn from ``seed`` and the move). Each look's candidates are named
+    as a later look's are (:func:`resolve_unknowns`, ``earlier=view``: the objects of ``view``
+    found again keep their names, and the open-ended ``memory`` is asked about a rejected one),
+    but the teacher is not asked: the robot searches on its own. The request is served from the
+    first look that holds a candidate believed to afford the task. The outcome's ``search_looks``
+    counts the looks taken; when none holds one, the outcome is ``view``'s."""
+    out = serve_request(rig, bodies, view, knowledge, task, episodic, params, seed, served)
+    if params.search is None or out.failure is None or out.failure.code != "no_task_object":
+        return out
+    if not isinstance(camera, SceneCamera):
+        raise ValueError(f"camera must be a recoglib.scenes.SceneCamera, got {type(camera).__name__}")
+    quiet = replace(params, v4_exploration=None, teacher=False)
+    moves = params.search.viewpoints(Viewpoint(camera.azimuth_deg, camera.elevation_deg))[1:]
+    for k, vp in enumerate(moves, start=1):
+        cam = replace(camera, azimuth_deg=vp.azimuth_deg, elevation_deg=vp.elevation_deg)
+        look_seed = int(np.random.SeedSequence([seed, 12, k]).generate_state(1)[0] >> 1)
+        seen = look_and_recognise(rig, bodies, cam, knowledge, seed=look_seed, outline=outline, params=quiet)
+        seen, _ = resolve_unknowns(seen, memory, first=False, params=quiet, earlier=view)
+        got = serve_request(rig, bodies, seen, knowledge, task, episodic, params, seed, served)
+        if got.failure is None or got.failure.code != "no_task_object":
+            return replace(got, search_looks=k)
+    return replace(out, search_looks=len(moves))
 
 
 def _believed_to_afford(c: CapstoneCandidate, score: float, knowledge: RobotKnowledge, task: str, params) -> bool:
