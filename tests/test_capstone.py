@@ -988,12 +988,23 @@ def test_the_table_look_curve_ends_where_the_ablation_and_the_robot_stand(stored
             table_look_curve(stored_knowledge, sizes=bad)
 
 
+def _scripted_outcome(code, **fields):
+    """A RequestOutcome for pouring that ends with failure ``code`` ("" served), ``fields`` set."""
+    import recoglib.capstone.pipeline as pl
+    from recoglib.failures import Failure
+
+    base = dict(candidate=None, believed=None, name=None, truth=None, affords=False, score=0.0, grasp=None)
+    base |= dict(lifted=False, recalled=False, weight_before=None, grip_force=None, measured=None, true_mass=None)
+    base |= fields
+    failure = None if code == "" else Failure(code, code)
+    return pl.RequestOutcome("pouring", task_success=code == "", failure=failure, **base)
+
+
 def _scripted_candidates(monkeypatch, codes, believed=None):
     """serve_request with its grasp order 0, 1, 2, ... over len(codes) candidates, each believed to
     afford the task unless ``believed`` says otherwise, and candidate i's try ending with
     ``codes[i]`` ("" served)."""
     import recoglib.capstone.pipeline as pl
-    from recoglib.failures import Failure
 
     n, tried = len(codes), []
     believed = set(range(n)) if believed is None else set(believed)
@@ -1004,24 +1015,7 @@ def _scripted_candidates(monkeypatch, codes, believed=None):
     def serve(rig, bodies, view, k, knowledge, task, episodic, params, seed, score, remembered):
         tried.append((k, seed))
         code = codes[k]
-        return pl.RequestOutcome(
-            task,
-            k,
-            "mug",
-            None,
-            None,
-            False,
-            float(score),
-            None,
-            code == "",
-            code == "",
-            False,
-            None,
-            None,
-            None,
-            None,
-            failure=None if code == "" else Failure(code, code),
-        )
+        return _scripted_outcome(code, candidate=k, believed="mug", score=float(score), lifted=code == "")
 
     monkeypatch.setattr(pl, "_serve_candidate", serve)
     view = SimpleNamespace(
@@ -1077,29 +1071,10 @@ def test_a_request_that_finds_no_object_for_its_task_looks_again_by_the_stated_m
     teacher and without V4's exploration, and serves from the first look that holds such a
     candidate; with none, the look's own outcome, every move counted; None gives up at once."""
     import recoglib.capstone.pipeline as pl
-    from recoglib.failures import Failure
     from recoglib.scenes import SceneCamera
     from recoglib.v4 import ExplorationPolicy
 
-    def outcome(code):
-        return pl.RequestOutcome(
-            "pouring",
-            None,
-            None,
-            None,
-            None,
-            False,
-            0.0,
-            None,
-            False,
-            code == "",
-            False,
-            None,
-            None,
-            None,
-            None,
-            failure=None if code == "" else Failure(code, code),
-        )
+    outcome = _scripted_outcome
 
     looks, resolved = [], []
 
