@@ -1018,12 +1018,13 @@ def _scripted_candidates(monkeypatch, codes, believed=None):
         return _scripted_outcome(code, candidate=k, believed="mug", score=float(score), lifted=code == "")
 
     monkeypatch.setattr(pl, "_serve_candidate", serve)
+    knowledge = SimpleNamespace(net=SimpleNamespace(distribution=lambda variable, evidence: None))
     view = SimpleNamespace(
         candidates=[SimpleNamespace(index=i, label="mug", where=(0, 0), dims=(0.1,) * 3) for i in range(n)],
         found=object(),
     )
     return tried, (
-        lambda params, served=None: pl.serve_request(None, {}, view, None, "pouring", None, params, 5, served)
+        lambda params, served=None: pl.serve_request(None, {}, view, knowledge, "pouring", None, params, 5, served)
     )
 
 
@@ -1113,3 +1114,5 @@ def test_a_request_that_finds_no_object_for_its_task_looks_again_by_the_stated_m
     assert out.search_looks == 0 and looks == []
     with pytest.raises(ValueError, match="search"):
         PipelineParams(search="around")
+    with pytest.raises(ValueError, match="camera"):  # refused before anything is served
+        pl.search_and_serve(None, {}, "the look", "pose 0", None, "pouring", None, None)

@@ -801,7 +801,8 @@ def serve_request(
         )
     order, score = grasp_scores(view, knowledge, task, params)
     best = remembered[0] if remembered is not None else select(view.found, "highest_score", scores=score).index
-    if not _believed_to_afford(view.candidates[best], score[best], knowledge, task, params):
+    p_obcl = knowledge.net.distribution("obcl", {"task": task})
+    if not _believed_to_afford(view.candidates[best], score[best], p_obcl, params):
         return RequestOutcome(
             task,
             **empty,
@@ -815,7 +816,7 @@ def serve_request(
     tries = [best] + [
         int(k)
         for k in order
-        if int(k) != best and _believed_to_afford(view.candidates[int(k)], score[int(k)], knowledge, task, params)
+        if int(k) != best and _believed_to_afford(view.candidates[int(k)], score[int(k)], p_obcl, params)
     ]
     outcomes = []
     for j, k in enumerate(tries[: params.candidate_attempts]):
@@ -865,11 +866,11 @@ def search_and_serve(
     but the teacher is not asked: the robot searches on its own. The request is served from the
     first look that holds a candidate believed to afford the task. The outcome's ``search_looks``
     counts the looks taken; when none holds one, the outcome is ``view``'s."""
+    if not isinstance(camera, SceneCamera):
+        raise ValueError(f"camera must be a recoglib.scenes.SceneCamera, got {type(camera).__name__}")
     out = serve_request(rig, bodies, view, knowledge, task, episodic, params, seed, served)
     if params.search is None or out.failure is None or out.failure.code != "no_task_object":
         return out
-    if not isinstance(camera, SceneCamera):
-        raise ValueError(f"camera must be a recoglib.scenes.SceneCamera, got {type(camera).__name__}")
     quiet = replace(params, v4_exploration=None, teacher=False)
     moves = params.search.viewpoints(Viewpoint(camera.azimuth_deg, camera.elevation_deg))[1:]
     for k, vp in enumerate(moves, start=1):
@@ -883,15 +884,11 @@ def search_and_serve(
     return replace(out, search_looks=len(moves))
 
 
-def _believed_to_afford(c: CapstoneCandidate, score: float, knowledge: RobotKnowledge, task: str, params) -> bool:
-    """Whether the robot believes candidate ``c`` (grasp-order ``score``) affords ``task``: a
-    category of the task network, a positive score and ``P(obcl | task)`` of at least
-    ``params.min_affordance``."""
-    return (
-        c.label in TASKNET_CATEGORIES
-        and score > 0
-        and knowledge.net.distribution("obcl", {"task": task})[c.label] >= params.min_affordance
-    )
+def _believed_to_afford(c: CapstoneCandidate, score: float, p_obcl: pd.Series, params) -> bool:
+    """Whether the robot believes candidate ``c`` (grasp-order ``score``) affords the task whose
+    ``P(obcl | task)`` is ``p_obcl``: a category of the task network, a positive score and
+    ``P(obcl | task)`` of at least ``params.min_affordance``."""
+    return c.label in TASKNET_CATEGORIES and score > 0 and p_obcl[c.label] >= params.min_affordance
 
 
 def _serve_candidate(
