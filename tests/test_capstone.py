@@ -9,6 +9,7 @@ import pytest
 
 from recoglib.capstone import (
     CAPSTONE_FAILURES,
+    REPEAT_MISSES,
     TARGETS,
     CapstoneLook,
     CapstoneSceneParams,
@@ -20,9 +21,11 @@ from recoglib.capstone import (
     make_scene,
     operating_point,
     reject_curve,
+    repeat_misses,
     request_losses,
     second_task,
     serve_request,
+    table_moves,
     target_counts,
     training_objects,
     v4_outcomes,
@@ -1116,3 +1119,71 @@ def test_a_request_that_finds_no_object_for_its_task_looks_again_by_the_stated_m
         PipelineParams(search="around")
     with pytest.raises(ValueError, match="camera"):  # refused before anything is served
         pl.search_and_serve(None, {}, "the look", "pose 0", None, "pouring", None, None)
+
+
+def test_table_moves_offsets_on_the_table_and_tilts_of_the_up_axis():
+    def pose(x, y, z, tilt_deg=0.0):
+        t = np.radians(tilt_deg)
+        T = np.eye(4)
+        T[:3, :3] = [[1, 0, 0], [0, np.cos(t), -np.sin(t)], [0, np.sin(t), np.cos(t)]]
+        T[:3, 3] = [x, y, z]
+        return T
+
+    before = {"mug": pose(0.5, 0.1, 0.2), "ball": pose(0.6, -0.1, 0.25)}
+    after = {"mug": pose(0.56, 0.18, 0.15, 90.0), "ball": pose(0.6, -0.1, 0.25), "extra": pose(0, 0, 0)}
+    moves = table_moves(before, after)
+    assert set(moves) == {"mug", "ball"}  # the objects of before
+    assert moves["mug"][0] == pytest.approx(0.1) and moves["mug"][1] == pytest.approx(
+        90.0
+    )  # the height is not an offset
+    assert moves["ball"] == (0.0, 0.0)
+    with pytest.raises(ValueError, match="no pose of"):
+        table_moves(before, {"mug": pose(0, 0, 0)})
+    with pytest.raises(ValueError, match="4x4"):
+        table_moves({"mug": np.eye(3)}, {"mug": np.eye(3)})
+    with pytest.raises(ValueError, match="dicts"):
+        table_moves([], after)
+
+
+def test_repeat_misses_name_why_each_repeat_was_not_recalled():
+    objects = pd.DataFrame(
+        {
+            "scene": [0, 1, 2, 3, 4],
+            "view": [2] * 5,
+            "object": ["mug_06", "bottle_06", "mug_07", "bottle_07", "mug_08"],
+            "found": [True, False, False, True, True],
+            "moved_m": [0.0, 0.12, 0.01, 0.02, 0.0],
+            "tilt_deg": [0.0, 95.0, 0.0, 1.0, 0.0],
+        }
+    )
+    first = ["mug_06", "bottle_06", "mug_07", "bottle_07", np.nan]
+    requests = pd.DataFrame(
+        {
+            "scene": np.repeat(range(5), 2),
+            "request": [1, 3] * 5,
+            "chosen": [x for f in first for x in (f, "can_06")],
+            "task_success": [True, True, True, True, True, False, True, True, False, False],
+            "recalled": [False, True, False, False, False, False, False, False, False, False],
+            "failure": [np.nan] * 8 + ["no_task_object", "no_task_object"],
+        }
+    )
+    out = repeat_misses(objects, requests, recall_radius=0.06).set_index("scene")
+    assert list(out.index) == [1, 2, 3, 4]  # scene 0's repeat was recalled
+    assert out.loc[1, "why"] == "moved by the first request" and out.loc[1, "moved (cm)"] == 12.0
+    assert out.loc[1, "tilt (deg)"] == 95.0 and out.loc[1, "repeat chose"] == "can_06"
+    assert out.loc[2, "why"] == "not found in the next view"
+    assert out.loc[3, "why"] == "found, not matched"
+    assert out.loc[4, "why"] == "first request not served" and out.loc[4, "first failure"] == "no_task_object"
+    assert out.loc[4, "first object"] == "" and np.isnan(out.loc[4, "moved (cm)"])
+    assert set(out["why"]) <= set(REPEAT_MISSES)
+    # a looser radius takes the moved object as a match that failed otherwise
+    assert (
+        repeat_misses(objects, requests, recall_radius=0.2).set_index("scene").loc[1, "why"]
+        == "not found in the next view"
+    )
+    with pytest.raises(ValueError, match="recall_radius"):
+        repeat_misses(objects, requests, recall_radius=0)
+    with pytest.raises(ValueError, match="moved_m"):
+        repeat_misses(objects.drop(columns=["moved_m"]), requests, recall_radius=0.06)
+    with pytest.raises(ValueError, match="recalled"):
+        repeat_misses(objects, requests.drop(columns=["recalled"]), recall_radius=0.06)

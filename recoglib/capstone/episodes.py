@@ -24,8 +24,10 @@ look (segmentation, categorisation, unknown handling, V4 class; ``look_shape`` V
 the look alone and ``shape_moves`` the exploratory looks it took, :func:`recoglib.capstone.explore_shape`;
 ``mask_curvedness``, for a primitive-shaped object, the curvedness index of the simulator's own
 mask of it in that look, known to the simulator only, as ``iou`` is, so that V4 can be scored on
-the object's outline without the sensing and the segmentation: :func:`recoglib.capstone.v4_by_object`)
-and one row per request; both
+the object's outline without the sensing and the segmentation: :func:`recoglib.capstone.v4_by_object`;
+``moved_m`` and ``tilt_deg``, also the simulator's, how far the object stood from where the table
+was set when the look was taken, :func:`table_moves`: on the next view, what the first request's
+grasps did to the table) and one row per request; both
 carry ``teacher``, whether a teacher answered (``PipelineParams.teacher``).
 :func:`run_episodes` runs seeded episodes through :func:`recoglib.results.run_parallel` (joblib;
 Dask under ``joblib.parallel_config(backend="dask")``) and :func:`episode_summary` gives each step's
@@ -63,17 +65,20 @@ __all__ = [
     "ALONE_SEEDS",
     "LIVE_SEEDS",
     "LOSS_STAGES",
+    "REPEAT_MISSES",
     "SEEDS",
     "TARGETS",
     "Episode",
     "best_category_by_object",
     "bootstrap_rates",
     "episode_tables",
+    "repeat_misses",
     "request_losses",
     "run_episode",
     "run_episodes",
     "second_task",
     "episode_summary",
+    "table_moves",
     "target_counts",
     "v4_outcomes",
 ]
@@ -105,7 +110,9 @@ class Episode:
     """One episode: the ``scene``, the two ``views`` (after unknowns were resolved), the teacher's
     answers per view (``taught``), the three ``requests``, and what the memories hold at the end:
     the open-ended memory's categories and views per category (``learnt``) and the episodic
-    memory's encounters (``encounters``, one dict each)."""
+    memory's encounters (``encounters``, one dict each); ``moved``, per view, how far each object
+    stood from where the table was set when that look was taken (object name -> ``(offset m,
+    tilt deg)``, :func:`table_moves`: known to the simulator only)."""
 
     scene: CapstoneTable
     views: tuple[CapstoneLook, CapstoneLook] = field(repr=False)
@@ -114,6 +121,7 @@ class Episode:
     learnt: dict[str, int]
     encounters: list[dict]
     teacher: bool = True
+    moved: tuple[dict, ...] = ()
 
 
 def second_task(seed: int, first: str = "pouring") -> str:
@@ -137,16 +145,19 @@ def run_episode(
     episodic = EpisodicMemory(":memory:")
     try:
         with capstone_scene_rig(scene, scene_params) as (rig, bodies):
+            set_poses = _object_poses(rig, bodies)
             outline = scene_params.outline
             # V4's exploratory looks, of the table as it was set
             look = dict(outline=outline, params=params, observe_again=TableAsSet(scene, scene_params))
             v1 = look_and_recognise(rig, bodies, cams[0], knowledge, seed=seed, **look)
+            moved1 = table_moves(set_poses, _object_poses(rig, bodies))
             v1, asked1 = resolve_unknowns(v1, memory, first=True, params=params)
             served: dict = {}  # task -> ServedObject, the requests served so far
             # a request finds no object it believes affords the task: the robot looks again
             search = dict(memory=memory, params=params, served=served, outline=outline)
             r1 = search_and_serve(rig, bodies, v1, cams[0], knowledge, params.first_task, episodic, seed=seed, **search)
             v2 = look_and_recognise(rig, bodies, cams[1], knowledge, seed=seed + 1, **look)
+            moved2 = table_moves(set_poses, _object_poses(rig, bodies))
             v2, asked2 = resolve_unknowns(v2, memory, first=False, params=params, earlier=v1)
             t2 = second_task(seed, params.first_task)
             r2 = search_and_serve(rig, bodies, v2, cams[1], knowledge, t2, episodic, seed=seed + 2, **search)
@@ -160,7 +171,34 @@ def run_episode(
     finally:
         memory.close()
         episodic.close()
-    return Episode(scene, (v1, v2), (asked1, asked2), (r1, r2, r3), learnt, encounters, params.teacher)
+    return Episode(
+        scene, (v1, v2), (asked1, asked2), (r1, r2, r3), learnt, encounters, params.teacher, (moved1, moved2)
+    )
+
+
+def _object_poses(rig, bodies: dict) -> dict:
+    """The simulator's pose (4x4, world) of every object on the table, by name."""
+    return {o.name: rig.object_pose(rig.objects[b]) for b, o in bodies.items()}
+
+
+def table_moves(before: dict, after: dict) -> dict:
+    """How far each object of ``before`` (name -> 4x4 pose, :func:`_object_poses`) stands in
+    ``after`` from where it stood: name -> ``(offset, tilt)``, the offset (m) of its origin on the
+    table plane (x and y) and the tilt (deg) of its up axis from the earlier up axis. An object
+    the robot's grasps knocked over tilts by about 90 deg."""
+    if not isinstance(before, dict) or not isinstance(after, dict):
+        raise ValueError("before and after must be dicts of object name -> 4x4 pose")
+    missing = sorted(set(before) - set(after))
+    if missing:
+        raise ValueError(f"after has no pose of {missing}")
+    out = {}
+    for name, a in before.items():
+        a, b = np.asarray(a, dtype=float), np.asarray(after[name], dtype=float)
+        if a.shape != (4, 4) or b.shape != (4, 4):
+            raise ValueError(f"the poses of {name!r} must be 4x4, got {a.shape} and {b.shape}")
+        up = float(np.clip(a[:3, 2] @ b[:3, 2], -1.0, 1.0))
+        out[name] = (float(np.linalg.norm(b[:2, 3] - a[:2, 3])), float(np.degrees(np.arccos(up))))
+    return out
 
 
 def _mask_curvedness(view, score) -> float:
@@ -180,6 +218,7 @@ def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None)
     untaught = set(scene_params.untaught)
     for v_i, view in enumerate(ep.views, start=1):
         by_name = {c.name: c for c in view.candidates if c.name is not None}
+        moved = ep.moved[v_i - 1] if ep.moved else {}
         for i, o in enumerate(ep.scene.objects):
             score = view.scores[i] if view.scores else None
             c = by_name.get(o.name)
@@ -204,6 +243,8 @@ def episode_tables(ep: Episode, scene_params: CapstoneSceneParams | None = None)
                     "look_shape": c.look_shape if c else "",
                     "shape_moves": c.shape_moves if c else 0,
                     "mask_curvedness": _mask_curvedness(view, score) if o.category in SHAPE_OF else np.nan,
+                    "moved_m": round(moved[o.name][0], 4) if o.name in moved else np.nan,
+                    "tilt_deg": round(moved[o.name][1], 1) if o.name in moved else np.nan,
                 }
             )
     req_rows = []
@@ -501,3 +542,70 @@ def request_losses(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.DataFram
         row = {"scene": r["scene"], "request": r["request"], "task": r["task"], "stage": stage, "failure": code}
         out.append(row | {"detail": detail if isinstance(detail, str) else ""})
     return pd.DataFrame(out)
+
+
+#: Why a repeat request was not recalled (:func:`repeat_misses`), in the order tried.
+REPEAT_MISSES = (
+    "first request not served",
+    "moved by the first request",
+    "not found in the next view",
+    "found, not matched",
+)
+
+
+def repeat_misses(objects: pd.DataFrame, requests: pd.DataFrame, recall_radius: float) -> pd.DataFrame:
+    """The repeat requests (the third) the robot did not recall, each with why (one of
+    :data:`REPEAT_MISSES`, the first that applies): the first request was not served, so there is
+    nothing to recall; the object that served it stood more than ``recall_radius`` (m,
+    ``PipelineParams.recall_radius``) from where the table was set when the next view was taken
+    (``moved_m`` of :func:`episode_tables`: the first request's grasps moved it beyond the
+    memories' match); the next view did not find it (IoU >= 0.5); or it was found, but the
+    served-object memory did not match it (its place or D1-D3 as the two looks measured them).
+
+    One row per repeat not recalled: ``scene``, ``first object`` (the object that served the first
+    request, or ``""``), ``first failure`` (the first request's code, or ``""``), ``moved (cm)``
+    and ``tilt (deg)`` (that object in the next view; NaN without one), ``repeat chose`` (the
+    object the repeat request chose, or ``""``) and ``why``."""
+    if isinstance(recall_radius, bool) or not isinstance(recall_radius, (int, float)) or not recall_radius > 0:
+        raise ValueError(f"recall_radius must be a positive distance in m, got {recall_radius!r}")
+    need_o = {"scene", "view", "object", "found", "moved_m", "tilt_deg"}
+    need_r = {"scene", "request", "chosen", "task_success", "recalled", "failure"}
+    if not need_o <= set(objects.columns):
+        raise ValueError(f"objects must hold the columns {sorted(need_o)}, got {list(objects.columns)}")
+    if not need_r <= set(requests.columns):
+        raise ValueError(f"requests must hold the columns {sorted(need_r)}, got {list(requests.columns)}")
+
+    def text(v) -> str:
+        return v if isinstance(v, str) else ""
+
+    rows = []
+    for scene, r in requests.groupby("scene", sort=True):
+        first, repeat = r[r["request"] == 1], r[r["request"] == 3]
+        if len(first) != 1 or len(repeat) != 1 or bool(repeat["recalled"].iloc[0]):
+            continue
+        served = bool(first["task_success"].iloc[0])
+        name = text(first["chosen"].iloc[0]) if served else ""
+        seen = objects[(objects["scene"] == scene) & (objects["view"] == 2) & (objects["object"] == name)]
+        moved = float(seen["moved_m"].iloc[0]) if len(seen) else float("nan")
+        tilt = float(seen["tilt_deg"].iloc[0]) if len(seen) else float("nan")
+        if not served:
+            why = REPEAT_MISSES[0]
+        elif moved > recall_radius:
+            why = REPEAT_MISSES[1]
+        elif not (len(seen) and bool(seen["found"].iloc[0])):
+            why = REPEAT_MISSES[2]
+        else:
+            why = REPEAT_MISSES[3]
+        rows.append(
+            {
+                "scene": int(scene),
+                "first object": name,
+                "first failure": "" if served else text(first["failure"].iloc[0]),
+                "moved (cm)": round(100 * moved, 1),
+                "tilt (deg)": round(tilt, 1),
+                "repeat chose": text(repeat["chosen"].iloc[0]),
+                "why": why,
+            }
+        )
+    cols = ["scene", "first object", "first failure", "moved (cm)", "tilt (deg)", "repeat chose", "why"]
+    return pd.DataFrame(rows, columns=cols)
