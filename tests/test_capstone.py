@@ -1122,12 +1122,10 @@ def test_a_request_that_finds_no_object_for_its_task_looks_again_by_the_stated_m
 
 
 def test_table_moves_offsets_on_the_table_and_tilts_of_the_up_axis():
+    from recoglib.geometry import rot_x, transform
+
     def pose(x, y, z, tilt_deg=0.0):
-        t = np.radians(tilt_deg)
-        T = np.eye(4)
-        T[:3, :3] = [[1, 0, 0], [0, np.cos(t), -np.sin(t)], [0, np.sin(t), np.cos(t)]]
-        T[:3, 3] = [x, y, z]
-        return T
+        return transform(rot_x(np.radians(tilt_deg)), (x, y, z))
 
     before = {"mug": pose(0.5, 0.1, 0.2), "ball": pose(0.6, -0.1, 0.25)}
     after = {"mug": pose(0.56, 0.18, 0.15, 90.0), "ball": pose(0.6, -0.1, 0.25), "extra": pose(0, 0, 0)}
@@ -1141,6 +1139,8 @@ def test_table_moves_offsets_on_the_table_and_tilts_of_the_up_axis():
         table_moves(before, {"mug": pose(0, 0, 0)})
     with pytest.raises(ValueError, match="4x4"):
         table_moves({"mug": np.eye(3)}, {"mug": np.eye(3)})
+    with pytest.raises(ValueError, match=r"after\['mug'\] rotation"):
+        table_moves({"mug": np.eye(4)}, {"mug": np.diag([2.0, 1.0, 1.0, 1.0])})
     with pytest.raises(ValueError, match="dicts"):
         table_moves([], after)
 

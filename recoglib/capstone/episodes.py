@@ -56,6 +56,7 @@ from recoglib.capstone.pipeline import (
 from recoglib.capstone.robot import SHAPE_OF, RobotKnowledge, measured_curvedness, robot_knowledge
 from recoglib.capstone.scene import CapstoneSceneParams, CapstoneTable, capstone_scene_rig, make_scene, scene_camera
 from recoglib.evaluation import UNKNOWN, accuracy
+from recoglib.geometry import check_pose
 from recoglib.loc import EpisodicMemory
 from recoglib.openended import OpenEndedRecogniser
 from recoglib.results import run_parallel
@@ -193,9 +194,7 @@ def table_moves(before: dict, after: dict) -> dict:
         raise ValueError(f"after has no pose of {missing}")
     out = {}
     for name, a in before.items():
-        a, b = np.asarray(a, dtype=float), np.asarray(after[name], dtype=float)
-        if a.shape != (4, 4) or b.shape != (4, 4):
-            raise ValueError(f"the poses of {name!r} must be 4x4, got {a.shape} and {b.shape}")
+        a, b = check_pose(a, f"before[{name!r}]"), check_pose(after[name], f"after[{name!r}]")
         up = float(np.clip(a[:3, 2] @ b[:3, 2], -1.0, 1.0))
         out[name] = (float(np.linalg.norm(b[:2, 3] - a[:2, 3])), float(np.degrees(np.arccos(up))))
     return out
