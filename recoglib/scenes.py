@@ -39,7 +39,8 @@ look.
 **Candidates** (:func:`candidates`). The look is segmented by the table-top pipeline
 (:func:`recoglib.tabletop.segment_tabletop`), and the candidates are matched to the scene's
 objects by one rule: the one-to-one assignment of largest summed IoU between candidates and the
-objects' visible pixels (:func:`recoglib.tabletop.score_segmentation`, the Hungarian method of
+objects' visible pixels (:func:`recoglib.tabletop.score_segmentation` on the pixels they share,
+:func:`recoglib.tabletop.pixel_overlaps`, the Hungarian method of
 ``scipy.optimize.linear_sum_assignment``); an assigned pair is a **match** when its IoU is at
 least ``min_iou`` (:data:`MIN_IOU`, 0.5: the PASCAL VOC detection criterion, Everingham et al.
 2010, under which no candidate can match two objects). One score vocabulary serves every chapter,
@@ -53,7 +54,8 @@ for a candidate ``C`` and the visible pixels ``T`` of its object (valid-depth pi
 
 and **objects per candidate**, the number of scene objects each holding at least
 :data:`OBJECT_SHARE` (10 %) of the candidate's pixels (above 1: objects merged into one
-candidate). A look without a table plane gives no candidates and the table-top pipeline's
+candidate), and its **majority** object, the one holding more than half of them (both from the
+same shared pixels as the match). A look without a table plane gives no candidates and the table-top pipeline's
 registered failure (:class:`~recoglib.tabletop.NoTableError`, code ``no_table_plane``) in
 :attr:`SceneCandidates.failure`; wrong input still raises ``ValueError``.
 
@@ -100,7 +102,7 @@ from recoglib.sim.objects import ObjectSpec, collision_obj_path, visual_obj_path
 from recoglib.sim.rig import PENETRATION_TOLERANCE, Rig
 from recoglib.sim.scene import SKY, TABLE, TableSpec
 from recoglib.sim.textures import texture_path
-from recoglib.tabletop import NoTableError, TabletopParams, TabletopSegmentation, score_segmentation, segment_tabletop
+from recoglib.tabletop import NoTableError, TabletopParams, TabletopSegmentation, pixel_overlaps, segment_tabletop
 from recoglib.validation import as_vector, choice, count, real
 from recoglib.views import content_digest, object_digest
 
@@ -722,21 +724,6 @@ def mask_scores(mask, truth) -> dict[str, float]:
     }
 
 
-def _objects_per_candidate(segmentation: TabletopSegmentation, image, bodies) -> tuple[np.ndarray, np.ndarray]:
-    """Per candidate, the scene objects holding at least :data:`OBJECT_SHARE` of its pixels, and
-    the index of the one holding more than half of them (-1 for none)."""
-    K = len(segmentation.objects)
-    labels, truth = segmentation.labels, image.segmentation[segmentation.valid_mask]
-    found = np.bincount(labels[labels >= 0], minlength=K).astype(float)
-    out = np.zeros(K, dtype=np.int64)
-    majority = np.full(K, -1, dtype=np.int64)
-    for i, b in enumerate(bodies):
-        hit = np.bincount(labels[(truth == b) & (labels >= 0)], minlength=K)
-        out += hit >= OBJECT_SHARE * found
-        majority[(found > 0) & (hit > 0.5 * found)] = i
-    return out * (found > 0), majority
-
-
 def candidates(
     source,
     bodies: Sequence[int] | None = None,
@@ -793,15 +780,13 @@ def candidates(
             for i, b in enumerate(bodies)
         ]
         return SceneCandidates((), tuple(rows), image, None, err.failure, min_iou)
+    overlaps = pixel_overlaps(seg, image, bodies)
     rows = [
         {"object": i, **r, "matched": r["candidate"] >= 0 and r["iou"] >= min_iou}
-        for i, r in enumerate(score_segmentation(seg, image, bodies) if bodies else ())
+        for i, r in enumerate(overlaps.scores())
     ]
     partner = {r["candidate"]: r for r in rows if r["candidate"] >= 0}
-    if bodies:
-        per, majority = _objects_per_candidate(seg, image, bodies)
-    else:
-        per, majority = np.zeros(len(seg.objects), dtype=np.int64), np.full(len(seg.objects), -1, dtype=np.int64)
+    per, majority = overlaps.objects_per_candidate(OBJECT_SHARE), overlaps.majority()
     cands = []
     for k, obj in enumerate(seg.objects):
         r = partner.get(k)

@@ -31,7 +31,8 @@ This is the pre-processing of Kasaei et al. (2015, section 3), which the cue-int
    the depth segmentation's.
 
 :func:`score_segmentation` compares the candidates with the simulator's ground-truth masks
-(precision, recall and IoU per object), which a real robot does not have and the book uses to
+(precision, recall and IoU per object, from :func:`pixel_overlaps`, the pixels each object and
+candidate share), which a real robot does not have and the book uses to
 show where the pipeline fails.
 
 RANSAC draws its triples from ``recoglib.rng(seed)``: the same cloud and seed give the same
@@ -59,12 +60,14 @@ __all__ = [
     "candidate_outlines",
     "NoTableError",
     "ObjectCandidate",
+    "PixelOverlaps",
     "TabletopParams",
     "TabletopSegmentation",
     "crop_box",
     "euclidean_clusters",
     "fit_plane_ransac",
     "points_above_polygon",
+    "pixel_overlaps",
     "refine_pixel_labels",
     "score_segmentation",
     "segment_tabletop",
@@ -473,54 +476,117 @@ def segment_tabletop(source, params: TabletopParams = TabletopParams(), seed=0, 
     return TabletopSegmentation(plane, labels, tuple(objects), params, image_shape, valid)
 
 
+@dataclass(frozen=True)
+class PixelOverlaps:
+    """The valid pixels the true objects and the candidates of one segmentation share
+    (:func:`pixel_overlaps`): the one count behind :func:`score_segmentation` and behind
+    :class:`recoglib.scenes.Candidate`'s objects per candidate and majority object.
+
+    - ``body_ids``: the objects' PyBullet ids, in the order given;
+    - ``shared`` (objects x candidates): the valid pixels of object ``i`` that candidate ``k`` holds;
+    - ``true_pixels`` (one per object) and ``found_pixels`` (one per candidate): their valid pixels.
+    """
+
+    body_ids: tuple[int, ...]
+    shared: np.ndarray = field(repr=False)
+    true_pixels: np.ndarray = field(repr=False)
+    found_pixels: np.ndarray = field(repr=False)
+
+    def iou(self) -> np.ndarray:
+        """Intersection over union of every object and candidate (objects x candidates; 0 where neither has a pixel)."""
+        union = self.true_pixels[:, None] + self.found_pixels[None, :] - self.shared
+        return np.divide(self.shared, union, out=np.zeros_like(self.shared), where=union > 0)
+
+    def objects_per_candidate(self, share: float) -> np.ndarray:
+        """Per candidate, how many objects hold at least ``share`` (a fraction in (0, 1]) of its
+        pixels; 0 for a candidate with no valid pixel."""
+        share = real("share", share, low=0.0, high=1.0, low_open=True)
+        found = self.found_pixels
+        return (self.shared >= share * found[None, :]).sum(axis=0).astype(np.int64) * (found > 0)
+
+    def majority(self) -> np.ndarray:
+        """Per candidate, the index (into ``body_ids``) of the object holding more than half of its
+        pixels, -1 where none does (the table, an even split, or no valid pixel)."""
+        if not len(self.body_ids):
+            return np.full(len(self.found_pixels), -1, dtype=np.int64)
+        top = self.shared.argmax(axis=0)
+        held = self.shared.max(axis=0) > 0.5 * self.found_pixels
+        return np.where(held & (self.found_pixels > 0), top, -1).astype(np.int64)
+
+    def scores(self) -> list[dict]:
+        """The rows of :func:`score_segmentation`: true and found objects paired one to one so
+        that the summed IoU is largest (Hungarian assignment), one row per object."""
+        inter, true_n, found_n = self.shared, self.true_pixels, self.found_pixels
+        iou = self.iou()
+        n, K = inter.shape
+        rows_, cols_ = linear_sum_assignment(-iou) if K and n else (np.array([], int), np.array([], int))
+        pair = dict(zip(rows_.tolist(), cols_.tolist(), strict=True))
+        out = []
+        for i, b in enumerate(self.body_ids):
+            k = pair.get(i, -1)
+            if k >= 0 and inter[i, k] == 0:
+                k = -1
+            tp = inter[i, k] if k >= 0 else 0.0
+            fn = found_n[k] if k >= 0 else 0.0
+            out.append(
+                {
+                    "body": b,
+                    "true_pixels": int(true_n[i]),
+                    "candidate": int(k),
+                    "found_pixels": int(fn),
+                    "precision": float(tp / fn) if fn else 0.0,
+                    "recall": float(tp / true_n[i]) if true_n[i] else 0.0,
+                    "iou": float(iou[i, k]) if k >= 0 else 0.0,
+                }
+            )
+        return out
+
+
+def pixel_overlaps(segmentation: TabletopSegmentation, image, body_ids) -> PixelOverlaps:
+    """The valid pixels each of ``body_ids`` (the PyBullet ids of the objects on the table, each
+    once) shares with each candidate of ``segmentation``, by the simulator's segmentation mask
+    of ``image`` (the :class:`~recoglib.sim.CameraImage` that was segmented): one ``bincount``
+    over the pixels, no loop over objects."""
+    if segmentation.valid_mask is None:
+        raise ValueError("score_segmentation needs a segmentation of a CameraImage")
+    if image.valid.shape != segmentation.valid_mask.shape:
+        raise ValueError(f"image of shape {image.valid.shape} is not the one segmented ({segmentation.image_shape})")
+    ids = np.array([int(b) for b in body_ids], dtype=np.int64)
+    if len(np.unique(ids)) != len(ids):
+        raise ValueError(f"body_ids must name each object once, got {ids.tolist()}")
+    found = np.asarray(segmentation.labels).ravel()
+    n, K = len(ids), len(segmentation.objects)
+    if n == 0:  # no objects to score: the simulator's mask is not read
+        found_n = np.bincount(found[found >= 0], minlength=K).astype(float)
+        return PixelOverlaps((), np.zeros((0, K)), np.zeros(0), found_n)
+    if ids.min() < 0:
+        raise ValueError(f"body_ids must be PyBullet body ids (0 or more), got {ids.tolist()}")
+    truth = np.asarray(image.segmentation[segmentation.valid_mask]).ravel()
+    # each pixel's object row plus one (0: background, table, robot, an object not asked about)
+    top = int(ids.max()) + 1
+    lut = np.zeros(top + 2, dtype=np.int64)
+    lut[ids + 1] = np.arange(1, n + 1)
+    row = lut[np.clip(truth, -1, top) + 1]
+    # one count of (object row + 1, candidate + 1) pairs; row and column 0 hold what is neither
+    col = np.maximum(found, -1) + 1
+    pairs = np.bincount(row * (K + 1) + col, minlength=(n + 1) * (K + 1)).reshape(n + 1, K + 1)
+    shared = pairs[1:, 1:].astype(float)
+    true_n = pairs[1:, :].sum(axis=1).astype(float)
+    found_n = pairs[:, 1:].sum(axis=0).astype(float)
+    return PixelOverlaps(tuple(int(b) for b in ids), shared, true_n, found_n)
+
+
 def score_segmentation(segmentation: TabletopSegmentation, image, body_ids) -> list[dict]:
     """Score the candidates against the simulator's ground truth, one row per true object.
 
     ``image`` is the :class:`~recoglib.sim.CameraImage` that was segmented and ``body_ids`` the
-    PyBullet ids of the objects on the table. True and found objects are paired one to one so
+    PyBullet ids of the objects on the table (:func:`pixel_overlaps`). True and found objects are paired one to one so
     that the summed IoU is largest (Hungarian assignment on the valid pixels). Each row holds
     ``body``, ``true_pixels``, ``candidate`` (index, or -1 when none overlaps), ``found_pixels``,
     ``precision`` (share of the candidate's pixels that are the object), ``recall`` (share of the
     object's visible pixels the candidate covers) and ``iou``.
     """
-    if segmentation.valid_mask is None:
-        raise ValueError("score_segmentation needs a segmentation of a CameraImage")
-    if image.valid.shape != segmentation.valid_mask.shape:
-        raise ValueError(f"image of shape {image.valid.shape} is not the one segmented ({segmentation.image_shape})")
-    body_ids = [int(b) for b in body_ids]
-    valid = segmentation.valid_mask
-    truth = image.segmentation[valid]
-    found = segmentation.labels
-    K = len(segmentation.objects)
-    inter = np.zeros((len(body_ids), K))
-    true_n = np.array([np.count_nonzero(truth == b) for b in body_ids], dtype=float)
-    found_n = np.bincount(found[found >= 0], minlength=K).astype(float)
-    for i, b in enumerate(body_ids):
-        hit = found[(truth == b) & (found >= 0)]
-        inter[i] = np.bincount(hit, minlength=K)
-    union = true_n[:, None] + found_n[None, :] - inter
-    iou = np.divide(inter, union, out=np.zeros_like(inter), where=union > 0)
-    rows_, cols_ = linear_sum_assignment(-iou) if K and len(body_ids) else (np.array([], int), np.array([], int))
-    pair = dict(zip(rows_.tolist(), cols_.tolist(), strict=True))
-    out = []
-    for i, b in enumerate(body_ids):
-        k = pair.get(i, -1)
-        if k >= 0 and inter[i, k] == 0:
-            k = -1
-        tp = inter[i, k] if k >= 0 else 0.0
-        fn = found_n[k] if k >= 0 else 0.0
-        out.append(
-            {
-                "body": b,
-                "true_pixels": int(true_n[i]),
-                "candidate": int(k),
-                "found_pixels": int(fn),
-                "precision": float(tp / fn) if fn else 0.0,
-                "recall": float(tp / true_n[i]) if true_n[i] else 0.0,
-                "iou": float(iou[i, k]) if k >= 0 else 0.0,
-            }
-        )
-    return out
+    return pixel_overlaps(segmentation, image, body_ids).scores()
 
 
 @dataclass(frozen=True)

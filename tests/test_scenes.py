@@ -222,12 +222,14 @@ def test_a_candidates_majority_object_is_the_one_holding_more_than_half_its_pixe
     pixels, matched or not; -1 where the table or an even split holds the rest."""
     from types import SimpleNamespace
 
-    from recoglib.scenes import _objects_per_candidate
+    from recoglib.tabletop import pixel_overlaps
 
     # four candidates over valid pixels: 0 all body 7; 1 six of ten body 8 (a fragment); 2 half
     # body 7, half body 8; 3 the table (body 1)
     labels = np.array([0] * 5 + [1] * 10 + [2] * 4 + [3] * 3)
     truth = np.array([7] * 5 + [8] * 6 + [1] * 4 + [7, 7, 8, 8] + [1] * 3)
-    seg = SimpleNamespace(objects=[None] * 4, labels=labels, valid_mask=np.ones(len(labels), bool))
-    per, majority = _objects_per_candidate(seg, SimpleNamespace(segmentation=truth), [7, 8])
-    assert majority.tolist() == [0, 1, -1, -1] and per.tolist() == [1, 1, 2, 0]
+    valid = np.ones(len(labels), bool)
+    seg = SimpleNamespace(objects=[None] * 4, labels=labels, valid_mask=valid, image_shape=valid.shape)
+    overlaps = pixel_overlaps(seg, SimpleNamespace(segmentation=truth, valid=valid), [7, 8])
+    assert overlaps.majority().tolist() == [0, 1, -1, -1]
+    assert overlaps.objects_per_candidate(S.OBJECT_SHARE).tolist() == [1, 1, 2, 0]

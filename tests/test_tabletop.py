@@ -10,6 +10,7 @@ from recoglib.tabletop import (
     crop_box,
     euclidean_clusters,
     fit_plane_ransac,
+    pixel_overlaps,
     points_above_polygon,
     score_segmentation,
     segment_tabletop,
@@ -147,6 +148,42 @@ def test_rendered_scene_scored_against_ground_truth():
     for r in rows:
         assert r["precision"] > 0.99 and r["recall"] > 0.9 and r["iou"] > 0.9
     np.testing.assert_allclose(-seg.plane[3], top_z, atol=0.003)
+
+
+def test_pixel_overlaps_are_the_per_object_counts_and_refuse_a_body_named_twice():
+    """pixel_overlaps' one bincount gives, on a random labelling with background, table and link
+    ids among the truth, the shared, true and found pixels a loop over the objects counts; the
+    scores read from them are those of score_segmentation; a body id given twice is refused."""
+    from types import SimpleNamespace
+
+    g = np.random.default_rng(3)
+    shape, K = (40, 60), 5
+    valid = g.random(shape) > 0.2
+    labels = g.integers(-1, K, valid.sum())
+    truth = g.choice([-1, 1, 4, 9, 12, 3 + (2 << 24)], size=shape)  # -1 background, 1 the table
+    seg = SimpleNamespace(objects=[None] * K, labels=labels, valid_mask=valid, image_shape=shape)
+    image = SimpleNamespace(segmentation=truth, valid=valid)
+    bodies = [12, 4, 9, 30]  # 30 is not in view
+    o = pixel_overlaps(seg, image, bodies)
+    t = truth[valid]
+    for i, b in enumerate(bodies):
+        assert o.true_pixels[i] == np.count_nonzero(t == b)
+        for k in range(K):
+            assert o.shared[i, k] == np.count_nonzero((t == b) & (labels == k))
+    assert o.found_pixels.tolist() == [np.count_nonzero(labels == k) for k in range(K)]
+    rows = o.scores()
+    assert rows == score_segmentation(seg, image, bodies)
+    assert rows[3]["candidate"] == -1 and rows[3]["true_pixels"] == 0
+    for r, i in zip(rows[:3], range(3), strict=True):
+        k = r["candidate"]
+        assert r["iou"] == pytest.approx(o.shared[i, k] / (o.true_pixels[i] + o.found_pixels[k] - o.shared[i, k]))
+    with pytest.raises(ValueError, match="body_ids must name each object once"):
+        pixel_overlaps(seg, image, [4, 9, 4])
+    with pytest.raises(ValueError, match="share"):
+        o.objects_per_candidate(0.0)
+    empty = pixel_overlaps(seg, image, [])
+    assert empty.scores() == [] and empty.majority().tolist() == [-1] * K
+    assert empty.objects_per_candidate(0.1).tolist() == [0] * K
 
 
 def test_colour_refinement_recuts_a_fattened_holed_mask_to_the_object():
