@@ -39,6 +39,19 @@ distance is at most the classification threshold CT and :data:`UNKNOWN` when it 
 sample whose distance is undefined (NaN: no scale to normalise by) keeps its nearest class
 (:func:`threshold_rule`). Since only CT changes, the answers and scores at many thresholds
 follow from one pass: :func:`threshold_sweep`.
+
+**How far a rate can be trusted.** :func:`rate_interval` is the exact (Clopper-Pearson)
+interval of a rate of ``k`` in ``n``: the binomial proportions :math:`p` under which seeing ``k``
+or fewer and seeing ``k`` or more both have a probability of at least :math:`\\alpha / 2`, with
+:math:`\\alpha = 1 - \\mathrm{level}`; they lie between quantiles of the beta distribution:
+
+.. math::
+
+   p_\\mathrm{low} = B^{-1}\\!\\left(\\tfrac{\\alpha}{2}; k, n - k + 1\\right), \\quad
+   p_\\mathrm{high} = B^{-1}\\!\\left(1 - \\tfrac{\\alpha}{2}; k + 1, n - k\\right),
+
+with :math:`p_\\mathrm{low} = 0` for :math:`k = 0` and :math:`p_\\mathrm{high} = 1` for :math:`k = n`
+(Clopper and Pearson 1934). It is what a handful of validation cases can vouch for.
 """
 
 from __future__ import annotations
@@ -47,10 +60,14 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
+from scipy.stats import beta
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import column_or_1d
 
+from recoglib.validation import count, real
+
 __all__ = [
+    "rate_interval",
     "UNKNOWN",
     "REJECT_LABEL",
     "reject_label_for",
@@ -334,3 +351,22 @@ def threshold_sweep(truth, nearest, distance, thresholds: Sequence[float]) -> pd
     if not rows:
         raise ValueError("thresholds is empty: give at least one classification threshold")
     return pd.DataFrame(rows)
+
+
+def rate_interval(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """The exact (Clopper-Pearson) interval, in %, of a rate of ``k`` in ``n`` at confidence
+    ``level`` (module docstring): ``(low %, high %)``. ``k`` and ``n`` are counts
+    (``0 <= k <= n``, ``n >= 1``); ``level`` lies in (0, 1).
+
+    >>> [round(v, 1) for v in rate_interval(1, 12)]
+    [0.2, 38.5]
+    """
+    n = count("n", n, minimum=1, what="cases")
+    k = count("k", k, minimum=0, maximum=n, what=f"cases of the n = {n}")
+    level = real("level", level)
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level must lie in (0, 1), got {level}")
+    alpha = 1.0 - level
+    low = 0.0 if k == 0 else float(beta.ppf(alpha / 2, k, n - k + 1))
+    high = 1.0 if k == n else float(beta.ppf(1 - alpha / 2, k + 1, n - k))
+    return 100.0 * low, 100.0 * high

@@ -804,6 +804,35 @@ def test_ranked_grasps_orders_every_candidate_from_the_networks_choice_and_the_r
     assert PipelineParams().next_reachable and not PipelineParams(next_reachable=False).next_reachable
 
 
+def test_untaught_accepted_counts_each_seeds_untaught_candidates_at_the_robots_threshold(stored_knowledge):
+    """untaught_accepted: per validation seed the untaught candidates whose eq. 1 margin reaches
+    the threshold chosen on the first seed, pooled over the seeds, with the exact interval; the
+    first seed's rate is its operating point's; anything but a knowledge is refused."""
+    from dataclasses import replace
+
+    from recoglib.capstone import untaught_accepted
+    from recoglib.evaluation import UNKNOWN, rate_interval
+
+    k = stored_knowledge
+    table = untaught_accepted(k)
+    assert table["validation"].tolist() == [f"seed {s}" for s in sorted(k.validation)] + ["all seeds"]
+    for (_, (X, y)), row in zip(sorted(k.validation.items()), table.itertuples(), strict=False):
+        unknown = np.array([str(v) == UNKNOWN for v in y])
+        margin = k.categoriser.confidence(X[unknown])
+        assert (row.untaught, row.accepted) == (unknown.sum(), (margin >= k.categoriser.threshold_).sum())
+        assert (row._5, row._6) == rate_interval(row.accepted, row.untaught)
+    pooled = table.iloc[-1]
+    assert pooled["untaught"] == table["untaught"].iloc[:-1].sum()
+    assert pooled["accepted"] == table["accepted"].iloc[:-1].sum()
+    first = k.operating_points.iloc[0]
+    assert table["accepted %"].iloc[0] == pytest.approx(first["untaught accepted %"])
+    assert not table.isna().any().any()
+    with pytest.raises(ValueError, match="knowledge must be a RobotKnowledge"):
+        untaught_accepted(replace(k, validation={}))
+    with pytest.raises(ValueError, match="knowledge must be a RobotKnowledge"):
+        untaught_accepted("knowledge")
+
+
 def test_the_object_rates_are_the_rule_on_the_stored_relabelling_and_weight_a_later_looks_grasp_order(stored_knowledge):
     """PipelineParams.object_rates is what object_rates_rule makes of the stored validation
     relabelling; on a later look a candidate not found again has its P(obcl, task) . C weighted

@@ -121,3 +121,28 @@ def test_one_loader_with_chapter_fields(tmp_path):
     p.write_text('[a]\nshape = "box"\nsize = [0.1, 0.1 0.1]\n')
     with pytest.raises(ValueError, match=r"not valid TOML.*line 3"):
         load_catalogue(p)
+
+
+def test_rate_interval_is_clopper_pearsons_and_refuses_impossible_counts():
+    """rate_interval: the exact interval, whose ends are where seeing k or fewer (and k or more)
+    has probability alpha / 2 (checked with the binomial distribution itself), 0 and 100 % at the
+    ends; counts that cannot be a rate are refused by name."""
+    from scipy.stats import binom
+
+    from recoglib.evaluation import rate_interval
+
+    for k, n in ((1, 12), (3, 22), (8, 34), (5, 5), (0, 30)):
+        low, high = rate_interval(k, n)
+        assert 0.0 <= low <= 100.0 * k / n <= high <= 100.0
+        if k < n:
+            assert binom.cdf(k, n, high / 100) == pytest.approx(0.025, abs=1e-9)
+        if k > 0:
+            assert binom.sf(k - 1, n, low / 100) == pytest.approx(0.025, abs=1e-9)
+    assert rate_interval(0, 30)[0] == 0.0 and rate_interval(5, 5)[1] == 100.0
+    assert rate_interval(1, 12, level=0.5)[1] < rate_interval(1, 12)[1]
+    for k, n, match in ((-1, 3, "k must"), (4, 3, "k must"), (1, 0, "n must"), (1.0, 3, "k must"), (True, 3, "k must")):
+        with pytest.raises((TypeError, ValueError), match=match):
+            rate_interval(k, n)
+    for level in (0.0, 1.0, 95):
+        with pytest.raises(ValueError, match="level"):
+            rate_interval(1, 3, level=level)

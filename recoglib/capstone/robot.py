@@ -80,7 +80,7 @@ from recoglib.cues import (
 from recoglib.cues import categoriser as categoriser_module
 from recoglib.cues.categoriser import categoriser_encodings, categoriser_from_encodings
 from recoglib.cues.dataset import object_views
-from recoglib.evaluation import UNKNOWN
+from recoglib.evaluation import UNKNOWN, rate_interval
 from recoglib.paths import cache_dir
 from recoglib.results import load_results_for
 from recoglib.scenes import Placement, TableScene, candidates, capture, scene_key
@@ -518,6 +518,30 @@ def operating_point(curve: pd.DataFrame, max_untaught_accepted: float = 5.0) -> 
     if ok.empty:
         raise ValueError(f"no threshold accepts at most {max_untaught_accepted} % of the untaught candidates")
     return ok.sort_values(column).iloc[0]
+
+
+def untaught_accepted(knowledge: RobotKnowledge, level: float = 0.95) -> pd.DataFrame:
+    """How far the validation tables vouch for the operating point: for each validation seed of
+    ``knowledge`` and for all of them pooled (``validation``: ``"seed 0"``, ..., ``"all seeds"``),
+    the ``untaught`` candidates, how many of them the robot's threshold accepts (``accepted``: eq.
+    1's margin at least ``knowledge.categoriser.threshold_``, chosen on the first seed), the rate
+    (``accepted %``) and its exact interval at ``level`` (``low %``, ``high %``:
+    :func:`recoglib.evaluation.rate_interval`)."""
+    if not isinstance(knowledge, RobotKnowledge) or not knowledge.validation:
+        raise ValueError("knowledge must be a RobotKnowledge with its validation candidates (robot_knowledge)")
+    cat = knowledge.categoriser
+    counts = []
+    for s, (X, y) in sorted(knowledge.validation.items()):
+        unknown = np.array([str(v) == UNKNOWN for v in y])
+        accepted = int(np.count_nonzero(cat.confidence(np.asarray(X)[unknown]) >= cat.threshold_))
+        counts.append((f"seed {int(s)}", int(unknown.sum()), accepted))
+    counts.append(("all seeds", sum(c[1] for c in counts), sum(c[2] for c in counts)))
+    rows = []
+    for name, n, k in counts:
+        low, high = rate_interval(k, n, level)
+        row = {"validation": name, "untaught": n, "accepted": k, "accepted %": 100.0 * k / n}
+        rows.append({**row, "low %": low, "high %": high})
+    return pd.DataFrame(rows)
 
 
 def threshold_column(curve: pd.DataFrame) -> str:
