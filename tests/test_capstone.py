@@ -816,13 +816,14 @@ def test_untaught_accepted_counts_each_seeds_untaught_candidates_at_the_robots_t
     k = stored_knowledge
     table = untaught_accepted(k)
     assert table["validation"].tolist() == [f"seed {s}" for s in sorted(k.validation)] + ["all seeds"]
-    for (_, (X, y)), row in zip(sorted(k.validation.items()), table.itertuples(), strict=False):
+    for (_, (X, y)), (_, row) in zip(sorted(k.validation.items()), table.iterrows(), strict=False):
         unknown = np.array([str(v) == UNKNOWN for v in y])
         margin = k.categoriser.confidence(X[unknown])
-        assert (row.untaught, row.accepted) == (unknown.sum(), (margin >= k.categoriser.threshold_).sum())
-        assert (row._5, row._6) == rate_interval(row.accepted, row.untaught)
+        n, accepted = row["untaught candidates"], row["accepted"]
+        assert (n, accepted) == (unknown.sum(), (margin >= k.categoriser.threshold_).sum())
+        assert (row["low %"], row["high %"]) == rate_interval(accepted, n)
     pooled = table.iloc[-1]
-    assert pooled["untaught"] == table["untaught"].iloc[:-1].sum()
+    assert pooled["untaught candidates"] == table["untaught candidates"].iloc[:-1].sum()
     assert pooled["accepted"] == table["accepted"].iloc[:-1].sum()
     first = k.operating_points.iloc[0]
     assert table["accepted %"].iloc[0] == pytest.approx(first["untaught accepted %"])

@@ -40,6 +40,7 @@ from recoglib.capstone.episodes import (
 )
 from recoglib.capstone.figures import (
     CATEGORY_COLOURS,
+    draw_accepted_intervals,
     draw_best_by_object,
     draw_force_trace,
     draw_losses,
@@ -223,6 +224,7 @@ __all__ = [
     "draw_v4_elongation",
     "draw_v4_outcomes",
     "draw_reject_curves",
+    "draw_accepted_intervals",
     "draw_view",
     "episode_tables",
     "grasp_model_of",

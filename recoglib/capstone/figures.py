@@ -14,6 +14,7 @@ from recoglib.evaluation import UNKNOWN
 
 __all__ = [
     "CATEGORY_COLOURS",
+    "draw_accepted_intervals",
     "draw_best_by_object",
     "draw_force_trace",
     "draw_losses",
@@ -161,6 +162,28 @@ def draw_reject_curves(curves: dict, points, target: float, ax=None):
     ax.set(xlabel="reject threshold on the integrated confidence C(x) (nats)", ylabel="validation candidates (%)")
     ax.set_ylim(-3, 103)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    return ax
+
+
+def draw_accepted_intervals(table, target: float, ax=None):
+    """Untaught candidates accepted at the robot's threshold, one row of ``table`` each
+    (:func:`recoglib.capstone.untaught_accepted`, with any rows added of the same columns): the
+    rate (dot) and its exact interval (bar), its count beside it, and the ``target`` (% of
+    untaught accepted at most) dotted."""
+    ax = ax or plt.subplots(figsize=(7, 2.6))[1]
+    y = np.arange(len(table))
+    rate = table["accepted %"].to_numpy(float)
+    err = np.vstack([rate - table["low %"].to_numpy(float), table["high %"].to_numpy(float) - rate])
+    ax.errorbar(rate, y, xerr=err, fmt="o", color="tab:red", ecolor="0.35", capsize=3, label="accepted (95 % interval)")
+    for yy, (k, n, hi) in enumerate(table[["accepted", "untaught candidates", "high %"]].to_numpy()):
+        at = (float(hi), yy)
+        ax.annotate(f"{int(k)} of {int(n)}", at, xytext=(4, 0), textcoords="offset points", va="center", fontsize=8)
+    ax.axvline(target, color="tab:red", lw=0.8, ls=":", label=f"target: at most {target:g} %")
+    ax.set_yticks(y, table["validation"])
+    ax.invert_yaxis()
+    ax.set_xlim(0, 100)
+    ax.set(xlabel="untaught candidates accepted (%)")
+    ax.legend(fontsize=7, loc="lower right")
     return ax
 
 

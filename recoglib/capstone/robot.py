@@ -523,7 +523,7 @@ def operating_point(curve: pd.DataFrame, max_untaught_accepted: float = 5.0) -> 
 def untaught_accepted(knowledge: RobotKnowledge, level: float = 0.95) -> pd.DataFrame:
     """How far the validation tables vouch for the operating point: for each validation seed of
     ``knowledge`` and for all of them pooled (``validation``: ``"seed 0"``, ..., ``"all seeds"``),
-    the ``untaught`` candidates, how many of them the robot's threshold accepts (``accepted``: eq.
+    the ``untaught candidates``, how many of them the robot's threshold accepts (``accepted``: eq.
     1's margin at least ``knowledge.categoriser.threshold_``, chosen on the first seed), the rate
     (``accepted %``) and its exact interval at ``level`` (``low %``, ``high %``:
     :func:`recoglib.evaluation.rate_interval`)."""
@@ -539,7 +539,7 @@ def untaught_accepted(knowledge: RobotKnowledge, level: float = 0.95) -> pd.Data
     rows = []
     for name, n, k in counts:
         low, high = rate_interval(k, n, level)
-        row = {"validation": name, "untaught": n, "accepted": k, "accepted %": 100.0 * k / n}
+        row = {"validation": name, "untaught candidates": n, "accepted": k, "accepted %": 100.0 * k / n}
         rows.append({**row, "low %": low, "high %": high})
     return pd.DataFrame(rows)
 
