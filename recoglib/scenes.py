@@ -55,8 +55,8 @@ for a candidate ``C`` and the visible pixels ``T`` of its object (valid-depth pi
 and **objects per candidate**, the number of scene objects each holding at least
 :data:`OBJECT_SHARE` (10 %) of the candidate's pixels (above 1: objects merged into one
 candidate), and its **majority** object, the one holding more than half of them (both from the
-same shared pixels as the match). A look without a table plane gives no candidates and the table-top pipeline's
-registered failure (:class:`~recoglib.tabletop.NoTableError`, code ``no_table_plane``) in
+same shared pixels as the match). A look without a table plane gives no candidates and the
+table-top pipeline's registered failure (:class:`~recoglib.tabletop.NoTableError`, code ``no_table_plane``) in
 :attr:`SceneCandidates.failure`; wrong input still raises ``ValueError``.
 
 **Selection policies.** What a chapter's robot does with the candidates (it has no ground truth)

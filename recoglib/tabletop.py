@@ -32,8 +32,8 @@ This is the pre-processing of Kasaei et al. (2015, section 3), which the cue-int
 
 :func:`score_segmentation` compares the candidates with the simulator's ground-truth masks
 (precision, recall and IoU per object, from :func:`pixel_overlaps`, the pixels each object and
-candidate share), which a real robot does not have and the book uses to
-show where the pipeline fails.
+candidate share), which a real robot does not have and the book uses to show where the pipeline
+fails.
 
 RANSAC draws its triples from ``recoglib.rng(seed)``: the same cloud and seed give the same
 segmentation. No step loops over points in Python.
@@ -548,7 +548,7 @@ def pixel_overlaps(segmentation: TabletopSegmentation, image, body_ids) -> Pixel
     of ``image`` (the :class:`~recoglib.sim.CameraImage` that was segmented): one ``bincount``
     over the pixels, no loop over objects."""
     if segmentation.valid_mask is None:
-        raise ValueError("score_segmentation needs a segmentation of a CameraImage")
+        raise ValueError("pixel_overlaps needs a segmentation of a CameraImage, not of a bare cloud")
     if image.valid.shape != segmentation.valid_mask.shape:
         raise ValueError(f"image of shape {image.valid.shape} is not the one segmented ({segmentation.image_shape})")
     ids = np.array([int(b) for b in body_ids], dtype=np.int64)
@@ -580,8 +580,9 @@ def score_segmentation(segmentation: TabletopSegmentation, image, body_ids) -> l
     """Score the candidates against the simulator's ground truth, one row per true object.
 
     ``image`` is the :class:`~recoglib.sim.CameraImage` that was segmented and ``body_ids`` the
-    PyBullet ids of the objects on the table (:func:`pixel_overlaps`). True and found objects are paired one to one so
-    that the summed IoU is largest (Hungarian assignment on the valid pixels). Each row holds
+    PyBullet ids of the objects on the table (the pixels they share: :func:`pixel_overlaps`). True
+    and found objects are paired one to one so that the summed IoU is largest (Hungarian
+    assignment on the valid pixels). Each row holds
     ``body``, ``true_pixels``, ``candidate`` (index, or -1 when none overlaps), ``found_pixels``,
     ``precision`` (share of the candidate's pixels that are the object), ``recall`` (share of the
     object's visible pixels the candidate covers) and ``iou``.

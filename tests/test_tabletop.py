@@ -179,6 +179,12 @@ def test_pixel_overlaps_are_the_per_object_counts_and_refuse_a_body_named_twice(
         assert r["iou"] == pytest.approx(o.shared[i, k] / (o.true_pixels[i] + o.found_pixels[k] - o.shared[i, k]))
     with pytest.raises(ValueError, match="body_ids must name each object once"):
         pixel_overlaps(seg, image, [4, 9, 4])
+    with pytest.raises(ValueError, match="PyBullet body ids"):
+        pixel_overlaps(seg, image, [4, -1])
+    with pytest.raises(ValueError, match="needs a segmentation of a CameraImage"):
+        pixel_overlaps(SimpleNamespace(**{**vars(seg), "valid_mask": None}), image, bodies)
+    with pytest.raises(ValueError, match="is not the one segmented"):
+        pixel_overlaps(seg, SimpleNamespace(segmentation=truth, valid=valid[:10]), bodies)
     with pytest.raises(ValueError, match="share"):
         o.objects_per_candidate(0.0)
     empty = pixel_overlaps(seg, image, [])
