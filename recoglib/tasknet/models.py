@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -224,8 +225,15 @@ def _opening_radius(v: np.ndarray) -> float:
     return float(max(r.max(), 0.005))
 
 
+@lru_cache(maxsize=256)
 def grasp_model(category: str, shape: int, factor: float, seed: int = 0, params: BoxParams = BoxParams()) -> GraspModel:
-    """The database model of ``category`` (one of :data:`TASKNET_CATEGORIES`), shape ``shape`` at scale ``factor``."""
+    """The database model of ``category`` (one of :data:`TASKNET_CATEGORIES`), shape ``shape`` at scale ``factor``.
+
+    A model is a deterministic function of its arguments and immutable (frozen dataclasses and
+    tuples), so each is built once per process and shared: the opening rule
+    (:func:`recoglib.tasknet.opening.covers_opening_planned`) asks for a candidate's database
+    model once per candidate grasp, some two hundred times for one mug
+    (``benchmarks/bench_opening_rule.py`` times it)."""
     if category not in TASKNET_CATEGORIES:
         raise ValueError(f"unknown category {category!r}; expected one of {list(TASKNET_CATEGORIES)}")
     base = category_instance("household", category, int(shape), seed)
