@@ -138,7 +138,25 @@ def test_no_scene_object_was_seen_in_training_or_validation():
     assert {o.category for o in roles["train"]} == set(p.taught) and len(roles["train"]) == 4 * len(p.taught)
     assert not {o.category for o in roles["unknown"]} & (set(p.taught) | set(p.untaught))
     val = [o for s in validation_scenes(p) for o in s.objects]
-    assert len(val) == len({o.name for o in val}) == 2 * len(p.taught) + 2 * len(p.reject_validation)
+    n_val = 2 * len(p.taught) + len(p.reject_validation_instances) * len(p.reject_validation)
+    # an object left out for want of room is left out: a few at most
+    assert len(val) == len({o.name for o in val}) and n_val - 3 <= len(val) <= n_val
+    assert {o.name for o in val} <= {
+        o.name for o in training_objects(p)["val_single"] + training_objects(p)["val_integration"]
+    } | {f"{c}_{i:02d}" for c in p.reject_validation for i in p.reject_validation_instances}
+
+
+def test_validation_tables_hold_the_reject_validation_instances_named():
+    p = CapstoneSceneParams(reject_validation_instances=(0, 1))
+    val = [o for s in validation_scenes(p) for o in s.objects]
+    assert {o.name for o in val if o.category in p.reject_validation} <= {
+        f"{c}_{i:02d}" for c in p.reject_validation for i in (0, 1)
+    }
+    for bad in ((), (0, 0), (-1,), (1.0,)):
+        with pytest.raises(ValueError, match="reject_validation_instances must be distinct"):
+            CapstoneSceneParams(reject_validation_instances=bad)
+    with pytest.raises(ValueError, match=r"reject_validation_instances \[10\] are not instances"):
+        validation_scenes(CapstoneSceneParams(reject_validation_instances=(0, 10)))
 
 
 def test_scene_params_refuse_impossible_scenes():

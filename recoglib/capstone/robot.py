@@ -15,8 +15,8 @@ look taking its depth by the stereo head on the wood table).
   learns from candidates cut out of clutter, as it is used). Its reject threshold
   is then chosen on a curve (:func:`reject_curve`, :func:`operating_point`): on the candidates of
   validation tables (:func:`recoglib.capstone.validation_scenes`, seeds apart from the episodes':
-  the validation objects and objects of four categories it is never taught, seen from the
-  capstone's two look poses) the share of taught objects accepted and of untaught objects
+  the validation objects and all ten instances of four categories it is never taught, seen from
+  the capstone's two look poses) the share of taught objects accepted and of untaught objects
   accepted are traced over the threshold, and the operating point is the lowest threshold at
   which at most :attr:`RejectRule.max_untaught_accepted` per cent of the untaught objects are
   accepted. It is chosen on the first of :attr:`RejectRule.validation_seeds` and, to show how
@@ -156,9 +156,11 @@ class RejectRule:
 
     - ``max_untaught_accepted``: the target, the largest share (%) of untaught validation objects
       the threshold may accept: 10 %, issue 25's target of at least 90 % of the untaught objects
-      rejected. (It was 5 %, stricter than that target: on the twelve or so untaught validation
-      candidates a table pair holds, it accepts none of them, so the threshold sat at the very top
-      of the untaught confidences and rejected about two thirds of the taught objects.)
+      rejected. (It was 5 %, stricter than that target, when the validation tables held only two
+      instances of each untaught category: on the twelve or so untaught candidates of a seed it
+      accepts none of them, so the threshold sat at the very top of the untaught confidences and
+      rejected about two thirds of the taught objects. They now hold all ten,
+      :attr:`recoglib.capstone.CapstoneSceneParams.reject_validation_instances`.)
     - ``validation_seeds``: the seeds of the validation tables; the threshold is chosen on the
       first, and on each of the others to show how much it moves under regeneration.
     """

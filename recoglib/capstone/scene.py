@@ -13,10 +13,11 @@ the same table (:func:`scene_camera`, :attr:`CapstoneSceneParams.table`).
 
 **Objects.** The categoriser is taught the seven categories of the task network
 (:data:`SceneParams.taught`, those of :mod:`recoglib.tasknet`) on instances 0-3, validates its
-single cues on instance 4 and its integration on instance 5, and chooses its reject threshold with
-instance 0 of four categories it is never taught and that never stand on the scene's table
-(:data:`SceneParams.reject_validation`). A scene uses instances 6-9 only: no scene object was
-ever seen in training.
+single cues on instance 4 and its integration on instance 5, and chooses its reject threshold on
+validation tables that hold instances 4 and 5 and every instance of four categories it is never
+taught and that never stand on the scene's table (:data:`SceneParams.reject_validation`,
+:data:`SceneParams.reject_validation_instances`). A scene uses instances 6-9 only: no scene
+object was ever seen in training or validation.
 
 **A table** (:func:`make_scene`, a :class:`CapstoneTable`) holds ``n_taught`` objects of distinct
 taught categories, one of them always a container to pour with (mug or bottle), and one or two
@@ -90,8 +91,15 @@ class CapstoneSceneParams:
       (:func:`capstone_views`) and every scene look (:func:`scene_camera`).
     - ``taught``: the categories the categoriser is taught (the task network's seven).
     - ``untaught``: categories never taught that appear on the table.
-    - ``reject_validation``: categories never taught, never on the table, whose instance 0 chooses
-      the reject threshold.
+    - ``reject_validation``: categories never taught, never on the table, whose objects stand on
+      the validation tables the reject threshold is chosen on (:func:`validation_scenes`); their
+      instance 0 is also the categoriser's unknown role (:func:`training_objects`).
+    - ``reject_validation_instances``: the instances of each of them the validation tables hold:
+      all ten, so that a validation seed's share of untaught candidates accepted rests on some
+      fifty candidates. (It was instances 0 and 1: 10 or 12 untaught candidates a seed, 22 over
+      both, of which the robot's threshold accepted 3, 14 % with an exact 95 % interval of 3-35 %;
+      to show "at most 10 % accepted" takes at least 36 candidates with none accepted,
+      :func:`recoglib.evaluation.rate_interval`.)
     - ``train_instances``, ``val_single_instance``, ``val_integration_instance``: the instances of each
       taught category the categoriser learns from and validates on.
     - ``scene_instances``: the instances scene objects are drawn from.
@@ -129,6 +137,7 @@ class CapstoneSceneParams:
     taught: tuple[str, ...] = TASK_CATEGORIES
     untaught: tuple[str, ...] = ("can", "citrus")
     reject_validation: tuple[str, ...] = ("tube", "animal", "mobile", "tissue")
+    reject_validation_instances: tuple[int, ...] = tuple(range(10))
     train_instances: tuple[int, ...] = (0, 1, 2, 3)
     val_single_instance: int = 4
     val_integration_instance: int = 5
@@ -160,6 +169,9 @@ class CapstoneSceneParams:
             set(self.taught) | set(self.untaught)
         ):
             raise ValueError("taught, untaught and reject-validation categories must be disjoint")
+        inst = self.reject_validation_instances
+        if not inst or len(set(inst)) != len(inst) or any(not isinstance(i, int) or i < 0 for i in inst):
+            raise ValueError(f"reject_validation_instances must be distinct instance numbers (ints >= 0), got {inst!r}")
         if not set(self.containers) <= set(self.taught):
             raise ValueError(f"containers must be taught categories, got {self.containers}")
         if not isinstance(self.region, TableRegion):
@@ -340,15 +352,24 @@ def training_scenes(params: CapstoneSceneParams = CapstoneSceneParams(), seed: i
 
 def validation_scenes(params: CapstoneSceneParams = CapstoneSceneParams(), seed: int = 0) -> list[CapstoneTable]:
     """Tables of the categoriser's validation objects (both validation instances of every taught
-    category) and of the reject-validation objects (instances 0 and 1 of the categories never
-    taught and never on the capstone's tables), six to a table, placed as the capstone's tables
+    category) and of the reject-validation objects (the instances
+    :attr:`CapstoneSceneParams.reject_validation_instances` of the categories never taught and
+    never on the capstone's tables), six to a table, placed as the capstone's tables
     are (:func:`recoglib.scenes.draw_placements`, table seeds from 10 000 on, apart from the
     episodes'): the views on which the reject threshold is chosen as the categoriser will be used,
     in a cluttered scene. An object left out of its table for want of room is left out."""
     g = rng(seed)
     cat = _catalogue(params)
     objs = [cat[c][i] for c in params.taught for i in (params.val_single_instance, params.val_integration_instance)]
-    objs += [cat[c][i] for c in params.reject_validation for i in (0, 1)]
+    missing = sorted(
+        set(params.reject_validation_instances) - set.intersection(*(set(cat[c]) for c in params.reject_validation))
+    )
+    if missing:
+        raise ValueError(
+            f"reject_validation_instances {missing} are not instances of every reject-validation category "
+            f"{params.reject_validation} in the catalogue"
+        )
+    objs += [cat[c][i] for c in params.reject_validation for i in params.reject_validation_instances]
     order = [objs[int(i)] for i in g.permutation(len(objs))]
     n = params.n_taught + params.n_untaught[1]
     return [_placed(order[k : k + n], 10_000 + 100 * int(seed) + k // n, params) for k in range(0, len(order), n)]
