@@ -185,8 +185,9 @@ class PipelineParams:
       extents of a cloud seen from another pose differ by centimetres: its hidden side changes).
       Chosen on the validation tables, not on the episodes (:func:`look_pose_changes`,
       :func:`dimension_tolerance_rule`): the 95th percentile of one object's largest change of
-      D1-D3 between the two look poses, rounded up to the centimetre (0.12 m; the 4 cm used before
-      took 7 of the 31 validation objects for other objects).
+      D1-D3 between the two look poses, rounded up to the centimetre (0.09 m, on the 74 objects of
+      both validation seeds' tables found from both poses; the 4 cm used before would take 13 of
+      them for other objects).
     - ``min_affordance``: the least ``P(obcl | task)`` the chosen candidate's category needs (below it
       the robot says no object on the table serves the task).
     - ``confidence``: ``"scalar"`` (the paper's eq. 1 ``C`` in the grasp order) or ``"vector"`` (the
@@ -209,7 +210,7 @@ class PipelineParams:
       look and of the others. On a later look, the grasp order's ``P(obcl, task) . C`` of each
       candidate is weighted by the share of its kind: the chance that it is an object at all.
       Fitted on the validation tables, not on the episodes (:func:`object_rates_rule` on
-      :func:`validation_relabelling`: 28 of the 32 candidates found again are objects, 6 of the 33
+      :func:`validation_relabelling`: 72 of the 89 candidates found again are objects, 10 of the 87
       others). None: unweighted (the first look is never weighted).
     - ``next_reachable``: whether a task grasp the arm cannot reach at the grasping spot (its plan
       fails with a reach code, :data:`recoglib.sim.kinematics.REACH_FAILURES`, before the arm
@@ -253,7 +254,7 @@ class PipelineParams:
     spin_images: SpinImageParams = field(default_factory=lambda: SpinImageParams(voxel_size=0.02, support_length=0.05))
     classification_threshold: float = 1.0
     recall_radius: float = 0.06
-    dimension_tolerance: float = 0.12
+    dimension_tolerance: float = 0.09
     min_affordance: float = 0.02
     confidence: str = "scalar"
     teacher: bool = True
@@ -262,7 +263,7 @@ class PipelineParams:
     remember_served: bool = True
     reidentify: bool = True
     next_reachable: bool = True
-    object_rates: tuple[float, float] | None = (0.875, 0.182)
+    object_rates: tuple[float, float] | None = (0.809, 0.115)
     weighing_approach: str | None = "any"
     grasp_attempts: int = 3
     weighing_attempts: int = 3
