@@ -431,6 +431,13 @@ STORED_RESULTS: tuple[StoredResult, ...] = (
         "training-table seeds and validation seed, with the operating point's rates",
     ),
     StoredResult(
+        "capstone_threshold_spread",
+        "recoglib.capstone.reproduce",
+        "10_capstone",
+        "the capstone's reject rule drawn anew, one row per validation seed: the operating point its "
+        "tables choose and the robot's threshold applied to them",
+    ),
+    StoredResult(
         "capstone_mug_ties",
         "recoglib.capstone.reproduce",
         "10_capstone",

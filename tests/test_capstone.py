@@ -857,6 +857,59 @@ def test_untaught_accepted_counts_each_seeds_untaught_candidates_at_the_robots_t
         untaught_accepted("knowledge")
 
 
+def test_threshold_spread_is_each_seeds_operating_point_and_the_robots_threshold_applied(stored_knowledge):
+    """threshold_spread on the robot's own seeds: each row is that seed's operating point, and at
+    the robot's threshold the first seed's rates are its own point's and the untaught accepted are
+    untaught_accepted's; the stored spread (--stage spread) holds SPREAD_SEEDS and its rows of the
+    robot's seeds are the live ones; bad seeds and anything but a knowledge are refused."""
+    from dataclasses import replace
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from recoglib.capstone import SPREAD_NAME, SPREAD_SEEDS, draw_threshold_spread, threshold_spread, untaught_accepted
+    from recoglib.results import assert_matches_stored
+
+    k = stored_knowledge
+    seeds = sorted(k.validation)
+    live = threshold_spread(k, seeds=seeds)
+    points = k.operating_points.set_index("validation seed")
+    cols = [
+        "threshold (nats)",
+        "taught accepted %",
+        "taught named right %",
+        "untaught accepted %",
+        "taught",
+        "untaught",
+    ]
+    assert live["validation"].tolist() == [f"seed {s}" for s in seeds] + ["all seeds"]
+    by_seed = live.iloc[:-1].set_index(points.index)
+    pd.testing.assert_frame_equal(by_seed[cols], points[cols], check_dtype=False, check_names=False)
+    # pooled: every candidate of the seeds, at its own operating point
+    assert live["untaught"].iloc[-1] == points["untaught"].sum()
+    at = "at the robot's threshold: "
+    first = live.iloc[0]
+    assert first[at + "taught named right %"] == pytest.approx(first["taught named right %"])
+    assert first[at + "untaught accepted %"] == pytest.approx(first["untaught accepted %"])
+    vouch = untaught_accepted(k).set_index("validation")
+    assert live[at + "untaught accepted %"].tolist() == pytest.approx(vouch["accepted %"].tolist())
+    stored = load_results(SPREAD_NAME)
+    assert stored["validation"].tolist() == [f"seed {s}" for s in SPREAD_SEEDS] + ["all seeds"]
+    assert not stored.isna().any().any()
+    assert_matches_stored(live.iloc[:-1], stored, keys=["validation"])
+    assert threshold_spread(k, seeds=seeds[:1])["validation"].tolist() == [f"seed {seeds[0]}"]
+    axes = draw_threshold_spread(stored, 10.0)
+    assert len(axes[0].lines) == 2 and len(axes[1].lines) == 3
+    plt.close("all")
+    for bad in ((), (0, 0), (-1,)):
+        with pytest.raises(ValueError, match="seeds must be distinct"):
+            threshold_spread(k, seeds=bad)
+    with pytest.raises(ValueError, match="knowledge must be a RobotKnowledge"):
+        threshold_spread(replace(k, validation={}))
+
+
 def test_the_object_rates_are_the_rule_on_the_stored_relabelling_and_weight_a_later_looks_grasp_order(stored_knowledge):
     """PipelineParams.object_rates is what object_rates_rule makes of the stored validation
     relabelling; on a later look a candidate not found again has its P(obcl, task) . C weighted

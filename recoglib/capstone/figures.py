@@ -20,6 +20,7 @@ __all__ = [
     "draw_losses",
     "draw_reject_curves",
     "draw_reject_score_curves",
+    "draw_threshold_spread",
     "draw_v4_elongation",
     "draw_v4_outcomes",
     "draw_view",
@@ -185,6 +186,33 @@ def draw_accepted_intervals(table, target: float, ax=None):
     ax.set(xlabel="untaught candidates accepted (%)")
     ax.legend(fontsize=7, loc="lower right")
     return ax
+
+
+def draw_threshold_spread(table, target: float, axes=None):
+    """The reject rule drawn anew (:func:`recoglib.capstone.threshold_spread`, one row per
+    validation seed and one for all pooled): left, the threshold each chooses (nats), the robot's
+    own (the first row's) dashed; right, at the robot's threshold, the taught candidates named
+    right and the untaught ones accepted, with the ``target`` (% of untaught accepted at most)
+    dotted. Two axes (``axes``, or a new figure)."""
+    if axes is None:
+        axes = plt.subplots(1, 2, figsize=(6.8, 3.0), layout="constrained")[1]
+    left, right = axes
+    x = np.arange(len(table))
+    labels = [v.replace("seed ", "").replace("all seeds", "all") for v in table["validation"]]
+    robot = float(table["threshold (nats)"].iloc[0])
+    left.plot(x, table["threshold (nats)"], "o", color="tab:blue", label="chosen on the tables")
+    left.axhline(robot, color="tab:blue", lw=0.8, ls="--", label=f"the robot's: {robot:.1f} nats")
+    left.set(xlabel="validation seed", ylabel="threshold (nats)", ylim=(0, None))
+    left.set_xticks(x, labels)
+    left.legend(fontsize=7, loc="lower right")
+    at = "at the robot's threshold: "
+    right.plot(x, table[at + "taught named right %"], "s", color="tab:green", label="taught named right")
+    right.plot(x, table[at + "untaught accepted %"], "o", color="tab:red", label="untaught accepted")
+    right.axhline(target, color="tab:red", lw=0.8, ls=":", label=f"target: at most {target:g} % untaught")
+    right.set(xlabel="validation seed", ylabel="at the robot's threshold (%)", ylim=(0, 100))
+    right.set_xticks(x, labels)
+    right.legend(fontsize=7, loc="upper right")
+    return axes
 
 
 def draw_reject_score_curves(scores_by_seed: dict, target: float, axes=None):

@@ -1,8 +1,8 @@
 """The capstone's stored run: ``python -m recoglib.capstone.reproduce [--stage S] [--jobs N] [--scheduler ADDRESS]``.
 
 Also run by ``make reproduce`` (every stage); the options are :func:`recoglib.results.reproduce_parser`'s
-and ``--stage``: ``knowledge``, ``recall``, ``episodes``, ``v4_ablation``, ``ties``, ``curve`` or ``all``
-(the default, all six in that order).
+and ``--stage``: ``knowledge``, ``recall``, ``episodes``, ``v4_ablation``, ``ties``, ``curve``,
+``spread`` or ``all`` (the default, all seven in that order).
 
 Every stage runs in the capstone's world, chapter 8's sensed world
 (:attr:`recoglib.capstone.CapstoneSceneParams.world`: the v2 objects, depth by the stereo head on
@@ -53,6 +53,13 @@ operating point), stored as ``capstone_table_curve``. The chapter recomputes the
 seeds (the database views alone and the robot's own categoriser, both from the stored tables)
 live and checks them against the stored rows.
 
+**spread**: the reject rule drawn anew (:func:`recoglib.capstone.threshold_spread`): its
+operating point on the validation tables of each of :data:`recoglib.capstone.SPREAD_SEEDS` (the
+robot's two seeds, read from the stored knowledge, and four more, rendered, segmented and
+described) and the robot's threshold applied to each, stored as ``capstone_threshold_spread``.
+The chapter recomputes the rows of the robot's two seeds (from the stored candidates) live and
+checks them against the stored rows.
+
 **v4_ablation**: V4 on the scene silhouettes of its held-out objects under four conditions
 (:func:`recoglib.capstone.v4_scene_ablation`: the segmentation's mask on the stereo head's depth and
 on the exact depth, the simulator's mask, the object alone), stored as ``capstone_v4_ablation``
@@ -82,13 +89,17 @@ from recoglib.capstone.pipeline import (
 )
 from recoglib.capstone.robot import (
     KNOWLEDGE_TABLES,
+    SPREAD_NAME,
+    SPREAD_SEEDS,
     TABLE_CURVE_NAME,
     TABLE_CURVE_SEEDS,
     TABLE_CURVE_SIZES,
+    RejectRule,
     knowledge_params,
     knowledge_tables,
     robot_knowledge,
     table_look_curve,
+    threshold_spread,
 )
 from recoglib.capstone.scene import CapstoneSceneParams
 from recoglib.capstone.ties import TIE_TABLE, TIES_NAME, tied_grasp_trials
@@ -99,7 +110,7 @@ __all__ = ["main", "parser"]
 
 
 #: The stages of the run, in the order ``--stage all`` runs them.
-STAGES = ("knowledge", "recall", "episodes", "v4_ablation", "ties", "curve")
+STAGES = ("knowledge", "recall", "episodes", "v4_ablation", "ties", "curve", "spread")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -165,6 +176,17 @@ def _run(args: argparse.Namespace) -> list[Path]:
         seeds = {"training_table_seeds": list(TABLE_CURVE_SEEDS), "validation_seeds": [0, 1]}
         paths.append(write_results(TABLE_CURVE_NAME, rows, manifest, seeds, time.time() - t1))
         print(f"table-look curve: {len(rows)} rows in {time.time() - t1:.0f} s", flush=True)
+    if args.stage in ("spread", "all"):
+        t1 = time.time()
+        rows = threshold_spread(robot_knowledge(scene_params), scene_params)
+        manifest = {"scene": asdict(scene_params), "reject": asdict(RejectRule())}
+        paths.append(
+            write_results(SPREAD_NAME, rows, manifest, {"validation_seeds": list(SPREAD_SEEDS)}, time.time() - t1)
+        )
+        print(
+            f"threshold spread: {len(SPREAD_SEEDS)} validation seeds and all pooled in {time.time() - t1:.0f} s",
+            flush=True,
+        )
     return paths
 
 

@@ -522,6 +522,66 @@ def operating_point(curve: pd.DataFrame, max_untaught_accepted: float = 5.0) -> 
     return ok.sort_values(column).iloc[0]
 
 
+#: The validation seeds whose operating points show how far the threshold moves when the validation
+#: tables are drawn anew (:func:`threshold_spread`): the robot's two and four more.
+SPREAD_SEEDS = tuple(range(6))
+#: The stored spread (``python -m recoglib.capstone.reproduce --stage spread``).
+SPREAD_NAME = "capstone_threshold_spread"
+
+
+def threshold_spread(
+    knowledge: RobotKnowledge,
+    params: CapstoneSceneParams | None = None,
+    reject: RejectRule | None = None,
+    seeds=SPREAD_SEEDS,
+) -> pd.DataFrame:
+    """How far the reject rule's operating point moves when the validation tables are drawn anew.
+    For each of ``seeds``, the validation tables of that seed (:func:`validation_scenes`: the same
+    objects, placed anew) are scored by the robot's categoriser; one row per seed (``validation``:
+    ``"seed 0"``, ...) and, for two seeds or more, one for their candidates pooled (``"all
+    seeds"``) gives the operating point the rule chooses on them (:func:`operating_point` at
+    ``reject.max_untaught_accepted``: the threshold, the shares of taught candidates accepted and
+    named right and of untaught ones accepted; ``taught``, ``untaught``) and, at the robot's own
+    threshold (``knowledge.categoriser.threshold_``, chosen on the first seed of ``knowledge``),
+    the shares of taught candidates named right (eq. 1's margin at least the threshold and the best
+    category right) and of untaught candidates accepted (``at the robot's threshold: taught named
+    right %``, ``... untaught accepted %``). A seed of ``knowledge.validation`` is read from it (the
+    stored candidates); any other is rendered, segmented and described (:func:`_scene_validation`,
+    cached)."""
+    if not isinstance(knowledge, RobotKnowledge) or not knowledge.validation:
+        raise ValueError("knowledge must be a RobotKnowledge with its validation candidates (robot_knowledge)")
+    params = params or CapstoneSceneParams()
+    reject = reject or RejectRule()
+    seeds = [int(s) for s in seeds]
+    if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0:
+        raise ValueError(f"seeds must be distinct validation seeds (ints >= 0), got {seeds}")
+    cat = knowledge.categoriser
+    parts = {}
+    for s in seeds:
+        X, y = knowledge.validation[s] if s in knowledge.validation else _scene_validation(cat, params, seed=s)
+        parts[f"seed {s}"] = (np.asarray(X), np.asarray([str(v) for v in y], dtype=object))
+    if len(seeds) > 1:
+        parts["all seeds"] = (np.vstack([X for X, _ in parts.values()]), np.concatenate([y for _, y in parts.values()]))
+    rows = []
+    for name, (X, y) in parts.items():
+        unknown = y == UNKNOWN
+        point = operating_point(reject_curve(cat, X, y), reject.max_untaught_accepted)
+        accept = cat.confidence(X) >= cat.threshold_
+        best = cat.classes_[cat.predict_proba(X).argmax(1)]
+        rows.append(
+            {
+                "validation": name,
+                **point.to_dict(),
+                "taught": int((~unknown).sum()),
+                "untaught": int(unknown.sum()),
+                "at the robot's threshold: taught named right %": 100.0
+                * float(np.mean((accept & (best == y))[~unknown])),
+                "at the robot's threshold: untaught accepted %": 100.0 * float(np.mean(accept[unknown])),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
 def untaught_accepted(knowledge: RobotKnowledge, level: float = 0.95) -> pd.DataFrame:
     """How far the validation tables vouch for the operating point: for each validation seed of
     ``knowledge`` and for all of them pooled (``validation``: ``"seed 0"``, ..., ``"all seeds"``),
