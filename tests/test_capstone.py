@@ -152,7 +152,7 @@ def test_validation_tables_hold_the_reject_validation_instances_named():
     assert {o.name for o in val if o.category in p.reject_validation} <= {
         f"{c}_{i:02d}" for c in p.reject_validation for i in (0, 1)
     }
-    for bad in ((), (0, 0), (-1,), (1.0,)):
+    for bad in ((), (0, 0), (-1,), (1.0,), (True,)):
         with pytest.raises(ValueError, match="reject_validation_instances must be distinct"):
             CapstoneSceneParams(reject_validation_instances=bad)
     with pytest.raises(ValueError, match=r"reject_validation_instances \[10\] are not instances"):

@@ -162,7 +162,8 @@ class RejectRule:
       rejected about two thirds of the taught objects. They now hold all ten,
       :attr:`recoglib.capstone.CapstoneSceneParams.reject_validation_instances`.)
     - ``validation_seeds``: the seeds of the validation tables; the threshold is chosen on the
-      first, and on each of the others to show how much it moves under regeneration.
+      first, and on each of the others to show how much it moves under regeneration
+      (:func:`threshold_spread` draws the tables anew on :data:`SPREAD_SEEDS`).
     """
 
     max_untaught_accepted: float = 10.0

@@ -170,7 +170,11 @@ class CapstoneSceneParams:
         ):
             raise ValueError("taught, untaught and reject-validation categories must be disjoint")
         inst = self.reject_validation_instances
-        if not inst or len(set(inst)) != len(inst) or any(not isinstance(i, int) or i < 0 for i in inst):
+        if (
+            not inst
+            or len(set(inst)) != len(inst)
+            or any(isinstance(i, bool) or not isinstance(i, int) or i < 0 for i in inst)
+        ):
             raise ValueError(f"reject_validation_instances must be distinct instance numbers (ints >= 0), got {inst!r}")
         if not set(self.containers) <= set(self.taught):
             raise ValueError(f"containers must be taught categories, got {self.containers}")
