@@ -528,6 +528,35 @@ def _tables():
     return objects, requests
 
 
+def test_categorisation_at_threshold_is_the_robots_count_at_its_threshold_and_judges_only_the_categoriser(
+    stored_knowledge,
+):
+    """categorisation_at_threshold on the stored episodes: at the robot's threshold it gives
+    target_counts' named-right and untaught-rejected rates; a higher threshold rejects more of
+    both; a threshold of 0 accepts every object; bad thresholds and tables are refused."""
+    from recoglib.capstone import categorisation_at_threshold, target_counts
+
+    objects = load_results("capstone_objects")
+    objects = objects[objects["teacher"].astype(bool)]
+    requests = load_results("capstone_requests")
+    counts = target_counts(objects, requests[requests["teacher"].astype(bool)]).sum()
+    robot = categorisation_at_threshold(objects, stored_knowledge.categoriser.threshold_)
+    assert robot["taught"] == counts["taught"] and robot["untaught"] == counts["untaught"]
+    assert robot["taught objects named right %"] == pytest.approx(100 * counts["taught_right"] / counts["taught"])
+    assert robot["untaught objects rejected (first look) %"] == pytest.approx(
+        100 * counts["untaught_rejected"] / counts["untaught"]
+    )
+    higher = categorisation_at_threshold(objects, stored_knowledge.categoriser.threshold_ + 0.5)
+    assert higher["taught objects named right %"] <= robot["taught objects named right %"]
+    assert higher["untaught objects rejected (first look) %"] >= robot["untaught objects rejected (first look) %"]
+    assert categorisation_at_threshold(objects, 0.0)["untaught objects rejected (first look) %"] == 0
+    for bad in (-0.1, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="threshold must be a finite margin"):
+            categorisation_at_threshold(objects, bad)
+    with pytest.raises(ValueError, match="objects must be the episodes' objects table"):
+        categorisation_at_threshold(objects.drop(columns="confidence"), 1.0)
+
+
 def test_target_counts_bootstrap_and_losses():
     objects, requests = _tables()
     counts = target_counts(objects, requests)

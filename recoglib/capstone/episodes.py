@@ -38,6 +38,7 @@ rates and :func:`bootstrap_rates` their rates with a bootstrap interval over epi
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -72,6 +73,7 @@ __all__ = [
     "Episode",
     "best_category_by_object",
     "bootstrap_rates",
+    "categorisation_at_threshold",
     "episode_tables",
     "repeat_misses",
     "request_losses",
@@ -457,6 +459,36 @@ def target_counts(objects: pd.DataFrame, requests: pd.DataFrame) -> pd.DataFrame
             "task_success": per(requests.assign(r=requests["task_success"].astype(bool)), "r"),
             "repeats": per(requests[requests["request"] == 3]),
             "recalled": per(requests[requests["request"] == 3].assign(r=lambda d: d["recalled"].astype(bool)), "r"),
+        }
+    )
+
+
+def categorisation_at_threshold(objects: pd.DataFrame, threshold: float) -> pd.Series:
+    """The two categorisation rates of :data:`TARGETS` had the episodes' looks (``objects``, the
+    stored objects table) been judged at another reject ``threshold`` (nats) on their stored
+    confidences: taught objects named right (found, both looks: eq. 1's margin at least
+    ``threshold`` and the best category right) and untaught objects rejected on the first look
+    (found: the margin below it), in %, with how many each is of (``taught``, ``untaught``). Only
+    the categoriser's decision is judged again: every later step -- the teacher's calls, the
+    memories, the requests -- followed from the robot's own threshold and is not run again. At the
+    robot's threshold it gives :func:`target_counts`' rates. Raises ``ValueError`` for a threshold
+    that is not a finite number of nats >= 0, or for a table without the columns it reads."""
+    cols = ["view", "untaught", "found", "confidence", "best", "category"]
+    if not isinstance(objects, pd.DataFrame) or any(c not in objects.columns for c in cols):
+        raise ValueError(f"objects must be the episodes' objects table (columns {cols})")
+    t = float(threshold)
+    if not math.isfinite(t) or t < 0:
+        raise ValueError(f"threshold must be a finite margin in nats >= 0, got {threshold!r}")
+    found = objects[objects["found"].astype(bool)]
+    untaught = found["untaught"].astype(bool)
+    taught, first = found[~untaught], found[untaught & (found["view"] == 1)]
+    named = (taught["confidence"] >= t) & (taught["best"] == taught["category"])
+    return pd.Series(
+        {
+            "taught objects named right %": 100.0 * float(named.mean()),
+            "untaught objects rejected (first look) %": 100.0 * float((first["confidence"] < t).mean()),
+            "taught": len(taught),
+            "untaught": len(first),
         }
     )
 
