@@ -899,6 +899,7 @@ def test_threshold_spread_is_each_seeds_operating_point_and_the_robots_threshold
     import matplotlib.pyplot as plt
 
     from recoglib.capstone import SPREAD_NAME, SPREAD_SEEDS, draw_threshold_spread, threshold_spread, untaught_accepted
+    from recoglib.evaluation import UNKNOWN
     from recoglib.results import assert_matches_stored
 
     k = stored_knowledge
@@ -924,6 +925,15 @@ def test_threshold_spread_is_each_seeds_operating_point_and_the_robots_threshold
     assert first[at + "untaught accepted %"] == pytest.approx(first["untaught accepted %"])
     vouch = untaught_accepted(k).set_index("validation")
     assert live[at + "untaught accepted %"].tolist() == pytest.approx(vouch["accepted %"].tolist())
+    assert live[at + "untaught accepted"].tolist() == vouch["accepted"].tolist()
+    # counted directly: the untaught candidates whose margin reaches the robot's threshold
+    direct = [
+        int((k.categoriser.confidence(X[y == UNKNOWN]) >= k.categoriser.threshold_).sum())
+        for X, y in (k.validation[s] for s in seeds)
+    ]
+    assert live[at + "untaught accepted"].tolist()[:-1] == direct and live[at + "untaught accepted"].iloc[-1] == sum(
+        direct
+    )
     stored = load_results(SPREAD_NAME)
     assert stored["validation"].tolist() == [f"seed {s}" for s in SPREAD_SEEDS] + ["all seeds"]
     assert not stored.isna().any().any()

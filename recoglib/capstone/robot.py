@@ -545,10 +545,11 @@ def threshold_spread(
     named right and of untaught ones accepted; ``taught``, ``untaught``) and, at the robot's own
     threshold (``knowledge.categoriser.threshold_``, chosen on the first seed of ``knowledge``),
     the shares of taught candidates named right (eq. 1's margin at least the threshold and the best
-    category right) and of untaught candidates accepted (``at the robot's threshold: taught named
-    right %``, ``... untaught accepted %``). A seed of ``knowledge.validation`` is read from it (the
-    stored candidates); any other is rendered, segmented and described (:func:`_scene_validation`,
-    cached)."""
+    category right) and of untaught candidates accepted, with their count (``at the robot's
+    threshold: taught named right %``, ``... untaught accepted``, ``... untaught accepted %``).
+    A seed of ``knowledge.validation`` is read from it (the stored candidates); any other is
+    rendered, segmented and described (:func:`_scene_validation`, cached); the operating points are
+    :func:`robot_knowledge`'s own computation of them."""
     if not isinstance(knowledge, RobotKnowledge) or not knowledge.validation:
         raise ValueError("knowledge must be a RobotKnowledge with its validation candidates (robot_knowledge)")
     params = params or CapstoneSceneParams()
@@ -557,26 +558,28 @@ def threshold_spread(
     if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0:
         raise ValueError(f"seeds must be distinct validation seeds (ints >= 0), got {seeds}")
     cat = knowledge.categoriser
-    parts = {}
+    groups = {}
     for s in seeds:
         X, y = knowledge.validation[s] if s in knowledge.validation else _scene_validation(cat, params, seed=s)
-        parts[f"seed {s}"] = (np.asarray(X), np.asarray([str(v) for v in y], dtype=object))
+        groups[f"seed {s}"] = (np.asarray(X), np.asarray([str(v) for v in y], dtype=object))
     if len(seeds) > 1:
-        parts["all seeds"] = (np.vstack([X for X, _ in parts.values()]), np.concatenate([y for _, y in parts.values()]))
+        groups["all seeds"] = (
+            np.vstack([X for X, _ in groups.values()]),
+            np.concatenate([y for _, y in groups.values()]),
+        )
+    _, points = _operating_points(cat, dict(enumerate(groups.values())), reject)
     rows = []
-    for name, (X, y) in parts.items():
+    for name, (X, y), point in zip(groups, groups.values(), points, strict=True):
         unknown = y == UNKNOWN
-        point = operating_point(reject_curve(cat, X, y), reject.max_untaught_accepted)
         accept = cat.confidence(X) >= cat.threshold_
-        best = cat.classes_[cat.predict_proba(X).argmax(1)]
+        named = accept & (cat.classes_[cat.predict_proba(X).argmax(1)] == y)
+        point.pop("validation seed")
         rows.append(
             {
                 "validation": name,
-                **point.to_dict(),
-                "taught": int((~unknown).sum()),
-                "untaught": int(unknown.sum()),
-                "at the robot's threshold: taught named right %": 100.0
-                * float(np.mean((accept & (best == y))[~unknown])),
+                **point,
+                "at the robot's threshold: taught named right %": 100.0 * float(np.mean(named[~unknown])),
+                "at the robot's threshold: untaught accepted": int(np.count_nonzero(accept[unknown])),
                 "at the robot's threshold: untaught accepted %": 100.0 * float(np.mean(accept[unknown])),
             }
         )
@@ -592,13 +595,13 @@ def untaught_accepted(knowledge: RobotKnowledge, level: float = 0.95) -> pd.Data
     :func:`recoglib.evaluation.rate_interval`)."""
     if not isinstance(knowledge, RobotKnowledge) or not knowledge.validation:
         raise ValueError("knowledge must be a RobotKnowledge with its validation candidates (robot_knowledge)")
-    cat = knowledge.categoriser
-    counts = []
-    for s, (X, y) in sorted(knowledge.validation.items()):
-        unknown = np.array([str(v) == UNKNOWN for v in y])
-        accepted = int(np.count_nonzero(cat.confidence(np.asarray(X)[unknown]) >= cat.threshold_))
-        counts.append((f"seed {int(s)}", int(unknown.sum()), accepted))
-    counts.append(("all seeds", sum(c[1] for c in counts), sum(c[2] for c in counts)))
+    # the counts at the robot's threshold are threshold_spread's, on the knowledge's own seeds
+    spread = threshold_spread(knowledge, seeds=sorted(knowledge.validation))
+    counts = list(
+        spread[["validation", "untaught", "at the robot's threshold: untaught accepted"]].itertuples(index=False)
+    )
+    if len(counts) == 1:  # one seed: its rows are all the seeds'
+        counts.append(("all seeds", *counts[0][1:]))
     rows = []
     for name, n, k in counts:
         low, high = rate_interval(k, n, level)
